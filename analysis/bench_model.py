@@ -74,7 +74,7 @@ def bench_throughput(repeat: int) -> None:
 def bench_sweep() -> None:
     from nailkit.geometry.design import default_design
     from nailkit.model.study import SweepConfig, run_sweep
-    from nailkit.sim.cables import cable_catalogue
+    from nailkit.cables import cable_catalogue
 
     config = SweepConfig(design=default_design(), cables=tuple(cable_catalogue().values()))
     with tempfile.TemporaryDirectory() as out:

@@ -11,7 +11,7 @@ import statistics
 import time
 
 from nailkit.geometry.design import load_design
-from nailkit.sim.cables import load_cable
+from nailkit.cables import load_cable
 from nailkit.sim.force_validation import ValidationSettings, cable_for_diameter, validate_force
 from nailkit.sim.pickup import PickupSettings, run_pickup
 

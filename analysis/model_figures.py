@@ -17,7 +17,7 @@ from pathlib import Path
 
 from nailkit.geometry.design import design_names, load_design
 from nailkit.model.study import SweepConfig, design_cables, run_sweep
-from nailkit.sim.cables import cable_catalogue
+from nailkit.cables import cable_catalogue
 
 
 def main() -> None:

@@ -23,7 +23,7 @@ import numpy as np
 
 from nailkit.errors import DesignError
 from nailkit.geometry.design import load_design
-from nailkit.sim.cables import cable_catalogue
+from nailkit.cables import cable_catalogue
 from nailkit.files import atomic_path
 from nailkit.sim.pickup import PickupSettings, flat_force_search, run_pickup
 

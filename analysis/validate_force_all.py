@@ -20,7 +20,7 @@ from dataclasses import replace
 import numpy as np
 
 from nailkit.geometry.design import design_names, load_design
-from nailkit.sim.cables import load_cable
+from nailkit.cables import load_cable
 from nailkit.sim.force_validation import BANDS, ValidationSettings, cable_for_diameter, validate_force
 from nailkit.model.contact import stroke_for_angle_mm
 

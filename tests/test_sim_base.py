@@ -11,7 +11,7 @@ import pytest
 
 from nailkit.errors import DesignError, SimulationError, UnknownNameError
 from nailkit.sim.cable import ContactSettings, add_flex_cable, add_rigid_cable, cable_mass_kg, flex_vertices
-from nailkit.sim.cables import cable_catalogue, load_cable
+from nailkit.cables import cable_catalogue, load_cable
 from nailkit.sim.contacts import JawContact, mean_inclination_deg
 from nailkit.sim.health import ensure_healthy, problems
 from nailkit.sim.scene import ROLLING_FRICTION, TORSIONAL_FRICTION, PhysicsSettings, add_table, new_spec

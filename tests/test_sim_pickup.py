@@ -14,7 +14,7 @@ from nailkit.model.contact import contact_angle
 from nailkit.model.force import parallel_force_n, slack_force_n
 from nailkit.sim import pickup
 from nailkit.sim.cable import cable_mass_kg
-from nailkit.sim.cables import load_cable
+from nailkit.cables import load_cable
 from nailkit.model.contact import stroke_for_angle_mm
 from nailkit.sim.pickup import PickupSettings, flat_force_search, run_pickup
 from nailkit.units import mm_to_m, weight_n

@@ -14,7 +14,7 @@ from nailkit.geometry.design import default_design
 from nailkit.model import sweep
 from nailkit.model.grasp import grasp_state
 from nailkit.model.study import GRID_HEADER, SweepConfig, run_sweep
-from nailkit.sim.cables import load_cable
+from nailkit.cables import load_cable
 
 STROKES = sweep.StrokeRange(0.0, 130.0)
 

@@ -11,14 +11,15 @@ import pytest
 from scipy import ndimage
 
 from nailkit.errors import DesignError, SimulationError, UnknownNameError
-from nailkit.perception.camera_model import CameraModel, Intrinsics
+from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.perception.evaluate import project_on_polyline
 from nailkit.polyline import polyline_length, routing_directions
-from nailkit.sim.cables import cable_catalogue
+from nailkit.cables import cable_catalogue
 from nailkit.sim.camera import DepthNoise, RgbdFrame, RgbdRenderer, add_camera, apply_noise, l515_intrinsics, observation_camera
 from nailkit.sim.scenario import Scenario, Workspace, noise_models, scenario_sets
 from nailkit.sim.scene import add_table, new_spec
-from nailkit.sim.slots import FIT_CLEARANCE_MM, add_slot, load_slot, slot_boxes_m, slot_catalogue
+from nailkit.sim.slots import add_slot, slot_boxes_m
+from nailkit.slots import FIT_CLEARANCE_MM, load_slot, slot_catalogue
 from nailkit.sim.world import build_world
 from nailkit.units import mm_to_m
 

@@ -38,7 +38,7 @@ def model_section(ctx: DemoContext) -> list[str]:
     """The force-stroke model swept over the design's cables: CSVs, five figures, a recommendation, in ``model/``."""
     from nailkit.commands.sweep import summary_text
     from nailkit.model.study import SweepConfig, design_cables, run_sweep
-    from nailkit.sim.cables import cable_catalogue
+    from nailkit.cables import cable_catalogue
 
     folder = ctx.out_dir / "model"
     config = SweepConfig(design=ctx.design, cables=design_cables(ctx.design, cable_catalogue().values())).validate()
@@ -63,7 +63,7 @@ def force_validation_section(ctx: DemoContext) -> list[str]:
 def pickup_section(ctx: DemoContext) -> list[str]:
     """Picking the flexible cable off the table with the nails, and the flat pads' least holding force."""
     from nailkit.commands.pickup import describe_lines, settable_line
-    from nailkit.sim.cables import load_cable
+    from nailkit.cables import load_cable
     from nailkit.sim.pickup import PickupSettings, flat_force_search, run_pickup
 
     cable, settings = load_cable(DEMO_CABLE), PickupSettings()

@@ -82,7 +82,7 @@ def evaluate(args) -> dict:
     gripper = load_gripper(args.gripper) if args.gripper else getattr(design, "gripper", None)
     cable = None
     if args.cable:
-        from nailkit.sim.cables import load_cable
+        from nailkit.cables import load_cable
 
         cable = load_cable(args.cable)
     inner_radius = design.inner_radius_mm if design else args.inner_radius

@@ -54,7 +54,7 @@ def settable_line(search) -> str:
 def run(args) -> int:
     from nailkit.errors import DesignError
     from nailkit.geometry.design import load_design
-    from nailkit.sim.cables import load_cable
+    from nailkit.cables import load_cable
     from nailkit.sim.pickup import PickupSettings, flat_force_search, run_pickup
 
     if args.force is not None and args.gripper != "flat":

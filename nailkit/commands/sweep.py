@@ -56,7 +56,7 @@ def _config(args):
 
     from nailkit.geometry.design import load_design, load_gripper
     from nailkit.model.study import SweepConfig, design_cables
-    from nailkit.sim.cables import cable_catalogue, load_cable
+    from nailkit.cables import cable_catalogue, load_cable
 
     design = load_design(args.design)
     if args.gripper:

@@ -54,7 +54,7 @@ class SweepConfig:
     design: object
     """Base :class:`~nailkit.geometry.design.NailDesign`: gripper, stroke range, R_i of figure 1, strength shape."""
     cables: tuple
-    """The cable set (:class:`~nailkit.sim.cables.CableType`): figure 1 and the recommendation."""
+    """The cable set (:class:`~nailkit.cables.CableType`): figure 1 and the recommendation."""
     inner_radii_mm: tuple[float, ...] = _axis(4.0, 60.0, 1.0)
     """R_i axis."""
     cable_diameters_mm: tuple[float, ...] = _axis(2.0, 30.0, 1.0)

@@ -94,7 +94,7 @@ class TightModel:
 
     @classmethod
     def for_cable(cls, cable, gripped_length_mm: float, force_max_n: float) -> "TightModel":
-        """From a :class:`nailkit.sim.cables.CableType` (or anything with its two fields)."""
+        """From a :class:`nailkit.cables.CableType` (or anything with its two fields)."""
         return cls(cable.youngs_modulus_mpa, cable.poisson, gripped_length_mm, force_max_n)
 
     def squeeze_force_n(self, stroke_mm, cable_diameter_mm) -> tuple[np.ndarray, np.ndarray]:

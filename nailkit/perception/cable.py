@@ -28,7 +28,7 @@ from scipy.spatial import cKDTree
 
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError
-from nailkit.perception.camera_model import CameraModel
+from nailkit.camera_model import CameraModel
 from nailkit.perception.errors import PerceptionError
 from nailkit.perception.plane import Plane
 from nailkit.polyline import polyline_length, segment_lengths

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from nailkit.files import atomic_path
-from nailkit.perception.camera_model import CameraModel
+from nailkit.camera_model import CameraModel
 from nailkit.perception.task_config import TaskConfig
 
 AXIS_ARROW_M = 0.05

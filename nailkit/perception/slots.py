@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from nailkit.perception.camera_model import CameraModel
+from nailkit.camera_model import CameraModel
 from nailkit.perception.errors import PerceptionError
 from nailkit.perception.plane import Plane
 from nailkit.perception.task_config import SlotEstimate

@@ -1,6 +1,6 @@
 """Cable builders: a rigid cylinder, or a MuJoCo 4 one-dimensional elastic flexcomp.
 
-Cables come from the catalogue (:mod:`nailkit.sim.cables`). Geometry is SI (m, kg). The
+Cables come from the catalogue (:mod:`nailkit.cables`). Geometry is SI (m, kg). The
 flexible cable is a ``<flexcomp type="direct" dim="1">`` through given points with
 ``<elasticity young poisson>`` (bending and twist) and ``<edge equality="true"/>``
 (inextensible edges); it needs ``integrator="discrete"``. Pinning the first edge
@@ -17,7 +17,7 @@ import numpy as np
 
 from nailkit.errors import DesignError
 from nailkit.polyline import polyline_length
-from nailkit.sim.cables import CableType
+from nailkit.cables import CableType
 from nailkit.sim.scene import friction_coefficients
 from nailkit.units import g_to_kg, mm_to_m, mpa_to_pa
 

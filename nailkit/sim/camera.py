@@ -10,7 +10,7 @@ Observation pose (:func:`observation_camera`): the arm holds the camera 0.64 m a
 range, inside the L515's 0.25-9 m range), image "up" along world +y. The table area seen is
 about 0.95 m x 0.70 m, about 1.4 mm per pixel at the centre. Until an arm is attached the
 world holds the camera fixed at that pose; on the wrist it keeps the same intrinsics and its
-:class:`~nailkit.perception.camera_model.CameraModel` pose comes from the arm's kinematics.
+:class:`~nailkit.camera_model.CameraModel` pose comes from the arm's kinematics.
 
 Depth images are metric z-depth in metres (MuJoCo's ``Renderer`` already undoes the reversed-Z
 OpenGL mapping using the model's znear/zfar); missing pixels are 0, like RealSense. Rendering
@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 
 from nailkit.errors import DesignError, SimulationError
-from nailkit.perception.camera_model import CameraModel, Intrinsics
+from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.units import mm_to_m
 
 L515_WIDTH_PX = 640

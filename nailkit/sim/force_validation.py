@@ -47,7 +47,7 @@ from nailkit.sim.cable import (
     check_cable_size,
     straight_cable_points_m,
 )
-from nailkit.sim.cables import CableType, cable_catalogue
+from nailkit.cables import CableType, cable_catalogue
 from nailkit.sim.contacts import cable_contacts, mean_inclination_deg
 from nailkit.sim.gripper import fixture_spec, jaw_geom_ids
 from nailkit.sim.health import compile_spec, problems

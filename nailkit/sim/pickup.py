@@ -38,7 +38,7 @@ from nailkit.sim.cable import (
     check_cable_size,
     straight_cable_points_m,
 )
-from nailkit.sim.cables import CableType
+from nailkit.cables import CableType
 from nailkit.sim.contacts import cable_contacts, mean_inclination_deg
 from nailkit.sim.gripper import PAD_KINDS, GripperDrive, gripper_spec, jaw_geom_ids
 from nailkit.sim.health import compile_spec, problems

@@ -20,9 +20,9 @@ import numpy as np
 from nailkit.catalogue import build_entries, lookup, read_toml, shipped_dir
 from nailkit.errors import DesignError, SimulationError
 from nailkit.polyline import polyline_length, routing_directions
-from nailkit.sim.cables import CableType, load_cable
+from nailkit.cables import CableType, load_cable
 from nailkit.sim.camera import DepthNoise
-from nailkit.sim.slots import SlotType, load_slot, slot_catalogue
+from nailkit.slots import SlotType, load_slot, slot_catalogue
 from nailkit.units import mm_to_m
 
 NO_NOISE = "none"

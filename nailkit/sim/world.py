@@ -21,7 +21,7 @@ import mujoco
 import numpy as np
 
 from nailkit.errors import DesignError
-from nailkit.perception.camera_model import CameraModel
+from nailkit.camera_model import CameraModel
 from nailkit.perception.segmentation import CLAMP_MARKER_RGB
 from nailkit.polyline import polyline_length
 from nailkit.sim.cable import FlexSettings, add_flex_cable, flex_vertices
@@ -29,7 +29,8 @@ from nailkit.sim.camera import RgbdFrame, RgbdRenderer, add_camera, apply_noise,
 from nailkit.sim.health import compile_spec, ensure_healthy
 from nailkit.sim.scenario import Layout, Scenario, clamp_half_size_m
 from nailkit.sim.scene import PhysicsSettings, add_light, add_table, new_spec, rotation_z
-from nailkit.sim.slots import add_slot, load_slot
+from nailkit.sim.slots import add_slot
+from nailkit.slots import load_slot
 from nailkit.units import mm_to_m
 
 CLAMP_RGBA = (*CLAMP_MARKER_RGB, 1.0)
