@@ -30,7 +30,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
-from nailkit.perception.errors import PerceptionError  # noqa: E402
+from nailkit.errors import PerceptionError  # noqa: E402
 from nailkit.perception.evaluate import score_world  # noqa: E402
 from nailkit.perception.pipeline import perceive  # noqa: E402
 from nailkit.perception.segmentation import ColourContrastSegmenter  # noqa: E402

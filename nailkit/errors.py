@@ -52,3 +52,20 @@ class MissingExtraError(NailkitError, ImportError):
         super().__init__(
             f"{feature} needs the optional package {package!r}: pip install 'nailkit[{extra}]'"
         )
+
+
+class PerceptionError(NailkitError):
+    """The cable, its fixed end or a slot is not (fully) visible, so no task configuration is returned."""
+
+    def __init__(self, stage: str, reason: str):
+        self.stage = stage
+        self.reason = reason
+        super().__init__(f"perception ({stage}): {reason}")
+
+
+class PlanningError(NailkitError):
+    """No plan exists for this task configuration; the message names the quantities that rule it out."""
+
+
+class ExecutionError(NailkitError):
+    """A plan could not be executed (unreachable pose, lost grasp, time limit); the message says where."""

@@ -11,7 +11,7 @@ import pytest
 from nailkit.errors import DesignError, MissingExtraError
 from nailkit.perception.cable import CableSettings, touches_border
 from nailkit.camera_model import CameraModel, Intrinsics
-from nailkit.perception.errors import PerceptionError
+from nailkit.errors import PerceptionError
 from nailkit.perception.evaluate import score_world
 from nailkit.perception.pipeline import PerceptionSettings, perceive
 from nailkit.perception.plane import fit_table_plane

@@ -29,7 +29,7 @@ from scipy.spatial import cKDTree
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError
 from nailkit.camera_model import CameraModel
-from nailkit.perception.errors import PerceptionError
+from nailkit.errors import PerceptionError
 from nailkit.perception.plane import Plane
 from nailkit.polyline import polyline_length, segment_lengths
 from nailkit.units import m_to_mm

@@ -22,7 +22,7 @@ from scipy import ndimage
 
 from nailkit.perception.cable import CableEstimate, CableSettings, estimate_cable
 from nailkit.camera_model import CameraModel
-from nailkit.perception.errors import PerceptionError
+from nailkit.errors import PerceptionError
 from nailkit.perception.plane import Plane, fit_table_plane
 from nailkit.perception.segmentation import CLAMP_MARKER_RGB, ColourContrastSegmenter, Segmenter
 from nailkit.perception.slots import SlotSettings, detect_slots

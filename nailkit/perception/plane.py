@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nailkit.perception.errors import PerceptionError
+from nailkit.errors import PerceptionError
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ import numpy as np
 from scipy import ndimage
 
 from nailkit.camera_model import CameraModel
-from nailkit.perception.errors import PerceptionError
+from nailkit.errors import PerceptionError
 from nailkit.perception.plane import Plane
 from nailkit.perception.task_config import SlotEstimate
 from nailkit.units import m_to_mm
