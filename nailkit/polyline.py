@@ -29,3 +29,21 @@ def routing_directions(fixed_end_m, centres_m) -> np.ndarray:
     directions = points[ahead] - points[np.arange(k)]
     directions[:, 2] = 0.0
     return directions / np.linalg.norm(directions, axis=1, keepdims=True)
+
+
+def arc_lengths(points) -> np.ndarray:
+    """Cumulative arc length (N,) at each vertex of a polyline (N, D), starting at 0."""
+    return np.concatenate([[0.0], np.cumsum(segment_lengths(points))])
+
+
+def resample_uniform(points, step: float) -> np.ndarray:
+    """Points (M, D) equally spaced by arc length along a polyline (N, D), both ends kept.
+
+    The spacing is the largest that does not exceed ``step`` (M = ceil(length / step) + 1);
+    repeated vertices are harmless. A polyline of zero length gives its first point twice.
+    """
+    points = np.asarray(points, dtype=float)
+    arc = arc_lengths(points)
+    count = max(int(np.ceil(arc[-1] / step - 1e-9)), 1) + 1
+    targets = np.linspace(0.0, arc[-1], count)
+    return np.stack([np.interp(targets, arc, points[:, k]) for k in range(points.shape[1])], axis=1)
