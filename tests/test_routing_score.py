@@ -3,17 +3,20 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 
 import numpy as np
 import pytest
 from hypothesis import given, settings as hsettings, strategies as st
 
-from nailkit.errors import DesignError
+from nailkit.errors import DesignError, InputFileError
+from nailkit.files import json_safe
 from nailkit.polyline import arc_lengths, polyline_length, resample_uniform
+from nailkit.routing.record import DesignRef, TrialMetrics, TrialRecord, make_record, rescore
 from nailkit.routing.score import FOLDED, MISALIGNED, OTHER, ScoreSettings, TrialEvent, score, score_truth
 from nailkit.sim.scenario import Scenario
-from nailkit.sim.world import SlotTruth, build_world
+from nailkit.sim.world import SlotTruth, WorldTruth, build_world
 from nailkit.slots import load_slot
 from nailkit.units import mm_to_m
 
@@ -281,3 +284,61 @@ def test_score_is_invariant_to_moving_the_scene_in_the_table_plane(name, angle, 
     assert [s.inside_fraction for s in moved.slots] == pytest.approx([s.inside_fraction for s in base.slots], abs=1e-6)
     assert [s.lateral_offset_mm for s in moved.slots] == pytest.approx([s.lateral_offset_mm for s in base.slots], abs=1e-4)
     assert [f.arc_length_m for f in moved.folds] == pytest.approx([f.arc_length_m for f in base.folds], abs=1e-6)
+
+
+# --- the trial record -----------------------------------------------------------------------
+
+def hand_truth(cable) -> WorldTruth:
+    return WorldTruth(slots=SLOTS, centreline_m=np.asarray(cable), fixed_end_m=tuple(FIXED),
+                      cable_length_m=polyline_length(cable), cable_diameter_m=D)
+
+
+METRICS = TrialMetrics(n_grasps=1, peak_squeeze_N=4.2, peak_tension_N=math.nan, sim_time_s=12.0, wall_time_s=8.0)
+
+
+@pytest.mark.parametrize("case", ["routed", "hairpin", "missed", "event"])
+def test_record_json_round_trip_rescores_to_the_same_result(case, tmp_path):
+    event = TrialEvent("ik_unreachable", "insert_3", "residual 4 mm") if case == "event" else None
+    cable = SCENES["routed" if case == "event" else case]
+    record = make_record(seed=7, cable="usb-6mm", design=DesignRef("default", "ab" * 32), robot="ur10",
+                         truth=hand_truth(cable), metrics=METRICS, noise="l515", event=event)
+    path = tmp_path / "trial.json"
+    record.write(path)
+    values = json.loads(path.read_text())
+    for key in ("seed", "cable", "design", "robot", "strategy", "success", "failure_reason", "failure_detail",
+                "failure_primitive", "slots_routed", "n_grasps", "peak_squeeze_N", "peak_tension_N", "sim_time_s",
+                "wall_time_s", "real_time_factor", "per_slot", "final_centreline_m", "slots_truth", "schema_version"):
+        assert key in values, key
+    assert values["peak_tension_N"] is None and values["real_time_factor"] == 1.5  # NaN -> null
+    assert set(values["per_slot"][0]) >= {"inside_fraction", "lateral_offset_mm"}
+    assert set(values["slots_truth"][0]) >= {"centre_m", "axis", "length_m", "inner_width_m", "height_m", "floor_m"}
+    back = TrialRecord.read(path)
+    assert back.to_dict() == record.to_dict()
+    rescored = rescore(back)
+    assert (rescored.success, rescored.failure_reason, rescored.slots_routed) == \
+        (values["success"], values["failure_reason"], values["slots_routed"])
+    assert [s.inside_fraction for s in rescored.slots] == [p["inside_fraction"] for p in values["per_slot"]]
+    assert (None if rescored.failure is None else json_safe(rescored.failure.to_dict())) == values["failure_detail"]
+    expected = {"routed": None, "hairpin": FOLDED, "missed": MISALIGNED, "event": OTHER}[case]
+    assert values["failure_reason"] == expected
+    if case == "event":
+        assert values["failure_primitive"] == "insert_3" and values["failure_detail"]["kind"] == "ik_unreachable"
+
+
+def test_record_of_a_settled_world_and_bad_files(settled_world, tmp_path):
+    record = make_record(seed=3, cable="usb-6mm", design=DesignRef("default"), robot="floating",
+                         truth=settled_world.truth, metrics=METRICS)
+    assert record.failure_reason == MISALIGNED and record.failure_detail["evidence"]["slot"] == 1
+    assert rescore(TrialRecord.from_json(record.to_json())).failure_reason == MISALIGNED
+    values = record.to_dict()
+    with pytest.raises(InputFileError, match="schema_version"):
+        TrialRecord.from_dict({**values, "schema_version": 99})
+    with pytest.raises(InputFileError, match="slots_truth"):
+        TrialRecord.from_dict({k: v for k, v in values.items() if k != "slots_truth"})
+    with pytest.raises(InputFileError, match="failure_reason"):
+        TrialRecord.from_dict({**values, "failure_reason": "bad luck"})
+    with pytest.raises(InputFileError, match="not JSON"):
+        TrialRecord.from_json("{")
+    with pytest.raises(DesignError, match="robot"):
+        make_record(seed=3, cable="usb-6mm", design=DesignRef("default"), robot="scara",
+                    truth=settled_world.truth, metrics=METRICS)

@@ -1,0 +1,257 @@
+"""The record of one routing trial: what ran, how it scored, and the truth to re-score it.
+
+A :class:`TrialRecord` is what ``nailkit route --json`` prints and what the benchmark stores,
+one JSON object per trial (keys = the field names; see :meth:`TrialRecord.to_dict`). It
+carries the settled cable centreline, the slots' truth (with each base-plate top,
+``floor_m``), the executor's event and the scorer's settings, so that :func:`rescore`
+reproduces the score from the JSON alone, with no simulator and no catalogue. Lengths are
+SI (m) unless the key says otherwise (``_mm``, ``_N``, ``_s``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from nailkit.errors import DesignError, InputFileError
+from nailkit.files import atomic_write, json_safe
+from nailkit.routing.score import FAILURE_REASONS, Score, ScoreSettings, TrialEvent, score, slot_floor_m
+
+if TYPE_CHECKING:
+    from nailkit.sim.world import SlotTruth, WorldTruth
+
+SCHEMA_VERSION = 1
+"""Version of the record's JSON layout; bump it when a key changes meaning."""
+SINGLE_GRASP = "single-grasp"
+ROBOTS = ("ur10", "floating")
+
+
+@dataclass(frozen=True)
+class DesignRef:
+    """Which nail design ran."""
+
+    name: str
+    """Design name (the TOML's stem or its ``name``)."""
+    sha256: str | None = None
+    """Hash identifying the design's inputs (e.g. the export manifest's ``inputs_sha256``)."""
+
+
+@dataclass(frozen=True)
+class TrialMetrics:
+    """What the executor measured during a trial."""
+
+    n_grasps: int
+    """Number of grasps used."""
+    peak_squeeze_N: float
+    """Largest total jaw contact force on the cable, N (NaN if not measured)."""
+    peak_tension_N: float
+    """Largest cable tension, N (NaN if not measured)."""
+    sim_time_s: float
+    """Simulated time, s."""
+    wall_time_s: float
+    """Wall-clock time of the trial, s."""
+
+
+@dataclass(frozen=True, eq=False)
+class TrialRecord:
+    """One routing trial (the JSON keys are the field names, plus ``real_time_factor``)."""
+
+    seed: int
+    """Scenario seed."""
+    cable: str
+    """Cable catalogue name."""
+    cable_diameter_m: float
+    """Cable diameter D_c, m (the scorer's unit of fold distances)."""
+    design: DesignRef
+    """The nail design."""
+    robot: str
+    """"ur10" or "floating"."""
+    strategy: str
+    """Planner strategy, e.g. "single-grasp"."""
+    noise: str
+    """Depth-noise model of the scenario ("none", "l515", ...)."""
+    success: bool
+    """Every slot routed in order, no event."""
+    failure_reason: str | None
+    """None, "folded", "misaligned" or "other"."""
+    failure_detail: dict | None
+    """The failure's kind, one-line text and evidence (see :class:`~nailkit.routing.score.Failure`)."""
+    failure_primitive: str | None
+    """Primitive during which the failure happened, when known."""
+    slots_routed: int
+    """Slots routed in slot order."""
+    n_grasps: int
+    """Grasps used."""
+    peak_squeeze_N: float
+    """Peak jaw contact force on the cable, N."""
+    peak_tension_N: float
+    """Peak cable tension, N."""
+    sim_time_s: float
+    """Simulated time, s."""
+    wall_time_s: float
+    """Wall time, s."""
+    per_slot: tuple[dict, ...]
+    """Per slot: ``inside_fraction``, ``lateral_offset_mm``, ``arc_interval_m``, ``routed``."""
+    final_centreline_m: np.ndarray
+    """Settled cable centreline (N, 3) from the fixed end, world frame, m."""
+    fixed_end_m: tuple[float, float, float]
+    """Where the cable leaves the clamp, m."""
+    slots_truth: tuple["SlotTruth", ...]
+    """The slots as placed in the simulator, in routing order (JSON: the SlotTruth fields plus ``floor_m``)."""
+    slot_floors_m: tuple[float, ...]
+    """Top of each slot's base plate above the table, m (``floor_m`` in each ``slots_truth`` entry)."""
+    event: TrialEvent | None
+    """The executor's reason-C event, if any."""
+    score_settings: ScoreSettings
+    """Thresholds the trial was scored with."""
+    schema_version: int = SCHEMA_VERSION
+    """Layout version of the JSON."""
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated time over wall time (NaN if the wall time is 0)."""
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else math.nan
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (NaN becomes null)."""
+        out = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "design":
+                value = {"name": value.name, "sha256": value.sha256}
+            elif f.name == "final_centreline_m":
+                value = np.asarray(value, dtype=float).tolist()
+            elif f.name == "slots_truth":
+                value = [_slot_dict(s, floor) for s, floor in zip(value, self.slot_floors_m)]
+            elif f.name == "slot_floors_m":
+                continue
+            elif f.name in ("event", "score_settings"):
+                value = None if value is None else value.to_dict()
+            out[f.name] = value
+            if f.name == "wall_time_s":
+                out["real_time_factor"] = self.real_time_factor
+        return json_safe(out)
+
+    def to_json(self, indent: int | None = None) -> str:
+        return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
+
+    def write(self, path: str | Path) -> None:
+        """Write the JSON to ``path`` atomically."""
+        atomic_write(path, self.to_json(indent=1) + "\n")
+
+    @classmethod
+    def from_dict(cls, values: dict) -> "TrialRecord":
+        """The record of a dict made by :meth:`to_dict`; raises :class:`InputFileError` if malformed."""
+        from nailkit.sim.world import SlotTruth
+
+        version = values.get("schema_version")
+        if version != SCHEMA_VERSION:
+            raise InputFileError(f"trial record schema_version {version!r}: this nailkit reads version {SCHEMA_VERSION}")
+        try:
+            slots = [dict(s) for s in values["slots_truth"]]
+            kwargs = {f.name: values[f.name] for f in fields(cls) if f.name not in ("slot_floors_m",)}
+            kwargs.update(
+                design=DesignRef(**values["design"]),
+                per_slot=tuple(dict(p) for p in values["per_slot"]),
+                final_centreline_m=np.asarray(values["final_centreline_m"], dtype=float).reshape(-1, 3),
+                fixed_end_m=tuple(float(v) for v in values["fixed_end_m"]),
+                slots_truth=tuple(_slot_truth(SlotTruth, s) for s in slots),
+                slot_floors_m=tuple(float(s["floor_m"]) for s in slots),
+                event=None if values["event"] is None else TrialEvent.from_dict(values["event"]),
+                score_settings=ScoreSettings.from_dict(values["score_settings"]),
+                **{k: math.nan if values[k] is None else float(values[k])
+                   for k in ("peak_squeeze_N", "peak_tension_N", "sim_time_s", "wall_time_s")},
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputFileError(f"trial record: missing or malformed entry {exc}") from None
+        if kwargs["failure_reason"] not in (None, *FAILURE_REASONS):
+            raise InputFileError(f"trial record: failure_reason {kwargs['failure_reason']!r} is not null or one of "
+                                 f"{', '.join(FAILURE_REASONS)}")
+        return cls(**kwargs)
+
+    @classmethod
+    def from_json(cls, text: str) -> "TrialRecord":
+        try:
+            values = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise InputFileError(f"trial record: not JSON ({exc})") from None
+        if not isinstance(values, dict):
+            raise InputFileError("trial record: expected one JSON object")
+        return cls.from_dict(values)
+
+    @classmethod
+    def read(cls, path: str | Path) -> "TrialRecord":
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as exc:
+            raise InputFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
+        return cls.from_json(text)
+
+
+def _slot_dict(slot: "SlotTruth", floor_m: float) -> dict:
+    return {**asdict(slot), "floor_m": floor_m}
+
+
+def _slot_truth(cls, entry: dict) -> "SlotTruth":
+    values = {f.name: entry[f.name] for f in fields(cls)}
+    return cls(**{k: tuple(float(x) for x in v) if isinstance(v, list) else v for k, v in values.items()})
+
+
+def make_record(
+    *,
+    seed: int,
+    cable: str,
+    design: DesignRef,
+    robot: str,
+    truth: "WorldTruth",
+    metrics: TrialMetrics,
+    strategy: str = SINGLE_GRASP,
+    noise: str = "none",
+    event: TrialEvent | None = None,
+    failure_primitive: str | None = None,
+    settings: ScoreSettings | None = None,
+) -> TrialRecord:
+    """Score a finished trial and record it.
+
+    ``truth`` is the world's truth with the *final* centreline (e.g. ``dataclasses.replace(
+    world.truth, centreline_m=final_vertices)``); the slot floors come from the slot catalogue.
+    ``failure_primitive`` names the primitive to blame when the score has none of its own (an
+    event's primitive wins).
+    """
+    if robot not in ROBOTS:
+        raise DesignError("robot", robot, f"must be one of {', '.join(ROBOTS)}")
+    settings = (settings or ScoreSettings()).validate()
+    floors = tuple(slot_floor_m(s) for s in truth.slots)
+    result = score(truth.centreline_m, truth.slots, truth.cable_diameter_m, truth.fixed_end_m, floors, event, settings)
+    failure = result.failure
+    return TrialRecord(
+        seed=int(seed), cable=cable, cable_diameter_m=float(truth.cable_diameter_m), design=design, robot=robot,
+        strategy=strategy, noise=noise, success=result.success,
+        failure_reason=result.failure_reason,
+        failure_detail=None if failure is None else failure.to_dict(),
+        failure_primitive=None if failure is None else (failure.primitive or failure_primitive),
+        slots_routed=result.slots_routed, n_grasps=int(metrics.n_grasps),
+        peak_squeeze_N=float(metrics.peak_squeeze_N), peak_tension_N=float(metrics.peak_tension_N),
+        sim_time_s=float(metrics.sim_time_s), wall_time_s=float(metrics.wall_time_s),
+        per_slot=tuple(_slot_entry(s) for s in result.slots),
+        final_centreline_m=np.asarray(truth.centreline_m, dtype=float),
+        fixed_end_m=tuple(float(v) for v in truth.fixed_end_m),
+        slots_truth=tuple(truth.slots), slot_floors_m=floors, event=event, score_settings=settings,
+    )
+
+
+def _slot_entry(slot) -> dict:
+    return {"inside_fraction": slot.inside_fraction, "lateral_offset_mm": slot.lateral_offset_mm,
+            "arc_interval_m": None if slot.arc_interval_m is None else list(slot.arc_interval_m), "routed": slot.routed}
+
+
+def rescore(record: TrialRecord, settings: ScoreSettings | None = None) -> Score:
+    """Score a record again from its own truth (its recorded settings unless ``settings`` is given)."""
+    return score(record.final_centreline_m, record.slots_truth, record.cable_diameter_m, record.fixed_end_m,
+                 record.slot_floors_m, record.event, settings or record.score_settings)
