@@ -1,0 +1,265 @@
+"""Trial video from a fixed overview camera, and a top-view still of the final state.
+
+:func:`add_overview_camera` is a world part (``world_spec(..., parts=[add_overview_camera])``):
+a fixed camera in front of the table looking down at it obliquely (about 40 deg below the
+horizontal), seeing the whole workspace and the arm above it. :class:`VideoRecorder` is
+called from the stepping loop (``recorder.maybe_capture(model, data, label)`` every step or
+every control step): it renders a frame whenever ``1 / fps`` of simulated time has passed,
+draws ``label`` (the running primitive) and the simulated time on it, and writes:
+  ``.mp4``: H.264 through imageio-ffmpeg, streamed to disk (no frames kept in memory);
+  ``.gif``: Pillow, looping; frames are kept as palette images until the file is closed
+            (about 0.3 MB per 640 x 480 frame).
+At most :data:`MAX_VIDEO_FRAMES` frames are captured (later calls are counted, not drawn).
+The file is written to a temporary sibling and renamed on :meth:`VideoRecorder.close`, so
+an interrupted trial leaves no partial video. Rendering needs ``MUJOCO_GL=egl`` (or osmesa)
+set before mujoco is imported; each frame costs a CPU render (tens of ms at 640 x 480).
+
+:func:`write_top_view` draws the slots, the final cable centreline, the stretches credited
+to each slot and the folds from the trial's truth (PNG, PDF or SVG): it needs no simulator,
+so it can be made from a :class:`~nailkit.routing.record.TrialRecord` alone.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+
+from nailkit.camera_model import CameraModel, Intrinsics
+from nailkit.errors import DesignError, SimulationError
+from nailkit.files import atomic_path, check_folder
+from nailkit.polyline import arc_lengths
+from nailkit.sim.camera import add_camera
+
+if TYPE_CHECKING:
+    from nailkit.routing.score import Score
+    from nailkit.sim.world import SlotTruth
+
+OVERVIEW_CAMERA = "overview"
+VIDEO_FORMATS = (".mp4", ".gif")
+DEFAULT_FPS = 15.0
+"""Default video frame rate, frames per simulated second."""
+DEFAULT_SIZE_PX = (640, 480)
+"""Default video frame (width, height), px."""
+MAX_VIDEO_FRAMES = 1800
+"""Frame cap of one video: 2 min of simulated time at the default frame rate."""
+OVERVIEW_FOV_DEG = (60.0, 47.0)
+"""Horizontal and vertical field of view of the overview camera, deg."""
+
+
+def overview_camera(size_px: tuple[int, int] = DEFAULT_SIZE_PX, eye_m=(0.0, -0.85, 0.75),
+                    target_m=(0.0, 0.02, 0.05)) -> CameraModel:
+    """The overview camera: in front of the table (world -y), looking at the workspace obliquely."""
+    intrinsics = Intrinsics.from_fov(int(size_px[0]), int(size_px[1]), *OVERVIEW_FOV_DEG)
+    return CameraModel.looking_at(intrinsics, eye_m, target_m, up_hint=(0.0, 0.0, 1.0))
+
+
+def add_overview_camera(spec: mujoco.MjSpec, camera: CameraModel | None = None) -> mujoco.MjsCamera:
+    """Add the fixed overview camera (named :data:`OVERVIEW_CAMERA`) and make the offscreen buffer fit it."""
+    camera = camera or overview_camera()
+    k = camera.intrinsics
+    spec.visual.global_.offwidth = max(spec.visual.global_.offwidth, k.width)
+    spec.visual.global_.offheight = max(spec.visual.global_.offheight, k.height)
+    return add_camera(spec, camera, OVERVIEW_CAMERA)
+
+
+def video_format(path: str | Path) -> str:
+    """``.mp4`` or ``.gif`` from the file name; raises :class:`DesignError` for other names."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in VIDEO_FORMATS:
+        raise DesignError("video", str(path), f"must end in {' or '.join(VIDEO_FORMATS)}")
+    return suffix
+
+
+def draw_label(rgb: np.ndarray, text: str) -> np.ndarray:
+    """A copy of an RGB frame (H, W, 3) with ``text`` in white on a dark band at the top left."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    image = Image.fromarray(np.ascontiguousarray(rgb))
+    if text:
+        draw = ImageDraw.Draw(image)
+        font = ImageFont.load_default(size=max(12, image.height // 24))
+        left, top, right, bottom = draw.textbbox((8, 6), text, font=font)
+        draw.rectangle((left - 4, top - 3, right + 4, bottom + 3), fill=(20, 20, 20))
+        draw.text((8, 6), text, fill=(255, 255, 255), font=font)
+    return np.asarray(image)
+
+
+class _Discard(Exception):
+    """Unwinds the recorder's resources without writing the file."""
+
+
+class VideoRecorder:
+    """Frames of one camera at a fixed simulated frame rate, written as MP4 or GIF (use ``with``).
+
+    Leaving the ``with`` block normally writes the file; leaving it by an exception discards it.
+    """
+
+    def __init__(self, path: str | Path, model: mujoco.MjModel, fps: float = DEFAULT_FPS,
+                 camera_name: str = OVERVIEW_CAMERA, max_frames: int = MAX_VIDEO_FRAMES, show_time: bool = True):
+        self.format = video_format(path)
+        if not fps > 0:
+            raise DesignError("fps", fps, "must be > 0 frames per second")
+        if not (isinstance(max_frames, int) and 1 <= max_frames <= MAX_VIDEO_FRAMES):
+            raise DesignError("max_frames", max_frames, f"must be an integer in 1..{MAX_VIDEO_FRAMES}")
+        camera_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera_name)
+        if camera_id < 0:
+            raise DesignError("camera_name", camera_name, "no camera of that name in the model (add_overview_camera)")
+        width, height = (int(v) for v in model.cam_resolution[camera_id])
+        if width % 2 or height % 2:
+            raise DesignError("video size", (width, height), "must be even (H.264 needs it)")
+        self.path, self.fps, self.max_frames, self.show_time = check_folder(path), float(fps), max_frames, show_time
+        self.camera_name, self.size_px = camera_name, (width, height)
+        self.frames = 0
+        """Frames written so far."""
+        self.skipped = 0
+        """Capture times passed after the frame cap was reached."""
+        self._next_time = None
+        self._gif: list = []
+        self._stack = contextlib.ExitStack()
+        try:
+            self._renderer = mujoco.Renderer(model, height, width)
+        except (mujoco.FatalError, RuntimeError, ValueError) as exc:
+            raise SimulationError(f"offscreen rendering of {width} x {height} px is unavailable ({exc}); set "
+                                  "MUJOCO_GL=egl before mujoco is imported, and offwidth/offheight >= the size") from None
+        self._stack.callback(self._renderer.close)
+        self._writer = None
+        try:
+            self._tmp = self._stack.enter_context(atomic_path(self.path))
+            if self.format == ".mp4":
+                import imageio.v2 as imageio
+
+                self._writer = imageio.get_writer(self._tmp, format="FFMPEG", fps=self.fps, codec="libx264",
+                                                  pixelformat="yuv420p", quality=7, macro_block_size=2,
+                                                  ffmpeg_log_level="error")
+        except BaseException:
+            self.abort()
+            raise
+
+    @property
+    def truncated(self) -> bool:
+        """True if the frame cap cut the video short."""
+        return self.skipped > 0
+
+    def maybe_capture(self, model: mujoco.MjModel, data: mujoco.MjData, label: str = "") -> bool:
+        """Capture a frame if ``1 / fps`` of simulated time has passed since the last one; True if it did."""
+        if self._next_time is not None and data.time < self._next_time - 1e-9:
+            return False
+        self._next_time = data.time + 1.0 / self.fps
+        if self.frames >= self.max_frames:
+            self.skipped += 1
+            return False
+        self.capture(data, label)
+        return True
+
+    def capture(self, data: mujoco.MjData, label: str = "") -> None:
+        """Render the current state now and append it (counts against the frame cap)."""
+        self._renderer.update_scene(data, self.camera_name)
+        text = f"{label}   t = {data.time:.2f} s" if self.show_time else label
+        frame = draw_label(self._renderer.render(), text.strip())
+        if self._writer is not None:
+            self._writer.append_data(frame)
+        else:
+            from PIL import Image
+
+            self._gif.append(Image.fromarray(frame).quantize(colors=255))
+        self.frames += 1
+
+    def close(self) -> None:
+        """Finish the file and move it into place (raises if no frame was captured)."""
+        try:
+            if self.frames == 0:
+                raise SimulationError(f"{self.path}: no video frame was captured")
+            if self._writer is not None:
+                self._writer.close()
+                self._writer = None
+            else:
+                self._gif[0].save(self._tmp, format="GIF", save_all=True, append_images=self._gif[1:],
+                                  duration=int(round(1000 / self.fps)), loop=0)
+                self._gif = []
+        except BaseException:
+            self.abort()
+            raise
+        self._stack.close()
+
+    def abort(self) -> None:
+        """Discard the video (the target file is left as it was)."""
+        if self._writer is not None:
+            with contextlib.suppress(Exception):
+                self._writer.close()
+            self._writer = None
+        self._gif = []
+        with contextlib.suppress(_Discard):  # atomic_path removes the temporary file, the renderer closes
+            self._stack.__exit__(_Discard, _Discard(), None)
+
+    def __enter__(self) -> "VideoRecorder":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+
+
+def write_top_view(path: str | Path, slots: Sequence["SlotTruth"], centreline_m, fixed_end_m=None,
+                   result: "Score | None" = None, title: str = "") -> None:
+    """A top view (x right, y up, mm) of the slots' walls and the final centreline, saved to ``path``.
+
+    With ``result`` (the trial's score) each slot's credited stretch is drawn in green
+    (routed) or orange (too short), the folds as red crosses, and the outcome in the title.
+    """
+    from matplotlib.figure import Figure
+
+    from nailkit.routing.score import oriented_centreline
+    from nailkit.sim.validation_plot import figure_format
+
+    fmt = figure_format(path)
+    points = oriented_centreline(centreline_m, fixed_end_m) * 1e3
+    fig = Figure(figsize=(7.0, 5.6))
+    ax = fig.subplots()
+    for j, slot in enumerate(slots):
+        _draw_slot(ax, slot, j + 1)
+    ax.plot(points[:, 0], points[:, 1], "-", color="0.25", lw=1.6, label="cable centreline")
+    ax.plot(points[0, 0], points[0, 1], "s", color="tab:blue", label="fixed end")
+    if result is not None:
+        arc = arc_lengths(points / 1e3)
+        for s in result.slots:
+            if s.arc_interval_m is not None:
+                inside = (arc >= s.arc_interval_m[0]) & (arc <= s.arc_interval_m[1])
+                ends = [np.interp(a, arc, points[:, k]) for a in s.arc_interval_m for k in (0, 1)]
+                xy = np.vstack([ends[:2], points[inside, :2], ends[2:]])
+                ax.plot(xy[:, 0], xy[:, 1], "-", lw=3.5, color="tab:green" if s.routed else "tab:orange")
+        for fold in result.folds:
+            ax.plot(fold.point_m[0] * 1e3, fold.point_m[1] * 1e3, "x", color="tab:red", ms=10, mew=2)
+        outcome = "success" if result.success else f"{result.failure_reason}: {result.failure.text}"
+        title = f"{title}\n{outcome}" if title else outcome
+    ax.set_title(title, fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=fmt, dpi=120)
+
+
+def _draw_slot(ax, slot: "SlotTruth", number: int) -> None:
+    """A slot's outline and channel walls, labelled with its number."""
+    axis = np.array([slot.axis[0], slot.axis[1]], dtype=float)
+    axis /= np.linalg.norm(axis)
+    lateral = np.array([-axis[1], axis[0]])
+    centre = np.asarray(slot.centre_m[:2], dtype=float)
+    half = slot.length_m / 2
+    outline = np.array([centre + a * half * axis + b * slot.width_m / 2 * lateral
+                        for a, b in ((1, 1), (-1, 1), (-1, -1), (1, -1), (1, 1))]) * 1e3
+    ax.plot(outline[:, 0], outline[:, 1], "-", color="0.55", lw=0.9)
+    for side in (1, -1):  # the channel walls' inner faces
+        wall = np.array([centre + a * half * axis + side * slot.inner_width_m / 2 * lateral for a in (1, -1)]) * 1e3
+        ax.plot(wall[:, 0], wall[:, 1], "-", color="0.55", lw=0.9)
+    tip = (centre + (half + 0.012) * axis) * 1e3
+    ax.annotate(str(number), tip, fontsize=8, ha="center", va="center", color="0.3")
