@@ -327,7 +327,7 @@ def test_record_json_round_trip_rescores_to_the_same_result(case, tmp_path):
 
 def test_record_of_a_settled_world_and_bad_files(settled_world, tmp_path):
     record = make_record(seed=3, cable="usb-6mm", design=DesignRef("default"), robot="floating",
-                         truth=settled_world.truth, metrics=METRICS)
+                         truth=settled_world.truth, metrics=METRICS, noise="none")
     assert record.failure_reason == MISALIGNED and record.failure_detail["evidence"]["slot"] == 1
     assert rescore(TrialRecord.from_json(record.to_json())).failure_reason == MISALIGNED
     values = record.to_dict()
@@ -341,4 +341,4 @@ def test_record_of_a_settled_world_and_bad_files(settled_world, tmp_path):
         TrialRecord.from_json("{")
     with pytest.raises(DesignError, match="robot"):
         make_record(seed=3, cable="usb-6mm", design=DesignRef("default"), robot="scara",
-                    truth=settled_world.truth, metrics=METRICS)
+                    truth=settled_world.truth, metrics=METRICS, noise="none")

@@ -113,7 +113,7 @@ class VideoRecorder:
         if width % 2 or height % 2:
             raise DesignError("video size", (width, height), "must be even (H.264 needs it)")
         self.path, self.fps, self.max_frames, self.show_time = check_folder(path), float(fps), max_frames, show_time
-        self.camera_name, self.size_px = camera_name, (width, height)
+        self.camera_name, self.size_px, self._model = camera_name, (width, height), model
         self.frames = 0
         """Frames written so far."""
         self.skipped = 0
@@ -146,10 +146,19 @@ class VideoRecorder:
         return self.skipped > 0
 
     def maybe_capture(self, model: mujoco.MjModel, data: mujoco.MjData, label: str = "") -> bool:
-        """Capture a frame if ``1 / fps`` of simulated time has passed since the last one; True if it did."""
+        """Capture a frame if ``1 / fps`` of simulated time has passed since the last one; True if it did.
+
+        ``model`` must be the model the recorder was made for (the renderer is bound to it).
+        """
+        if model is not self._model:
+            raise DesignError("model", "another MjModel", "must be the model the recorder was made for")
         if self._next_time is not None and data.time < self._next_time - 1e-9:
             return False
-        self._next_time = data.time + 1.0 / self.fps
+        # keep the schedule (frames 1 / fps apart in simulated time), unless time jumped past it
+        step = 1.0 / self.fps
+        self._next_time = data.time + step if self._next_time is None else self._next_time + step
+        if self._next_time <= data.time:
+            self._next_time = data.time + step
         if self.frames >= self.max_frames:
             self.skipped += 1
             return False
