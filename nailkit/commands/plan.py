@@ -1,0 +1,98 @@
+"""``nailkit plan``: the single-grasp routing plan of a perceived task (JSON, URScript, top view)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from nailkit.errors import InputFileError
+from nailkit.units import m_to_mm, mm_to_m
+
+
+def add_arguments(parser) -> None:
+    from nailkit.planning.settings import PlannerSettings
+
+    parser.add_argument("--task", required=True, metavar="TASK.json",
+                        help="a 'nailkit perceive --json' output (its estimate is used) or an object with the estimate keys")
+    parser.add_argument("--design", metavar="D.toml", default="robotiq-2f140-default", help="nail design (default: %(default)s)")
+    parser.add_argument("--cable", metavar="NAME", help="cable catalogue name (default: the perceive output's scenario cable)")
+    parser.add_argument("--delta", type=float, metavar="MM",
+                        help=f"redundancy tolerance delta of the offsets, mm (default {m_to_mm(PlannerSettings().delta_m):g})")
+    parser.add_argument("--adjust-round", type=int, default=0, metavar="N",
+                        help="adjust rounds already executed before this task was perceived (default 0)")
+    parser.add_argument("--json", action="store_true", help="print the plan as one JSON object")
+    parser.add_argument("--urscript", metavar="FILE.script", help="write the plan as URScript (untested on hardware)")
+    parser.add_argument("--plot", metavar="FILE.png", help="write the top view: slots, circles, votes, G_j, paths")
+
+
+def read_task_file(path: str):
+    """(TaskConfig, cable name or None) of a task file; unreadable or malformed raises InputFileError."""
+    from nailkit.planning.inputs import task_from_document
+
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise InputFileError(f"--task {path}: cannot read: {exc.strerror or exc}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputFileError(f"--task {path}: malformed JSON: {exc}") from None
+    return task_from_document(data)
+
+
+def summary_text(plan) -> str:
+    pre, vote, hand = plan.preprocessing, plan.vote, plan.hand
+    lines = [f"plan {plan.schema}: design {plan.design}, cable {plan.cable}, {len(plan.g_m) - 1} slots",
+             f"  grasp N{vote.node_index} of candidates {list(vote.candidates)}, votes {dict(zip(vote.candidates, vote.votes))}",
+             f"  strokes: open {hand.open_stroke_mm:.2f} mm, slack {hand.slack_stroke_mm:.2f} mm "
+             f"(theta {hand.slack_theta_deg:.1f} deg), tight {hand.tight_stroke_mm:.3f} mm ({hand.tight_force_n:.1f} N)",
+             f"  R_g {m_to_mm(pre.r_g_m):.1f} mm, R_c " + ", ".join(f"{m_to_mm(r):.1f}" for r in pre.collision_radius_m) + " mm"]
+    if pre.clear:
+        lines.append("  preprocessing: every node is outside every collision circle")
+    else:
+        lines.append(f"  preprocessing: {len(pre.inside)} node(s) inside circles; {len(pre.adjustments)} adjust step(s) "
+                     f"(round {pre.adjust_round}), then perceive again and re-plan")
+    for a in pre.adjustments:
+        lines.append(f"    slot {a.slot}: closest N{a.closest_node}, grasp N{a.adjust_node}, move "
+                     f"({m_to_mm(a.translation_m[0]):.1f}, {m_to_mm(a.translation_m[1]):.1f}) mm")
+    names = " ".join(p.name for p in plan.routing.primitives)
+    lines.append(f"  routing: {names}; {len(plan.routing.waypoints)} waypoints, {plan.routing.duration_s:.1f} s")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    from dataclasses import replace
+
+    from nailkit.cables import load_cable
+    from nailkit.files import atomic_write, check_folder
+    from nailkit.geometry.design import load_design
+    from nailkit.planning.settings import PlannerSettings
+    from nailkit.planning.single_grasp import plan_single_grasp
+
+    plot = check_folder(args.plot) if args.plot else None
+    if plot is not None and plot.suffix.lower() != ".png":
+        raise InputFileError(f"--plot {args.plot}: the plot is a PNG file, name it *.png")
+    script = check_folder(args.urscript) if args.urscript else None
+    task, scenario_cable = read_task_file(args.task)
+    cable_name = args.cable or scenario_cable
+    if cable_name is None:
+        raise InputFileError(f"--task {args.task} names no cable (no scenario.cable): give --cable NAME")
+    design, cable = load_design(args.design), load_cable(cable_name)
+    settings = PlannerSettings() if args.delta is None else replace(PlannerSettings(), delta_m=mm_to_m(args.delta))
+    plan = plan_single_grasp(task, design, cable, settings, adjust_round=args.adjust_round)
+    if script is not None:
+        from nailkit.planning.urscript import plan_urscript
+
+        atomic_write(script, plan_urscript(plan, design))
+    if plot is not None:
+        from nailkit.planning.plot import write_plan_plot
+
+        write_plan_plot(plot, plan, task)
+    if args.json:
+        print(plan.to_json())
+    else:
+        print(summary_text(plan))
+        for flag, path in (("urscript", script), ("plot", plot)):
+            if path is not None:
+                print(f"  {flag}: {path}")
+    return 0

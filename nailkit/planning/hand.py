@@ -1,0 +1,136 @@
+"""What the planner needs of the hand for one design and cable: sizes, footprint radius, strokes.
+
+Sizes (m) from the design, strokes (mm, the model's jaw-plane separation d) from
+:mod:`nailkit.model` for this design and cable, never constants:
+
+* **open** (approach and release): the nail tips clear the cable by ``jaw_clearance_mm`` on
+  each side, d = 2 R_i + D_c + 2 clearance (model mode ``release``: d > 2 R_i);
+* **slack** (grasp, offset, guide): the stroke of the contact angle theta = asin(mu) + margin
+  (:func:`~nailkit.model.contact.stroke_for_angle_mm`), so sin(theta) > mu, clipped inside
+  the slack window (D_c, 2 R_i) by ``slack_window_margin`` of its width at each end;
+* **tight** (insert): below D_c by the Hertz compression (:mod:`nailkit.model.tight`) of the
+  squeeze ``tight_safety_factor`` x N_p (N_p = m g / (2 mu), m the cable from the fixed end to
+  the grasp), held inside the gripper's force range [force_min_n, force_max_n].
+
+R_g, the radius of the gripper's outer profile seen from above (the paper's collision-circle
+term), is the radius of the smallest circle about the TCP containing the top-view footprint of
+the open jaws: along the closing direction each side reaches d_open / 2 + mount thickness + pad
+thickness (jaw plane, mount plate, fingertip pad of the gripper profile), along the cable half
+the larger of the nail span and the pad width; R_g = hypot of the two. The nails themselves lie
+inside (their tips reach R_i inward from each jaw plane).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from nailkit.errors import PlanningError
+from nailkit.model.contact import stroke_for_angle_mm
+from nailkit.model.force import cable_weight_n, parallel_force_n
+from nailkit.model.grasp import SLACK, grasp_state
+from nailkit.model.tight import MAX_RELATIVE_COMPRESSION, TightModel, compression_mm
+from nailkit.units import m_to_mm, mm_to_m
+
+
+@dataclass(frozen=True)
+class HandParameters:
+    """The hand's figures one plan uses."""
+
+    w_g_m: float
+    """Nail-set width along the cable (the 2+1 span 3 w + 2 c), m."""
+    h_g_m: float
+    """Nail height R_i + t_tip: the nail tips lie this far below the TCP, m."""
+    r_g_m: float
+    """Radius of the gripper's top-view footprint about the TCP with the jaws open, m."""
+    open_stroke_mm: float
+    """Stroke of the open jaws on approach and release (model mode release), mm."""
+    slack_stroke_mm: float
+    """Slack-mode stroke, inside (D_c, 2 R_i), mm."""
+    slack_theta_deg: float
+    """Contact angle of the slack stroke, degrees."""
+    tight_stroke_mm: float
+    """Tight-mode stroke, below D_c, mm."""
+    tight_force_n: float
+    """Model squeeze force per side at the tight stroke, N (within the gripper's force range)."""
+    cable_diameter_mm: float
+    """D_c of the catalogue cable the strokes are sized for, mm."""
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "HandParameters":
+        return cls(**{k: float(v) for k, v in data.items()})
+
+
+def open_stroke_mm(design, cable_diameter_mm: float, jaw_clearance_mm: float) -> float:
+    """d_open = 2 R_i + D_c + 2 clearance; raises when it exceeds the design's usable stroke."""
+    stroke = 2 * design.inner_radius_mm + cable_diameter_mm + 2 * jaw_clearance_mm
+    if stroke > design.max_stroke_mm:
+        raise PlanningError(
+            f"open stroke 2 R_i + D_c + 2 x jaw clearance = {stroke:g} mm exceeds the usable stroke "
+            f"{design.max_stroke_mm:g} mm of design {design.name}"
+        )
+    return stroke
+
+
+def footprint_radius_mm(design, stroke_mm: float) -> float:
+    """R_g (mm): circle about the TCP containing jaws, mounts and pads at this stroke (module docstring)."""
+    gripper = design.gripper
+    across = stroke_mm / 2 + design.mount_thickness_mm + gripper.pad_thickness_mm
+    along = max(design.span_mm, gripper.pad_width_mm) / 2
+    return math.hypot(across, along)
+
+
+def slack_stroke_mm(inner_radius_mm: float, cable_diameter_mm: float, settings) -> tuple[float, float]:
+    """(stroke mm, theta deg) of the slack grasp: theta = asin(mu) + margin, clipped inside the window."""
+    theta = math.degrees(math.asin(min(settings.mu, 1.0))) + settings.slack_angle_margin_deg
+    stroke = float(stroke_for_angle_mm(inner_radius_mm, cable_diameter_mm, min(theta, 90.0)))
+    width = 2 * inner_radius_mm - cable_diameter_mm
+    low = cable_diameter_mm + settings.slack_window_margin * width
+    high = 2 * inner_radius_mm - settings.slack_window_margin * width
+    stroke = min(max(stroke, low), high)
+    state = grasp_state(stroke, inner_radius_mm, cable_diameter_mm, mu=settings.mu)
+    if int(state.mode_code) != SLACK:
+        raise PlanningError(f"slack stroke {stroke:g} mm is outside the slack window [{cable_diameter_mm:g}, {2 * inner_radius_mm:g}] mm")
+    return stroke, float(state.theta_deg)
+
+
+def tight_stroke_mm(design, cable, lifted_length_m: float, settings) -> tuple[float, float]:
+    """(stroke mm, squeeze N) of the tight grasp (module docstring)."""
+    gripper = design.gripper
+    weight = cable_weight_n(linear_density_g_per_m=cable.linear_density_g_per_m,
+                            lifted_length_mm=m_to_mm(max(lifted_length_m, 1e-3)))
+    wanted = settings.tight_safety_factor * float(parallel_force_n(weight, settings.mu))
+    force = min(max(wanted, gripper.force_min_n), gripper.force_max_n)
+    model = TightModel.for_cable(cable, design.span_mm, gripper.force_max_n)
+    squeeze = float(compression_mm(force / model.gripped_length_mm, cable.diameter_mm,
+                                   cable.youngs_modulus_mpa, cable.poisson))
+    squeeze = min(squeeze, MAX_RELATIVE_COMPRESSION * cable.diameter_mm)
+    stroke = cable.diameter_mm - squeeze
+    achieved, _ = model.squeeze_force_n(stroke, cable.diameter_mm)
+    return stroke, float(achieved)
+
+
+def hand_parameters(design, cable, lifted_length_m: float, settings) -> HandParameters:
+    """The :class:`HandParameters` of ``design`` holding ``cable`` (a catalogue :class:`~nailkit.cables.CableType`)."""
+    d_c, r_i = cable.diameter_mm, design.inner_radius_mm
+    if not d_c < 2 * r_i:
+        raise PlanningError(
+            f"cable {cable.name} (D_c = {d_c:g} mm) does not fit the nails' cradle: needs D_c < 2 R_i = {2 * r_i:g} mm"
+        )
+    opened = open_stroke_mm(design, d_c, settings.jaw_clearance_mm)
+    slack, theta = slack_stroke_mm(r_i, d_c, settings)
+    tight, force = tight_stroke_mm(design, cable, lifted_length_m, settings)
+    return HandParameters(
+        w_g_m=mm_to_m(design.span_mm),
+        h_g_m=mm_to_m(r_i + design.tip_thickness_mm),
+        r_g_m=mm_to_m(footprint_radius_mm(design, opened)),
+        open_stroke_mm=opened,
+        slack_stroke_mm=slack,
+        slack_theta_deg=theta,
+        tight_stroke_mm=tight,
+        tight_force_n=force,
+        cable_diameter_mm=d_c,
+    )

@@ -1,0 +1,65 @@
+"""The planner's input: a perception task configuration, read and checked.
+
+A task file is either a ``nailkit perceive --json`` document (its ``estimate`` is used; its
+``scenario.cable`` names the routed cable type) or an object with the ``estimate`` keys alone.
+"""
+
+from __future__ import annotations
+
+import math
+
+from nailkit.errors import InputFileError, PlanningError
+from nailkit.perception.task_config import TaskConfig
+from nailkit.units import m_to_mm
+
+
+def task_from_document(data) -> tuple[TaskConfig, str | None]:
+    """(task, cable name or None) from a parsed task file; malformed input raises :class:`InputFileError`."""
+    if not isinstance(data, dict):
+        raise InputFileError("task configuration: expected a JSON object")
+    estimate = data.get("estimate", data)
+    if not isinstance(estimate, dict):
+        raise InputFileError("task configuration: 'estimate' must be an object")
+    scenario = data.get("scenario")
+    cable = scenario.get("cable") if isinstance(scenario, dict) else None
+    return check_task(TaskConfig.from_dict(estimate)), cable
+
+
+def _finite(name: str, values) -> None:
+    for value in values:
+        if not math.isfinite(value):
+            raise InputFileError(f"task configuration: {name} holds a non-finite value {value!r}")
+
+
+def check_task(task: TaskConfig) -> TaskConfig:
+    """Raise on a task no plan can be made from (non-finite numbers, < 2 nodes, no slot); return it."""
+    if not task.slots:
+        raise PlanningError("task configuration has zero slots: nothing to route")
+    if len(task.nodes) < 2:
+        raise PlanningError(f"task configuration has {len(task.nodes)} cable node(s): the planner needs at least 2")
+    if len(task.directions) != len(task.nodes):
+        raise InputFileError(f"task configuration: {len(task.directions)} directions for {len(task.nodes)} nodes")
+    _finite("nodes", (x for n in task.nodes for x in n))
+    _finite("directions", (x for v in task.directions for x in v))
+    _finite("fixed_end_m", task.fixed_end_m)
+    _finite("cable_length_m / cable_diameter_m / table_offset_m",
+            (task.cable_length_m, task.cable_diameter_m, task.table_offset_m))
+    for j, slot in enumerate(task.slots, start=1):
+        _finite(f"slot {j}", (*slot.centre_m, *slot.axis, slot.length_m, slot.width_m, slot.height_m))
+        if not (slot.length_m > 0 and slot.width_m > 0 and slot.height_m > 0):
+            raise InputFileError(f"task configuration: slot {j} needs positive length, width and height")
+        if math.hypot(slot.axis[0], slot.axis[1]) == 0:
+            raise InputFileError(f"task configuration: slot {j} axis {slot.axis} has no horizontal direction")
+    if not task.cable_length_m > 0:
+        raise InputFileError(f"task configuration: cable_length_m = {task.cable_length_m} must be > 0")
+    return task
+
+
+def check_cable_fits(task: TaskConfig, cable_diameter_m: float) -> None:
+    """Raise :class:`PlanningError` when the cable is wider than a slot channel whose width was seen."""
+    for j, slot in enumerate(task.slots, start=1):
+        if slot.inner_width_m is not None and cable_diameter_m > slot.inner_width_m:
+            raise PlanningError(
+                f"cable diameter {m_to_mm(cable_diameter_m):.1f} mm is wider than slot {j}'s channel "
+                f"{m_to_mm(slot.inner_width_m):.1f} mm"
+            )

@@ -1,0 +1,197 @@
+"""The Plan: everything an executor needs, as data with a JSON round trip.
+
+A plan holds the adjust steps (each a grasp / adjust / release sequence) and the routing
+sequence (grasp, then offset, guide, insert per slot, then release). Each sequence is its
+primitives plus timed waypoints (t_s, TCP position_m (3,), yaw_rad, stroke_mm, primitive
+index); linear interpolation between consecutive waypoints is the intended motion. How to run
+it: while ``adjustments`` is non-empty, execute them, perceive again and re-plan with
+``adjust_round + 1``; otherwise execute ``routing``. Geometry is in the world frame = robot
+base frame (m, z up, table top z = 0), conventions in :mod:`nailkit.planning.primitives`.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+from nailkit.errors import InputFileError
+from nailkit.planning.hand import HandParameters
+from nailkit.planning.preprocess import Adjustment, Preprocessing
+from nailkit.planning.primitives import Waypoints, primitive_from_dict, primitive_to_dict
+from nailkit.planning.settings import PlannerSettings
+from nailkit.planning.voting import VoteTable
+
+PLAN_SCHEMA = "nailkit.plan/1"
+"""Schema name and version of the plan JSON."""
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Sequence:
+    """Primitives executed in one go, with their timed waypoints."""
+
+    primitives: tuple
+    """Typed primitives (:mod:`nailkit.planning.primitives`), in order."""
+    waypoints: Waypoints
+    """Timed waypoints of the whole sequence."""
+
+    @property
+    def duration_s(self) -> float:
+        return self.waypoints.t_s[-1] if len(self.waypoints) else 0.0
+
+    def primitive_records(self) -> list[dict]:
+        """Per primitive: name, slot, mode, stroke_mm, parameters, its waypoints and duration_s."""
+        w = self.waypoints
+        records, t_end = [], 0.0
+        for index, primitive in enumerate(self.primitives):
+            rows = [n for n, p in enumerate(w.primitive) if p == index]
+            t_last = w.t_s[rows[-1]] if rows else t_end
+            records.append({
+                **primitive_to_dict(primitive),
+                "waypoints_m": [list(w.position_m[n]) for n in rows],
+                "waypoint_range": [rows[0], rows[-1]] if rows else None,
+                "duration_s": t_last - t_end,
+            })
+            t_end = t_last
+        return records
+
+    def to_dict(self) -> dict:
+        w = self.waypoints
+        return {
+            "primitives": self.primitive_records(),
+            "waypoints": {"t_s": list(w.t_s), "position_m": [list(p) for p in w.position_m], "yaw_rad": list(w.yaw_rad),
+                          "stroke_mm": list(w.stroke_mm), "primitive": list(w.primitive)},
+            "duration_s": self.duration_s,
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "Sequence":
+        w = data["waypoints"]
+        return cls(
+            primitives=tuple(primitive_from_dict(p) for p in data["primitives"]),
+            waypoints=Waypoints(
+                t_s=tuple(float(t) for t in w["t_s"]), position_m=tuple(tuple(float(x) for x in p) for p in w["position_m"]),
+                yaw_rad=tuple(float(y) for y in w["yaw_rad"]), stroke_mm=tuple(float(s) for s in w["stroke_mm"]),
+                primitive=tuple(int(i) for i in w["primitive"]),
+            ),
+        )
+
+
+@dataclass(frozen=True)
+class Plan:
+    """One single-grasp routing plan (see the module docstring for how to execute it)."""
+
+    design: str
+    """Nail design name."""
+    cable: str
+    """Cable catalogue name the strokes are sized for."""
+    settings: PlannerSettings
+    """Settings the plan was made with."""
+    hand: HandParameters
+    """w_g, h_g, R_g and the open / slack / tight strokes."""
+    preprocessing: Preprocessing
+    """Collision circles, adjust steps, the nodes still inside."""
+    adjust_steps: tuple[Sequence, ...]
+    """One sequence per adjustment, same order."""
+    vote: VoteTable
+    """The grasp-point vote."""
+    w_s_m: tuple[float, ...]
+    """Slot extent along its axis per slot (the paper's slot width w_s), m."""
+    h_s_m: tuple[float, ...]
+    """Slot height per slot, m."""
+    g_m: tuple[Vec3, ...]
+    """G_0 (the fixed end), G_1..G_K: the paper's guide targets S_j + d^v_Sj + d^h_Sj, m."""
+    arc_centre_m: tuple[Vec3, ...]
+    """Insert arc centre C_j per slot: the fixed end, then S_(j-1) + d^h_S(j-1), m."""
+    tcp_above_g_m: float
+    """The TCP stands this far above a G point (h_g / 2: the middle of the nails is at G), m."""
+    table_height_m: float
+    """Table top height the plan used, m."""
+    routing: Sequence
+    """Grasp, offset / guide / insert per slot, release."""
+    schema: str = PLAN_SCHEMA
+    """Schema name and version."""
+
+    @property
+    def clear(self) -> bool:
+        return self.preprocessing.clear
+
+    def to_dict(self) -> dict:
+        pre = self.preprocessing
+        hand = self.hand
+        return {
+            "schema": self.schema,
+            "design": self.design,
+            "cable": self.cable,
+            "next": "adjust" if pre.adjustments else "route",
+            "grasp": self.vote.to_dict(),
+            "preprocessing": {
+                "collision_radius_m": list(pre.collision_radius_m),
+                "r_s_m": list(pre.r_s_m),
+                "r_g_m": pre.r_g_m,
+                "adjust_round": pre.adjust_round,
+                "adjustments": [
+                    {"slot": a.slot, "closest_node": a.closest_node, "adjust_node": a.adjust_node,
+                     "vector_m": list(a.vector_m), "translation_m": list(a.translation_m), **steps.to_dict()}
+                    for a, steps in zip(pre.adjustments, self.adjust_steps)
+                ],
+                "inside": [list(p) for p in pre.inside],
+                "clear": pre.clear,
+            },
+            "offsets": {"w_g_m": hand.w_g_m, "h_g_m": hand.h_g_m, "delta_m": self.settings.delta_m,
+                        "w_s_m": list(self.w_s_m), "h_s_m": list(self.h_s_m)},
+            "G_m": [list(g) for g in self.g_m],
+            "arc_centre_m": [list(c) for c in self.arc_centre_m],
+            "tcp_above_g_m": self.tcp_above_g_m,
+            "table_height_m": self.table_height_m,
+            "strokes_mm": {"open": hand.open_stroke_mm, "slack": hand.slack_stroke_mm, "tight": hand.tight_stroke_mm},
+            "hand": hand.to_dict(),
+            "settings": self.settings.to_dict(),
+            **self.routing.to_dict(),
+        }
+
+    def to_json(self, indent: int | None = None) -> str:
+        return json.dumps(self.to_dict(), indent=indent)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "Plan":
+        """Inverse of :meth:`to_dict`; malformed input raises :class:`InputFileError`."""
+        try:
+            if data["schema"] != PLAN_SCHEMA:
+                raise InputFileError(f"plan: schema {data['schema']!r} is not {PLAN_SCHEMA!r}")
+            pre = data["preprocessing"]
+            adjustments = tuple(
+                Adjustment(slot=int(a["slot"]), closest_node=int(a["closest_node"]), adjust_node=int(a["adjust_node"]),
+                           vector_m=tuple(a["vector_m"]), translation_m=tuple(a["translation_m"]))
+                for a in pre["adjustments"]
+            )
+            return cls(
+                design=data["design"], cable=data["cable"],
+                settings=PlannerSettings.from_dict(data["settings"]),
+                hand=HandParameters.from_dict(data["hand"]),
+                preprocessing=Preprocessing(
+                    r_s_m=tuple(pre["r_s_m"]), r_g_m=float(pre["r_g_m"]), collision_radius_m=tuple(pre["collision_radius_m"]),
+                    adjustments=adjustments, inside=tuple(tuple(p) for p in pre["inside"]),
+                    adjust_round=int(pre["adjust_round"]),
+                ),
+                adjust_steps=tuple(Sequence.from_dict(a) for a in pre["adjustments"]),
+                vote=VoteTable.from_dict(data["grasp"]),
+                w_s_m=tuple(data["offsets"]["w_s_m"]), h_s_m=tuple(data["offsets"]["h_s_m"]),
+                g_m=tuple(tuple(g) for g in data["G_m"]),
+                arc_centre_m=tuple(tuple(c) for c in data["arc_centre_m"]),
+                tcp_above_g_m=float(data["tcp_above_g_m"]),
+                table_height_m=float(data["table_height_m"]),
+                routing=Sequence.from_dict(data),
+                schema=data["schema"],
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputFileError(f"plan: missing or malformed field {exc}") from None
+
+    @classmethod
+    def from_json(cls, text: str) -> "Plan":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise InputFileError(f"plan: malformed JSON: {exc}") from None
+        return cls.from_dict(data)

@@ -1,0 +1,135 @@
+"""Cable preprocessing (paper, "Cable Preprocessing"): collision circles and adjust steps.
+
+In the table plane (distances ignore z). Around each slot centre S_j a circle of radius
+R_c = R_s + R_g, R_s the slot's maximum radius (half the diagonal of its length x outer width
+footprint), R_g the gripper's footprint radius (:mod:`nailkit.planning.hand`). For each slot
+with a node inside its circle: N_i the node closest to S_j, V_a the vector from S_j towards
+N_i of length R_c, N_k the node outside every circle nearest to N_i along the chain (a tie
+goes toward the free end, which is loose), and the translation T = (S_j + V_a) - N_i. The
+adjust step grasps N_k, moves it by T in the table plane and releases; by the paper's
+motion-coherence assumption the nodes near N_k, N_i among them, move with it. Node indices are
+1-based.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nailkit.errors import PlanningError
+
+
+def slot_radius_m(length_m: float, width_m: float) -> float:
+    """R_s: half the diagonal of the slot footprint, m."""
+    return 0.5 * float(np.hypot(length_m, width_m))
+
+
+def planar_distances(points_m, centres_m) -> np.ndarray:
+    """Table-plane distances (P, K) from each point to each centre."""
+    p = np.asarray(points_m, dtype=float)[:, None, :2]
+    c = np.asarray(centres_m, dtype=float)[None, :, :2]
+    return np.linalg.norm(p - c, axis=2)
+
+
+@dataclass(frozen=True)
+class Adjustment:
+    """One adjust step: grasp N_k, translate by T in the table plane, release."""
+
+    slot: int
+    """Slot j whose circle N_i violates, 1-based."""
+    closest_node: int
+    """N_i, the node closest to S_j, 1-based."""
+    adjust_node: int
+    """N_k, the node grasped and moved, 1-based."""
+    vector_m: tuple[float, float, float]
+    """V_a: from S_j towards N_i, length R_c, m."""
+    translation_m: tuple[float, float, float]
+    """T = (S_j + V_a) - N_i (z = 0), m."""
+
+
+def adjust_node(inside_any: np.ndarray, closest: int) -> int | None:
+    """0-based index of the node outside every circle nearest along the chain to ``closest``."""
+    outside = np.flatnonzero(~inside_any)
+    if outside.size == 0:
+        return None
+    steps = np.abs(outside - closest)
+    best = outside[steps == steps.min()]
+    return int(best.max())  # toward the free end on a tie
+
+
+def plan_adjustments(nodes_m, centres_m, axes, collision_radii_m) -> tuple[Adjustment, ...]:
+    """One :class:`Adjustment` per slot whose circle holds a node; () when the cable is clear.
+
+    A node exactly on S_j is moved across the slot axis (V_a perpendicular to O_j).
+    """
+    nodes = np.asarray(nodes_m, dtype=float)
+    axes = np.asarray(axes, dtype=float)
+    centres = np.asarray(centres_m, dtype=float)
+    radii = np.asarray(collision_radii_m, dtype=float)
+    distances = planar_distances(nodes, centres)
+    inside = distances < radii[None, :]
+    inside_any = inside.any(axis=1)
+    steps = []
+    for j in np.flatnonzero(inside.any(axis=0)):
+        i = int(np.argmin(distances[:, j]))
+        k = adjust_node(inside_any, i)
+        if k is None:
+            raise PlanningError(f"every node lies inside a collision circle (slot {j + 1}: R_c = {radii[j]:.4f} m): no node to adjust by")
+        offset = nodes[i, :2] - centres[j, :2]
+        norm = float(np.linalg.norm(offset))
+        if norm == 0.0:
+            across = np.array([-axes[j, 1], axes[j, 0]])
+            direction = across / np.linalg.norm(across)
+        else:
+            direction = offset / norm
+        vector = np.array([*(radii[j] * direction), 0.0])
+        translation = np.array([*(centres[j, :2] + vector[:2] - nodes[i, :2]), 0.0])
+        steps.append(Adjustment(
+            slot=int(j) + 1, closest_node=i + 1, adjust_node=k + 1,
+            vector_m=tuple(vector.tolist()), translation_m=tuple(translation.tolist()),
+        ))
+    return tuple(steps)
+
+
+def nodes_inside(nodes_m, centres_m, collision_radii_m) -> tuple[tuple[int, int], ...]:
+    """(slot, node) pairs, 1-based, of every node inside a collision circle."""
+    inside = planar_distances(nodes_m, centres_m) < np.asarray(collision_radii_m, dtype=float)[None, :]
+    return tuple((int(j) + 1, int(i) + 1) for i, j in zip(*np.nonzero(inside)))
+
+
+@dataclass(frozen=True)
+class Preprocessing:
+    """Collision circles and the adjust steps of one planning round."""
+
+    r_s_m: tuple[float, ...]
+    """R_s per slot, m."""
+    r_g_m: float
+    """R_g, the gripper footprint radius, m."""
+    collision_radius_m: tuple[float, ...]
+    """R_c = R_s + R_g per slot, m."""
+    adjustments: tuple[Adjustment, ...]
+    """Adjust steps to execute before routing (empty when clear or out of rounds)."""
+    inside: tuple[tuple[int, int], ...]
+    """(slot, node) pairs, 1-based, of the nodes inside a circle in this task."""
+    adjust_round: int
+    """Adjust rounds already executed before this task was perceived."""
+
+    @property
+    def clear(self) -> bool:
+        """True when every node lies outside every collision circle."""
+        return not self.inside
+
+
+def preprocess(task, r_g_m: float, adjust_round: int, max_rounds: int) -> Preprocessing:
+    """Circles and adjust steps of ``task`` (a :class:`~nailkit.perception.task_config.TaskConfig`).
+
+    From round ``max_rounds`` on no adjust step is emitted; what remains is in ``inside``.
+    """
+    r_s = tuple(slot_radius_m(s.length_m, s.width_m) for s in task.slots)
+    radii = tuple(r + r_g_m for r in r_s)
+    nodes, centres = task.node_array, task.slot_centres
+    inside = nodes_inside(nodes, centres, radii)
+    steps = plan_adjustments(nodes, centres, task.slot_axes, radii) if inside and adjust_round < max_rounds else ()
+    return Preprocessing(r_s_m=r_s, r_g_m=r_g_m, collision_radius_m=radii, adjustments=steps,
+                         inside=inside, adjust_round=adjust_round)

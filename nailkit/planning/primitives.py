@@ -1,0 +1,270 @@
+"""The motion primitives as typed, parameterised data, and their timed waypoints.
+
+World frame = robot base frame (m, z up, table top z = 0); the TCP, yaw and stroke follow the
+routing conventions (ARCHITECTURE / COMMON): yaw is the angle about z of tool y (along the
+grasped cable), stroke the jaw-plane separation d in mm. Each primitive lists its *targets*
+from the tool state it starts in: (position, yaw, stroke, speed class). :func:`timed_waypoints`
+turns a primitive sequence into waypoints whose linear interpolation is the intended motion:
+straight segments are exact, the insert arc is sampled every ``arc_step_deg``. A segment lasts
+max(|dp| / v, |d yaw| / yaw rate, |d stroke| / gripper speed), v the speed of its class
+(``travel``, ``approach``, ``insert``: the insert arc runs at the constant v_insert).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import ClassVar, NamedTuple
+
+import numpy as np
+
+from nailkit.errors import InputFileError
+
+Vec3 = tuple[float, float, float]
+TRAVEL, APPROACH, INSERT = "travel", "approach", "insert"
+
+
+class ToolState(NamedTuple):
+    """Where a primitive starts: TCP position (3,) m, yaw rad, stroke mm."""
+
+    position: np.ndarray
+    yaw: float
+    stroke: float
+
+
+Target = tuple[np.ndarray, float, float, str]
+
+
+def _up(point, z: float) -> np.ndarray:
+    """``point`` with its height set to z."""
+    return np.array([point[0], point[1], z], dtype=float)
+
+
+class _Primitive:
+    """Shared (de)serialisation: every field is a parameter; ``name`` and ``mode`` are class data."""
+
+    name: ClassVar[str]
+    mode: ClassVar[str]
+
+    def parameters(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("slot", "stroke_mm")}
+
+    def targets(self, start: ToolState | None) -> list[Target]:
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class Grasp(_Primitive):
+    """Approach above the node with the jaws open, tips down to the table, close to slack, lift."""
+
+    name: ClassVar[str] = "grasp"
+    mode: ClassVar[str] = "slack"
+    slot: int | None
+    """Slot this grasp serves (an adjust step's slot), or None for the routing grasp."""
+    stroke_mm: float
+    """Slack stroke closed to, mm."""
+    node: int
+    """Grasped node, 1-based."""
+    position_m: Vec3
+    """TCP at the grasp: over the node, nail tips on the table (height table + h_g), m."""
+    yaw_rad: float
+    """Gripper yaw: the node's cable direction, rad."""
+    open_stroke_mm: float
+    """Stroke while approaching, mm."""
+    approach_height_m: float
+    """Start height above ``position_m``, m."""
+    lift_m: float
+    """Lift after closing, m."""
+
+    def targets(self, start):
+        grasp = np.asarray(self.position_m, dtype=float)
+        above = grasp + (0.0, 0.0, self.approach_height_m)
+        return [(above, self.yaw_rad, self.open_stroke_mm, TRAVEL),
+                (grasp, self.yaw_rad, self.open_stroke_mm, APPROACH),
+                (grasp, self.yaw_rad, self.stroke_mm, APPROACH),
+                (grasp + (0.0, 0.0, self.lift_m), self.yaw_rad, self.stroke_mm, APPROACH)]
+
+
+@dataclass(frozen=True)
+class Offset(_Primitive):
+    """Slack-mode translation along z and along the slot axis (the gripper slides on the cable)."""
+
+    name: ClassVar[str] = "offset"
+    mode: ClassVar[str] = "slack"
+    slot: int
+    """The slot the following guide goes to, 1-based."""
+    stroke_mm: float
+    """Slack stroke, mm (reopened from tight first when coming from an insert)."""
+    via_m: tuple[Vec3, ...]
+    """TCP points passed in order, m."""
+
+    def targets(self, start):
+        moves = [(np.asarray(v, dtype=float), start.yaw, self.stroke_mm, TRAVEL) for v in self.via_m]
+        return [(start.position, start.yaw, self.stroke_mm, TRAVEL), *moves]
+
+
+@dataclass(frozen=True)
+class Guide(_Primitive):
+    """Slack-mode straight move to G_j, turning the held cable onto the slot axis."""
+
+    name: ClassVar[str] = "guide"
+    mode: ClassVar[str] = "slack"
+    slot: int
+    """Slot j, 1-based."""
+    stroke_mm: float
+    """Slack stroke, mm."""
+    end_m: Vec3
+    """TCP at G_j, m."""
+    yaw_rad: float
+    """Yaw at G_j: the slot axis O_j, rad."""
+
+    def targets(self, start):
+        return [(np.asarray(self.end_m, dtype=float), self.yaw_rad, self.stroke_mm, TRAVEL)]
+
+
+@dataclass(frozen=True)
+class Insert(_Primitive):
+    """Tight-mode arc about G_{j-1} in the vertical plane through G_{j-1} and G_j, descending at v_insert."""
+
+    name: ClassVar[str] = "insert"
+    mode: ClassVar[str] = "tight"
+    slot: int
+    """Slot j, 1-based."""
+    stroke_mm: float
+    """Tight stroke, mm."""
+    centre_m: Vec3
+    """Arc centre: the TCP point of G_{j-1}, m."""
+    start_m: Vec3
+    """Arc start: the TCP point of G_j, m."""
+    end_height_m: float
+    """TCP height where the arc ends (the held cable at the channel, tips above the table), m."""
+    arc_step_deg: float
+    """Angular sampling step, degrees."""
+
+    @property
+    def radius_m(self) -> float:
+        return float(np.linalg.norm(np.subtract(self.start_m, self.centre_m)))
+
+    def arc_points(self) -> np.ndarray:
+        """Sampled arc (n, 3) from ``start_m`` down to ``end_height_m``, |p - centre| = radius."""
+        centre, start = np.asarray(self.centre_m, dtype=float), np.asarray(self.start_m, dtype=float)
+        horizontal = start[:2] - centre[:2]
+        u = np.array([*(horizontal / np.linalg.norm(horizontal)), 0.0])
+        r = self.radius_m
+        phi0 = math.atan2(start[2] - centre[2], float(np.linalg.norm(horizontal)))
+        phi1 = math.asin((self.end_height_m - centre[2]) / r)
+        n = max(1, math.ceil(math.degrees(phi0 - phi1) / self.arc_step_deg))
+        phi = np.linspace(phi0, phi1, n + 1)
+        points = centre + r * (np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * np.array([0.0, 0.0, 1.0]))
+        points[0] = start
+        return points
+
+    def targets(self, start):
+        return [(p, start.yaw, self.stroke_mm, INSERT) for p in self.arc_points()]
+
+
+@dataclass(frozen=True)
+class Adjust(_Primitive):
+    """Carry the grasped node by T in the table plane, then lower the tips back to the table."""
+
+    name: ClassVar[str] = "adjust"
+    mode: ClassVar[str] = "slack"
+    slot: int
+    """Slot whose circle is cleared, 1-based."""
+    stroke_mm: float
+    """Slack stroke, mm."""
+    translation_m: Vec3
+    """T = (S_j + V_a) - N_i, m (z = 0)."""
+    lower_to_m: float
+    """TCP height after the move (the grasp height: tips on the table), m."""
+
+    def targets(self, start):
+        moved = start.position + np.asarray(self.translation_m, dtype=float)
+        return [(moved, start.yaw, self.stroke_mm, TRAVEL), (_up(moved, self.lower_to_m), start.yaw, self.stroke_mm, APPROACH)]
+
+
+@dataclass(frozen=True)
+class Release(_Primitive):
+    """Open the jaws where the tool is, then lift."""
+
+    name: ClassVar[str] = "release"
+    mode: ClassVar[str] = "release"
+    slot: int | None
+    """Slot of the step, 1-based (the last slot after routing)."""
+    stroke_mm: float
+    """Open stroke, mm (model mode release, d > 2 R_i)."""
+    lift_to_m: float
+    """TCP height after the lift, m."""
+
+    def targets(self, start):
+        return [(start.position, start.yaw, self.stroke_mm, APPROACH),
+                (_up(start.position, self.lift_to_m), start.yaw, self.stroke_mm, APPROACH)]
+
+
+PRIMITIVES = {cls.name: cls for cls in (Grasp, Offset, Guide, Insert, Adjust, Release)}
+"""Primitive classes by name."""
+
+
+def _frozen(value):
+    return tuple(_frozen(v) for v in value) if isinstance(value, list) else value
+
+
+def primitive_to_dict(primitive) -> dict:
+    return {"name": primitive.name, "slot": primitive.slot, "mode": primitive.mode,
+            "stroke_mm": primitive.stroke_mm, "parameters": primitive.parameters()}
+
+
+def primitive_from_dict(data: dict):
+    try:
+        cls = PRIMITIVES[data["name"]]
+        return cls(slot=data["slot"], stroke_mm=float(data["stroke_mm"]),
+                   **{k: _frozen(v) for k, v in data["parameters"].items()})
+    except (KeyError, TypeError) as exc:
+        raise InputFileError(f"plan: malformed primitive {exc}") from None
+
+
+@dataclass(frozen=True)
+class Waypoints:
+    """Timed waypoints, as columns (one entry per waypoint)."""
+
+    t_s: tuple[float, ...]
+    """Time from the start of the sequence, s."""
+    position_m: tuple[Vec3, ...]
+    """TCP position, world frame, m."""
+    yaw_rad: tuple[float, ...]
+    """Gripper yaw (tool y about world z), rad."""
+    stroke_mm: tuple[float, ...]
+    """Commanded jaw-plane separation, mm."""
+    primitive: tuple[int, ...]
+    """Index of the primitive (in its sequence) the waypoint belongs to."""
+
+    def __len__(self) -> int:
+        return len(self.t_s)
+
+    def positions(self) -> np.ndarray:
+        """(n, 3) array of the positions, m."""
+        return np.array(self.position_m, dtype=float).reshape(-1, 3)
+
+
+def segment_duration(a: Target, b: Target, speeds: dict[str, float], yaw_rate: float, stroke_rate: float) -> float:
+    """Time from target a to target b at b's speed class, s."""
+    distance = float(np.linalg.norm(b[0] - a[0]))
+    return max(distance / speeds[b[3]], abs(b[1] - a[1]) / yaw_rate, abs(b[2] - a[2]) / stroke_rate)
+
+
+def timed_waypoints(primitives, settings) -> Waypoints:
+    """Waypoints of a primitive sequence (first at t = 0); a target equal to the last one is dropped."""
+    speeds = {TRAVEL: settings.travel_speed_m_s, APPROACH: settings.approach_speed_m_s, INSERT: settings.insert_speed_m_s}
+    t, last, rows = 0.0, None, []
+    for index, primitive in enumerate(primitives):
+        state = None if last is None else ToolState(last[0], last[1], last[2])
+        for target in primitive.targets(state):
+            if last is not None:
+                dt = segment_duration(last, target, speeds, settings.yaw_speed_rad_s, settings.gripper_speed_mm_s)
+                if dt == 0.0:
+                    continue
+                t += dt
+            rows.append((t, tuple(float(x) for x in target[0]), float(target[1]), float(target[2]), index))
+            last = target
+    columns = list(zip(*rows))
+    return Waypoints(*(tuple(c) for c in columns))

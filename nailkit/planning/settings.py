@@ -1,0 +1,79 @@
+"""The planner's settings: tolerances, speeds, heights and stroke margins, each default once.
+
+SI units (m, s, rad) except strokes and gripper speed (mm, mm/s, as the model speaks) and the
+slack contact-angle margin (degrees, as a maker reads it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+
+from nailkit.checks import require_positive
+from nailkit.errors import DesignError
+from nailkit.model.grasp import DEFAULT_MU
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """Everything the single-grasp planner does not read from the task, the design or the cable."""
+
+    delta_m: float = 0.010
+    """Redundancy tolerance delta of the offsets d^h, d^v, m (the paper's delta)."""
+    insert_speed_m_s: float = 0.02
+    """v_insert: constant TCP speed along the insert arc, m/s."""
+    travel_speed_m_s: float = 0.10
+    """TCP speed of offset, guide and adjust moves, m/s."""
+    approach_speed_m_s: float = 0.05
+    """TCP speed of the vertical descents and lifts around a grasp or release, m/s."""
+    yaw_speed_rad_s: float = 1.0
+    """Largest gripper yaw rate, rad/s (a move lasts at least |delta yaw| / this)."""
+    gripper_speed_mm_s: float = 50.0
+    """Jaw-plane separation rate of a stroke command, mm/s."""
+    approach_height_m: float = 0.08
+    """Height of the TCP above its grasp height where a grasp starts and a release ends, m."""
+    lift_m: float = 0.03
+    """Lift of the TCP after closing on the cable (also the carry height of an adjust step), m."""
+    jaw_clearance_mm: float = 5.0
+    """Gap between each nail tip and the cable when the jaws descend open, mm."""
+    insert_tip_clearance_m: float = 0.002
+    """Least height of the nail tips above the table at the end of an insert, m."""
+    slack_angle_margin_deg: float = 10.0
+    """Slack target: contact angle theta = asin(mu) + this, so sin(theta) > mu, degrees."""
+    slack_window_margin: float = 0.1
+    """Slack stroke kept this fraction of the window (D_c, 2 R_i) away from either end."""
+    mu: float = DEFAULT_MU
+    """Cable/jaw friction coefficient the slack angle and the tight squeeze are sized for."""
+    tight_safety_factor: float = 2.0
+    """Tight squeeze target = this x the flat-grip minimum N_p = m g / (2 mu), within the gripper's force range."""
+    arc_step_deg: float = 1.0
+    """Angular step of the sampled insert arc, degrees."""
+    max_adjust_rounds: int = 3
+    """Preprocessing rounds (adjust, re-perceive, re-plan) before the planner routes anyway."""
+
+    def validate(self) -> "PlannerSettings":
+        """Raise :class:`DesignError` naming the first out-of-range field; return self."""
+        for field in fields(self):
+            value = getattr(self, field.name)
+            if field.name == "max_adjust_rounds":
+                if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                    raise DesignError(field.name, value, "must be an integer >= 0")
+            elif field.name in ("delta_m", "insert_tip_clearance_m", "slack_angle_margin_deg"):
+                if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                    raise DesignError(field.name, value, "must be a finite number >= 0")
+            else:
+                require_positive(field.name, value)
+        if self.slack_window_margin >= 0.5:
+            raise DesignError("slack_window_margin", self.slack_window_margin, "must be below 0.5 (both ends of the window)")
+        if self.slack_angle_margin_deg >= 90:
+            raise DesignError("slack_angle_margin_deg", self.slack_angle_margin_deg, "must be below 90")
+        if self.arc_step_deg > 10:
+            raise DesignError("arc_step_deg", self.arc_step_deg, "must be at most 10 (the arc is tracked by linear interpolation)")
+        return self
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "PlannerSettings":
+        return cls(**data).validate()

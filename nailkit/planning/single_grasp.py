@@ -1,0 +1,150 @@
+"""The single-grasp planner (paper, "Single-Grasp Manipulation Planning"): TaskConfig -> Plan.
+
+Offsets per slot j (O_j the unit slot axis along the route, e_z up):
+
+    d^h_Sj = (w_g / 2 + w_s / 2 + delta) O_j,      d^v_Sj = (h_g / 2 + h_s / 2 + delta) e_z
+
+Guide targets G_j = S_j + d^v_Sj + d^h_Sj (G_0 = the fixed end); insert arc centres
+C_1 = the fixed end, C_j = S_(j-1) + d^h_S(j-1) for j >= 2 (where the gripper leaves slot j-1
+along O_(j-1)). The paper places the gripper's centre at these points: the middle of the
+nails, so the TCP (the points O, at the top of the nails) stands h_g / 2 above each of them.
+
+Sequence: **grasp** N_final (slack); per slot j: **offset** (slack; up to the height of G_j,
+then, from j = 2 on, along the previous slot's axis back to C_j), **guide** (slack, straight to
+G_j, turning the yaw onto O_j), **insert** (tight, the arc about C_j of radius |G_j - C_j|
+down to where the held cable reaches the channel: the middle of the nails at S_j's height, or
+the tips ``insert_tip_clearance_m`` above the table if that is higher); finally **release**.
+The planner reads only the TaskConfig, the design and the catalogue cable.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from nailkit.errors import DesignError, PlanningError
+from nailkit.planning.frames import line_yaw, nearest_line_yaw
+from nailkit.planning.hand import hand_parameters
+from nailkit.planning.inputs import check_cable_fits, check_task
+from nailkit.planning.plan import Plan, Sequence
+from nailkit.planning.preprocess import preprocess
+from nailkit.planning.primitives import Adjust, Grasp, Guide, Insert, Offset, Release, timed_waypoints
+from nailkit.planning.settings import PlannerSettings
+from nailkit.planning.voting import vote_grasp_node
+from nailkit.units import mm_to_m
+
+E_Z = np.array([0.0, 0.0, 1.0])
+
+
+def slot_offsets(task, w_g_m: float, h_g_m: float, delta_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """(d^h, d^v), each (K, 3), m."""
+    w_s = np.array([s.length_m for s in task.slots])
+    h_s = np.array([s.height_m for s in task.slots])
+    axes = task.slot_axes
+    d_h = (w_g_m / 2 + w_s / 2 + delta_m)[:, None] * axes
+    d_v = (h_g_m / 2 + h_s / 2 + delta_m)[:, None] * E_Z
+    return d_h, d_v
+
+
+def guide_points(task, d_h: np.ndarray, d_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(G (K + 1, 3) with G_0 the fixed end, arc centres C (K, 3)), m."""
+    centres = task.slot_centres
+    fixed = np.asarray(task.fixed_end_m, dtype=float)
+    g = np.vstack([fixed, centres + d_v + d_h])
+    arc_centres = np.vstack([fixed, (centres + d_h)[:-1]])
+    return g, arc_centres
+
+
+def _grasp(node: int, slot, task, hand, grasp_z: float, settings) -> Grasp:
+    point = task.node_array[node - 1]
+    yaw = line_yaw(task.direction_array[node - 1])
+    return Grasp(slot=slot, stroke_mm=hand.slack_stroke_mm, node=node, position_m=(float(point[0]), float(point[1]), grasp_z),
+                 yaw_rad=yaw, open_stroke_mm=hand.open_stroke_mm, approach_height_m=settings.approach_height_m,
+                 lift_m=settings.lift_m)
+
+
+def _insert(j: int, centre: np.ndarray, start: np.ndarray, end_z: float, hand, settings) -> Insert:
+    horizontal = float(np.linalg.norm(start[:2] - centre[:2]))
+    radius = float(np.linalg.norm(start - centre))
+    if horizontal == 0.0 or not end_z < start[2] or abs(end_z - centre[2]) > radius:
+        raise PlanningError(
+            f"slot {j}: no insert arc from G_{j} at height {start[2]:.4f} m about its centre at height {centre[2]:.4f} m "
+            f"(radius {radius:.4f} m, horizontal {horizontal:.4f} m) down to {end_z:.4f} m"
+        )
+    return Insert(slot=j, stroke_mm=hand.tight_stroke_mm, centre_m=tuple(centre.tolist()), start_m=tuple(start.tolist()),
+                  end_height_m=end_z, arc_step_deg=settings.arc_step_deg)
+
+
+def routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g: float, table_z: float, settings) -> list:
+    """Grasp, offset / guide / insert per slot, release (module docstring)."""
+    grasp_z = table_z + hand.h_g_m
+    grasp = _grasp(vote.node_index, None, task, hand, grasp_z, settings)
+    primitives = [grasp]
+    position, yaw = np.asarray(grasp.position_m) + settings.lift_m * E_Z, grasp.yaw_rad
+    for j, (slot, axis) in enumerate(zip(task.slots, task.slot_axes), start=1):
+        target = g[j] + tcp_above_g * E_Z
+        via = [(position[0], position[1], target[2])]
+        if j >= 2:
+            via.append((arc_centres[j - 1][0], arc_centres[j - 1][1], target[2]))
+        primitives.append(Offset(slot=j, stroke_mm=hand.slack_stroke_mm, via_m=tuple(tuple(map(float, v)) for v in via)))
+        yaw = nearest_line_yaw(line_yaw(axis), yaw)
+        primitives.append(Guide(slot=j, stroke_mm=hand.slack_stroke_mm, end_m=tuple(target.tolist()), yaw_rad=yaw))
+        end_z = max(slot.centre_m[2] + tcp_above_g, grasp_z + settings.insert_tip_clearance_m)
+        insert = _insert(j, arc_centres[j - 1] + tcp_above_g * E_Z, target, end_z, hand, settings)
+        primitives.append(insert)
+        position = insert.arc_points()[-1]
+    primitives.append(Release(slot=len(task.slots), stroke_mm=hand.open_stroke_mm, lift_to_m=grasp_z + settings.approach_height_m))
+    return primitives
+
+
+def adjust_primitives(adjustment, task, hand, table_z: float, settings) -> list:
+    """Grasp N_k, carry it by T, lower, release."""
+    grasp_z = table_z + hand.h_g_m
+    return [
+        _grasp(adjustment.adjust_node, adjustment.slot, task, hand, grasp_z, settings),
+        Adjust(slot=adjustment.slot, stroke_mm=hand.slack_stroke_mm, translation_m=adjustment.translation_m, lower_to_m=grasp_z),
+        Release(slot=adjustment.slot, stroke_mm=hand.open_stroke_mm, lift_to_m=grasp_z + settings.approach_height_m),
+    ]
+
+
+def table_height_m(task) -> float:
+    """Height of the perceived table plane normal . p = offset at the world origin, m."""
+    return task.table_offset_m / task.table_normal[2]
+
+
+def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = None, adjust_round: int = 0) -> Plan:
+    """The :class:`Plan` for one perceived ``task`` (TaskConfig), nail ``design`` and catalogue ``cable``.
+
+    ``adjust_round`` counts the adjust rounds already executed; from ``settings.max_adjust_rounds``
+    on the plan carries no adjust step and reports the nodes still inside a circle.
+    """
+    settings = (settings or PlannerSettings()).validate()
+    if isinstance(adjust_round, bool) or not isinstance(adjust_round, int) or adjust_round < 0:
+        raise DesignError("adjust_round", adjust_round, "must be an integer >= 0")
+    check_task(task)
+    check_cable_fits(task, mm_to_m(cable.diameter_mm))
+    if not math.isfinite(task.table_normal[2]) or task.table_normal[2] <= 0.5:
+        raise PlanningError(f"table normal {task.table_normal} is not close to +z: the plan assumes a level table")
+    vote = vote_grasp_node(task.node_array, task.direction_array, task.cable_length_m, task.fixed_end_m,
+                           task.slot_centres[0], task.slot_axes[0])
+    lifted = task.cable_length_m / len(task.nodes) * vote.node_index
+    hand = hand_parameters(design, cable, lifted, settings)
+    pre = preprocess(task, hand.r_g_m, adjust_round, settings.max_adjust_rounds)
+    table_z = table_height_m(task)
+    d_h, d_v = slot_offsets(task, hand.w_g_m, hand.h_g_m, settings.delta_m)
+    g, arc_centres = guide_points(task, d_h, d_v)
+    tcp_above_g = hand.h_g_m / 2
+    routing = routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g, table_z, settings)
+    adjust_steps = tuple(
+        Sequence(tuple(p), timed_waypoints(p, settings))
+        for p in (adjust_primitives(a, task, hand, table_z, settings) for a in pre.adjustments)
+    )
+    return Plan(
+        design=design.name, cable=cable.name, settings=settings, hand=hand, preprocessing=pre,
+        adjust_steps=adjust_steps, vote=vote,
+        w_s_m=tuple(s.length_m for s in task.slots), h_s_m=tuple(s.height_m for s in task.slots),
+        g_m=tuple(tuple(p) for p in g.tolist()), arc_centre_m=tuple(tuple(p) for p in arc_centres.tolist()),
+        tcp_above_g_m=tcp_above_g, table_height_m=table_z,
+        routing=Sequence(tuple(routing), timed_waypoints(routing, settings)),
+    )
