@@ -5,7 +5,7 @@ R_c = R_s + R_g, R_s the slot's maximum radius (half the diagonal of its length 
 footprint), R_g the gripper's footprint radius (:mod:`nailkit.planning.hand`). For each slot
 with a node inside its circle: N_i the node closest to S_j, V_a the vector from S_j towards
 N_i of length R_c, N_k the node outside every circle nearest to N_i along the chain (a tie
-goes toward the free end, which is loose), and the translation T = (S_j + V_a) - N_i. The
+goes toward the free end, which is loose; N_1 is clamped and never chosen), and the translation T = (S_j + V_a) - N_i. The
 adjust step grasps N_k, moves it by T in the table plane and releases; by the paper's
 motion-coherence assumption the nodes near N_k, N_i among them, move with it. Node indices are
 1-based.
@@ -49,8 +49,12 @@ class Adjustment:
 
 
 def adjust_node(inside_any: np.ndarray, closest: int) -> int | None:
-    """0-based index of the node outside every circle nearest along the chain to ``closest``."""
+    """0-based index of the node outside every circle nearest along the chain to ``closest``.
+
+    N_1 sits at the clamped fixed end and cannot be moved, so it is never the adjust node.
+    """
     outside = np.flatnonzero(~inside_any)
+    outside = outside[outside > 0]
     if outside.size == 0:
         return None
     steps = np.abs(outside - closest)

@@ -1,0 +1,268 @@
+"""The planner's formulas against hand-computed cases: voting, circles, offsets, strokes, timing, JSON."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from test_planning_tasks import line_task, slot, task_from
+
+from nailkit.cables import load_cable
+from nailkit.errors import InputFileError, PlanningError
+from nailkit.model.tight import TightModel
+from nailkit.planning.frames import line_yaw, nearest_line_yaw, tool_rotation
+from nailkit.planning.hand import footprint_radius_mm, hand_parameters, slack_stroke_mm
+from nailkit.planning.inputs import task_from_document
+from nailkit.planning.plan import Plan
+from nailkit.planning.preprocess import plan_adjustments, preprocess, slot_radius_m
+from nailkit.planning.primitives import APPROACH, TRAVEL, Insert, segment_duration
+from nailkit.planning.settings import PlannerSettings
+from nailkit.planning.single_grasp import guide_points, plan_single_grasp, slot_offsets
+from nailkit.planning.voting import candidate_indices, distance_scores, vote, vote_grasp_node, weight_pairs
+
+USB6 = load_cable("usb-6mm")
+
+
+# --- voting -------------------------------------------------------------------------------------
+
+def test_weight_pairs_follow_the_paper():
+    w_d, w_theta = weight_pairs()
+    k = np.arange(1, 51)
+    np.testing.assert_allclose(w_theta, 0.02 * (k - 1), atol=1e-15)
+    np.testing.assert_allclose(w_d, 1 - 0.02 * (k - 1), atol=1e-15)
+
+
+def test_candidates_are_the_nodes_whose_length_is_below_the_fixed_end_distance():
+    # L_i = 0.7 / 20 * i = 0.035 i < 0.15  <=>  i <= 4
+    assert candidate_indices(20, 0.7, 0.15).tolist() == [0, 1, 2, 3]
+    assert candidate_indices(16, 0.8, 0.2).tolist() == [0, 1, 2]  # L_4 = 0.8 / 16 * 4 = 0.2 is not below
+    assert distance_scores([0.3, 0.3]).tolist() == [1.0, 1.0]  # D_max = D_min
+
+
+def test_vote_decides_when_distance_and_angle_disagree():
+    # A best by distance, B best by angle. Scores with t = w_Theta: A = 1 - 0.6 t, B = t, C = 0.8 - 0.15 t.
+    # A > C iff t < 0.444 (t = 0 .. 0.44: 23 votes); C > B iff t < 0.696 (t = 0.46 .. 0.68: 12); B: 0.70 .. 0.98: 15.
+    winner, votes = vote([1.0, 0.0, 0.8], [0.4, 1.0, 0.65])
+    assert votes.tolist() == [23, 15, 12]
+    assert winner == 0  # while the balanced score would pick C (0.725 > 0.7)
+
+
+def test_frequency_tie_goes_to_the_higher_balanced_score():
+    # B = 0.9 t, A = 1 - t, C = 0.75 - 0.4 t: A wins t <= 0.40 (21), B wins t >= 0.58 (21), C the 8 between.
+    # Balanced: B 0.45, A 0.5, so A (the second candidate) wins the tie, not the lower index.
+    winner, votes = vote([0.0, 1.0, 0.75], [0.9, 0.0, 0.35])
+    assert votes.tolist() == [21, 21, 8]
+    assert winner == 1
+
+
+def test_one_candidate_takes_every_vote():
+    winner, votes = vote([1.0], [0.3])
+    assert winner == 0 and votes.tolist() == [50]
+
+
+def test_vote_grasp_node_from_geometry():
+    # S_1 at the origin, O_1 = +x; fixed end 0.35 m away; six nodes, L = 0.6 (L_i = 0.1 i): candidates N1..N3.
+    # D = 0.3, 0.2, 0.1 -> D_norm 0, 0.5, 1; line angles 0, 36 (direction reversed), 72 deg -> Theta_norm 1, 0.6, 0.2.
+    # Scores: N1 = t, N2 = 0.5 + 0.1 t, N3 = 1 - 0.8 t: N3 wins t <= 0.54 (28 votes), N1 t >= 0.56 (22), N2 never.
+    s1, o1 = (0.0, 0.0, 0.01), (1.0, 0.0, 0.0)
+    nodes = [(-0.3, 0.0, 0.01), (-0.2, 0.0, 0.01), (0.0, -0.1, 0.01), (0.1, -0.2, 0.01), (0.2, -0.3, 0.01), (0.3, -0.3, 0.01)]
+    a36, a72 = math.radians(36), math.radians(72)
+    directions = [(1, 0, 0), (-math.cos(a36), -math.sin(a36), 0), (math.cos(a72), math.sin(a72), 0)] + [(1, 0, 0)] * 3
+    table = vote_grasp_node(nodes, directions, 0.6, (-0.35, 0.0, 0.01), s1, o1)
+    assert table.candidates == (1, 2, 3)
+    np.testing.assert_allclose(table.distance_m, [0.3, 0.2, 0.1], rtol=1e-12)
+    np.testing.assert_allclose(table.d_norm, [0.0, 0.5, 1.0], atol=1e-12)
+    np.testing.assert_allclose(table.theta_norm, [1.0, 0.6, 0.2], atol=1e-12)
+    assert table.votes == (22, 0, 28) and table.node_index == 3
+
+
+def test_no_candidate_is_a_planning_error_naming_the_distances():
+    with pytest.raises(PlanningError, match="L_1 = L_total / n = 0.2000 m .* 0.1000 m"):
+        vote_grasp_node([(0, 0, 0), (1, 0, 0)], [(1, 0, 0)] * 2, 0.4, (0, 0, 0), (0.1, 0, 0), (1, 0, 0))
+
+
+# --- preprocessing --------------------------------------------------------------------------------
+
+def test_slot_radius_is_half_the_footprint_diagonal():
+    assert slot_radius_m(0.04, 0.03) == pytest.approx(0.025, rel=1e-12)
+
+
+def test_adjustment_by_hand():
+    # R_c = 0.06 about the origin; nodes along y = 0.03 at x = -0.1 .. 0.1: N2, N3, N4 inside, N3 closest.
+    # V_a = 0.06 (0, 1); T = (0, 0.06) - (0, 0.03) = (0, 0.03). N1 and N5 are both two steps away: N5 (free end side).
+    nodes = [(x, 0.03, 0.003) for x in (-0.1, -0.05, 0.0, 0.05, 0.1)]
+    (step,) = plan_adjustments(nodes, [(0.0, 0.0, 0.011)], [(1.0, 0.0, 0.0)], [0.06])
+    assert (step.slot, step.closest_node, step.adjust_node) == (1, 3, 5)
+    np.testing.assert_allclose(step.vector_m, (0.0, 0.06, 0.0), atol=1e-15)
+    np.testing.assert_allclose(step.translation_m, (0.0, 0.03, 0.0), atol=1e-15)
+
+
+def test_fixed_end_is_never_the_adjust_node_and_a_node_on_the_centre_moves_across_the_axis():
+    nodes = [(-0.1, 0.0, 0.0), (0.0, 0.0, 0.0), (0.2, 0.0, 0.0)]
+    (step,) = plan_adjustments(nodes, [(0.0, 0.0, 0.01)], [(1.0, 0.0, 0.0)], [0.15])
+    assert step.closest_node == 2 and step.adjust_node == 3  # N1 is outside too, and as near, but clamped
+    np.testing.assert_allclose(step.vector_m, (0.0, 0.15, 0.0), atol=1e-15)
+
+
+def test_adjust_rounds_run_out():
+    task = task_from([slot(-0.15, 0.0)], [(-0.3, 0.0, 0.003), (-0.16, 0.01, 0.003), (0.0, 0.0, 0.003), (0.1, 0.0, 0.003)])
+    first = preprocess(task, 0.037, adjust_round=0, max_rounds=3)
+    assert first.adjustments and not first.clear
+    last = preprocess(task, 0.037, adjust_round=3, max_rounds=3)
+    assert last.adjustments == () and last.inside == ((1, 2),) and not last.clear
+
+
+# --- hand: R_g and strokes --------------------------------------------------------------------------
+
+def test_footprint_radius_by_hand(design):
+    # d_open = 2*13 + 6 + 2*5 = 42; across 21 + 6 (mount) + 7.5 (pad) = 34.5; along max(26, 27) / 2 = 13.5.
+    hand = hand_parameters(design, USB6, 0.1, PlannerSettings())
+    assert hand.open_stroke_mm == 42.0
+    assert footprint_radius_mm(design, 42.0) == pytest.approx(math.hypot(34.5, 13.5), rel=1e-12)
+    assert hand.r_g_m == pytest.approx(math.hypot(34.5, 13.5) / 1000, rel=1e-12)
+    assert hand.w_g_m == pytest.approx(0.026) and hand.h_g_m == pytest.approx(0.0146)
+
+
+def test_slack_stroke_is_the_target_angle_inside_the_window():
+    # mu 0.5: theta = 30 + 10 = 40 deg, d = 2 R_i - (2 R_i - D_c) cos(theta) = 26 - 20 cos 40.
+    stroke, theta = slack_stroke_mm(13.0, 6.0, PlannerSettings())
+    assert stroke == pytest.approx(26 - 20 * math.cos(math.radians(40)), rel=1e-12)
+    assert theta == pytest.approx(40.0, rel=1e-9) and math.sin(math.radians(theta)) > 0.5
+    # mu 1: theta would be 100 deg, capped at 90 (d = 26), then clipped to 26 - 0.1 * 20 = 24.
+    stroke, _ = slack_stroke_mm(13.0, 6.0, PlannerSettings(mu=1.0))
+    assert stroke == pytest.approx(24.0, rel=1e-12)
+
+
+def test_tight_stroke_squeezes_within_the_gripper_force_range(design):
+    hand = hand_parameters(design, USB6, 0.1, PlannerSettings())
+    model = TightModel.for_cable(USB6, design.span_mm, design.gripper.force_max_n)
+    force, capped = model.squeeze_force_n(hand.tight_stroke_mm, USB6.diameter_mm)
+    assert hand.tight_stroke_mm < USB6.diameter_mm
+    # 2 x N_p of 0.1 m of 38 g/m cable is far below the gripper's 10 N minimum, so the squeeze is 10 N.
+    assert float(force) == pytest.approx(design.gripper.force_min_n, rel=1e-6) and not capped
+    strong = hand_parameters(design, USB6, 0.1, PlannerSettings(tight_safety_factor=1e5))
+    assert strong.tight_force_n == pytest.approx(design.gripper.force_max_n, rel=1e-6)
+    assert strong.tight_stroke_mm < hand.tight_stroke_mm
+
+
+def test_cable_too_wide_for_the_nails_is_a_planning_error(design):
+    with pytest.raises(PlanningError, match="cradle"):
+        hand_parameters(replace(design, inner_radius_mm=11.0), load_cable("nylon-rope-24mm"), 0.1, PlannerSettings())
+
+
+# --- offsets, G points, arc -------------------------------------------------------------------------
+
+def test_offsets_and_guide_points_by_hand():
+    task = line_task(n_slots=2)
+    d_h, d_v = slot_offsets(task, 0.026, 0.0146, 0.01)
+    # d^h = (0.013 + 0.02 + 0.01) O = 0.043 x; d^v = (0.0073 + 0.011 + 0.01) z = 0.0283 z.
+    np.testing.assert_allclose(d_h, [[0.043, 0, 0]] * 2, atol=1e-15)
+    np.testing.assert_allclose(d_v, [[0, 0, 0.0283]] * 2, atol=1e-15)
+    g, centres = guide_points(task, d_h, d_v)
+    np.testing.assert_allclose(g[0], task.fixed_end_m)
+    np.testing.assert_allclose(g[1], (-0.15 + 0.043, 0.0, 0.011 + 0.0283), atol=1e-15)
+    np.testing.assert_allclose(centres[1], (-0.15 + 0.043, 0.0, 0.011), atol=1e-15)  # C_2 = S_1 + d^h_1
+
+
+def test_insert_arc_by_hand():
+    # Centre (0, 0, 0), start (0.3, 0, 0.4): r = 0.5; down to z = 0.3: ends at (0.4, 0, 0.3).
+    arc = Insert(slot=1, stroke_mm=5.0, centre_m=(0.0, 0.0, 0.0), start_m=(0.3, 0.0, 0.4), end_height_m=0.3, arc_step_deg=1.0)
+    points = arc.arc_points()
+    np.testing.assert_allclose(points[-1], (0.4, 0.0, 0.3), atol=1e-12)
+    step = math.degrees(math.atan2(0.4, 0.3) - math.atan2(0.3, 0.4))
+    assert len(points) == math.ceil(step) + 1
+
+
+def test_segment_duration_takes_the_slowest_axis():
+    a = (np.zeros(3), 0.0, 10.0, TRAVEL)
+    assert segment_duration(a, (np.array([0.1, 0, 0]), 0.0, 10.0, TRAVEL), {TRAVEL: 0.1}, 1.0, 50.0) == pytest.approx(1.0)
+    assert segment_duration(a, (np.array([0.1, 0, 0]), 2.0, 10.0, TRAVEL), {TRAVEL: 0.1}, 1.0, 50.0) == pytest.approx(2.0)
+    assert segment_duration(a, (np.zeros(3), 0.0, 35.0, APPROACH), {APPROACH: 0.05}, 1.0, 50.0) == pytest.approx(0.5)
+
+
+def test_yaw_is_a_line_angle_and_the_tool_frame_points_down():
+    assert line_yaw((-1.0, 0.0)) == pytest.approx(0.0, abs=1e-15)
+    assert line_yaw((0.0, -1.0)) == pytest.approx(math.pi / 2)
+    assert nearest_line_yaw(0.1, 3.0) == pytest.approx(0.1 + math.pi)
+    rotation = tool_rotation(0.3)
+    np.testing.assert_allclose(rotation[:, 2], (0, 0, -1))
+    np.testing.assert_allclose(rotation[:, 1], (math.cos(0.3), math.sin(0.3), 0))
+    assert np.linalg.det(rotation) == pytest.approx(1.0)
+
+
+# --- the plan ---------------------------------------------------------------------------------------
+
+def test_grasp_descends_open_to_the_table_then_closes_to_slack_and_lifts(design):
+    plan = plan_single_grasp(line_task(), design, USB6)
+    w, hand = plan.routing.waypoints, plan.hand
+    rows = [n for n, p in enumerate(w.primitive) if p == 0]
+    z = [w.position_m[n][2] for n in rows]
+    strokes = [w.stroke_mm[n] for n in rows]
+    assert z == pytest.approx([hand.h_g_m + 0.08, hand.h_g_m, hand.h_g_m, hand.h_g_m + 0.03])
+    assert strokes == [hand.open_stroke_mm] * 2 + [hand.slack_stroke_mm] * 2
+    node = line_task().nodes[plan.vote.node_index - 1]
+    assert w.position_m[rows[1]][:2] == pytest.approx(node[:2])
+    assert hand.open_stroke_mm > 2 * design.inner_radius_mm + USB6.diameter_mm  # tips clear the cable
+
+
+def test_every_primitive_records_its_mode_and_stroke(design):
+    plan = plan_single_grasp(line_task(), design, USB6)
+    records = plan.to_dict()["primitives"]
+    modes = {r["name"]: (r["mode"], r["stroke_mm"]) for r in records}
+    hand = plan.hand
+    assert modes["insert"] == ("tight", hand.tight_stroke_mm)
+    assert modes["guide"] == modes["offset"] == modes["grasp"] == ("slack", hand.slack_stroke_mm)
+    assert modes["release"] == ("release", hand.open_stroke_mm)
+    assert sum(r["duration_s"] for r in records) == pytest.approx(plan.routing.duration_s)
+    w = plan.routing.waypoints
+    for n, primitive in enumerate(plan.routing.primitives):  # waypoints inside a primitive carry its stroke
+        if primitive.name in ("guide", "insert"):
+            assert {w.stroke_mm[i] for i, p in enumerate(w.primitive) if p == n} == {primitive.stroke_mm}
+
+
+def test_plan_json_round_trip_with_adjust_steps(design):
+    task = task_from([slot(-0.15, 0.0), slot(0.0, 0.0)],
+                     [(-0.3, 0.0, 0.003), (-0.2, -0.02, 0.003), (-0.15, -0.03, 0.003), (-0.05, -0.1, 0.003), (0.1, -0.1, 0.003)])
+    plan = plan_single_grasp(task, design, USB6)
+    assert plan.adjust_steps and [p.name for p in plan.adjust_steps[0].primitives] == ["grasp", "adjust", "release"]
+    data = plan.to_dict()
+    assert data["next"] == "adjust" and data["preprocessing"]["clear"] is False
+    assert set(data["preprocessing"]["adjustments"][0]) >= {"slot", "closest_node", "adjust_node", "translation_m"}
+    assert Plan.from_json(plan.to_json()) == plan
+    with pytest.raises(InputFileError, match="schema"):
+        Plan.from_dict({**data, "schema": "nailkit.plan/0"})
+
+
+def test_plan_json_has_the_documented_keys(design):
+    data = plan_single_grasp(line_task(), design, USB6).to_dict()
+    assert data["schema"] == "nailkit.plan/1"
+    assert set(data["grasp"]) >= {"node_index", "candidates", "votes", "d_norm", "theta_norm"}
+    assert set(data["preprocessing"]) >= {"collision_radius_m", "r_s_m", "r_g_m", "adjustments", "clear"}
+    assert set(data["offsets"]) == {"w_g_m", "h_g_m", "delta_m", "w_s_m", "h_s_m"}
+    assert len(data["G_m"]) == 4
+    for record in data["primitives"]:
+        assert set(record) >= {"name", "slot", "mode", "stroke_mm", "waypoints_m", "duration_s"}
+
+
+def test_delta_moves_the_guide_points(design):
+    near = plan_single_grasp(line_task(), design, USB6, PlannerSettings(delta_m=0.0))
+    far = plan_single_grasp(line_task(), design, USB6, PlannerSettings(delta_m=0.02))
+    np.testing.assert_allclose(np.subtract(far.g_m[1], near.g_m[1]), (0.02, 0.0, 0.02), atol=1e-15)
+
+
+def test_bad_tasks_are_refused(design):
+    with pytest.raises(PlanningError, match="zero slots"):
+        plan_single_grasp(replace(line_task(), slots=()), design, USB6)
+    task = line_task()
+    with pytest.raises(PlanningError, match="at least 2"):
+        plan_single_grasp(replace(task, nodes=task.nodes[:1], directions=task.directions[:1]), design, USB6)
+    with pytest.raises(PlanningError, match="wider than slot 1"):
+        plan_single_grasp(task, design, load_cable("pvc-hose-14mm"))
+    data = task.to_dict()
+    data["nodes"][3][0] = float("nan")
+    with pytest.raises(InputFileError, match="non-finite"):
+        task_from_document({"estimate": data})
+    with pytest.raises(InputFileError, match="nodes"):
+        task_from_document({k: v for k, v in task.to_dict().items() if k != "nodes"})
