@@ -37,11 +37,17 @@ from nailkit.units import mm_to_m
 E_Z = np.array([0.0, 0.0, 1.0])
 
 
+def table_axes(task) -> np.ndarray:
+    """Slot axes O_j projected onto the table plane, unit (K, 3): d^h is a horizontal offset."""
+    axes = task.slot_axes * (1.0, 1.0, 0.0)
+    return axes / np.linalg.norm(axes, axis=1, keepdims=True)
+
+
 def slot_offsets(task, w_g_m: float, h_g_m: float, delta_m: float) -> tuple[np.ndarray, np.ndarray]:
     """(d^h, d^v), each (K, 3), m."""
     w_s = np.array([s.length_m for s in task.slots])
     h_s = np.array([s.height_m for s in task.slots])
-    axes = task.slot_axes
+    axes = table_axes(task)
     d_h = (w_g_m / 2 + w_s / 2 + delta_m)[:, None] * axes
     d_v = (h_g_m / 2 + h_s / 2 + delta_m)[:, None] * E_Z
     return d_h, d_v
@@ -82,7 +88,7 @@ def routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g: float, tab
     grasp = _grasp(vote.node_index, None, task, hand, grasp_z, settings)
     primitives = [grasp]
     position, yaw = np.asarray(grasp.position_m) + settings.lift_m * E_Z, grasp.yaw_rad
-    for j, (slot, axis) in enumerate(zip(task.slots, task.slot_axes), start=1):
+    for j, (slot, axis) in enumerate(zip(task.slots, table_axes(task)), start=1):
         target = g[j] + tcp_above_g * E_Z
         via = [(position[0], position[1], target[2])]
         if j >= 2:

@@ -1,0 +1,95 @@
+"""Benchmark: the single-grasp planner on perceived tasks of a seeded scenario set.
+
+For every scenario of the set (default ``perception-default`` of ``sim/scenarios.toml``: 24
+scenes over the paper's cables and 1-4 slots, each without and with L515-like noise) it renders
+and perceives the scene as ``nailkit perceive`` does, then plans it with the default design and
+the scenario's cable ``--repeat`` times (after one warm-up run, so imports and first-call costs
+are not counted). Per task it prints the planning time (median of the repeats), the JSON export
+time, the chosen node, the number of adjust steps and waypoints, or the planning error; then
+the median / p95 / max planning time against the < 5 ms target.
+
+    MUJOCO_GL=egl python analysis/bench_planning.py [--set perception-default] [--repeat 50] [--design NAME]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+
+from nailkit.cables import load_cable  # noqa: E402
+from nailkit.commands.perceive import perceive_scene  # noqa: E402
+from nailkit.errors import NailkitError, PerceptionError  # noqa: E402
+from nailkit.geometry.design import load_design  # noqa: E402
+from nailkit.perception.pipeline import PerceptionSettings  # noqa: E402
+from nailkit.planning.single_grasp import plan_single_grasp  # noqa: E402
+from nailkit.sim.scenario import scenario_set  # noqa: E402
+from nailkit.units import s_to_ms  # noqa: E402
+
+TARGET_MS = 5.0
+"""Planning time per task the issue aims at, ms."""
+
+
+def median_ms(function, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return float(s_to_ms(np.median(times)))
+
+
+def run_task(scenario, design, repeat: int) -> dict:
+    """Perceive one scene, then time planning it."""
+    row = {"seed": scenario.seed, "cable": scenario.cable, "slots": scenario.n_slots, "noise": scenario.noise}
+    try:
+        _, _, perception, _, _ = perceive_scene(scenario, PerceptionSettings())
+    except PerceptionError as exc:
+        row["error"] = f"perception: {exc}"
+        return row
+    task, cable = perception.config, load_cable(scenario.cable)
+    try:
+        plan = plan_single_grasp(task, design, cable)  # warm-up
+    except NailkitError as exc:
+        row["error"] = str(exc)
+        return row
+    row["plan_ms"] = median_ms(lambda: plan_single_grasp(task, design, cable), repeat)
+    row["json_ms"] = median_ms(plan.to_json, max(1, repeat // 5))
+    row.update(node=plan.vote.node_index, adjust=len(plan.adjust_steps), waypoints=len(plan.routing.waypoints),
+               duration_s=plan.routing.duration_s)
+    return row
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--set", default="perception-default", help="scenario set of sim/scenarios.toml")
+    parser.add_argument("--repeat", type=int, default=50, help="planning runs per task (timing median)")
+    parser.add_argument("--design", default="robotiq-2f140-default", help="nail design")
+    args = parser.parse_args()
+    design = load_design(args.design)
+    rows = []
+    print(f"{'seed':>5} {'cable':<16} {'K':>2} {'noise':<5} {'plan ms':>8} {'json ms':>8} {'node':>4} {'adjust':>6} {'wps':>4} {'route s':>7}")
+    for scenario in scenario_set(args.set):
+        row = run_task(scenario, design, args.repeat)
+        rows.append(row)
+        head = f"{row['seed']:>5} {row['cable']:<16} {row['slots']:>2} {row['noise']:<5}"
+        if "error" in row:
+            print(f"{head} ERROR {row['error']}")
+        else:
+            print(f"{head} {row['plan_ms']:8.3f} {row['json_ms']:8.3f} {row['node']:>4} {row['adjust']:>6} "
+                  f"{row['waypoints']:>4} {row['duration_s']:7.1f}")
+    planned = np.array([r["plan_ms"] for r in rows if "plan_ms" in r])
+    failed = [r for r in rows if "error" in r]
+    print(f"\nplanned {len(planned)} of {len(rows)} tasks ({len(failed)} errors); "
+          f"with adjust steps: {sum(1 for r in rows if r.get('adjust'))}")
+    if planned.size:
+        print(f"planning time: median {np.median(planned):.3f} ms, p95 {np.percentile(planned, 95):.3f} ms, "
+              f"max {planned.max():.3f} ms; target < {TARGET_MS:g} ms: {'PASS' if planned.max() < TARGET_MS else 'MISS'}")
+
+
+if __name__ == "__main__":
+    main()
