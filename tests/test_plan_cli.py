@@ -67,7 +67,7 @@ def _bad_inputs():
         "NaN": (nan, "usb-6mm", "non-finite"),
         "one node": (one, "usb-6mm", "at least 2"),
         "zero slots": ({**good, "slots": []}, "usb-6mm", "zero slots"),
-        "cable wider than every slot": ({"estimate": good}, "pvc-hose-20mm", "wider than slot"),
+        "cable wider than every slot": ({"estimate": good}, "pvc-hose-20mm", "wider than every slot"),
         "no cable named": (good, None, "give --cable"),
     }
 

@@ -14,7 +14,7 @@ from nailkit.errors import InputFileError, PlanningError
 from nailkit.model.tight import TightModel
 from nailkit.planning.frames import line_yaw, nearest_line_yaw, tool_rotation
 from nailkit.planning.hand import footprint_radius_mm, hand_parameters, slack_stroke_mm
-from nailkit.planning.inputs import task_from_document
+from nailkit.planning.inputs import check_cable_fits, task_from_document
 from nailkit.planning.plan import Plan
 from nailkit.planning.preprocess import plan_adjustments, preprocess, slot_radius_m
 from nailkit.planning.primitives import APPROACH, TRAVEL, Insert, segment_duration
@@ -258,11 +258,29 @@ def test_bad_tasks_are_refused(design):
     task = line_task()
     with pytest.raises(PlanningError, match="at least 2"):
         plan_single_grasp(replace(task, nodes=task.nodes[:1], directions=task.directions[:1]), design, USB6)
-    with pytest.raises(PlanningError, match="wider than slot 1"):
+    with pytest.raises(PlanningError, match="wider than every slot"):
         plan_single_grasp(task, design, load_cable("pvc-hose-14mm"))
+    narrow = replace(task, slots=(task.slots[0], replace(task.slots[1], inner_width_m=0.005)))
+    check_cable_fits(narrow, 0.006)  # one narrow reading is not refused (noise underestimates channels)
     data = task.to_dict()
     data["nodes"][3][0] = float("nan")
     with pytest.raises(InputFileError, match="non-finite"):
         task_from_document({"estimate": data})
     with pytest.raises(InputFileError, match="nodes"):
         task_from_document({k: v for k, v in task.to_dict().items() if k != "nodes"})
+
+
+def test_planning_never_imports_mujoco():
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import sys, pkgutil, importlib, nailkit.planning as p\n"
+            "for m in pkgutil.iter_modules(p.__path__): importlib.import_module('nailkit.planning.' + m.name)\n"
+            "import nailkit.commands.plan\n"
+            "print('mujoco' in sys.modules)")
+    root = Path(__file__).resolve().parents[1]
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=root,
+                         env={**os.environ, "PYTHONPATH": str(root)})
+    assert out.stdout.strip() == "False"

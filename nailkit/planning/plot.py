@@ -62,6 +62,8 @@ def plan_figure(plan, task):
     points = ax.scatter(nodes[candidate, 0], nodes[candidate, 1], s=40, c=votes[candidate], cmap="viridis",
                         vmin=0, vmax=50, ec="k", lw=0.5, zorder=4, label="candidate (colour: votes)")
     fig.colorbar(points, ax=ax, shrink=0.5, location="bottom", label="votes of 50 (candidates)")
+    for n in np.flatnonzero(votes > 0):
+        ax.annotate(f"{int(votes[n])}", nodes[n, :2], textcoords="offset points", xytext=(4, 6), fontsize=7, color="0.15")
     chosen = nodes[plan.vote.node_index - 1]
     ax.scatter(*chosen[:2], marker="*", s=260, color="gold", ec="k", zorder=5, label=f"grasp N{plan.vote.node_index}")
     fixed = m_to_mm(task.fixed_end_m)
