@@ -284,3 +284,14 @@ def test_planning_never_imports_mujoco():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=root,
                          env={**os.environ, "PYTHONPATH": str(root)})
     assert out.stdout.strip() == "False"
+
+
+def test_waypoints_interpolate_linearly_between_their_times(design):
+    w = plan_single_grasp(line_task(), design, USB6).routing.waypoints
+    n = len(w) // 2
+    state, primitive = w.at(w.t_s[n])
+    np.testing.assert_allclose(state.position, w.position_m[n], atol=1e-15)
+    assert (state.yaw, state.stroke, primitive) == (w.yaw_rad[n], w.stroke_mm[n], w.primitive[n])
+    middle, primitive = w.at(0.5 * (w.t_s[n] + w.t_s[n + 1]))
+    np.testing.assert_allclose(middle.position, 0.5 * (np.add(w.position_m[n], w.position_m[n + 1])), atol=1e-12)
+    assert middle.stroke == pytest.approx(0.5 * (w.stroke_mm[n] + w.stroke_mm[n + 1])) and primitive == w.primitive[n + 1]

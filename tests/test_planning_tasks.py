@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from nailkit.cables import load_cable
 from nailkit.geometry.design import default_design
 from nailkit.perception.task_config import SlotEstimate, TaskConfig, orient_along_route
+from nailkit.planning.plan import Plan
 from nailkit.planning.single_grasp import plan_single_grasp
 from nailkit.polyline import polyline_length
 
@@ -82,6 +83,7 @@ def test_chosen_node_is_always_a_candidate(task):
     plan = _plan(task)
     assert plan.vote.node_index in plan.vote.candidates
     assert sum(plan.vote.votes) == 50
+    assert Plan.from_json(plan.to_json()) == plan
 
 
 @PROPERTY

@@ -245,6 +245,15 @@ class Waypoints:
         """(n, 3) array of the positions, m."""
         return np.array(self.position_m, dtype=float).reshape(-1, 3)
 
+    def at(self, t_s: float) -> tuple[ToolState, int]:
+        """(the commanded tool state, the primitive index) at time t, linear between waypoints, clamped to the ends."""
+        t = np.asarray(self.t_s)
+        positions = self.positions()
+        position = np.array([np.interp(t_s, t, positions[:, k]) for k in range(3)])
+        segment = int(np.clip(np.searchsorted(t, t_s), 0, len(t) - 1))
+        state = ToolState(position, float(np.interp(t_s, t, self.yaw_rad)), float(np.interp(t_s, t, self.stroke_mm)))
+        return state, self.primitive[segment]
+
 
 def segment_duration(a: Target, b: Target, speeds: dict[str, float], yaw_rate: float, stroke_rate: float) -> float:
     """Time from target a to target b at b's speed class, s."""
