@@ -14,7 +14,7 @@ def add_arguments(parser) -> None:
 
     parser.add_argument("--task", required=True, metavar="TASK.json",
                         help="a 'nailkit perceive --json' output (its estimate is used) or an object with the estimate keys")
-    parser.add_argument("--design", metavar="D.toml", default="robotiq-2f140-default", help="nail design (default: %(default)s)")
+    parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
     parser.add_argument("--cable", metavar="NAME", help="cable catalogue name (default: the perceive output's scenario cable)")
     parser.add_argument("--delta", type=float, metavar="MM",
                         help=f"redundancy tolerance delta of the offsets, mm (default {m_to_mm(PlannerSettings().delta_m):g})")
@@ -65,7 +65,7 @@ def run(args) -> int:
 
     from nailkit.cables import load_cable
     from nailkit.files import atomic_write, check_folder
-    from nailkit.geometry.design import load_design
+    from nailkit.geometry.design import default_design, load_design
     from nailkit.planning.settings import PlannerSettings
     from nailkit.planning.single_grasp import plan_single_grasp
 
@@ -77,7 +77,8 @@ def run(args) -> int:
     cable_name = args.cable or scenario_cable
     if cable_name is None:
         raise InputFileError(f"--task {args.task} names no cable (no scenario.cable): give --cable NAME")
-    design, cable = load_design(args.design), load_cable(cable_name)
+    design = load_design(args.design) if args.design else default_design()
+    cable = load_cable(cable_name)
     settings = PlannerSettings() if args.delta is None else replace(PlannerSettings(), delta_m=mm_to_m(args.delta))
     plan = plan_single_grasp(task, design, cable, settings, adjust_round=args.adjust_round)
     if script is not None:
