@@ -1,0 +1,356 @@
+"""Track TCP targets with the simulated arm: mink differential IK at a fixed control rate,
+joint targets sent to the arm's position actuators (never ``qpos`` writes).
+
+:class:`ArmTracker` plugs into any stepping loop: call :meth:`ArmTracker.control` once per
+control period (``steps_per_control(model)`` physics steps). Each call reads the simulated
+arm's joint angles, advances a reference configuration with one mink step on the arm-only
+:class:`~nailkit.sim.ik.ArmKinematics` model (``FrameTask`` on the TCP, a regularising
+``PostureTask``, ``ConfigurationLimit``, ``VelocityLimit`` at the joint speed limits,
+``solve_ik(..., "daqp")``) and writes ``data.ctrl``. A new target starts a straight-line,
+minimum-jerk segment from the reference's current pose, its duration set by the tool speed
+limits, so the TCP moves along a line (slerp in orientation) instead of the QP's own path.
+
+The actuator set point is the reference plus the velocity feed-forward ``(kv + damping)/kp
+* v``: a position servo ``kp (ctrl - q) - kv qdot`` then tracks a moving reference without lag.
+A target the IK cannot reach (residual not shrinking after the segment ends, e.g. at a joint
+limit or out of reach), a QP without solution, or an arm that falls far behind its reference
+(blocked) raises :class:`ExecutionError` saying which.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import mink
+import mujoco
+import numpy as np
+
+from nailkit.errors import DesignError, ExecutionError, SimulationError
+from nailkit.sim.arm import ARM_PREFIX, FLANGE, JOINT_NAMES
+from nailkit.sim.health import ensure_healthy
+from nailkit.sim.ik import ArmKinematics, PoseError, rotation_angle, tool_rotation
+
+
+@dataclass(frozen=True)
+class TrackerSettings:
+    """Rates, speed limits and failure thresholds of the arm tracker (SI)."""
+
+    control_rate_hz: float = 250.0
+    """IK and actuator update rate, Hz (its period must be a whole number of physics steps)."""
+    max_tool_speed_m_s: float = 0.25
+    """Peak TCP speed along a segment, m/s (UR's default tool speed)."""
+    max_tool_rotation_rad_s: float = math.radians(90.0)
+    """Peak TCP rotation rate along a segment, rad/s."""
+    joint_speed_fraction: float = 0.6
+    """Segments are timed so that no joint needs more than this fraction of its speed limit (the
+    VelocityLimit still caps the rest, where a straight TCP line bends in joint space)."""
+    converged_position_m: float = 1e-4
+    """The reference has reached its target when its TCP is this close, m ..."""
+    converged_orientation_rad: float = math.radians(0.05)
+    """... and this close in orientation, rad."""
+    stall_time_s: float = 0.5
+    """After a segment ends, a reference error that stops shrinking for this long is a failure, s."""
+    max_lag_rad: float = 0.2
+    """Largest allowed gap between a simulated joint and its reference, rad (more: the arm is blocked)."""
+
+    def validate(self) -> "TrackerSettings":
+        for name in ("control_rate_hz", "max_tool_speed_m_s", "max_tool_rotation_rad_s", "converged_position_m",
+                     "converged_orientation_rad", "stall_time_s", "max_lag_rad"):
+            if getattr(self, name) <= 0:
+                raise DesignError(name, getattr(self, name), "must be > 0")
+        if not 0 < self.joint_speed_fraction <= 1:
+            raise DesignError("joint_speed_fraction", self.joint_speed_fraction, "must be in (0, 1]")
+        return self
+
+
+def min_jerk(tau: float) -> float:
+    """Minimum-jerk progress 10 t^3 - 15 t^4 + 6 t^5 at normalised time ``tau`` in [0, 1] (peak slope 1.875)."""
+    tau = min(1.0, max(0.0, tau))
+    return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+
+
+MIN_JERK_PEAK = 1.875
+"""Peak of d(min_jerk)/d(tau): a segment of length L at peak speed v lasts 1.875 L / v."""
+POSITION_PER_ANGLE_M = 0.1
+"""Length that weighs one radian of orientation error against position error in the stall test, m/rad."""
+
+
+class ArmTracker:
+    """Drives the simulated arm (attached with ``prefix``) to TCP or joint targets through its actuators."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        kinematics: ArmKinematics,
+        settings: TrackerSettings = TrackerSettings(),
+        prefix: str = ARM_PREFIX,
+    ):
+        self.kin = kinematics
+        self.settings = settings.validate()
+        self.prefix = prefix
+        self.period_s = 1.0 / settings.control_rate_hz
+        joints = [model.joint(prefix + n).id for n in JOINT_NAMES]
+        self._qadr = model.jnt_qposadr[joints]
+        self._dadr = model.jnt_dofadr[joints]
+        self._act = np.array([model.actuator(prefix + n).id for n in JOINT_NAMES])
+        kp = model.actuator_gainprm[self._act, 0]
+        kv = -model.actuator_biasprm[self._act, 2]
+        self._feedforward_s = (kv + model.dof_damping[self._dadr]) / kp
+        self._flange = model.body(prefix + FLANGE).id
+        ik_joints = [kinematics.model.joint(ARM_PREFIX + n).name for n in JOINT_NAMES]
+        self.configuration = mink.Configuration(kinematics.model)
+        self.frame_task = kinematics.frame_task()
+        self.posture_task = kinematics.posture_task()
+        self.limits = [
+            mink.ConfigurationLimit(kinematics.model),
+            mink.VelocityLimit(kinematics.model, dict(zip(ik_joints, kinematics.max_speed_rad_s))),
+        ]
+        self.q_ref: np.ndarray | None = None
+        self.q_measured: np.ndarray | None = None
+        self.ctrl = np.zeros(len(JOINT_NAMES))
+        self._time = 0.0
+        self._goal: tuple[np.ndarray, np.ndarray] | None = None
+        self._joint_goal: np.ndarray | None = None
+        self._pending = False
+        self._start: tuple | None = None
+        self._start_time = 0.0
+        self._duration = 0.0
+        self._best = math.inf
+        self._last_progress = 0.0
+
+    # ----------------------------------------------------------------------- targets
+    def set_target(self, pos_m, yaw_rad: float) -> None:
+        """Move the TCP to ``pos_m`` (world, m), tool pointing down, gripper yaw ``yaw_rad``."""
+        self.set_pose(pos_m, tool_rotation(yaw_rad))
+
+    def set_pose(self, pos_m, rotation) -> None:
+        """Move the TCP to the world pose (``pos_m``, 3 x 3 ``rotation``) along a straight line."""
+        pos, rot = np.asarray(pos_m, dtype=float).reshape(3), np.asarray(rotation, dtype=float).reshape(3, 3)
+        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rot))):
+            raise ExecutionError(f"arm target {pos.tolist()} is not finite")
+        self._goal, self._joint_goal, self._pending = (pos, rot), None, True
+
+    def set_joint_target(self, q) -> None:
+        """Move to the joint angles ``q`` (rad) along a joint-space minimum-jerk segment."""
+        q = np.asarray(q, dtype=float).reshape(len(JOINT_NAMES))
+        outside = [n for n, v, lo, hi in zip(JOINT_NAMES, q, self.kin.lower, self.kin.upper) if not lo <= v <= hi]
+        if outside:
+            raise ExecutionError(f"arm joint target outside the joint ranges at {', '.join(outside)}")
+        self._joint_goal, self._goal, self._pending = q, None, True
+
+    def steps_per_control(self, model: mujoco.MjModel) -> int:
+        """Physics steps per control period; the period must be a whole number of steps."""
+        steps = self.period_s / model.opt.timestep
+        if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
+            raise DesignError("control_rate_hz", self.settings.control_rate_hz,
+                              f"its period must be a whole number of physics steps of {model.opt.timestep} s")
+        return int(round(steps))
+
+    # ------------------------------------------------------------------ control step
+    def control(self, model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+        """One control period: read the arm, step the reference, write and return the joint set points."""
+        q = data.qpos[self._qadr].copy()
+        if not np.all(np.isfinite(q)):
+            raise SimulationError(f"arm tracker: non-finite joint angles at t = {data.time:.4f} s")
+        self.q_measured = q
+        if self.q_ref is None:
+            self._check_model(data, q)
+            self.q_ref = q.copy()
+        lag = np.abs(self.q_ref - q)
+        if lag.max() > self.settings.max_lag_rad:
+            joint = JOINT_NAMES[int(np.argmax(lag))]
+            raise ExecutionError(f"arm blocked or overloaded: {joint} is {lag.max():.3f} rad behind its reference "
+                                 f"at t = {data.time:.3f} s (limit {self.settings.max_lag_rad} rad)")
+        if self._pending:
+            self._start_segment()
+        q_next = self._next_reference()
+        velocity = (q_next - self.q_ref) / self.period_s
+        self.ctrl = (self.q_ref + q_next) / 2 + self._feedforward_s * velocity
+        data.ctrl[self._act] = self.ctrl
+        self.q_ref = q_next
+        self._time += self.period_s
+        self._check_progress()
+        return self.ctrl
+
+    def _check_model(self, data: mujoco.MjData, q: np.ndarray) -> None:
+        self.configuration.update(q)
+        kin_flange = self.configuration.data.xpos[self.kin.model.body(ARM_PREFIX + FLANGE).id]
+        gap = float(np.linalg.norm(kin_flange - data.xpos[self._flange]))
+        if gap > 1e-6:
+            raise SimulationError(f"arm tracker: the IK model's flange is {gap:.2e} m from the simulated one "
+                                  "(different base placement or arm settings; call mj_forward before the first control)")
+
+    def _start_segment(self) -> None:
+        self._pending = False
+        self._start_time, self._best, self._last_progress = self._time, math.inf, self._time
+        if self._joint_goal is not None:
+            self._start = (self.q_ref.copy(),)
+            self._duration = self._joint_duration(self._joint_goal)
+            return
+        pos0, rot0 = self.kin.site_pose(self.q_ref)
+        pos1, rot1 = self._goal
+        turn = self._turn(rot0, rot1)
+        self._start = (pos0, rot0, turn)
+        seed = self.q_ref.copy()
+        seed[5] += turn[2]
+        # Solving the end pose up front times the segment within the joint speeds and reports an
+        # unreachable target at once, before the arm moves.
+        q_goal = self.kin.solve(pos1, rot1, seed, context=f"arm target at {np.round(pos1, 4).tolist()} m")
+        s = self.settings
+        self._duration = max(MIN_JERK_PEAK * float(np.linalg.norm(pos1 - pos0)) / s.max_tool_speed_m_s,
+                             MIN_JERK_PEAK * float(np.linalg.norm(turn)) / s.max_tool_rotation_rad_s,
+                             self._joint_duration(q_goal))
+
+    def _joint_duration(self, q_goal: np.ndarray) -> float:
+        speed = self.settings.joint_speed_fraction * self.kin.max_speed_rad_s
+        return MIN_JERK_PEAK * float(np.max(np.abs(q_goal - self.q_ref) / speed))
+
+    def _turn(self, rot0: np.ndarray, rot1: np.ndarray) -> np.ndarray:
+        """Rotation vector (in the start TCP frame) of the segment: the shortest turn, or the same
+        turn the long way round if the shortest would drive wrist 3 (about the TCP z axis) out of its range."""
+        turn = mink.SO3.from_matrix(rot0.T @ rot1).log()
+        angle = float(np.linalg.norm(turn))
+        wrist_3 = self.q_ref[5] + turn[2]  # wrist 3 turns the tool about its own z axis
+        if angle > 1e-9 and not self.kin.lower[5] + math.pi / 2 <= wrist_3 <= self.kin.upper[5] - math.pi / 2:
+            turn = turn * (angle - 2 * math.pi) / angle
+        return turn
+
+    def _progress(self, time_s: float) -> float:
+        return min_jerk((time_s - self._start_time) / self._duration) if self._duration > 0 else 1.0
+
+    def _next_reference(self) -> np.ndarray:
+        s = self._progress(self._time + self.period_s)
+        if self._joint_goal is not None:
+            (q0,) = self._start
+            return q0 + s * (self._joint_goal - q0)
+        if self._goal is None:
+            return self.q_ref.copy()
+        (pos0, rot0, turn), (pos1, _) = self._start, self._goal
+        rotation = rot0 @ mink.SO3.exp(s * turn).as_matrix()
+        target = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(rotation), pos0 + s * (pos1 - pos0))
+        self.frame_task.set_target(target)
+        self.configuration.update(self.q_ref)
+        self.posture_task.set_target(self.q_ref)
+        try:
+            velocity = mink.solve_ik(self.configuration, [self.frame_task, self.posture_task], self.period_s,
+                                     self.kin.ik.solver, limits=self.limits)
+        except mink.NoSolutionFound as exc:
+            raise ExecutionError(f"arm IK: the QP has no solution at t = {self._time:.3f} s ({exc})") from None
+        return self.configuration.integrate(velocity, self.period_s)
+
+    def _check_progress(self) -> None:
+        if self._goal is None or self._time < self._start_time + self._duration:
+            return
+        error = self.reference_error()
+        if error.within(self.settings.converged_position_m, self.settings.converged_orientation_rad):
+            return
+        score = error.position_m + POSITION_PER_ANGLE_M * error.orientation_rad
+        if score < 0.99 * self._best:
+            self._best, self._last_progress = score, self._time
+        elif self._time - self._last_progress > self.settings.stall_time_s:
+            limited = self.kin.at_limits(self.q_ref, 1e-2)
+            raise ExecutionError(
+                f"arm target at {np.round(self._goal[0], 4).tolist()} m unreachable: the IK residual stalled at "
+                f"{error.position_m * 1e3:.2f} mm, {math.degrees(error.orientation_rad):.2f} deg for "
+                f"{self.settings.stall_time_s} s; joints at limits: {', '.join(limited) or 'none'}"
+            )
+
+    # ----------------------------------------------------------------------- status
+    def _goal_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._joint_goal is not None:
+            return self.kin.site_pose(self._joint_goal)
+        if self._goal is None:
+            raise ExecutionError("arm tracker: no target set")
+        return self._goal
+
+    def error(self) -> PoseError:
+        """Error of the simulated TCP (from the last measured joint angles) to the current target."""
+        if self.q_measured is None:
+            raise ExecutionError("arm tracker: error() before the first control()")
+        return self.kin.pose_error(self.q_measured, *self._goal_pose())
+
+    def reference_error(self) -> PoseError:
+        """Error of the IK reference's TCP to the current target."""
+        return self.kin.pose_error(self.q_ref, *self._goal_pose())
+
+    @property
+    def segment_done(self) -> bool:
+        """True once the current segment's interpolation has ended (the reference may still be converging)."""
+        return not self._pending and self._time >= self._start_time + self._duration
+
+    def converged(self) -> bool:
+        """True if the segment has ended and the reference is at its target."""
+        return self.segment_done and self.reference_error().within(
+            self.settings.converged_position_m, self.settings.converged_orientation_rad)
+
+    def joint_speed(self, data: mujoco.MjData) -> np.ndarray:
+        """The simulated arm's joint speeds, rad/s."""
+        return data.qvel[self._dadr].copy()
+
+
+def run_until(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    tracker: ArmTracker,
+    until: Callable[[], bool],
+    timeout_s: float,
+    context: str,
+    check_every: int = 100,
+    on_step: Callable[[], None] | None = None,
+) -> float:
+    """Step physics with the tracker in the loop until ``until()`` holds; returns the time taken, s.
+
+    ``until`` is evaluated after every control period. Raises :class:`ExecutionError` on timeout
+    and :class:`SimulationError` on NaN or a MuJoCo warning (checked every ``check_every`` steps).
+    """
+    steps = tracker.steps_per_control(model)
+    start = data.time
+    count = 0
+    while True:
+        tracker.control(model, data)
+        for _ in range(steps):
+            mujoco.mj_step(model, data)
+            count += 1
+            if on_step is not None:
+                on_step()
+            if count % check_every == 0:
+                ensure_healthy(model, data, context)
+        if until():
+            ensure_healthy(model, data, context)
+            return data.time - start
+        if data.time - start > timeout_s:
+            raise ExecutionError(f"{context}: not done after {timeout_s} s")
+
+
+def settled(
+    tracker: ArmTracker,
+    data: mujoco.MjData,
+    position_m: float = 0.002,
+    orientation_rad: float = math.radians(1.0),
+    speed_rad_s: float = 0.01,
+) -> bool:
+    """True if the reference has converged and the simulated TCP is within tolerance and at rest."""
+    return (tracker.converged() and tracker.error().within(position_m, orientation_rad)
+            and float(np.max(np.abs(tracker.joint_speed(data)))) < speed_rad_s)
+
+
+def track(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    tracker: ArmTracker,
+    waypoints: Sequence[tuple[Sequence[float], float]],
+    position_m: float = 0.002,
+    orientation_rad: float = math.radians(1.0),
+    speed_rad_s: float = 0.01,
+    timeout_s: float = 10.0,
+) -> list[PoseError]:
+    """Visit each (TCP position m, yaw rad) waypoint in turn, settling at each; returns the settled errors."""
+    errors = []
+    for k, (pos, yaw) in enumerate(waypoints):
+        tracker.set_target(pos, yaw)
+        run_until(model, data, tracker, lambda: settled(tracker, data, position_m, orientation_rad, speed_rad_s),
+                  timeout_s, f"arm waypoint {k} at {np.round(pos, 4).tolist()} m")
+        errors.append(tracker.error())
+    return errors
