@@ -254,3 +254,23 @@ def add_arm(
 def flange_frame(spec: mujoco.MjSpec, prefix: str = ARM_PREFIX, pos_m=(0.0, 0.0, 0.0), quat=(1.0, 0.0, 0.0, 0.0)) -> mujoco.MjsFrame:
     """A new frame on the attached arm's flange (offset in the flange frame) to attach a hand or payload at."""
     return spec.body(prefix + FLANGE).add_frame(pos=list(pos_m), quat=list(quat))
+
+
+def payload_spec(mass_kg: float, half_size_m=(0.04, 0.04, 0.1)) -> mujoco.MjSpec:
+    """A box of ``mass_kg`` hanging from its attach frame along +z (a dummy tool for tests and benchmarks)."""
+    spec = mujoco.MjSpec()
+    body = spec.worldbody.add_body(name="payload")
+    body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=list(half_size_m), pos=[0, 0, half_size_m[2]], mass=mass_kg)
+    return spec
+
+
+def set_joint_state(model: mujoco.MjModel, data: mujoco.MjData, q, prefix: str = ARM_PREFIX) -> None:
+    """Set up the arm at rest at ``q`` (qpos, zero qvel, actuator set points) and run mj_forward.
+
+    For building a scene's initial state only; during a trial the arm moves through its actuators.
+    """
+    joints = [model.joint(prefix + n) for n in JOINT_NAMES]
+    data.qpos[[j.qposadr[0] for j in joints]] = q
+    data.qvel[[j.dofadr[0] for j in joints]] = 0.0
+    data.ctrl[[model.actuator(prefix + n).id for n in JOINT_NAMES]] = q
+    mujoco.mj_forward(model, data)

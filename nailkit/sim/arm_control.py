@@ -28,9 +28,10 @@ import mujoco
 import numpy as np
 
 from nailkit.errors import DesignError, ExecutionError, SimulationError
-from nailkit.sim.arm import ARM_PREFIX, FLANGE, JOINT_NAMES
-from nailkit.sim.health import ensure_healthy
-from nailkit.sim.ik import ArmKinematics, PoseError, rotation_angle, tool_rotation
+from nailkit.sim.arm import ARM_PREFIX, FLANGE, JOINT_NAMES, BasePlacement, add_arm, flange_frame, payload_spec, set_joint_state
+from nailkit.sim.health import compile_spec, ensure_healthy
+from nailkit.sim.ik import ArmKinematics, PoseError, home_pose, tool_rotation
+from nailkit.sim.scene import PhysicsSettings, add_table, new_spec
 
 
 @dataclass(frozen=True)
@@ -52,8 +53,9 @@ class TrackerSettings:
     """... and this close in orientation, rad."""
     stall_time_s: float = 0.5
     """After a segment ends, a reference error that stops shrinking for this long is a failure, s."""
-    max_lag_rad: float = 0.2
-    """Largest allowed gap between a simulated joint and its reference, rad (more: the arm is blocked)."""
+    max_lag_rad: float = 0.05
+    """Largest allowed gap between a simulated joint and its reference, rad (more: the arm is blocked;
+    free tracking stays below about 0.01 rad)."""
 
     def validate(self) -> "TrackerSettings":
         for name in ("control_rate_hz", "max_tool_speed_m_s", "max_tool_rotation_rad_s", "converged_position_m",
@@ -110,6 +112,8 @@ class ArmTracker:
         self.q_ref: np.ndarray | None = None
         self.q_measured: np.ndarray | None = None
         self.ctrl = np.zeros(len(JOINT_NAMES))
+        self.lag_rad = np.zeros(len(JOINT_NAMES))
+        """|reference - simulated| joint angles at the last control step, rad."""
         self._time = 0.0
         self._goal: tuple[np.ndarray, np.ndarray] | None = None
         self._joint_goal: np.ndarray | None = None
@@ -159,6 +163,7 @@ class ArmTracker:
             self._check_model(data, q)
             self.q_ref = q.copy()
         lag = np.abs(self.q_ref - q)
+        self.lag_rad = lag
         if lag.max() > self.settings.max_lag_rad:
             joint = JOINT_NAMES[int(np.argmax(lag))]
             raise ExecutionError(f"arm blocked or overloaded: {joint} is {lag.max():.3f} rad behind its reference "
@@ -197,7 +202,7 @@ class ArmTracker:
         seed[5] += turn[2]
         # Solving the end pose up front times the segment within the joint speeds and reports an
         # unreachable target at once, before the arm moves.
-        q_goal = self.kin.solve(pos1, rot1, seed, context=f"arm target at {np.round(pos1, 4).tolist()} m")
+        q_goal = self.kin.solve(pos1, rot1, seed, context="arm tracker")
         s = self.settings
         self._duration = max(MIN_JERK_PEAK * float(np.linalg.norm(pos1 - pos0)) / s.max_tool_speed_m_s,
                              MIN_JERK_PEAK * float(np.linalg.norm(turn)) / s.max_tool_rotation_rad_s,
@@ -354,3 +359,21 @@ def track(
                   timeout_s, f"arm waypoint {k} at {np.round(pos, 4).tolist()} m")
         errors.append(tracker.error())
     return errors
+
+
+def arm_scene(
+    payload_kg: float = 0.0,
+    physics: PhysicsSettings = PhysicsSettings(integrator="discrete"),
+    placement: BasePlacement = BasePlacement(),
+) -> tuple[mujoco.MjModel, mujoco.MjData, ArmKinematics]:
+    """A table and the arm (with a ``payload_kg`` box at the flange, if any) at its home pose; the IK model to match."""
+    spec = new_spec(physics, model_name="arm_scene")
+    add_table(spec)
+    add_arm(spec, placement=placement)
+    if payload_kg:
+        spec.attach(payload_spec(payload_kg), frame=flange_frame(spec), prefix="payload/")
+    model = compile_spec(spec, "arm scene")
+    data = mujoco.MjData(model)
+    kin = ArmKinematics(placement=placement)
+    set_joint_state(model, data, home_pose(kin))
+    return model, data, kin

@@ -15,7 +15,7 @@ the reachability check behind the base placement (:func:`check_reach`, :func:`pl
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Sequence
 
 import mink
@@ -258,7 +258,10 @@ def check_reach(
 ) -> list[ReachCheck]:
     """IK to every workspace corner and the centre, at each height and yaw, tool down, from the home pose."""
     checks = []
-    home = home_pose(kin, workspace)
+    try:
+        home = home_pose(kin, workspace)
+    except ExecutionError:
+        home = np.array(HOME_SEED_RAD)
     for target in workspace_targets(workspace, heights_m):
         for yaw in yaws_rad:
             try:
@@ -290,7 +293,7 @@ def place_base(
     """
     best = None
     for standoff in standoffs_m:
-        placement = replace(BasePlacement(), pos_m=(float(np.mean(workspace.x_range_m)), workspace.y_range_m[0] - float(standoff), base_height_m))
+        placement = BasePlacement(pos_m=(float(np.mean(workspace.x_range_m)), workspace.y_range_m[0] - float(standoff), base_height_m))
         checks = check_reach(ArmKinematics(settings, placement, tcp_offset_m), workspace)
         if all(c.reachable for c in checks):
             score = min(c.min_singular_value for c in checks)

@@ -1,0 +1,192 @@
+"""The UR10-like arm: kinematics against the DH table, reach of the workspace, and actuator-driven TCP tracking."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import mujoco
+import numpy as np
+import pytest
+
+from nailkit.errors import DesignError, ExecutionError, SimulationError
+from nailkit.sim.arm import (
+    ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, ArmSettings, BasePlacement, add_arm, dh_flange_pose,
+)
+from nailkit.sim.arm_control import ArmTracker, TrackerSettings, arm_scene, run_until, track
+from nailkit.sim.camera import observation_camera
+from nailkit.sim.health import problems
+from nailkit.sim.ik import (
+    CAMERA_SITE, ArmKinematics, camera_pose_joints, check_reach, place_base, rotation_angle,
+    workspace_targets,
+)
+from nailkit.sim.scenario import Workspace
+
+PAYLOAD_KG = 1.0
+"""Dummy payload at the flange, kg (the order of a Robotiq 2F-140), not gravity-compensated."""
+
+
+def _arm_world(payload_kg: float = 0.0, placement: BasePlacement = BasePlacement()):
+    """Table + arm (+ payload), the routing world's physics (discrete, 2 ms); compiling must not warn."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        return arm_scene(payload_kg, placement=placement)
+
+
+@pytest.fixture(scope="module")
+def kin():
+    return ArmKinematics()
+
+
+def test_arm_compiles_and_holds_home_without_warnings():
+    model, data, kin = _arm_world(PAYLOAD_KG)
+    assert model.nu == 6 and model.nq == 6
+    q0 = data.qpos.copy()
+    tracker = ArmTracker(model, kin)
+    tracker.set_joint_target(q0)
+    run_until(model, data, tracker, lambda: data.time > 0.5, 1.0, "holding home")
+    assert problems(model, data) == []
+    assert np.abs(data.qpos - q0).max() < 2e-3  # the servos hold the payload, no drift
+
+
+def test_masses_and_limits_are_the_published_ur10_values():
+    model = add_arm_only()
+    masses = [model.body(ARM_PREFIX + n).mass[0] for n in LINK_NAMES]
+    masses[5] += model.body(ARM_PREFIX + FLANGE).mass[0]  # the flange disc is part of wrist 3
+    assert masses == pytest.approx([7.1, 12.7, 4.27, 2.0, 2.0, 0.365], abs=1e-9)
+    assert model.jnt_range[:, 1] == pytest.approx([2 * math.pi] * 2 + [math.pi] + [2 * math.pi] * 3)
+    assert np.all(model.body_gravcomp[[model.body(ARM_PREFIX + n).id for n in LINK_NAMES]] == 1.0)
+
+
+def add_arm_only() -> mujoco.MjModel:
+    spec = mujoco.MjSpec()
+    add_arm(spec)
+    return spec.compile()
+
+
+def test_forward_kinematics_matches_the_dh_table():
+    settings, placement = ArmSettings(), BasePlacement()
+    model = add_arm_only()
+    data = mujoco.MjData(model)
+    flange = model.body(ARM_PREFIX + FLANGE).id
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        q = rng.uniform(model.jnt_range[:, 0], model.jnt_range[:, 1])
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        expected = placement.transform() @ dh_flange_pose(settings, q)
+        assert np.abs(data.xpos[flange] - expected[:3, 3]).max() < 1e-6
+        assert np.abs(data.xmat[flange].reshape(3, 3) - expected[:3, :3]).max() < 1e-9
+
+
+def test_default_base_reaches_the_workspace_and_the_observation_pose(kin):
+    checks = check_reach(kin)
+    assert len(checks) == len(workspace_targets(Workspace(), (0.02, 0.3))) * 4
+    assert all(c.reachable for c in checks), [c.detail for c in checks if not c.reachable]
+    assert min(c.min_singular_value for c in checks) > 0.1  # away from singularities
+    camera = observation_camera()
+    q = camera_pose_joints(kin, camera)
+    pos, rot = kin.site_pose(q, CAMERA_SITE)
+    assert np.linalg.norm(pos - camera.t) < 1e-4 and rotation_angle(rot, camera.R) < 1e-3
+
+
+def test_default_base_is_the_one_place_base_chooses():
+    placement, checks = place_base()
+    assert placement == BasePlacement()
+    assert all(c.reachable for c in checks)
+
+
+def test_an_arm_too_far_away_cannot_reach_the_far_corners():
+    far = ArmKinematics(placement=BasePlacement(pos_m=(0.0, -1.5, 0.0)))
+    checks = check_reach(far, heights_m=(0.02,), yaws_rad=(0.0,))
+    assert not all(c.reachable for c in checks)
+    assert all("unreachable" in c.detail for c in checks if not c.reachable)
+
+
+def _workspace_path() -> list[tuple[tuple[float, float, float], float]]:
+    yaws = np.radians([0.0, 90.0, -45.0, 170.0, -120.0])
+    return [(target, float(yaws[k % len(yaws)])) for k, target in enumerate(workspace_targets(Workspace(), (0.03, 0.3)))]
+
+
+def test_tracks_a_workspace_path_through_the_actuators_with_a_payload():
+    model, data, kin = _arm_world(PAYLOAD_KG)
+    tracker = ArmTracker(model, kin)
+    path = _workspace_path()
+    errors = track(model, data, tracker, path)
+    assert len(errors) == len(path) == 10
+    for error in errors:
+        assert error.position_m <= 0.002 and error.orientation_rad <= math.radians(1.0)
+    assert problems(model, data) == [] and np.all(np.isfinite(data.qpos))
+
+
+def test_a_control_step_writes_only_the_actuator_set_points():
+    model, data, kin = _arm_world()
+    tracker = ArmTracker(model, kin)
+    tracker.set_target((0.2, 0.1, 0.1), 0.5)
+    for _ in range(20):
+        qpos, qvel, ctrl = data.qpos.copy(), data.qvel.copy(), data.ctrl.copy()
+        tracker.control(model, data)
+        assert np.array_equal(data.qpos, qpos) and np.array_equal(data.qvel, qvel)
+        for _ in range(tracker.steps_per_control(model)):
+            mujoco.mj_step(model, data)
+    assert not np.array_equal(data.ctrl, ctrl)
+
+
+def test_joint_speed_limits_hold_during_a_long_fast_move():
+    model, data, kin = _arm_world(PAYLOAD_KG)
+    # Tool speed limits far above what the joints allow, so the joint timing and VelocityLimit govern.
+    tracker = ArmTracker(model, kin, TrackerSettings(max_tool_speed_m_s=10.0, max_tool_rotation_rad_s=30.0,
+                                                     joint_speed_fraction=1.0))
+    limit = np.array(ArmSettings().max_speed_rad_s)
+    peak = np.zeros(6)
+    dofs = tracker._dadr
+    ws = Workspace()
+    path = [((ws.x_range_m[0], ws.y_range_m[1], 0.03), math.radians(-90.0)),
+            ((ws.x_range_m[1], ws.y_range_m[0], 0.3), math.radians(90.0))]
+    for pos, yaw in path:
+        tracker.set_target(pos, yaw)
+        run_until(model, data, tracker, lambda: tracker.converged() and np.abs(data.qvel[dofs]).max() < 0.01, 10.0,
+                  "fast move", on_step=lambda: np.maximum(peak, np.abs(data.qvel[dofs]), out=peak))
+        assert tracker.error().within(0.002, math.radians(1.0))
+    assert peak.max() / limit[np.argmax(peak / limit)] > 0.8  # the move really ran near a limit
+    assert np.all(peak <= 1.03 * limit), peak / limit
+    assert problems(model, data) == []
+
+
+def test_observation_pose_by_joint_move_puts_the_wrist_camera_there():
+    model, data, kin = _arm_world()
+    camera = observation_camera()
+    tracker = ArmTracker(model, kin)
+    tracker.set_joint_target(camera_pose_joints(kin, camera))
+    run_until(model, data, tracker, lambda: tracker.segment_done and tracker.error().position_m < 1e-3, 10.0, "observe")
+    run_until(model, data, tracker, lambda: np.abs(data.qvel).max() < 0.01, 5.0, "settle")
+    mount = model.body(ARM_PREFIX + CAMERA_MOUNT).id
+    assert np.linalg.norm(data.xpos[mount] - camera.t) < 0.002
+    assert rotation_angle(data.xmat[mount].reshape(3, 3), camera.R) < math.radians(1.0)
+
+
+def test_unreachable_target_is_an_execution_error(kin):
+    model, data, kin = _arm_world()
+    tracker = ArmTracker(model, kin)
+    tracker.set_target((0.0, 1.2, 0.3), 0.0)
+    with pytest.raises(ExecutionError, match="unreachable"):
+        run_until(model, data, tracker, lambda: False, 2.0, "unreachable target")
+
+
+def test_blocked_arm_is_an_execution_error():
+    model, data, kin = _arm_world(PAYLOAD_KG)
+    tracker = ArmTracker(model, kin)
+    # The IK model has no table: the payload (0.2 m long below the TCP's default offset) is pushed into it.
+    tracker.set_target((0.0, 0.0, -0.15), 0.0)
+    with pytest.raises(ExecutionError, match="blocked"):
+        run_until(model, data, tracker, tracker.converged, 5.0, "pushing into the table")
+
+
+def test_tracker_refuses_a_mismatched_ik_model_and_bad_rates():
+    model, data, _ = _arm_world()
+    elsewhere = ArmKinematics(placement=BasePlacement(pos_m=(0.1, -0.6, 0.0)))
+    tracker = ArmTracker(model, elsewhere)
+    with pytest.raises(SimulationError, match="flange"):
+        tracker.control(model, data)
+    with pytest.raises(DesignError, match="control_rate_hz"):
+        ArmTracker(model, elsewhere, TrackerSettings(control_rate_hz=300.0)).steps_per_control(model)
