@@ -11,13 +11,14 @@ import pytest
 
 from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.sim.arm import (
-    ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, ArmSettings, BasePlacement, add_arm, dh_flange_pose,
+    ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, ArmSettings, BasePlacement, add_arm, dh_flange_pose, flange_frame,
+    payload_spec,
 )
 from nailkit.sim.arm_control import ArmTracker, TrackerSettings, arm_scene, run_until, track
 from nailkit.sim.camera import observation_camera
 from nailkit.sim.health import problems
 from nailkit.sim.ik import (
-    CAMERA_SITE, ArmKinematics, camera_pose_joints, check_reach, place_base, rotation_angle,
+    CAMERA_SITE, ArmKinematics, camera_pose_joints, check_reach, place_base, rotation_angle, site_in_flange,
     workspace_targets,
 )
 from nailkit.sim.scenario import Workspace
@@ -190,3 +191,22 @@ def test_tracker_refuses_a_mismatched_ik_model_and_bad_rates():
         tracker.control(model, data)
     with pytest.raises(DesignError, match="control_rate_hz"):
         ArmTracker(model, elsewhere, TrackerSettings(control_rate_hz=300.0)).steps_per_control(model)
+
+
+def test_a_site_on_an_attached_tool_becomes_the_ik_models_tcp():
+    spec = mujoco.MjSpec()
+    add_arm(spec)
+    tool = payload_spec(0.5)
+    tool.body("payload").add_site(name="tcp", pos=[0.01, -0.02, 0.25], quat=[0.0, 0.0, 0.0, 1.0])
+    spec.attach(tool, frame=flange_frame(spec, pos_m=(0.0, 0.0, 0.01)), prefix="tool/")
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    data.qpos[:] = np.radians([10, -80, 70, -80, -90, 20])
+    mujoco.mj_forward(model, data)
+    pos, quat = site_in_flange(model, data, "tool/tcp")
+    assert pos == pytest.approx([0.01, -0.02, 0.26], abs=1e-9)
+    kin = ArmKinematics(tcp_offset_m=pos, tcp_quat=quat)
+    kin_pos, kin_rot = kin.site_pose(data.qpos)
+    sid = model.site("tool/tcp").id
+    assert np.abs(kin_pos - data.site_xpos[sid]).max() < 1e-9
+    assert rotation_angle(kin_rot, data.site_xmat[sid].reshape(3, 3)) < 1e-6

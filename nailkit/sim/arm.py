@@ -95,9 +95,11 @@ class ArmSettings:
     flange_gap_m: float = 0.003
     """Axial gap between the wrist 3 housing and the flange face plane, m (so a hand attached to the flange never touches it)."""
     camera_mount_pos_m: tuple[float, float, float] = (0.0, -0.095, 0.035)
-    """Optical centre of the wrist camera in the flange frame, m (beside the hand, clear of the jaws)."""
-    camera_mount_quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
-    """Orientation (w, x, y, z) of the camera's optical frame (x right, y down, z forward) in the flange frame."""
+    """Optical centre of the wrist camera in the flange frame, m (beside the hand, on its -y side)."""
+    camera_mount_quat: tuple[float, float, float, float] = (math.cos(math.radians(7.5)), math.sin(math.radians(7.5)), 0.0, 0.0)
+    """Orientation (w, x, y, z) of the camera's optical frame (x right, y down, z forward) in the flange frame:
+    turned 15 deg about flange x, away from the hand, so that jaws reaching 0.23 m below the flange
+    stay outside the camera's 55 deg vertical field of view."""
 
     def validate(self) -> "ArmSettings":
         for name in ("d_m", "a_m", "alpha_rad", "link_mass_kg", "max_speed_rad_s", "joint_limit_rad",

@@ -101,7 +101,7 @@ class ArmTracker:
         kv = -model.actuator_biasprm[self._act, 2]
         self._feedforward_s = (kv + model.dof_damping[self._dadr]) / kp
         self._flange = model.body(prefix + FLANGE).id
-        ik_joints = [kinematics.model.joint(ARM_PREFIX + n).name for n in JOINT_NAMES]
+        ik_joints = [ARM_PREFIX + n for n in JOINT_NAMES]
         self.configuration = mink.Configuration(kinematics.model)
         self.frame_task = kinematics.frame_task()
         self.posture_task = kinematics.posture_task()

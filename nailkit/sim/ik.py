@@ -24,7 +24,7 @@ import numpy as np
 
 from nailkit.camera_model import CameraModel
 from nailkit.errors import DesignError, ExecutionError
-from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, JOINT_NAMES, ArmSettings, BasePlacement, add_arm
+from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, JOINT_NAMES, ArmSettings, BasePlacement, add_arm
 from nailkit.sim.health import compile_spec
 from nailkit.sim.scenario import Workspace
 
@@ -36,6 +36,21 @@ TCP_OFFSET_M = (0.0, 0.0, 0.23)
 """Default TCP in the flange frame, m: on the flange axis, about a Robotiq 2F-140 with nails below the flange."""
 HOME_SEED_RAD = (0.0, -math.pi / 2, math.pi / 2, -math.pi / 2, -math.pi / 2, 0.0)
 """Elbow-up, wrist-down joint seed (UR's classic "home" family), rad."""
+
+
+def site_in_flange(model: mujoco.MjModel, data: mujoco.MjData, site: str, prefix: str = ARM_PREFIX) -> tuple[np.ndarray, np.ndarray]:
+    """Position (m) and quaternion (w, x, y, z) of a compiled model's ``site`` in the arm's flange frame.
+
+    For an attached hand: ``ArmKinematics(tcp_offset_m=pos, tcp_quat=quat)`` with its ``tcp`` site
+    (``data`` must be after ``mj_forward``).
+    """
+    flange = model.body(prefix + FLANGE).id
+    rot_f = data.xmat[flange].reshape(3, 3)
+    sid = model.site(site).id
+    pos = rot_f.T @ (data.site_xpos[sid] - data.xpos[flange])
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, (rot_f.T @ data.site_xmat[sid].reshape(3, 3)).ravel())
+    return pos, quat
 
 
 def tool_rotation(yaw_rad: float) -> np.ndarray:
