@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from dataclasses import replace
 
 import mujoco
 import numpy as np
@@ -22,6 +23,7 @@ from nailkit.sim.ik import (
     workspace_targets,
 )
 from nailkit.sim.scenario import Workspace
+from nailkit.sim.scene import PhysicsSettings
 
 PAYLOAD_KG = 1.0
 """Dummy payload at the flange, kg (the order of a Robotiq 2F-140), not gravity-compensated."""
@@ -210,3 +212,22 @@ def test_a_site_on_an_attached_tool_becomes_the_ik_models_tcp():
     sid = model.site("tool/tcp").id
     assert np.abs(kin_pos - data.site_xpos[sid]).max() < 1e-9
     assert rotation_angle(kin_rot, data.site_xmat[sid].reshape(3, 3)) < 1e-6
+
+
+@pytest.mark.parametrize("rate_hz, step_s", [(100.0, 0.002), (500.0, 0.001)])
+def test_tracking_holds_at_other_control_rates_and_steps(rate_hz, step_s):
+    model, data, kin = arm_scene(PAYLOAD_KG, PhysicsSettings(integrator="discrete", timestep_s=step_s))
+    tracker = ArmTracker(model, kin, TrackerSettings(control_rate_hz=rate_hz))
+    assert tracker.steps_per_control(model) == round(1 / (rate_hz * step_s))
+    (error,) = track(model, data, tracker, [((0.3, 0.25, 0.03), 1.0)])
+    assert error.within(0.002, math.radians(1.0))
+    assert problems(model, data) == []
+
+
+def test_bad_arm_settings_name_the_parameter():
+    with pytest.raises(DesignError, match="link_mass_kg"):
+        add_arm(mujoco.MjSpec(), replace(ArmSettings(), link_mass_kg=(7.1, 12.7, 4.27, 2.0, 2.0, -0.365)))
+    with pytest.raises(DesignError, match="kp_n_m_per_rad"):
+        replace(ArmSettings(), kp_n_m_per_rad=(1.0, 2.0)).validate()
+    with pytest.raises(DesignError, match="max_tool_speed_m_s"):
+        TrackerSettings(max_tool_speed_m_s=0.0).validate()

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from nailkit.checks import as_float_array, require_positive, require_positive_array
 from nailkit.errors import DesignError
 from nailkit.sim.scene import rotation_z
 
@@ -108,13 +109,12 @@ class ArmSettings:
             _six(name, getattr(self, name))
         for name in ("link_mass_kg", "max_speed_rad_s", "joint_limit_rad", "torque_limit_n_m",
                      "kp_n_m_per_rad", "link_radius_m"):
-            if min(getattr(self, name)) <= 0:
-                raise DesignError(name, getattr(self, name), "every value must be > 0")
+            require_positive_array(name, getattr(self, name))
         for name in ("kv_n_m_s_per_rad", "armature_kg_m2", "damping_n_m_s_per_rad"):
-            if min(getattr(self, name)) < 0:
+            if not np.all(as_float_array(name, getattr(self, name)) >= 0):
                 raise DesignError(name, getattr(self, name), "every value must be >= 0")
-        if self.flange_gap_m <= 0:
-            raise DesignError("flange_gap_m", self.flange_gap_m, "must be > 0")
+        for name in ("base_radius_m", "flange_radius_m", "flange_gap_m"):
+            require_positive(name, getattr(self, name))
         return self
 
 

@@ -27,6 +27,7 @@ import mink
 import mujoco
 import numpy as np
 
+from nailkit.checks import require_positive
 from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.sim.arm import ARM_PREFIX, FLANGE, JOINT_NAMES, BasePlacement, add_arm, flange_frame, payload_spec, set_joint_state
 from nailkit.sim.health import compile_spec, ensure_healthy
@@ -60,8 +61,7 @@ class TrackerSettings:
     def validate(self) -> "TrackerSettings":
         for name in ("control_rate_hz", "max_tool_speed_m_s", "max_tool_rotation_rad_s", "converged_position_m",
                      "converged_orientation_rad", "stall_time_s", "max_lag_rad"):
-            if getattr(self, name) <= 0:
-                raise DesignError(name, getattr(self, name), "must be > 0")
+            require_positive(name, getattr(self, name))
         if not 0 < self.joint_speed_fraction <= 1:
             raise DesignError("joint_speed_fraction", self.joint_speed_fraction, "must be in (0, 1]")
         return self

@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 
 from nailkit.camera_model import CameraModel
+from nailkit.checks import require_positive
 from nailkit.errors import DesignError, ExecutionError
 from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, JOINT_NAMES, ArmSettings, BasePlacement, add_arm
 from nailkit.sim.health import compile_spec
@@ -92,8 +93,7 @@ class IkSettings:
 
     def validate(self) -> "IkSettings":
         for name in ("position_cost", "orientation_cost", "position_tolerance_m", "orientation_tolerance_rad", "max_step_rad"):
-            if getattr(self, name) <= 0:
-                raise DesignError(name, getattr(self, name), "must be > 0")
+            require_positive(name, getattr(self, name))
         if self.max_iterations < 1:
             raise DesignError("max_iterations", self.max_iterations, "must be >= 1")
         return self
