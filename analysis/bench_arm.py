@@ -3,7 +3,10 @@ real-time factor of the arm-only simulation (table + UR10-like arm + a 1 kg payl
 integrator, 2 ms steps, 250 Hz control). Step times are CPU times of this process (the machine is
 shared); the real-time factor is given in wall and CPU time. Prints its figures. Usage::
 
-    python analysis/bench_arm.py [--seed 0] [--waypoints 30] [--payload-kg 1.0]
+    python analysis/bench_arm.py [--seed 0] [--waypoints 30] [--payload-kg 1.0] [--world-waypoints 4]
+
+Last, the arm alone (no hand) tracks a few waypoints 0.3 m above a seeded routing world with its
+flex cable, for the real-time factor of the heavy scene.
 """
 
 from __future__ import annotations
@@ -15,9 +18,12 @@ import time
 import mujoco
 import numpy as np
 
-from nailkit.sim.arm_control import ArmTracker, arm_scene, settled
-from nailkit.sim.health import ensure_healthy
-from nailkit.sim.scenario import Workspace
+from nailkit.sim.arm import ARM_PREFIX, add_arm
+from nailkit.sim.arm_control import ArmTracker, arm_scene, settled, track
+from nailkit.sim.health import compile_spec, ensure_healthy
+from nailkit.sim.ik import ArmKinematics, home_pose
+from nailkit.sim.scenario import Scenario, Workspace
+from nailkit.sim.world import world_spec
 
 
 def random_waypoints(seed: int, count: int, workspace: Workspace = Workspace()) -> list[tuple[tuple, float]]:
@@ -32,11 +38,32 @@ def percentiles(values, unit: str, scale: float = 1.0) -> str:
     return f"median {np.median(v):.3f}, p95 {np.percentile(v, 95):.3f}, max {v.max():.3f} {unit}"
 
 
+def bench_in_routing_world(seed: int, count: int) -> None:
+    """The arm (no hand) in a seeded routing world with its flex cable: tracking error and real-time factor."""
+    kin = ArmKinematics()
+    home = home_pose(kin)
+    spec = world_spec(Scenario(seed=seed), parts=[lambda s: add_arm(s, q_home=home)])
+    model = compile_spec(spec, "routing world with the arm")
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(ARM_PREFIX + "home").id)
+    mujoco.mj_forward(model, data)
+    tracker = ArmTracker(model, kin)
+    waypoints = [((x, y, 0.3), yaw) for (x, y, _), yaw in random_waypoints(seed, count)]
+    started, started_cpu = time.perf_counter(), time.process_time()
+    errors = track(model, data, tracker, waypoints, timeout_s=20.0)
+    wall, cpu = time.perf_counter() - started, time.process_time() - started_cpu
+    print(f"routing world seed {seed} (nv {model.nv}, flex cable, no hand), {count} waypoints at 0.3 m: settled error "
+          f"max {max(e.position_m for e in errors) * 1e3:.3f} mm, {math.degrees(max(e.orientation_rad for e in errors)):.3f} deg; "
+          f"simulated {data.time:.1f} s in {wall:.1f} s wall ({cpu:.1f} s CPU): real-time factor {data.time / wall:.2f} wall, "
+          f"{data.time / cpu:.2f} CPU")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--waypoints", type=int, default=30)
     parser.add_argument("--payload-kg", type=float, default=1.0)
+    parser.add_argument("--world-waypoints", type=int, default=4, help="waypoints in the routing world (0: skip)")
     args = parser.parse_args()
 
     model, data, kin = arm_scene(args.payload_kg)
@@ -89,6 +116,8 @@ def main() -> None:
     print(f"first control step of a segment (with the offline IK of its end pose): {percentiles(start_times, 'ms', 1e3)}")
     print(f"simulated {data.time:.1f} s in {wall:.1f} s wall ({cpu:.1f} s CPU): real-time factor {data.time / wall:.1f} "
           f"wall, {data.time / cpu:.1f} CPU with IK and bookkeeping, {data.time / physics_cpu:.1f} CPU physics only")
+    if args.world_waypoints:
+        bench_in_routing_world(args.seed + 1, args.world_waypoints)
 
 
 if __name__ == "__main__":

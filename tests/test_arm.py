@@ -12,14 +12,14 @@ import pytest
 
 from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.sim.arm import (
-    ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, ArmSettings, BasePlacement, add_arm, dh_flange_pose, flange_frame,
+    ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, MUJOCO_CAMERA_QUAT_IN_MOUNT, ArmSettings, BasePlacement, add_arm, dh_flange_pose, flange_frame,
     payload_spec,
 )
 from nailkit.sim.arm_control import ArmTracker, TrackerSettings, arm_scene, run_until, track
 from nailkit.sim.camera import observation_camera
 from nailkit.sim.health import problems
 from nailkit.sim.ik import (
-    CAMERA_SITE, ArmKinematics, camera_pose_joints, check_reach, place_base, rotation_angle, site_in_flange,
+    CAMERA_SITE, ArmKinematics, camera_pose_joints, check_reach, home_pose, place_base, rotation_angle, site_in_flange,
     workspace_targets,
 )
 from nailkit.sim.scenario import Workspace
@@ -231,3 +231,30 @@ def test_bad_arm_settings_name_the_parameter():
         replace(ArmSettings(), kp_n_m_per_rad=(1.0, 2.0)).validate()
     with pytest.raises(DesignError, match="max_tool_speed_m_s"):
         TrackerSettings(max_tool_speed_m_s=0.0).validate()
+
+
+def test_a_mujoco_camera_on_the_mount_looks_along_the_optical_axis():
+    spec = mujoco.MjSpec()
+    add_arm(spec)
+    spec.body(ARM_PREFIX + CAMERA_MOUNT).add_camera(name="wrist", quat=list(MUJOCO_CAMERA_QUAT_IN_MOUNT))
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    data.qpos[:] = np.radians([-20, -100, 110, -95, -90, 30])
+    mujoco.mj_forward(model, data)
+    mount = data.xmat[model.body(ARM_PREFIX + CAMERA_MOUNT).id].reshape(3, 3)  # OpenCV axes: x right, y down, z forward
+    cam = data.cam_xmat[model.camera("wrist").id].reshape(3, 3)  # MuJoCo axes: x right, y up, looking along -z
+    assert np.allclose(cam, mount @ np.diag([1.0, -1.0, -1.0]), atol=1e-12)
+
+
+def test_the_home_keyframe_starts_the_arm_at_rest_at_home(kin):
+    home = home_pose(kin)
+    spec = mujoco.MjSpec()
+    add_arm(spec, q_home=home)
+    spec.attach(payload_spec(PAYLOAD_KG), frame=flange_frame(spec), prefix="payload/")
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(ARM_PREFIX + "home").id)
+    assert np.allclose(data.qpos, home) and np.allclose(data.ctrl, home)
+    for _ in range(250):
+        mujoco.mj_step(model, data)
+    assert np.abs(data.qpos - home).max() < 2e-3 and problems(model, data) == []

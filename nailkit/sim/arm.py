@@ -246,10 +246,21 @@ def add_arm(
     settings: ArmSettings = ArmSettings(),
     placement: BasePlacement = BasePlacement(),
     prefix: str = ARM_PREFIX,
+    q_home=None,
 ) -> mujoco.MjsBody:
-    """Attach the arm to ``spec``'s world at ``placement`` with ``prefix``; returns its flange body."""
+    """Attach the arm to ``spec``'s world at ``placement`` with ``prefix``; returns its flange body.
+
+    At ``qpos0`` (all joints 0) the arm lies stretched at shoulder height, over the table, and
+    its servos hold 0: start a scene from a rest pose with :func:`set_joint_state`, or give
+    ``q_home`` (rad, e.g. ``ik.home_pose``) to add a keyframe ``<prefix>home`` (arm qpos and
+    set points) for ``mujoco.mj_resetDataKeyframe``.
+    """
+    arm = arm_spec(settings)
+    if q_home is not None:
+        q = [float(v) for v in np.asarray(q_home, dtype=float).reshape(len(JOINT_NAMES))]
+        arm.add_key(name="home", qpos=q, ctrl=q)
     frame = spec.worldbody.add_frame(pos=list(placement.pos_m), quat=rotation_z(placement.yaw_rad).tolist())
-    spec.attach(arm_spec(settings), frame=frame, prefix=prefix)
+    spec.attach(arm, frame=frame, prefix=prefix)
     return spec.body(prefix + FLANGE)
 
 

@@ -130,7 +130,11 @@ class ArmTracker:
         self.set_pose(pos_m, tool_rotation(yaw_rad))
 
     def set_pose(self, pos_m, rotation) -> None:
-        """Move the TCP to the world pose (``pos_m``, 3 x 3 ``rotation``) along a straight line."""
+        """Move the TCP to the world pose (``pos_m``, 3 x 3 ``rotation``) along a straight line.
+
+        The segment starts from rest at the reference's pose: set the next target once the
+        previous segment is done (:attr:`segment_done`), not while the arm is moving fast.
+        """
         pos, rot = np.asarray(pos_m, dtype=float).reshape(3), np.asarray(rotation, dtype=float).reshape(3, 3)
         if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rot))):
             raise ExecutionError(f"arm target {pos.tolist()} is not finite")
