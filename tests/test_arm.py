@@ -20,7 +20,7 @@ from nailkit.sim.camera import observation_camera
 from nailkit.sim.health import problems
 from nailkit.sim.ik import (
     CAMERA_SITE, ArmKinematics, camera_pose_joints, check_reach, home_pose, place_base, rotation_angle, site_in_flange,
-    workspace_targets,
+    workspace_targets, wrist_camera_model,
 )
 from nailkit.sim.scenario import Workspace
 from nailkit.sim.scene import PhysicsSettings
@@ -91,6 +91,8 @@ def test_default_base_reaches_the_workspace_and_the_observation_pose(kin):
     q = camera_pose_joints(kin, camera)
     pos, rot = kin.site_pose(q, CAMERA_SITE)
     assert np.linalg.norm(pos - camera.t) < 1e-4 and rotation_angle(rot, camera.R) < 1e-3
+    wrist = wrist_camera_model(kin, q, camera.intrinsics)
+    assert wrist.intrinsics == camera.intrinsics and np.allclose(wrist.t, camera.t, atol=1e-4)
 
 
 def test_default_base_is_the_one_place_base_chooses():

@@ -22,7 +22,7 @@ import mink
 import mujoco
 import numpy as np
 
-from nailkit.camera_model import CameraModel
+from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError, ExecutionError
 from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, JOINT_NAMES, ArmSettings, BasePlacement, add_arm
@@ -234,6 +234,12 @@ def camera_pose_joints(kin: ArmKinematics, camera: CameraModel, q_seed=None) -> 
     """Joint angles putting the wrist camera's optical frame at ``camera``'s world pose (e.g. the observation pose)."""
     seed = home_pose(kin) if q_seed is None else q_seed
     return kin.solve(camera.t, camera.R, seed, CAMERA_SITE, context="arm observation pose")
+
+
+def wrist_camera_model(kin: ArmKinematics, q, intrinsics: Intrinsics) -> CameraModel:
+    """The wrist camera's :class:`CameraModel` (pose from the arm's kinematics) at joint angles ``q``."""
+    pos, rot = kin.site_pose(q, CAMERA_SITE)
+    return CameraModel(intrinsics, tuple(tuple(float(v) for v in row) for row in rot), tuple(float(v) for v in pos))
 
 
 @dataclass(frozen=True)
