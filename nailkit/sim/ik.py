@@ -10,6 +10,8 @@ Offline solves (:meth:`ArmKinematics.solve`) iterate mink's differential IK (a `
 a weak ``PostureTask`` towards the seed, ``ConfigurationLimit``, a per-iteration step bound,
 ``solve_ik(..., "daqp")``) to convergence: joint poses for the home and observation poses, and
 the reachability check behind the base placement (:func:`check_reach`, :func:`place_base`).
+:func:`site_in_flange` reads an attached hand's ``tcp`` site as the TCP offset;
+:func:`wrist_camera_model` gives the wrist camera's pose at a joint configuration.
 """
 
 from __future__ import annotations
