@@ -260,3 +260,32 @@ def test_the_home_keyframe_starts_the_arm_at_rest_at_home(kin):
     for _ in range(250):
         mujoco.mj_step(model, data)
     assert np.abs(data.qpos - home).max() < 2e-3 and problems(model, data) == []
+
+
+def test_a_streamed_reference_line_is_followed_within_2_mm():
+    model, data, kin = _arm_world(PAYLOAD_KG)
+    tracker = ArmTracker(model, kin)
+    start, _ = kin.site_pose(home_pose(kin))
+    end = np.array([0.3, 0.25, 0.03])
+    duration = float(np.linalg.norm(end - start)) / 0.1  # 0.1 m/s, a plan's travel speed order
+    worst, streamed = [], [start]
+
+    def step_reference() -> bool:  # called once per control period, after the physics steps
+        worst.append(float(np.linalg.norm(kin.site_pose(data.qpos)[0] - streamed[-1])))
+        s = min(1.0, data.time / duration)
+        streamed.append(start + s * (end - start))
+        tracker.follow(streamed[-1], 0.3 * s)
+        return data.time > duration + 0.5
+
+    tracker.follow(start, 0.0)
+    run_until(model, data, tracker, step_reference, duration + 2.0, "streamed line")
+    assert max(worst) < 0.002
+    assert tracker.error().within(0.002, math.radians(1.0))
+
+
+def test_a_streamed_reference_out_of_reach_is_an_execution_error():
+    model, data, kin = _arm_world()
+    tracker = ArmTracker(model, kin, TrackerSettings(stall_time_s=0.2))
+    tracker.follow((0.0, 1.5, 0.3), 0.0)
+    with pytest.raises(ExecutionError, match="unreachable"):
+        run_until(model, data, tracker, lambda: False, 10.0, "streamed target out of reach")

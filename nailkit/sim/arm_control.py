@@ -5,10 +5,13 @@ joint targets sent to the arm's position actuators (never ``qpos`` writes).
 control period (``steps_per_control(model)`` physics steps). Each call reads the simulated
 arm's joint angles, advances a reference configuration with one mink step on the arm-only
 :class:`~nailkit.sim.ik.ArmKinematics` model (``FrameTask`` on the TCP, a regularising
-``PostureTask``, ``ConfigurationLimit``, ``VelocityLimit`` at the joint speed limits,
-``solve_ik(..., "daqp")``) and writes ``data.ctrl``. A new target starts a straight-line,
-minimum-jerk segment from the reference's current pose, its duration set by the tool speed
-limits, so the TCP moves along a line (slerp in orientation) instead of the QP's own path.
+``PostureTask``, ``ConfigurationLimit``, ``VelocityLimit`` at the joint speed limits, an
+:class:`AccelerationLimit`, ``solve_ik(..., "daqp")``) and writes ``data.ctrl``. A new target
+(:meth:`ArmTracker.set_target`) starts a straight-line, minimum-jerk segment from the
+reference's current pose, timed by the tool speed limits and by the joint speed and acceleration
+bounds at its end pose (solved up front), so the TCP moves along a line (slerp in orientation)
+instead of the QP's own path. A streamed reference (:meth:`ArmTracker.follow`, e.g. a plan's
+``Waypoints.at(t)`` every control period) is chased directly, without a segment.
 
 The actuator set point is the reference plus the velocity feed-forward ``(kv + damping)/kp
 * v``: a position servo ``kp (ctrl - q) - kv qdot`` then tracks a moving reference without lag.
@@ -31,7 +34,8 @@ from nailkit.checks import require_positive
 from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.sim.arm import ARM_PREFIX, FLANGE, JOINT_NAMES, BasePlacement, add_arm, flange_frame, payload_spec, set_joint_state
 from nailkit.sim.health import compile_spec, ensure_healthy
-from nailkit.sim.ik import ArmKinematics, PoseError, home_pose, tool_rotation
+from nailkit.planning.frames import tool_rotation
+from nailkit.sim.ik import ArmKinematics, PoseError, home_pose
 from nailkit.sim.scene import PhysicsSettings, add_table, new_spec
 
 
@@ -45,6 +49,9 @@ class TrackerSettings:
     """Peak TCP speed along a segment, m/s (UR's default tool speed)."""
     max_tool_rotation_rad_s: float = math.radians(90.0)
     """Peak TCP rotation rate along a segment, rad/s."""
+    max_joint_acceleration_rad_s2: float = 10.0
+    """Joint acceleration bound of the reference, rad/s^2 (the shoulder's 330 N m accelerates the
+    stretched arm with 1 kg at about 20 rad/s^2)."""
     joint_speed_fraction: float = 0.6
     """Segments are timed so that no joint needs more than this fraction of its speed limit (the
     VelocityLimit still caps the rest, where a straight TCP line bends in joint space)."""
@@ -54,13 +61,17 @@ class TrackerSettings:
     """... and this close in orientation, rad."""
     stall_time_s: float = 0.5
     """After a segment ends, a reference error that stops shrinking for this long is a failure, s."""
+    follow_position_m: float = 0.005
+    """A streamed reference (:meth:`ArmTracker.follow`) the IK stays farther behind than this ..."""
+    follow_orientation_rad: float = math.radians(2.0)
+    """... or this, for ``stall_time_s``, is unreachable, m / rad."""
     max_lag_rad: float = 0.05
     """Largest allowed gap between a simulated joint and its reference, rad (more: the arm is blocked;
     free tracking stays below about 0.01 rad)."""
 
     def validate(self) -> "TrackerSettings":
-        for name in ("control_rate_hz", "max_tool_speed_m_s", "max_tool_rotation_rad_s", "converged_position_m",
-                     "converged_orientation_rad", "stall_time_s", "max_lag_rad"):
+        for name in ("control_rate_hz", "max_tool_speed_m_s", "max_joint_acceleration_rad_s2", "max_tool_rotation_rad_s", "converged_position_m",
+                     "converged_orientation_rad", "stall_time_s", "follow_position_m", "follow_orientation_rad", "max_lag_rad"):
             require_positive(name, getattr(self, name))
         if not 0 < self.joint_speed_fraction <= 1:
             raise DesignError("joint_speed_fraction", self.joint_speed_fraction, "must be in (0, 1]")
@@ -73,10 +84,34 @@ def min_jerk(tau: float) -> float:
     return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
 
 
+def _checked_pose(pos_m, rotation) -> tuple[np.ndarray, np.ndarray]:
+    pos, rot = np.asarray(pos_m, dtype=float).reshape(3), np.asarray(rotation, dtype=float).reshape(3, 3)
+    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rot))):
+        raise ExecutionError(f"arm target {pos.tolist()} is not finite")
+    return pos, rot
+
+
 MIN_JERK_PEAK = 1.875
 """Peak of d(min_jerk)/d(tau): a segment of length L at peak speed v lasts 1.875 L / v."""
+MIN_JERK_ACCEL_PEAK = 10.0 / math.sqrt(3.0)
+"""Peak of d2(min_jerk)/d(tau)^2: a segment of length L and duration T peaks at 5.77 L / T^2."""
 POSITION_PER_ANGLE_M = 0.1
 """Length that weighs one radian of orientation error against position error in the stall test, m/rad."""
+
+
+class AccelerationLimit(mink.Limit):
+    """mink limit ``|dq / dt - v_prev| <= a_max dt`` on every joint (``v_prev``: the last step's velocity)."""
+
+    def __init__(self, model: mujoco.MjModel, max_acceleration_rad_s2: float):
+        self.max_acceleration = max_acceleration_rad_s2
+        self.previous_velocity = np.zeros(model.nv)
+        self._eye = np.eye(model.nv)
+
+    def compute_qp_inequalities(self, configuration: mink.Configuration, dt: float) -> mink.Constraint:
+        del configuration
+        reach = self.max_acceleration * dt * dt
+        step = self.previous_velocity * dt
+        return mink.Constraint(G=np.vstack([self._eye, -self._eye]), h=np.concatenate([step + reach, reach - step]))
 
 
 class ArmTracker:
@@ -105,9 +140,11 @@ class ArmTracker:
         self.configuration = mink.Configuration(kinematics.model)
         self.frame_task = kinematics.frame_task()
         self.posture_task = kinematics.posture_task()
+        self.acceleration_limit = AccelerationLimit(kinematics.model, settings.max_joint_acceleration_rad_s2)
         self.limits = [
             mink.ConfigurationLimit(kinematics.model),
             mink.VelocityLimit(kinematics.model, dict(zip(ik_joints, kinematics.max_speed_rad_s))),
+            self.acceleration_limit,
         ]
         self.q_ref: np.ndarray | None = None
         self.q_measured: np.ndarray | None = None
@@ -118,6 +155,8 @@ class ArmTracker:
         self._goal: tuple[np.ndarray, np.ndarray] | None = None
         self._joint_goal: np.ndarray | None = None
         self._pending = False
+        self._following = False
+        self._behind_since: float | None = None
         self._start: tuple | None = None
         self._start_time = 0.0
         self._duration = 0.0
@@ -135,10 +174,24 @@ class ArmTracker:
         The segment starts from rest at the reference's pose: set the next target once the
         previous segment is done (:attr:`segment_done`), not while the arm is moving fast.
         """
-        pos, rot = np.asarray(pos_m, dtype=float).reshape(3), np.asarray(rotation, dtype=float).reshape(3, 3)
-        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rot))):
-            raise ExecutionError(f"arm target {pos.tolist()} is not finite")
-        self._goal, self._joint_goal, self._pending = (pos, rot), None, True
+        self._goal, self._joint_goal, self._pending, self._following = _checked_pose(pos_m, rotation), None, True, False
+
+    def follow(self, pos_m, yaw_rad: float) -> None:
+        """Stream a TCP reference, tool down at ``yaw_rad`` (see :meth:`follow_pose`)."""
+        self.follow_pose(pos_m, tool_rotation(yaw_rad))
+
+    def follow_pose(self, pos_m, rotation) -> None:
+        """Stream a TCP reference pose, once per control period (e.g. a plan's ``Waypoints.at(t)``).
+
+        The IK steps straight towards it under the joint speed limits, without a segment of its
+        own; a reference that stays more than ``follow_position_m`` / ``follow_orientation_rad``
+        ahead of the IK for ``stall_time_s`` raises :class:`ExecutionError` (unreachable).
+        """
+        pos, rot = _checked_pose(pos_m, rotation)
+        if not self._following:
+            self._behind_since = None
+        self._goal, self._joint_goal, self._pending, self._following = (pos, rot), None, False, True
+        self._start, self._start_time, self._duration = (pos, rot, np.zeros(3)), self._time, 0.0
 
     def set_joint_target(self, q) -> None:
         """Move to the joint angles ``q`` (rad) along a joint-space minimum-jerk segment."""
@@ -146,7 +199,7 @@ class ArmTracker:
         outside = [n for n, v, lo, hi in zip(JOINT_NAMES, q, self.kin.lower, self.kin.upper) if not lo <= v <= hi]
         if outside:
             raise ExecutionError(f"arm joint target outside the joint ranges at {', '.join(outside)}")
-        self._joint_goal, self._goal, self._pending = q, None, True
+        self._joint_goal, self._goal, self._pending, self._following = q, None, True, False
 
     def steps_per_control(self, model: mujoco.MjModel) -> int:
         """Physics steps per control period; the period must be a whole number of steps."""
@@ -176,6 +229,7 @@ class ArmTracker:
             self._start_segment()
         q_next = self._next_reference()
         velocity = (q_next - self.q_ref) / self.period_s
+        self.acceleration_limit.previous_velocity = velocity
         self.ctrl = (self.q_ref + q_next) / 2 + self._feedforward_s * velocity
         data.ctrl[self._act] = self.ctrl
         self.q_ref = q_next
@@ -213,8 +267,11 @@ class ArmTracker:
                              self._joint_duration(q_goal))
 
     def _joint_duration(self, q_goal: np.ndarray) -> float:
+        """Minimum-jerk duration keeping every joint within its speed share and the acceleration bound."""
+        distance = np.abs(q_goal - self.q_ref)
         speed = self.settings.joint_speed_fraction * self.kin.max_speed_rad_s
-        return MIN_JERK_PEAK * float(np.max(np.abs(q_goal - self.q_ref) / speed))
+        accel = self.settings.joint_speed_fraction * self.settings.max_joint_acceleration_rad_s2
+        return float(max(MIN_JERK_PEAK * np.max(distance / speed), math.sqrt(MIN_JERK_ACCEL_PEAK * np.max(distance) / accel)))
 
     def _turn(self, rot0: np.ndarray, rot1: np.ndarray) -> np.ndarray:
         """Rotation vector (in the start TCP frame) of the segment: the shortest turn, or the same
@@ -250,6 +307,9 @@ class ArmTracker:
         return self.configuration.integrate(velocity, self.period_s)
 
     def _check_progress(self) -> None:
+        if self._following:
+            self._check_following()
+            return
         if self._goal is None or self._time < self._start_time + self._duration:
             return
         error = self.reference_error()
@@ -263,6 +323,20 @@ class ArmTracker:
             raise ExecutionError(
                 f"arm target at {np.round(self._goal[0], 4).tolist()} m unreachable: the IK residual stalled at "
                 f"{error.position_m * 1e3:.2f} mm, {math.degrees(error.orientation_rad):.2f} deg for "
+                f"{self.settings.stall_time_s} s; joints at limits: {', '.join(limited) or 'none'}"
+            )
+
+    def _check_following(self) -> None:
+        error = self.reference_error()
+        if error.within(self.settings.follow_position_m, self.settings.follow_orientation_rad):
+            self._behind_since = None
+        elif self._behind_since is None:
+            self._behind_since = self._time
+        elif self._time - self._behind_since > self.settings.stall_time_s:
+            limited = self.kin.at_limits(self.q_ref, 1e-2)
+            raise ExecutionError(
+                f"arm reference at {np.round(self._goal[0], 4).tolist()} m unreachable: the IK stayed "
+                f"{error.position_m * 1e3:.2f} mm, {math.degrees(error.orientation_rad):.2f} deg behind for "
                 f"{self.settings.stall_time_s} s; joints at limits: {', '.join(limited) or 'none'}"
             )
 

@@ -27,6 +27,7 @@ import numpy as np
 from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError, ExecutionError
+from nailkit.planning.frames import tool_rotation
 from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, JOINT_NAMES, ArmSettings, BasePlacement, add_arm
 from nailkit.sim.health import compile_spec
 from nailkit.sim.scenario import Workspace
@@ -54,12 +55,6 @@ def site_in_flange(model: mujoco.MjModel, data: mujoco.MjData, site: str, prefix
     quat = np.zeros(4)
     mujoco.mju_mat2Quat(quat, (rot_f.T @ data.site_xmat[sid].reshape(3, 3)).ravel())
     return pos, quat
-
-
-def tool_rotation(yaw_rad: float) -> np.ndarray:
-    """World rotation (columns = tool x, y, z) of a tool pointing down with its y axis at ``yaw_rad`` about world z."""
-    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
-    return np.array([[-s, c, 0.0], [c, s, 0.0], [0.0, 0.0, -1.0]])
 
 
 def rotation_angle(r_a: np.ndarray, r_b: np.ndarray) -> float:
