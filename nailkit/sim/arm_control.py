@@ -319,12 +319,7 @@ class ArmTracker:
         if score < 0.99 * self._best:
             self._best, self._last_progress = score, self._time
         elif self._time - self._last_progress > self.settings.stall_time_s:
-            limited = self.kin.at_limits(self.q_ref, 1e-2)
-            raise ExecutionError(
-                f"arm target at {np.round(self._goal[0], 4).tolist()} m unreachable: the IK residual stalled at "
-                f"{error.position_m * 1e3:.2f} mm, {math.degrees(error.orientation_rad):.2f} deg for "
-                f"{self.settings.stall_time_s} s; joints at limits: {', '.join(limited) or 'none'}"
-            )
+            raise self._unreachable("target", "the IK residual stalled at", error)
 
     def _check_following(self) -> None:
         error = self.reference_error()
@@ -333,12 +328,15 @@ class ArmTracker:
         elif self._behind_since is None:
             self._behind_since = self._time
         elif self._time - self._behind_since > self.settings.stall_time_s:
-            limited = self.kin.at_limits(self.q_ref, 1e-2)
-            raise ExecutionError(
-                f"arm reference at {np.round(self._goal[0], 4).tolist()} m unreachable: the IK stayed "
-                f"{error.position_m * 1e3:.2f} mm, {math.degrees(error.orientation_rad):.2f} deg behind for "
-                f"{self.settings.stall_time_s} s; joints at limits: {', '.join(limited) or 'none'}"
-            )
+            raise self._unreachable("reference", "the IK stayed behind by", error)
+
+    def _unreachable(self, what: str, how: str, error: PoseError) -> ExecutionError:
+        limited = self.kin.at_limits(self.q_ref, 1e-2)
+        return ExecutionError(
+            f"arm {what} at {np.round(self._goal[0], 4).tolist()} m unreachable: {how} {error.position_m * 1e3:.2f} mm, "
+            f"{math.degrees(error.orientation_rad):.2f} deg for {self.settings.stall_time_s} s; "
+            f"joints at limits: {', '.join(limited) or 'none'}"
+        )
 
     # ----------------------------------------------------------------------- status
     def _goal_pose(self) -> tuple[np.ndarray, np.ndarray]:
