@@ -42,7 +42,14 @@ class InputFileError(NailkitError):
 
 
 class SimulationError(NailkitError):
-    """A simulation diverged (NaN), warned, or could not be set up."""
+    """A simulation diverged (NaN), warned, or could not be set up.
+
+    ``problems`` names what went wrong (MuJoCo warnings, "non-finite state"), when known.
+    """
+
+    def __init__(self, message: str, problems: Iterable[str] = ()):
+        self.problems = tuple(problems)
+        super().__init__(message)
 
 
 class MissingExtraError(NailkitError, ImportError):

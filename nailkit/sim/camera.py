@@ -5,7 +5,7 @@ nominal 70 deg x 55 deg field of view (datasheet: 70 +/- 2 x 55 +/- 2 deg; the R
 assumed registered to depth, as ``rs2::align`` does), so ``fx = 320 / tan 35 deg = 457.0 px``,
 ``fy = 240 / tan 27.5 deg = 461.0 px``, ``cx = 319.5``, ``cy = 239.5`` (image centre).
 
-Observation pose (:func:`observation_camera`): the arm holds the camera 0.64 m above the table,
+Observation pose (:class:`CameraPose`, :func:`observation_camera`): the arm holds the camera 0.64 m above the table,
 0.12 m behind the workspace centre, looking at the centre (about 10.6 deg off vertical, 0.65 m
 range, inside the L515's 0.25-9 m range), image "up" along world +y. The table area seen is
 about 0.95 m x 0.70 m, about 1.4 mm per pixel at the centre. Until an arm is attached the
@@ -41,13 +41,25 @@ def l515_intrinsics(width: int = L515_WIDTH_PX, height: int = L515_HEIGHT_PX) ->
     return Intrinsics.from_fov(width, height, L515_HFOV_DEG, L515_VFOV_DEG)
 
 
-def observation_camera(
-    eye_m=(0.0, -0.12, 0.64),
-    target_m=(0.0, 0.0, 0.0),
-    intrinsics: Intrinsics | None = None,
-) -> CameraModel:
-    """The camera at its observation pose above the table (defaults documented in the module)."""
-    return CameraModel.looking_at(intrinsics or l515_intrinsics(), eye_m, target_m, up_hint=(0.0, 1.0, 0.0))
+@dataclass(frozen=True)
+class CameraPose:
+    """A camera pose as data: where it is and what it looks at (world frame, or a body's frame, m)."""
+
+    eye_m: tuple[float, float, float] = (0.0, -0.12, 0.64)
+    """Optical centre, m."""
+    target_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """A point on the optical axis, m."""
+    up_hint: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    """Direction the image's "up" points to as closely as possible (unit-free)."""
+
+    def camera(self, intrinsics: Intrinsics | None = None) -> CameraModel:
+        """The camera model at this pose (default intrinsics: the L515's)."""
+        return CameraModel.looking_at(intrinsics or l515_intrinsics(), self.eye_m, self.target_m, up_hint=self.up_hint)
+
+
+def observation_camera(pose: CameraPose = CameraPose(), intrinsics: Intrinsics | None = None) -> CameraModel:
+    """The camera at an observation pose above the table (default: the pose documented in the module)."""
+    return pose.camera(intrinsics)
 
 
 def mujoco_camera_quat(camera: CameraModel) -> np.ndarray:
@@ -58,16 +70,31 @@ def mujoco_camera_quat(camera: CameraModel) -> np.ndarray:
     return quat
 
 
-def add_camera(spec: mujoco.MjSpec, camera: CameraModel, name: str = "l515") -> mujoco.MjsCamera:
-    """Add a fixed world camera with ``camera``'s pose and pinhole intrinsics; returns it."""
+def add_camera(
+    spec: mujoco.MjSpec, camera: CameraModel, name: str = "l515", body: mujoco.MjsBody | None = None,
+) -> mujoco.MjsCamera:
+    """Add a camera with ``camera``'s pinhole intrinsics; returns it.
+
+    Its pose is ``camera``'s, taken in the frame of ``body`` (a wrist, so the camera rides on
+    it), or of the world when ``body`` is None (a fixed camera).
+    """
     k = camera.intrinsics
-    cam = spec.worldbody.add_camera(name=name, pos=list(camera.position_m), quat=mujoco_camera_quat(camera).tolist())
+    parent = spec.worldbody if body is None else body
+    cam = parent.add_camera(name=name, pos=list(camera.position_m), quat=mujoco_camera_quat(camera).tolist())
     cam.resolution = [k.width, k.height]
     cam.sensor_size = [k.width * SENSOR_PIXEL_PITCH_M, k.height * SENSOR_PIXEL_PITCH_M]
     cam.focal_pixel = [k.fx, k.fy]
     # MuJoCo's principal offset is measured from the image centre, positive to the left / up.
     cam.principal_pixel = [(k.width - 1) / 2 - k.cx, (k.height - 1) / 2 - k.cy]
     return cam
+
+
+def camera_in_world(model: mujoco.MjModel, data: mujoco.MjData, name: str, intrinsics: Intrinsics) -> CameraModel:
+    """The named camera's model at its current world pose (``data``'s kinematics; after ``mj_forward``)."""
+    cam = model.camera(name).id
+    rotation = data.cam_xmat[cam].reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
+    return CameraModel(intrinsics, tuple(tuple(float(v) for v in row) for row in rotation),
+                       tuple(float(v) for v in data.cam_xpos[cam]))
 
 
 @dataclass(frozen=True)
@@ -160,13 +187,19 @@ class RgbdFrame:
 
 
 class RgbdRenderer:
-    """Offscreen RGB and metric-depth rendering of one named camera; use as a context manager."""
+    """Offscreen RGB and metric-depth rendering of one named camera; use as a context manager.
+
+    A frame carries ``camera`` for a camera fixed in the world; for one riding on a body, the
+    camera's world pose at render time (:func:`camera_in_world`) with ``camera``'s intrinsics.
+    """
 
     def __init__(self, model: mujoco.MjModel, camera: CameraModel, camera_name: str = "l515"):
         k = camera.intrinsics
-        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera_name) < 0:
+        cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera_name)
+        if cam_id < 0:
             raise DesignError("camera_name", camera_name, "no camera of that name in the model")
         self.model, self.camera, self.camera_name = model, camera, camera_name
+        self.moving = bool(model.cam_bodyid[cam_id] != 0)
         try:
             self._renderer = mujoco.Renderer(model, k.height, k.width)
         except (mujoco.FatalError, RuntimeError) as exc:
@@ -185,7 +218,8 @@ class RgbdRenderer:
         depth = renderer.render()
         renderer.disable_depth_rendering()
         depth = np.where(depth >= 0.999 * self._far_m, 0.0, depth).astype(np.float32)
-        return RgbdFrame(rgb=rgb, depth_m=depth, camera=self.camera)
+        camera = camera_in_world(self.model, data, self.camera_name, self.camera.intrinsics) if self.moving else self.camera
+        return RgbdFrame(rgb=rgb, depth_m=depth, camera=camera)
 
     def close(self) -> None:
         self._renderer.close()

@@ -34,7 +34,7 @@ import mujoco
 import numpy as np
 
 from nailkit.checks import require_positive
-from nailkit.errors import DesignError
+from nailkit.errors import DesignError, SimulationError
 from nailkit.geometry.design import NailDesign
 from nailkit.model.contact import cable_center, contact_angle
 from nailkit.model.force import slack_force_n
@@ -50,7 +50,8 @@ from nailkit.sim.cable import (
 from nailkit.cables import CableType, cable_catalogue
 from nailkit.sim.contacts import cable_contacts, mean_inclination_deg
 from nailkit.sim.gripper import fixture_spec, jaw_geom_ids
-from nailkit.sim.health import compile_spec, problems
+from nailkit.sim.control import step_until
+from nailkit.sim.health import compile_spec
 from nailkit.files import json_safe
 from nailkit.sim.scene import PhysicsSettings
 from nailkit.units import kg_to_g, m_to_mm, mm_to_m, rad_to_deg, weight_n
@@ -61,6 +62,8 @@ BANDS = (("theta>=20", 20.0, 0.01), ("10<=theta<20", 10.0, 0.03), ("theta<10", -
 """Acceptance bands of the model contact angle: (name, lower bound deg, |rel_err| tolerance)."""
 THETA_TOLERANCE_DEG = 0.5
 """Acceptance on |theta_sim - theta_model| (bands with a force tolerance only)."""
+SETTLE_CHECK_EVERY = 10
+"""Steps between two rest (and health) checks while the cable settles."""
 
 
 @dataclass(frozen=True)
@@ -304,32 +307,31 @@ def _cable_mass_kg(model: mujoco.MjModel, jaw_geoms: dict[str, np.ndarray]) -> f
     return float(sum(model.body_mass[b] for b in range(model.nbody) if b not in jaw_bodies))
 
 
-def _settle(model: mujoco.MjModel, data: mujoco.MjData, settings: ValidationSettings) -> tuple[float, str]:
+def _settle(model: mujoco.MjModel, data: mujoco.MjData, settings: ValidationSettings, context: str) -> tuple[float, str]:
     """Step until the translations are at rest; returns (time s, failure reason or "").
 
-    A drag force -rate * mass * v on each translation dof (explicit) speeds the settling up;
-    it is removed before returning, so measured forces carry none of it.
+    Rest and health are checked every :data:`SETTLE_CHECK_EVERY` steps. A drag force
+    -rate * mass * v on each translation dof (explicit) speeds the settling up; it is removed
+    before returning, so measured forces carry none of it.
     """
     dofs = translation_dofs(model)
     drag = settings.drag_per_s * model.body_mass[model.dof_bodyid[dofs]]
-    min_steps = math.ceil(settings.settle_min_s / settings.timestep_s)
-    max_steps = math.ceil(settings.settle_max_s / settings.timestep_s)
-    reason = f"not at rest after {settings.settle_max_s:g} s"
-    for step in range(1, max_steps + 1):
+
+    def apply_drag() -> None:
         data.qfrc_applied[dofs] = -drag * data.qvel[dofs]
-        mujoco.mj_step(model, data)
-        if step % 10 and step != max_steps:
-            continue
-        found = problems(model, data)
-        if found:
-            reason = ", ".join(found)
-            break
-        if step >= min_steps and np.abs(data.qvel[dofs]).max() < settings.rest_speed_m_s:
-            reason = ""
-            break
-    else:
-        reason += f" (max speed {np.abs(data.qvel[dofs]).max():.2e} m/s)"
-    data.qfrc_applied[:] = 0.0
+
+    def at_rest() -> bool:
+        return data.time >= settings.settle_min_s and np.abs(data.qvel[dofs]).max() < settings.rest_speed_m_s
+
+    try:
+        stepped = step_until(model, data, context, until=at_rest, duration_s=settings.settle_max_s,
+                             check_every=SETTLE_CHECK_EVERY, before_step=apply_drag)
+        reason = "" if stepped.met else (f"not at rest after {settings.settle_max_s:g} s "
+                                         f"(max speed {np.abs(data.qvel[dofs]).max():.2e} m/s)")
+    except SimulationError as exc:
+        reason = ", ".join(exc.problems)
+    finally:
+        data.qfrc_applied[:] = 0.0
     return data.time, reason
 
 
@@ -351,7 +353,7 @@ def simulate_stroke(design: NailDesign, cable: CableType, stroke_mm: float, sett
     jaw_geoms = jaw_geom_ids(model)
     mass = _cable_mass_kg(model, jaw_geoms)
     n_model = float(slack_force_n(stroke_mm, r_i, d_c, weight_n(mass)))
-    time_s, reason = _settle(model, data, settings)
+    time_s, reason = _settle(model, data, settings, f"settling the cable at stroke {stroke_mm:g} mm")
     mujoco.mj_forward(model, data)
     found = cable_contacts(model, data, jaw_geoms)
     if not (found["A"].count and found["B"].count) and (not reason or reason.startswith("not at rest")):

@@ -14,10 +14,19 @@ The map swaps two axes (a reflection), but boxes are symmetric: a collision box 
 ``a`` about profile z becomes one rotated by ``-a`` about world y (``+a`` when mirrored for jaw
 B), its half sizes (chord, depth, width) becoming (chord, width, depth).
 
-Builders: :func:`jaw_spec` (one jaw, nails or a flat pad), :func:`fixture_spec` (both jaws
-fixed in the world at a stroke), :func:`gripper_spec` (jaws on slide joints with position
-actuators, on a carriage lifted by a slide joint); they are joined with
-``MjSpec.attach(prefix=...)``.
+The hand (:func:`hand_spec`): both jaws and a site ``tcp`` at the tool centre point (the
+midpoint between the jaw planes at the height of the points O). Its root frame has the tool
+axes: z along the approach (from the mount towards the nail tips), x the closing direction
+from jaw A to jaw B, y along the 2+1 span; the TCP lies :func:`tcp_depth_m` along +z from it.
+Attached with an identity frame on an arm's flange whose z points out of the flange, tool z
+continues the flange's z. A jaw body keeps its own frame (z up towards its mount, as above),
+turned by pi about x in the hand.
+
+Builders: :func:`jaw_spec` (one jaw, nails or a flat pad), :func:`hand_spec` (both jaws, on
+slide joints with actuators, or fixed at a stroke), :func:`fixture_spec` (the hand fixed in
+the world, planes at x = 0 and x = d), :func:`lift_mount_spec` (the hand on a carriage lifted
+by a vertical slide, TCP at the carriage origin); they are joined with
+``MjSpec.attach(prefix=...)``. :class:`HandControl` drives a compiled hand's jaws by stroke.
 """
 
 from __future__ import annotations
@@ -28,6 +37,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from nailkit.checks import require_positive
 from nailkit.errors import DesignError
 from nailkit.geometry.collision import CollisionBox, collision_boxes
 from nailkit.geometry.design import NailDesign
@@ -35,13 +45,21 @@ from nailkit.geometry.layout import NailSlot, jaw_slots
 from nailkit.geometry.profile import Profile
 from nailkit.sim.cable import ContactSettings
 from nailkit.sim.scene import PhysicsSettings, new_spec
-from nailkit.units import mm_to_m
+from nailkit.units import m_to_mm, mm_to_m
 
 PAD_KINDS = ("nails", "flat")
 """Jaw variants: the design's nails, or a flat pad of the same span (a plain parallel gripper)."""
 
 JAW_PREFIX = {"A": "jaw_a/", "B": "jaw_b/"}
 """Name prefix of each attached jaw spec; its body is ``prefix + "jaw"``."""
+HAND_PREFIX = "hand/"
+"""Name prefix the fixture and the lift mount attach the hand with."""
+TCP_SITE = "tcp"
+"""Name of the hand's tool-centre-point site (frame: the tool axes)."""
+TOOL_FLIP = (0.0, 1.0, 0.0, 0.0)
+"""Rotation by pi about x (w, x, y, z): turns z up into the tool's z down (a world-aligned mount's frame)."""
+_JAW_TURN = (0.0, -1.0, 0.0, 0.0)
+"""The same rotation written with the opposite sign, so that TOOL_FLIP * _JAW_TURN is exactly the identity."""
 
 NAIL_RGBA = (0.92, 0.90, 0.84, 1.0)
 PAD_RGBA = (0.35, 0.36, 0.40, 1.0)
@@ -125,38 +143,12 @@ def _check_stroke(design: NailDesign, stroke_mm: float) -> None:
         raise DesignError("stroke_mm", stroke_mm, f"must lie in (0, {design.max_stroke_mm:g}] (the usable stroke)")
 
 
-def _exclude_jaw_pair(spec: mujoco.MjSpec) -> None:
-    spec.add_exclude(bodyname1=JAW_PREFIX["A"] + "jaw", bodyname2=JAW_PREFIX["B"] + "jaw")
-
-
-def fixture_spec(
-    design: NailDesign,
-    stroke_mm: float,
-    contact: ContactSettings = ContactSettings(),
-    physics: PhysicsSettings = PhysicsSettings(),
-    pads: str = "nails",
-    facet_angle_deg: float | None = None,
-) -> mujoco.MjSpec:
-    """The force-validation fixture: both jaws fixed in the world, planes at x = 0 and x = stroke.
-
-    Bodies ``jaw_a/jaw`` and ``jaw_b/jaw``; the points O at z = 0, cable axis along y, gravity -z,
-    SI units. No cable, no table.
-    """
-    _check_stroke(design, stroke_mm)
-    spec = new_spec(physics, f"nailkit_fixture_{design.name}")
-    for jaw, x_mm in (("A", 0.0), ("B", stroke_mm)):
-        frame = spec.worldbody.add_frame(pos=[mm_to_m(x_mm), 0.0, 0.0])
-        spec.attach(jaw_spec(design, jaw, pads, contact, facet_angle_deg), frame=frame, prefix=JAW_PREFIX[jaw])
-    _exclude_jaw_pair(spec)
-    return spec
-
-
 JAW_CONTROLS = ("position", "force")
 
 
 @dataclass(frozen=True)
-class GripperDrive:
-    """Actuation of the simulated gripper (SI).
+class HandSettings:
+    """Actuation and mounting of the simulated hand (SI unless named otherwise).
 
     Each jaw actuator acts on the half stroke s = d/2 (gear -1 on jaw A, +1 on jaw B). In
     "position" mode ctrl is the target half stroke (m), force-limited; in "force" mode ctrl is
@@ -170,82 +162,216 @@ class GripperDrive:
     jaw_damping_ratio: float = 1.0
     """Damping of each jaw's position actuator, as a ratio of critical (with the jaw mass)."""
     jaw_force_limit_n: float | None = None
-    """Force limit of each jaw's actuator, N (default: the gripper profile's largest force)."""
+    """Force limit of each jaw's actuator, N, within the gripper profile's settable range
+    [force_min_n, force_max_n] (default: force_max_n)."""
     jaw_joint_damping_n_s_per_m: float = 2.0
     """Viscous damping of each jaw's slide, N s/m (no force at rest)."""
     jaw_mass_kg: float = 0.1
     """Mass of each jaw, kg."""
+    palm_length_mm: float = 0.0
+    """Distance from the root frame (the mounting face) to the top of the jaws along tool z, mm
+    (an offset only: the gripper's body is not modelled)."""
+    max_closing_speed_mm_s: float | None = None
+    """Largest closing speed of the stroke that :class:`HandControl` commands, mm/s (None: no limit)."""
+
+    def validate(self, design: NailDesign | None = None) -> "HandSettings":
+        if self.jaw_control not in JAW_CONTROLS:
+            raise DesignError("jaw_control", self.jaw_control, f"must be one of {JAW_CONTROLS}")
+        for name in ("jaw_kp_n_per_m", "jaw_mass_kg"):
+            require_positive(name, getattr(self, name))
+        for name in ("jaw_damping_ratio", "jaw_joint_damping_n_s_per_m", "palm_length_mm"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise DesignError(name, value, "must be a finite number >= 0")
+        if self.max_closing_speed_mm_s is not None:
+            require_positive("max_closing_speed_mm_s", self.max_closing_speed_mm_s)
+        limit = self.jaw_force_limit_n
+        if design is not None and limit is not None:
+            low, high = design.gripper.force_min_n, design.gripper.force_max_n
+            if not (math.isfinite(limit) and low <= limit <= high and limit > 0):
+                raise DesignError("jaw_force_limit_n", limit, f"must lie in the {design.gripper.display_name}'s "
+                                  f"force range [{low:g}, {high:g}] N (and be > 0)")
+        return self
+
+    def force_limit_n(self, design: NailDesign) -> float:
+        """The jaw actuators' force limit, N."""
+        return design.gripper.force_max_n if self.jaw_force_limit_n is None else self.jaw_force_limit_n
+
+
+@dataclass(frozen=True)
+class LiftMount:
+    """The pickup test's lift: a carriage on a vertical slide carrying the hand (SI)."""
+
     carriage_mass_kg: float = 0.5
-    """Mass of the carriage that lifts the jaws, kg."""
+    """Mass of the carriage that lifts the hand, kg."""
     lift_kp_n_per_m: float = 20000.0
     """Position gain of the lift actuator, N/m."""
     lift_force_limit_n: float = 200.0
     """Force limit of the lift actuator, N."""
 
-    def validate(self) -> "GripperDrive":
-        if self.jaw_control not in JAW_CONTROLS:
-            raise DesignError("jaw_control", self.jaw_control, f"must be one of {JAW_CONTROLS}")
-        return self
+
+def tcp_depth_m(design: NailDesign, settings: HandSettings = HandSettings()) -> float:
+    """Distance from the hand's root frame to the TCP along tool z, m (palm plus the jaws' pad height)."""
+    return mm_to_m(settings.palm_length_mm + design.gripper.pad_height_mm)
 
 
-def gripper_spec(
+def hand_spec(
     design: NailDesign,
     pads: str = "nails",
     contact: ContactSettings = ContactSettings(),
-    drive: GripperDrive = GripperDrive(),
+    settings: HandSettings = HandSettings(),
     facet_angle_deg: float | None = None,
+    stroke_mm: float | None = None,
 ) -> mujoco.MjSpec:
-    """An actuated gripper: a carriage on a vertical slide ``lift`` carrying both jaws on x slides.
+    """The hand: both jaws and the ``tcp`` site, in the tool frame (see the module docstring).
 
-    Joint ``jaw_a/slide`` moves jaw A along x (qpos -d/2 for a stroke d about the carriage's
-    centre line), ``jaw_b/slide`` jaw B (+d/2); the ranges keep d within the design's usable
-    stroke. Actuators ``jaw_a`` and ``jaw_b`` act on the half stroke (see :class:`GripperDrive`),
-    ``lift`` is a position actuator on the carriage height (ctrl m). All gripper bodies are
-    gravity-compensated. Attach the spec with a prefix at the height of the points O.
+    Without ``stroke_mm``: joint ``jaw_a/slide`` moves jaw A along tool x (qpos -d/2 for a stroke
+    d), ``jaw_b/slide`` jaw B (+d/2), within the design's usable stroke; actuators ``jaw_a`` and
+    ``jaw_b`` act on the half stroke (see :class:`HandSettings`), force-limited to the gripper's
+    range; the jaws are gravity-compensated. With ``stroke_mm``: the jaws are fixed at that
+    stroke (no joints, no actuators). Attach it with ``MjSpec.attach(hand, frame=..., prefix=...)``.
     """
-    drive.validate()
+    settings.validate(design)
+    if stroke_mm is not None:
+        _check_stroke(design, stroke_mm)
     spec = mujoco.MjSpec()
-    carriage = spec.worldbody.add_body(name="carriage", gravcomp=1.0)
-    carriage.explicitinertial = True
-    carriage.mass = drive.carriage_mass_kg
-    carriage.inertia = [drive.carriage_mass_kg * 1e-3] * 3
-    carriage.add_joint(name="lift", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1])
+    depth = tcp_depth_m(design, settings)
     half = mm_to_m(design.max_stroke_mm / 2)
-    force_limit = design.gripper.force_max_n if drive.jaw_force_limit_n is None else drive.jaw_force_limit_n
-    jaw_kv = 2 * drive.jaw_damping_ratio * math.sqrt(drive.jaw_kp_n_per_m * drive.jaw_mass_kg)
+    force_limit = settings.force_limit_n(design)
+    jaw_kv = 2 * settings.jaw_damping_ratio * math.sqrt(settings.jaw_kp_n_per_m * settings.jaw_mass_kg)
     for jaw, limits, gear in (("A", (-half, 0.0), -1.0), ("B", (0.0, half), 1.0)):
         prefix = JAW_PREFIX[jaw]
+        x = 0.0 if stroke_mm is None else gear * mm_to_m(stroke_mm) / 2
         spec.attach(
-            jaw_spec(design, jaw, pads, contact, facet_angle_deg, drive.jaw_mass_kg),
-            frame=carriage.add_frame(), prefix=prefix,
+            jaw_spec(design, jaw, pads, contact, facet_angle_deg, settings.jaw_mass_kg),
+            frame=spec.worldbody.add_frame(pos=[x, 0.0, depth], quat=list(_JAW_TURN)), prefix=prefix,
         )
+        if stroke_mm is not None:
+            continue
         body = spec.body(prefix + "jaw")
         body.gravcomp = 1.0
         body.add_joint(
             name=prefix + "slide", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0], range=list(limits),
-            damping=[drive.jaw_joint_damping_n_s_per_m, 0.0, 0.0],
+            damping=[settings.jaw_joint_damping_n_s_per_m, 0.0, 0.0],
         )
         actuator = spec.add_actuator(name=prefix.rstrip("/"), target=prefix + "slide", trntype=mujoco.mjtTrn.mjTRN_JOINT)
         actuator.gear = [gear, 0, 0, 0, 0, 0]
-        if drive.jaw_control == "position":
-            actuator.set_to_position(kp=drive.jaw_kp_n_per_m, kv=jaw_kv)
+        if settings.jaw_control == "position":
+            actuator.set_to_position(kp=settings.jaw_kp_n_per_m, kv=jaw_kv)
             actuator.forcelimited = True
             actuator.forcerange = [-force_limit, force_limit]
         else:
             actuator.set_to_motor()
             actuator.ctrllimited = True
             actuator.ctrlrange = [-force_limit, force_limit]
-    lift_mass = drive.carriage_mass_kg + 2 * drive.jaw_mass_kg
-    lift = spec.add_actuator(name="lift", target="lift", trntype=mujoco.mjtTrn.mjTRN_JOINT)
-    lift.set_to_position(kp=drive.lift_kp_n_per_m, kv=2 * math.sqrt(drive.lift_kp_n_per_m * lift_mass))
-    lift.forcelimited = True
-    lift.forcerange = [-drive.lift_force_limit_n, drive.lift_force_limit_n]
-    _exclude_jaw_pair(spec)
+    spec.worldbody.add_site(name=TCP_SITE, pos=[0.0, 0.0, depth], size=[0.004, 0.004, 0.004], rgba=[0.9, 0.2, 0.2, 0.5],
+                            group=4)
+    spec.add_exclude(bodyname1=JAW_PREFIX["A"] + "jaw", bodyname2=JAW_PREFIX["B"] + "jaw")
     return spec
 
 
-def jaw_geom_ids(model: mujoco.MjModel, prefix: str = "") -> dict[str, np.ndarray]:
-    """Geom ids of each jaw ("A", "B") in a compiled model; ``prefix`` is the gripper's attach prefix."""
+def fixture_spec(
+    design: NailDesign,
+    stroke_mm: float,
+    contact: ContactSettings = ContactSettings(),
+    physics: PhysicsSettings = PhysicsSettings(),
+    pads: str = "nails",
+    facet_angle_deg: float | None = None,
+) -> mujoco.MjSpec:
+    """The force-validation fixture: the hand fixed in the world, jaw planes at x = 0 and x = stroke.
+
+    Bodies ``hand/jaw_a/jaw`` and ``hand/jaw_b/jaw``; the points O at z = 0, cable axis along y, gravity -z,
+    SI units. No cable, no table.
+    """
+    _check_stroke(design, stroke_mm)
+    spec = new_spec(physics, f"nailkit_fixture_{design.name}")
+    hand = hand_spec(design, pads, contact, facet_angle_deg=facet_angle_deg, stroke_mm=stroke_mm)
+    frame = spec.worldbody.add_frame(pos=[mm_to_m(stroke_mm) / 2, 0.0, tcp_depth_m(design)], quat=list(TOOL_FLIP))
+    spec.attach(hand, frame=frame, prefix=HAND_PREFIX)
+    return spec
+
+
+def lift_mount_spec(
+    design: NailDesign,
+    pads: str = "nails",
+    contact: ContactSettings = ContactSettings(),
+    hand: HandSettings = HandSettings(),
+    mount: LiftMount = LiftMount(),
+    facet_angle_deg: float | None = None,
+) -> mujoco.MjSpec:
+    """The hand on a carriage lifted by a vertical slide ``lift``, the TCP at the carriage origin.
+
+    The hand hangs tool z down, tool x along the mount's x, so jaw A's slide moves it along -x
+    from the centre line and jaw B's along +x. ``lift`` is a position actuator on the carriage
+    height (ctrl m); the carriage is gravity-compensated. The hand's names carry
+    :data:`HAND_PREFIX`. Attach the spec with a prefix at the height of the points O.
+    """
+    spec = mujoco.MjSpec()
+    carriage = spec.worldbody.add_body(name="carriage", gravcomp=1.0)
+    carriage.explicitinertial = True
+    carriage.mass = mount.carriage_mass_kg
+    carriage.inertia = [mount.carriage_mass_kg * 1e-3] * 3
+    carriage.add_joint(name="lift", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1])
+    frame = carriage.add_frame(pos=[0.0, 0.0, tcp_depth_m(design, hand)], quat=list(TOOL_FLIP))
+    spec.attach(hand_spec(design, pads, contact, hand, facet_angle_deg), frame=frame, prefix=HAND_PREFIX)
+    lift_mass = mount.carriage_mass_kg + 2 * hand.jaw_mass_kg
+    lift = spec.add_actuator(name="lift", target="lift", trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    lift.set_to_position(kp=mount.lift_kp_n_per_m, kv=2 * math.sqrt(mount.lift_kp_n_per_m * lift_mass))
+    lift.forcelimited = True
+    lift.forcerange = [-mount.lift_force_limit_n, mount.lift_force_limit_n]
+    return spec
+
+
+def jaw_targets_m(design: NailDesign, stroke_mm: float) -> float:
+    """The jaw actuators' position target (the half stroke, m; the same for both jaws) for a stroke in mm."""
+    _check_stroke(design, stroke_mm)
+    return mm_to_m(stroke_mm) / 2
+
+
+class HandControl:
+    """A compiled hand's jaws: read the stroke, command a stroke (closing rate-limited if the settings say so).
+
+    ``prefix`` is the hand's full name prefix in the model (e.g. ``"gripper/"``). Position control
+    only; call :meth:`command_stroke` before every step while a limited closing is under way.
+    """
+
+    def __init__(self, model: mujoco.MjModel, design: NailDesign, prefix: str = "", settings: HandSettings = HandSettings()):
+        if settings.jaw_control != "position":
+            raise DesignError("jaw_control", settings.jaw_control, 'HandControl commands strokes: needs "position"')
+        self.model, self.design, self.settings = model, design, settings
+        self.actuators = tuple(model.actuator(prefix + JAW_PREFIX[j].rstrip("/")).id for j in "AB")
+        self.qpos = tuple(int(model.jnt_qposadr[model.joint(prefix + JAW_PREFIX[j] + "slide").id]) for j in "AB")
+        self.tcp_site = model.site(prefix + TCP_SITE).id
+        self.geoms = jaw_geom_ids(model, prefix)
+
+    def stroke_mm(self, data: mujoco.MjData) -> float:
+        """The jaw-plane separation now, mm."""
+        return float(m_to_mm(data.qpos[self.qpos[1]] - data.qpos[self.qpos[0]]))
+
+    def set_jaw_targets(self, data: mujoco.MjData, half_stroke_m: float) -> None:
+        """Set both jaw actuators' target to this half stroke, m."""
+        data.ctrl[self.actuators[0]] = data.ctrl[self.actuators[1]] = half_stroke_m
+
+    def place_open(self, data: mujoco.MjData, stroke_mm: float) -> None:
+        """Put the jaws at ``stroke_mm`` (qpos) and command it (call before stepping, then ``mj_forward``)."""
+        half = jaw_targets_m(self.design, stroke_mm)
+        data.qpos[self.qpos[0]], data.qpos[self.qpos[1]] = -half, half
+        self.set_jaw_targets(data, half)
+
+    def command_stroke(self, data: mujoco.MjData, stroke_mm: float) -> float:
+        """Command a stroke (mm); with a max closing speed the target closes by at most speed x timestep
+        per call. Returns the half stroke commanded, m."""
+        target = jaw_targets_m(self.design, stroke_mm)
+        speed = self.settings.max_closing_speed_mm_s
+        if speed is not None:
+            current = float(data.ctrl[self.actuators[1]])
+            target = max(target, current - mm_to_m(speed) / 2 * self.model.opt.timestep)
+        self.set_jaw_targets(data, target)
+        return target
+
+
+def jaw_geom_ids(model: mujoco.MjModel, prefix: str = HAND_PREFIX) -> dict[str, np.ndarray]:
+    """Geom ids of each jaw ("A", "B") in a compiled model; ``prefix`` is the hand's full name prefix."""
     ids = {}
     for jaw, jaw_prefix in JAW_PREFIX.items():
         body = model.body(prefix + jaw_prefix + "jaw").id

@@ -28,7 +28,7 @@ def compile_spec(spec: mujoco.MjSpec, context: str) -> mujoco.MjModel:
 
 
 def ensure_healthy(model: mujoco.MjModel, data: mujoco.MjData, context: str) -> None:
-    """Raise :class:`SimulationError` naming ``context`` and the problems, if there are any."""
+    """Raise :class:`SimulationError` naming ``context`` and the problems (also in its ``problems``), if any."""
     found = problems(model, data)
     if found:
-        raise SimulationError(f"{context}: simulation failed at t = {data.time:.4f} s: {', '.join(found)}")
+        raise SimulationError(f"{context}: simulation failed at t = {data.time:.4f} s: {', '.join(found)}", found)

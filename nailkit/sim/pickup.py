@@ -1,8 +1,9 @@
 """Pick a cable up off the table with the design's nails or with flat pads.
 
-The cable lies on the table (z = 0) along y under the gripper. The gripper
-(:func:`~nailkit.sim.gripper.gripper_spec`) starts open above it, lowers until its nails (or
-pads) touch the table, closes, lifts ``lift_mm`` and holds. The nails close to a slack-mode
+The cable lies on the table (z = 0) along y under the gripper. The hand on its lift mount
+(:func:`~nailkit.sim.gripper.lift_mount_spec`) starts open above it and runs the phases
+settle, descend (until its nails or pads touch the table), close, after-close, lift
+(``lift_mm``) and hold (:func:`~nailkit.sim.control.run_phases`). The nails close to a slack-mode
 stroke chosen from the model's contact angle (position control); flat pads close with a set
 force (force control), so :func:`flat_force_search` can find the smallest force that holds.
 
@@ -18,13 +19,13 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import mujoco
 import numpy as np
 
 from nailkit.checks import require_positive
-from nailkit.errors import DesignError
+from nailkit.errors import DesignError, SimulationError
 from nailkit.geometry.design import NailDesign
 from nailkit.geometry.profile import Profile
 from nailkit.model.contact import stroke_for_angle_mm
@@ -39,16 +40,24 @@ from nailkit.sim.cable import (
     straight_cable_points_m,
 )
 from nailkit.cables import CableType
-from nailkit.sim.contacts import cable_contacts, mean_inclination_deg
-from nailkit.sim.gripper import PAD_KINDS, GripperDrive, gripper_spec, jaw_geom_ids
-from nailkit.sim.health import compile_spec, problems
+from nailkit.sim.contacts import cable_contacts, mean_inclination_deg, touching
+from nailkit.sim.control import Phase, run_phases
+from nailkit.sim.gripper import HAND_PREFIX, PAD_KINDS, HandSettings, jaw_geom_ids, lift_mount_spec
+from nailkit.sim.health import compile_spec
 from nailkit.files import json_safe
 from nailkit.polyline import segment_lengths
 from nailkit.sim.scene import PhysicsSettings, add_light, add_table, new_spec
 from nailkit.units import kg_to_g, m_to_mm, mm_to_m, weight_n
 
 GRIPPER_PREFIX = "gripper/"
+"""Name prefix of the lift mount in the pickup scene."""
+HAND = GRIPPER_PREFIX + HAND_PREFIX
+"""Full name prefix of the hand in the pickup scene."""
 CABLE_MODELS = ("flex", "rigid")
+APPROACH_CHECK_EVERY = 1
+"""Steps between health checks (and table-touch tests) while settling and descending."""
+GRASP_CHECK_EVERY = 20
+"""Steps between health checks from closing to the end of the hold."""
 
 
 @dataclass(frozen=True)
@@ -209,8 +218,8 @@ def _open_stroke_mm(design: NailDesign, cable: CableType, pads: str, settings: P
     return stroke
 
 
-def _build_scene(design, cable, pads, settings, drive) -> tuple[_Scene, float]:
-    """The compiled pickup scene and the start height of the points O above the table (mm)."""
+def _build_scene(design: NailDesign, cable: CableType, pads: str, settings: PickupSettings, hand: HandSettings) -> _Scene:
+    """The compiled pickup scene, the points O (the TCP) ``approach_mm`` above the nail tips' table contact."""
     flex = settings.cable_model == "flex"
     physics = PhysicsSettings(
         timestep_s=settings.timestep_s,
@@ -232,31 +241,23 @@ def _build_scene(design, cable, pads, settings, drive) -> tuple[_Scene, float]:
         add_rigid_cable(spec, cable, length, pos_m=(0.0, 0.0, z_cable), axis="y", contact=contact, shape="capsule")
     o_height_mm = Profile.from_design(design).height_mm + settings.approach_mm
     frame = spec.worldbody.add_frame(pos=[0.0, 0.0, mm_to_m(o_height_mm)])
-    spec.attach(gripper_spec(design, pads, contact, drive, settings.facet_angle_deg), frame=frame, prefix=GRIPPER_PREFIX)
+    spec.attach(lift_mount_spec(design, pads, contact, hand, facet_angle_deg=settings.facet_angle_deg), frame=frame,
+                prefix=GRIPPER_PREFIX)
     model = compile_spec(spec, "pickup scene")
     data = mujoco.MjData(model)
     cable_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "cable")
     cable_geoms = np.flatnonzero(model.geom_bodyid == cable_body) if cable_body >= 0 else np.array([], int)
     scene = _Scene(
         model=model, data=data,
-        jaw_geoms=jaw_geom_ids(model, GRIPPER_PREFIX),
+        jaw_geoms=jaw_geom_ids(model, HAND),
         cable_geoms=cable_geoms,
         table_geom=model.geom("table").id,
         lift_qpos=model.jnt_qposadr[model.joint(GRIPPER_PREFIX + "lift").id],
-        jaw_qpos=tuple(model.jnt_qposadr[model.joint(GRIPPER_PREFIX + f"jaw_{j}/slide").id] for j in "ab"),
-        actuators={name: model.actuator(GRIPPER_PREFIX + name).id for name in ("lift", "jaw_a", "jaw_b")},
+        jaw_qpos=tuple(model.jnt_qposadr[model.joint(HAND + f"jaw_{j}/slide").id] for j in "ab"),
+        actuators={"lift": model.actuator(GRIPPER_PREFIX + "lift").id,
+                   **{name: model.actuator(HAND + name).id for name in ("jaw_a", "jaw_b")}},
     )
-    return scene, o_height_mm
-
-
-def _touches_table(scene: _Scene) -> bool:
-    gripper = set(int(g) for ids in scene.jaw_geoms.values() for g in ids)
-    for i in range(scene.data.ncon):
-        contact = scene.data.contact[i]
-        pair = {int(contact.geom[0]), int(contact.geom[1])}
-        if scene.table_geom in pair and pair & gripper:
-            return True
-    return False
+    return scene
 
 
 def _section_positions(scene: _Scene, design: NailDesign) -> np.ndarray:
@@ -308,83 +309,128 @@ def run_pickup(
         if not cable.diameter_mm < 2 * design.inner_radius_mm:
             raise DesignError("cable_diameter_mm", cable.diameter_mm, f"must be below 2*inner_radius_mm = {2 * design.inner_radius_mm:g}")
         grasp_stroke = float(stroke_for_angle_mm(design.inner_radius_mm, cable.diameter_mm, settings.grasp_theta_deg))
-        drive = GripperDrive(jaw_control="position")
+        hand = HandSettings(jaw_control="position")
     else:
         if closing_force_n > design.gripper.force_max_n:
             raise DesignError("closing_force_n", closing_force_n, f"must not exceed the gripper's {design.gripper.force_max_n:g} N")
-        drive = GripperDrive(
+        hand = HandSettings(
             jaw_control="force", jaw_joint_damping_n_s_per_m=closing_force_n / mm_to_m(settings.pad_close_speed_mm_s)
         )
+    task = _Task(design, cable, pads, settings, grasp_stroke, closing_force_n)
     open_stroke = _open_stroke_mm(design, cable, pads, settings)
-    scene, o_height_mm = _build_scene(design, cable, pads, settings, drive)
+    scene = _build_scene(design, cable, pads, settings, hand)
     model, data = scene.model, scene.data
     half_open = mm_to_m(open_stroke / 2)
     data.qpos[scene.jaw_qpos[0]], data.qpos[scene.jaw_qpos[1]] = -half_open, half_open
-    act = scene.actuators
     if pads == "nails":
-        data.ctrl[act["jaw_a"]] = data.ctrl[act["jaw_b"]] = half_open
+        data.ctrl[scene.actuators["jaw_a"]] = data.ctrl[scene.actuators["jaw_b"]] = half_open
     mujoco.mj_forward(model, data)
-
+    record = _Record()
     started = time.perf_counter()
-    reason, lift_hold, touch_z = "", 0.0, None
-    t_settle = settings.settle_s
-    lowest = -mm_to_m(settings.approach_mm + 2.0)
-    peak_force = peak_depth = 0.0
-    hold_forces: list[float] = []
-    start_rel = None
-    timeline = None
-    step = 0
-    while True:
-        t = data.time
-        # --- controller -----------------------------------------------------------------------
-        if touch_z is None:
-            if t >= t_settle:
-                target = -mm_to_m(settings.descend_speed_mm_s) * (t - t_settle)
-                if target < lowest:
-                    reason = "the gripper never touched the table"
-                    break
-                data.ctrl[act["lift"]] = target
+    try:
+        timeline = run_phases(model, data, _phases(task, scene, record, half_open), f"pickup of {cable.name} with {pads}")
+        if timeline.failure is not None:
+            record.reason = timeline.failure.reason
+    except SimulationError as exc:
+        record.reason = ", ".join(exc.problems) or str(exc)
+    record.wall_s = time.perf_counter() - started
+    return _evaluate(task, scene, record)
+
+
+@dataclass(frozen=True)
+class _Task:
+    """What one pickup picks up, and how."""
+
+    design: NailDesign
+    cable: CableType
+    pads: str
+    settings: PickupSettings
+    grasp_stroke_mm: float
+    """Nails: the slack stroke closed to, mm (NaN for pads)."""
+    closing_force_n: float | None
+    """Pads: the squeeze per jaw, N (None for nails)."""
+
+
+@dataclass
+class _Record:
+    """What a pickup measured while it ran (filled in by the phases' callbacks)."""
+
+    reason: str = ""
+    """Why the run ended early ("" if it did not)."""
+    start_rel_m: float | None = None
+    """Grasped section height minus carriage height at the start of the lift, m."""
+    peak_force_n: float = 0.0
+    peak_depth_mm: float = 0.0
+    hold_forces_n: list[float] = field(default_factory=list)
+    """Mean normal force per jaw at each step of the last 20 % of the hold, N."""
+    wall_s: float = 0.0
+    """Wall-clock time of the stepping, s."""
+
+
+@dataclass
+class _Grasp:
+    """Times and heights fixed as the phases begin (s, m)."""
+
+    close_start_s: float = math.nan
+    lift_start_s: float = math.nan
+    lift_hold_m: float = math.nan
+
+
+def _phases(task: _Task, scene: _Scene, record: _Record, half_open_m: float) -> list[Phase]:
+    """The pickup as phases: settle, descend, close, after-close, lift, hold."""
+    settings, model, data = task.settings, scene.model, scene.data
+    lift, jaws = scene.actuators["lift"], (scene.actuators["jaw_a"], scene.actuators["jaw_b"])
+    gripper_geoms = np.concatenate(list(scene.jaw_geoms.values()))
+    table = np.array([scene.table_geom])
+    grasp = _Grasp()
+
+    def descend(t: float, start: float) -> None:
+        data.ctrl[lift] = -mm_to_m(settings.descend_speed_mm_s) * (t - start)
+
+    def begin_close(start: float) -> None:
+        grasp.close_start_s = start
+        grasp.lift_hold_m = float(data.qpos[scene.lift_qpos]) + mm_to_m(settings.backoff_mm)
+        data.ctrl[lift] = grasp.lift_hold_m
+
+    def close(t: float, start: float) -> None:
+        if task.pads == "nails":
+            fraction = _smoothstep((t - grasp.close_start_s) / settings.close_s)
+            data.ctrl[jaws[0]] = data.ctrl[jaws[1]] = half_open_m + fraction * (mm_to_m(task.grasp_stroke_mm / 2) - half_open_m)
         else:
-            t_close, t_lift, t_hold, t_end = timeline
-            if t < t_lift:
-                fraction = _smoothstep((t - t_close) / settings.close_s)
-                if pads == "nails":
-                    data.ctrl[act["jaw_a"]] = data.ctrl[act["jaw_b"]] = half_open + fraction * (mm_to_m(grasp_stroke / 2) - half_open)
-                else:
-                    data.ctrl[act["jaw_a"]] = data.ctrl[act["jaw_b"]] = -closing_force_n
-            else:
-                rise = mm_to_m(settings.lift_mm) * _smoothstep((t - t_lift) / settings.lift_s)
-                data.ctrl[act["lift"]] = lift_hold + rise
-            if start_rel is None and t >= t_lift:
-                start_rel = _relative_height(scene, design)
-            if t >= t_end:
-                break
-        mujoco.mj_step(model, data)
-        step += 1
-        if step % 20 == 0 or touch_z is None:
-            found = problems(model, data)
-            if found:
-                reason = ", ".join(found)
-                break
-        if touch_z is None:
-            if data.time >= t_settle and _touches_table(scene):
-                touch_z = float(data.qpos[scene.lift_qpos])
-                lift_hold = touch_z + mm_to_m(settings.backoff_mm)
-                data.ctrl[act["lift"]] = lift_hold
-                t_close = data.time
-                t_lift = t_close + settings.close_s + settings.after_close_s
-                t_hold = t_lift + settings.lift_s
-                timeline = (t_close, t_lift, t_hold, t_hold + settings.hold_s)
-            continue
+            data.ctrl[jaws[0]] = data.ctrl[jaws[1]] = -task.closing_force_n
+
+    def begin_lift(start: float) -> None:
+        grasp.lift_start_s = start
+        record.start_rel_m = _relative_height(scene, task.design)
+
+    def raise_carriage(t: float, start: float) -> None:
+        rise = mm_to_m(settings.lift_mm) * _smoothstep((t - grasp.lift_start_s) / settings.lift_s)
+        data.ctrl[lift] = grasp.lift_hold_m + rise
+
+    def observe(t: float, start: float) -> list[float]:
         contacts = cable_contacts(model, data, scene.jaw_geoms, scene.cable_geoms)
         per_jaw = [contacts[j].normal_sum_n for j in "AB"]
-        peak_force = max(peak_force, *per_jaw)
-        peak_depth = max(peak_depth, contacts["A"].penetration_mm, contacts["B"].penetration_mm)
-        if data.time >= timeline[3] - 0.2 * settings.hold_s:
-            hold_forces.append(0.5 * sum(per_jaw))
-    wall = time.perf_counter() - started
-    return _evaluate(design, cable, pads, settings, scene, reason, start_rel, grasp_stroke, closing_force_n,
-                     peak_force, peak_depth, hold_forces, wall)
+        record.peak_force_n = max(record.peak_force_n, *per_jaw)
+        record.peak_depth_mm = max(record.peak_depth_mm, contacts["A"].penetration_mm, contacts["B"].penetration_mm)
+        return per_jaw
+
+    def observe_hold(t: float, start: float) -> None:
+        per_jaw = observe(t, start)
+        if t >= start + settings.hold_s - 0.2 * settings.hold_s:
+            record.hold_forces_n.append(0.5 * sum(per_jaw))
+
+    grasping = dict(check_every=GRASP_CHECK_EVERY, after_step=observe)
+    return [
+        Phase("settle", duration_s=settings.settle_s, check_every=APPROACH_CHECK_EVERY),
+        Phase("descend", command=descend, until=lambda: touching(model, data, gripper_geoms, table),
+              timeout_s=mm_to_m(settings.approach_mm + 2.0) / mm_to_m(settings.descend_speed_mm_s),
+              timeout_reason="the gripper never touched the table", check_every=APPROACH_CHECK_EVERY),
+        Phase("close", command=close, duration_s=settings.close_s, enter=begin_close, **grasping),
+        Phase("after-close", command=close, duration_s=settings.after_close_s, **grasping),
+        Phase("lift", command=raise_carriage, duration_s=settings.lift_s, enter=begin_lift, **grasping),
+        Phase("hold", command=raise_carriage, duration_s=settings.hold_s, check_every=GRASP_CHECK_EVERY,
+              after_step=observe_hold),
+    ]
 
 
 def _smoothstep(fraction: float) -> float:
@@ -398,8 +444,10 @@ def _relative_height(scene: _Scene, design: NailDesign) -> float:
     return float(np.mean(_section_positions(scene, design)[:, 2]) - scene.data.qpos[scene.lift_qpos])
 
 
-def _evaluate(design, cable, pads, settings, scene, reason, start_rel, grasp_stroke, closing_force,
-              peak_force, peak_depth, hold_forces, wall) -> PickupResult:
+def _evaluate(task: _Task, scene: _Scene, record: _Record) -> PickupResult:
+    design, cable, pads, settings = task.design, task.cable, task.pads, task.settings
+    reason, start_rel, grasp_stroke, closing_force = record.reason, record.start_rel_m, task.grasp_stroke_mm, task.closing_force_n
+    peak_force, peak_depth, hold_forces, wall = record.peak_force_n, record.peak_depth_mm, record.hold_forces_n, record.wall_s
     model, data = scene.model, scene.data
     mujoco.mj_forward(model, data)
     contacts = cable_contacts(model, data, scene.jaw_geoms, scene.cable_geoms)

@@ -26,7 +26,8 @@ from nailkit.perception.segmentation import CLAMP_MARKER_RGB
 from nailkit.polyline import polyline_length
 from nailkit.sim.cable import FlexSettings, add_flex_cable, flex_vertices
 from nailkit.sim.camera import RgbdFrame, RgbdRenderer, add_camera, apply_noise, observation_camera
-from nailkit.sim.health import compile_spec, ensure_healthy
+from nailkit.sim.control import step_until
+from nailkit.sim.health import compile_spec
 from nailkit.sim.scenario import Layout, Scenario, clamp_half_size_m
 from nailkit.sim.scene import PhysicsSettings, add_light, add_table, new_spec, rotation_z
 from nailkit.sim.slots import add_slot
@@ -207,10 +208,8 @@ def slot_truth(layout: Layout) -> tuple[SlotTruth, ...]:
 
 
 def settle(model: mujoco.MjModel, data: mujoco.MjData, duration_s: float, context: str) -> None:
-    """Step ``duration_s`` of simulated time, then check the simulation is healthy."""
-    for _ in range(int(round(duration_s / model.opt.timestep))):
-        mujoco.mj_step(model, data)
-    ensure_healthy(model, data, context)
+    """Step ``duration_s`` of simulated time, health-checked (:func:`~nailkit.sim.control.step_until`)."""
+    step_until(model, data, context, duration_s=duration_s)
 
 
 def build_world(
