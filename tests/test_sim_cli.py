@@ -23,7 +23,7 @@ def _plate_faces_x(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[float, f
     """x of jaw A's plate face (its max x) and jaw B's (its min x), m."""
     faces = []
     for jaw, side in (("jaw_a", 1), ("jaw_b", -1)):
-        geom = model.geom(f"{jaw}/plate").id
+        geom = model.geom(f"hand/{jaw}/plate").id
         faces.append(data.geom_xpos[geom][0] + side * model.geom_size[geom][0])
     return tuple(faces)
 
@@ -37,7 +37,7 @@ def test_export_mjcf_writes_a_loadable_fixture_with_the_planes_at_0_and_d(capsys
     mujoco.mj_forward(model, data)
     a_face, b_face = _plate_faces_x(model, data)
     assert a_face == pytest.approx(0.0, abs=1e-12) and b_face == pytest.approx(0.0115, abs=1e-12)
-    assert model.body("jaw_a/jaw").pos[0] == 0.0 and model.body("jaw_b/jaw").pos[0] == pytest.approx(0.0115)
+    assert model.body("hand/jaw_a/jaw").pos[0] == 0.0 and model.body("hand/jaw_b/jaw").pos[0] == pytest.approx(0.0115)
     np.testing.assert_allclose(model.opt.gravity, [0, 0, -9.80665])
     assert model.nbody == 3  # world and the two jaws: no cable
     nails = [model.geom(i) for i in range(model.ngeom) if "nail" in model.geom(i).name]

@@ -43,8 +43,8 @@ def test_fixture_nails_lie_on_the_inner_arcs_in_the_world_frame(shipped_design, 
     model = fixture_spec(design, stroke_mm).compile()
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    assert model.body("jaw_a/jaw").pos[0] == 0.0
-    assert model.body("jaw_b/jaw").pos[0] == pytest.approx(stroke_mm / 1000)
+    assert model.body("hand/jaw_a/jaw").pos[0] == 0.0
+    assert model.body("hand/jaw_b/jaw").pos[0] == pytest.approx(stroke_mm / 1000)
     r_i, span = design.inner_radius_mm, design.span_mm
     for jaw, centre_x in (("A", r_i), ("B", stroke_mm - r_i)):
         nails = [g for g in jaw_geom_ids(model)[jaw] if model.geom(g).name.split("/")[-1].startswith("nail")]

@@ -15,7 +15,17 @@ from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.perception.evaluate import project_on_polyline
 from nailkit.polyline import polyline_length, routing_directions
 from nailkit.cables import cable_catalogue
-from nailkit.sim.camera import DepthNoise, RgbdFrame, RgbdRenderer, add_camera, apply_noise, l515_intrinsics, observation_camera
+from nailkit.sim.camera import (
+    CameraPose,
+    DepthNoise,
+    RgbdFrame,
+    RgbdRenderer,
+    add_camera,
+    apply_noise,
+    camera_in_world,
+    l515_intrinsics,
+    observation_camera,
+)
 from nailkit.sim.scenario import Scenario, Workspace, noise_models, scenario_sets
 from nailkit.sim.scene import add_table, new_spec
 from nailkit.sim.slots import add_slot, slot_boxes_m
@@ -223,6 +233,31 @@ def test_depth_is_metric_distance_to_a_known_plane():
     rows, cols = np.nonzero(depth > 0)
     assert len(rows) == 640 * 480
     assert np.abs(observation.world_points(depth[rows, cols], rows, cols)[:, 2]).max() < 5e-4
+
+
+def test_a_camera_on_a_body_rides_with_it_and_frames_carry_its_pose():
+    """A wrist-like camera: its pose is given in the body's frame; frames report the world pose at render time."""
+    intrinsics = Intrinsics.from_fov(64, 48, 70.0, 55.0)
+    mount = CameraPose(eye_m=(0.0, 0.0, 0.1), target_m=(0.0, 0.0, -1.0), up_hint=(0.0, 1.0, 0.0)).camera(intrinsics)
+    spec = new_spec()
+    add_table(spec, size_m=(3.0, 3.0))
+    wrist = spec.worldbody.add_body(name="wrist", pos=[0.0, 0.0, 0.5])
+    wrist.add_joint(name="x", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0])
+    wrist.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01, 0, 0], pos=[0, 0, 0.2], contype=0, conaffinity=0)
+    add_camera(spec, mount, "wrist_cam", body=wrist)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    data.qpos[0] = 0.25
+    mujoco.mj_forward(model, data)
+    seen = camera_in_world(model, data, "wrist_cam", intrinsics)
+    np.testing.assert_allclose(seen.position_m, [0.25, 0.0, 0.6], atol=1e-12)
+    np.testing.assert_allclose(seen.R, mount.R, atol=1e-9)  # the body is not rotated
+    with RgbdRenderer(model, mount, "wrist_cam") as renderer:
+        frame = renderer.render(data)
+    assert frame.camera == seen
+    assert np.abs(frame.depth_m - 0.6).max() < 2e-4  # the table 0.6 m below the camera
+    fixed = observation_camera()
+    assert fixed == observation_camera(CameraPose()) and fixed.position_m == CameraPose().eye_m
 
 
 def test_rendered_markers_land_where_the_camera_model_projects_them():

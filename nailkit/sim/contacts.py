@@ -48,24 +48,9 @@ def _empty() -> JawContact:
 
 def _summary(count: int, normal_sum: float, force: np.ndarray, weighted_normal: np.ndarray, depth_m: float) -> JawContact:
     """A jaw's :class:`JawContact` from its sums (N, world frame) and deepest penetration (m)."""
-    if not count:
-        return _empty()
-    norm = np.linalg.norm(weighted_normal)
-    normal = weighted_normal / norm if norm > 0 else np.full(3, math.nan)
-    return JawContact(
-        int(count), float(normal_sum), tuple(float(v) for v in force), tuple(float(v) for v in normal),
-        float(m_to_mm(max(float(depth_m), 0.0))),
-    )
-
-
-def _jaw_table(model: mujoco.MjModel, jaw_geoms: dict[str, np.ndarray], cable_geoms) -> tuple[np.ndarray, np.ndarray]:
-    """Per geom id (plus a last entry for "no geom"): the index of its jaw (-1: none), and whether it is cable."""
-    owner = np.full(model.ngeom + 1, -1)
-    for index, ids in enumerate(jaw_geoms.values()):
-        owner[np.asarray(ids, int)] = index
-    cable = np.zeros(model.ngeom + 1, dtype=bool)
-    cable[np.asarray(cable_geoms, int)] = True
-    return owner, cable
+    norm = math.sqrt(float(weighted_normal.dot(weighted_normal)))  # as np.linalg.norm computes it
+    normal = tuple((weighted_normal / norm).tolist()) if norm > 0 else (math.nan,) * 3
+    return JawContact(int(count), float(normal_sum), tuple(force.tolist()), normal, m_to_mm(max(float(depth_m), 0.0)))
 
 
 def _cable_geoms(model: mujoco.MjModel, cable_geoms: np.ndarray | None) -> np.ndarray:
@@ -88,22 +73,77 @@ def contact_frame_forces(model: mujoco.MjModel, data: mujoco.MjData, rows: np.nd
     contact = data.contact
     adr, dim = contact.efc_address[rows], contact.dim[rows]
     efc = data.efc_force
-    forces = np.zeros((len(rows), 3))
+    last = len(efc) - 1
     if model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL:
-        friction = contact.friction[rows]
         edges = 2 * (dim - 1)
-        for j in range(int(edges.max(initial=0))):
-            has = j < edges
-            forces[has, 0] += efc[adr[has] + j]
-        forces[dim == 1, 0] = efc[adr[dim == 1]]
-        for i in (0, 1):
-            has = i < dim - 1
-            forces[has, i + 1] = (efc[adr[has] + 2 * i] - efc[adr[has] + 2 * i + 1]) * friction[has, i]
-    else:
-        for j in range(3):
-            has = j < dim
-            forces[has, j] = efc[adr[has] + j]
-    return forces
+        width = int(edges.max(initial=1))
+        columns = np.arange(max(width, 4))
+        pyramid = np.where(columns < np.maximum(edges, 1)[:, None], efc[np.minimum(adr[:, None] + columns, last)], 0.0)
+        forces = np.zeros((len(rows), 3))
+        forces[:, 0] = _running_sum(pyramid[:, :width].T)  # mju_decodePyramid adds the edges in order
+        friction = contact.friction[rows, :2]
+        tangents = (pyramid[:, 0:4:2] - pyramid[:, 1:4:2]) * friction
+        forces[:, 1:] = np.where(np.arange(2) < (dim - 1)[:, None], tangents, 0.0)
+        return forces
+    columns = np.arange(3)
+    return np.where(columns < dim[:, None], efc[np.minimum(adr[:, None] + columns, last)], 0.0)
+
+
+class CableContactReader:
+    """Per-jaw contacts with the cable in one compiled model (its geom tables built once).
+
+    Call it with the model's ``data`` after ``mj_step`` or ``mj_forward``. The cable is any flex,
+    plus the geoms ``cable_geoms`` (default: the geoms of body "cable").
+    """
+
+    def __init__(self, model: mujoco.MjModel, jaw_geoms: dict[str, np.ndarray], cable_geoms: np.ndarray | None = None):
+        self.model, self.jaw_geoms = model, jaw_geoms
+        self.cable_geoms = _cable_geoms(model, cable_geoms)
+        self.jaws = tuple(jaw_geoms)
+        # per geom id, and a last entry that geom = -1 (a flex side) indexes: owning jaw (-1: none), is it cable
+        self.owner = np.full(model.ngeom + 1, -1)
+        for index, ids in enumerate(jaw_geoms.values()):
+            self.owner[np.asarray(ids, int)] = index
+        self.is_cable = np.zeros(model.ngeom + 1, dtype=bool)
+        self.is_cable[self.cable_geoms] = True
+
+    def __call__(self, data: mujoco.MjData) -> dict[str, JawContact]:
+        ncon = data.ncon
+        if ncon == 0:
+            return self._none()
+        contact = data.contact
+        geom = contact.geom[:ncon]
+        cable_side = (contact.flex[:ncon] >= 0) | self.is_cable[geom]
+        jaw_side = self.owner[geom]
+        on_side1 = cable_side[:, 0] & (jaw_side[:, 1] >= 0)  # force on side 1 (jaw) is +f: on the cable it is -f
+        chosen = (on_side1 | (cable_side[:, 1] & (jaw_side[:, 0] >= 0))) & (contact.efc_address[:ncon] >= 0)
+        rows = np.flatnonzero(chosen)
+        if not len(rows):
+            return self._none()
+        side1 = on_side1[rows]
+        jaw_of = np.where(side1, jaw_side[rows, 1], jaw_side[rows, 0])
+        sign = np.where(side1, -1.0, 1.0)
+        local = contact_frame_forces(self.model, data, rows)
+        frame = contact.frame[rows].reshape(-1, 3, 3)
+        # columns: normal force, world force (3), force-weighted normal (3); summed per jaw in contact order
+        sums = np.empty((len(rows), 7))
+        sums[:, 0] = local[:, 0]
+        sums[:, 1:4] = sign[:, None] * np.einsum("nij,ni->nj", frame, local)
+        sums[:, 4:7] = (sign * local[:, 0])[:, None] * frame[:, 0]
+        depth = -contact.dist[rows]
+        result = {}
+        for index, jaw in enumerate(self.jaws):
+            mine = jaw_of == index
+            count = int(np.count_nonzero(mine))
+            if count:
+                total = _running_sum(sums[mine])
+                result[jaw] = _summary(count, total[0], total[1:4], total[4:7], depth[mine].max())
+            else:
+                result[jaw] = _empty()
+        return result
+
+    def _none(self) -> dict[str, JawContact]:
+        return {jaw: _empty() for jaw in self.jaws}
 
 
 def cable_contacts(
@@ -112,39 +152,8 @@ def cable_contacts(
     jaw_geoms: dict[str, np.ndarray],
     cable_geoms: np.ndarray | None = None,
 ) -> dict[str, JawContact]:
-    """Per jaw (keys of ``jaw_geoms``), its contacts with the cable.
-
-    The cable is any flex, plus the geoms ``cable_geoms`` (default: the geoms of body "cable").
-    """
-    owner, is_cable = _jaw_table(model, jaw_geoms, _cable_geoms(model, cable_geoms))
-    contact = data.contact
-    ncon = data.ncon
-    result = {jaw: _empty() for jaw in jaw_geoms}
-    if ncon == 0:
-        return result
-    flex = contact.flex[:ncon]
-    geom = np.where(flex < 0, contact.geom[:ncon], -1)  # -1 indexes the tables' "no geom" entry
-    cable_side = (flex >= 0) | is_cable[geom]
-    jaw_side = owner[geom]
-    on_side1 = cable_side[:, 0] & (jaw_side[:, 1] >= 0)  # force on side 1 (jaw) is +f: on the cable it is -f
-    on_side0 = ~on_side1 & cable_side[:, 1] & (jaw_side[:, 0] >= 0)
-    active = contact.efc_address[:ncon] >= 0
-    rows = np.flatnonzero(active & (on_side0 | on_side1))
-    if not len(rows):
-        return result
-    jaw_of = np.where(on_side1[rows], jaw_side[rows, 1], jaw_side[rows, 0])
-    sign = np.where(on_side1[rows], -1.0, 1.0)
-    local = contact_frame_forces(model, data, rows)
-    frame = contact.frame[rows].reshape(-1, 3, 3)
-    world = sign[:, None] * np.einsum("nij,ni->nj", frame, local)
-    weighted_normal = (sign * local[:, 0])[:, None] * frame[:, 0]
-    depth = -contact.dist[rows]
-    for index, jaw in enumerate(jaw_geoms):
-        mine = jaw_of == index
-        if mine.any():
-            result[jaw] = _summary(int(mine.sum()), _running_sum(local[mine, 0]), _running_sum(world[mine]),
-                                   _running_sum(weighted_normal[mine]), depth[mine].max())
-    return result
+    """Per jaw (keys of ``jaw_geoms``), its contacts with the cable (see :class:`CableContactReader`)."""
+    return CableContactReader(model, jaw_geoms, cable_geoms)(data)
 
 
 def cable_contacts_walk(
@@ -179,7 +188,7 @@ def cable_contacts_walk(
         entry[2] += sign * (frame.T @ wrench[:3])
         entry[3] += sign * wrench[0] * frame[0]
         entry[4] = max(entry[4], -contact.dist)
-    return {jaw: _summary(*entry) for jaw, entry in sums.items()}
+    return {jaw: _summary(*entry) if entry[0] else _empty() for jaw, entry in sums.items()}
 
 
 def touching(model: mujoco.MjModel, data: mujoco.MjData, geoms_a: np.ndarray, geoms_b: np.ndarray) -> bool:

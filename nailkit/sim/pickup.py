@@ -40,7 +40,7 @@ from nailkit.sim.cable import (
     straight_cable_points_m,
 )
 from nailkit.cables import CableType
-from nailkit.sim.contacts import cable_contacts, mean_inclination_deg, touching
+from nailkit.sim.contacts import CableContactReader, mean_inclination_deg, touching
 from nailkit.sim.control import Phase, run_phases
 from nailkit.sim.gripper import HAND_PREFIX, PAD_KINDS, HandSettings, jaw_geom_ids, lift_mount_spec
 from nailkit.sim.health import compile_spec
@@ -202,6 +202,7 @@ class _Scene:
     data: mujoco.MjData
     jaw_geoms: dict
     cable_geoms: np.ndarray
+    contacts: CableContactReader
     table_geom: int
     lift_qpos: int
     jaw_qpos: tuple[int, int]
@@ -251,6 +252,7 @@ def _build_scene(design: NailDesign, cable: CableType, pads: str, settings: Pick
         model=model, data=data,
         jaw_geoms=jaw_geom_ids(model, HAND),
         cable_geoms=cable_geoms,
+        contacts=CableContactReader(model, jaw_geom_ids(model, HAND), cable_geoms),
         table_geom=model.geom("table").id,
         lift_qpos=model.jnt_qposadr[model.joint(GRIPPER_PREFIX + "lift").id],
         jaw_qpos=tuple(model.jnt_qposadr[model.joint(HAND + f"jaw_{j}/slide").id] for j in "ab"),
@@ -408,7 +410,7 @@ def _phases(task: _Task, scene: _Scene, record: _Record, half_open_m: float) -> 
         data.ctrl[lift] = grasp.lift_hold_m + rise
 
     def observe(t: float, start: float) -> list[float]:
-        contacts = cable_contacts(model, data, scene.jaw_geoms, scene.cable_geoms)
+        contacts = scene.contacts(data)
         per_jaw = [contacts[j].normal_sum_n for j in "AB"]
         record.peak_force_n = max(record.peak_force_n, *per_jaw)
         record.peak_depth_mm = max(record.peak_depth_mm, contacts["A"].penetration_mm, contacts["B"].penetration_mm)
@@ -450,7 +452,7 @@ def _evaluate(task: _Task, scene: _Scene, record: _Record) -> PickupResult:
     peak_force, peak_depth, hold_forces, wall = record.peak_force_n, record.peak_depth_mm, record.hold_forces_n, record.wall_s
     model, data = scene.model, scene.data
     mujoco.mj_forward(model, data)
-    contacts = cable_contacts(model, data, scene.jaw_geoms, scene.cable_geoms)
+    contacts = scene.contacts(data)
     section = _section_positions(scene, design)
     radius = mm_to_m(cable.radius_mm)
     healthy = not reason
