@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import mujoco
@@ -125,3 +126,17 @@ def test_bad_pickup_inputs(design):
     with pytest.raises(DesignError, match="flex_segment_mm.*1000 flex vertices"):
         PickupSettings(cable_length_mm=1000.0, flex_segment_mm=0.5).validate()
     PickupSettings(cable_model="rigid", cable_length_mm=1000.0, flex_segment_mm=0.5).validate()  # no flex: no vertex cap
+
+
+def test_a_max_closing_speed_softens_the_closing_transient_of_the_nails(design):
+    """Issue 4's note: the position-controlled close pushes far above the holding force; closing slowly pushes less."""
+    cable = load_cable("usb-6mm")
+    default = run_pickup(design, cable, RIGID, "nails")
+    gentle_settings = dataclasses.replace(RIGID, close_s=2.5, max_closing_speed_mm_s=10.0)
+    gentle = run_pickup(design, cable, gentle_settings, "nails")
+    assert default.success and gentle.success, (default.reason, gentle.reason)
+    assert gentle.stroke_mm == pytest.approx(default.stroke_mm, abs=0.05)  # it still reaches the grasp stroke
+    assert gentle.holding_normal_force_n == pytest.approx(default.holding_normal_force_n, rel=0.03)
+    assert gentle.peak_normal_force_n < 0.75 * default.peak_normal_force_n
+    with pytest.raises(DesignError, match="max_closing_speed_mm_s"):
+        dataclasses.replace(RIGID, max_closing_speed_mm_s=-1.0).validate()

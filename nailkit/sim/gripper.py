@@ -359,9 +359,13 @@ class HandControl:
         self.set_jaw_targets(data, half)
 
     def command_stroke(self, data: mujoco.MjData, stroke_mm: float) -> float:
-        """Command a stroke (mm); with a max closing speed the target closes by at most speed x timestep
-        per call. Returns the half stroke commanded, m."""
-        target = jaw_targets_m(self.design, stroke_mm)
+        """Command a stroke (mm), rate-limited as :meth:`command_half_stroke`; returns the half stroke commanded, m."""
+        return self.command_half_stroke(data, jaw_targets_m(self.design, stroke_mm))
+
+    def command_half_stroke(self, data: mujoco.MjData, half_stroke_m: float) -> float:
+        """Command a half stroke (m). With a max closing speed the target closes by at most
+        speed x timestep / 2 per call (opening is not limited). Returns the half stroke commanded, m."""
+        target = half_stroke_m
         speed = self.settings.max_closing_speed_mm_s
         if speed is not None:
             current = float(data.ctrl[self.actuators[1]])

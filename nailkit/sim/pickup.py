@@ -42,7 +42,7 @@ from nailkit.sim.cable import (
 from nailkit.cables import CableType
 from nailkit.sim.contacts import CableContactReader, mean_inclination_deg, touching
 from nailkit.sim.control import Phase, run_phases
-from nailkit.sim.gripper import HAND_PREFIX, PAD_KINDS, HandSettings, jaw_geom_ids, lift_mount_spec
+from nailkit.sim.gripper import HAND_PREFIX, PAD_KINDS, HandControl, HandSettings, jaw_geom_ids, lift_mount_spec
 from nailkit.sim.health import compile_spec
 from nailkit.files import json_safe
 from nailkit.polyline import segment_lengths
@@ -93,6 +93,10 @@ class PickupSettings:
     """Lift duration, s."""
     hold_s: float = 1.0
     """Hold at the top, s."""
+    max_closing_speed_mm_s: float | None = None
+    """Nails: largest closing speed of the stroke, mm/s, on top of the ramp (None: the ramp alone;
+    a low value closes gently, so the closing transient pushes less, see the hand's
+    :attr:`~nailkit.sim.gripper.HandSettings.max_closing_speed_mm_s`)."""
     pad_close_speed_mm_s: float = 10.0
     """Flat pads: free closing speed under the closing force (sets the jaws' viscous damping
     to force / speed, so the impact on the cable stays small), mm/s."""
@@ -129,6 +133,8 @@ class PickupSettings:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise DesignError(name, value, "must be a finite number >= 0")
+        if self.max_closing_speed_mm_s is not None:
+            require_positive("max_closing_speed_mm_s", self.max_closing_speed_mm_s)
         check_cable_size(self.cable_length_mm, self.flex_segment_mm if self.cable_model == "flex" else None)
         return self
 
@@ -311,7 +317,7 @@ def run_pickup(
         if not cable.diameter_mm < 2 * design.inner_radius_mm:
             raise DesignError("cable_diameter_mm", cable.diameter_mm, f"must be below 2*inner_radius_mm = {2 * design.inner_radius_mm:g}")
         grasp_stroke = float(stroke_for_angle_mm(design.inner_radius_mm, cable.diameter_mm, settings.grasp_theta_deg))
-        hand = HandSettings(jaw_control="position")
+        hand = HandSettings(jaw_control="position", max_closing_speed_mm_s=settings.max_closing_speed_mm_s)
     else:
         if closing_force_n > design.gripper.force_max_n:
             raise DesignError("closing_force_n", closing_force_n, f"must not exceed the gripper's {design.gripper.force_max_n:g} N")
@@ -324,13 +330,15 @@ def run_pickup(
     model, data = scene.model, scene.data
     half_open = mm_to_m(open_stroke / 2)
     data.qpos[scene.jaw_qpos[0]], data.qpos[scene.jaw_qpos[1]] = -half_open, half_open
-    if pads == "nails":
-        data.ctrl[scene.actuators["jaw_a"]] = data.ctrl[scene.actuators["jaw_b"]] = half_open
+    jaws = HandControl(model, design, HAND, hand) if pads == "nails" else None
+    if jaws is not None:
+        jaws.set_jaw_targets(data, half_open)
     mujoco.mj_forward(model, data)
     record = _Record()
     started = time.perf_counter()
     try:
-        timeline = run_phases(model, data, _phases(task, scene, record, half_open), f"pickup of {cable.name} with {pads}")
+        phases = _phases(task, scene, record, half_open, jaws)
+        timeline = run_phases(model, data, phases, f"pickup of {cable.name} with {pads}")
         if timeline.failure is not None:
             record.reason = timeline.failure.reason
     except SimulationError as exc:
@@ -378,8 +386,8 @@ class _Grasp:
     lift_hold_m: float = math.nan
 
 
-def _phases(task: _Task, scene: _Scene, record: _Record, half_open_m: float) -> list[Phase]:
-    """The pickup as phases: settle, descend, close, after-close, lift, hold."""
+def _phases(task: _Task, scene: _Scene, record: _Record, half_open_m: float, hand: HandControl | None) -> list[Phase]:
+    """The pickup as phases: settle, descend, close, after-close, lift, hold (``hand``: the nails' stroke control)."""
     settings, model, data = task.settings, scene.model, scene.data
     lift, jaws = scene.actuators["lift"], (scene.actuators["jaw_a"], scene.actuators["jaw_b"])
     gripper_geoms = np.concatenate(list(scene.jaw_geoms.values()))
@@ -395,9 +403,9 @@ def _phases(task: _Task, scene: _Scene, record: _Record, half_open_m: float) -> 
         data.ctrl[lift] = grasp.lift_hold_m
 
     def close(t: float, start: float) -> None:
-        if task.pads == "nails":
+        if hand is not None:
             fraction = _smoothstep((t - grasp.close_start_s) / settings.close_s)
-            data.ctrl[jaws[0]] = data.ctrl[jaws[1]] = half_open_m + fraction * (mm_to_m(task.grasp_stroke_mm / 2) - half_open_m)
+            hand.command_half_stroke(data, half_open_m + fraction * (mm_to_m(task.grasp_stroke_mm / 2) - half_open_m))
         else:
             data.ctrl[jaws[0]] = data.ctrl[jaws[1]] = -task.closing_force_n
 
