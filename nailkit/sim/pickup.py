@@ -226,7 +226,7 @@ def _open_stroke_mm(design: NailDesign, cable: CableType, pads: str, settings: P
 
 
 def _build_scene(design: NailDesign, cable: CableType, pads: str, settings: PickupSettings, hand: HandSettings) -> _Scene:
-    """The compiled pickup scene, the points O (the TCP) ``approach_mm`` above the nail tips' table contact."""
+    """The compiled pickup scene; the hand starts with its nail tips ``approach_mm`` above the table."""
     flex = settings.cable_model == "flex"
     physics = PhysicsSettings(
         timestep_s=settings.timestep_s,
@@ -254,11 +254,12 @@ def _build_scene(design: NailDesign, cable: CableType, pads: str, settings: Pick
     data = mujoco.MjData(model)
     cable_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "cable")
     cable_geoms = np.flatnonzero(model.geom_bodyid == cable_body) if cable_body >= 0 else np.array([], int)
+    jaw_geoms = jaw_geom_ids(model, HAND)
     scene = _Scene(
         model=model, data=data,
-        jaw_geoms=jaw_geom_ids(model, HAND),
+        jaw_geoms=jaw_geoms,
         cable_geoms=cable_geoms,
-        contacts=CableContactReader(model, jaw_geom_ids(model, HAND), cable_geoms),
+        contacts=CableContactReader(model, jaw_geoms, cable_geoms),
         table_geom=model.geom("table").id,
         lift_qpos=model.jnt_qposadr[model.joint(GRIPPER_PREFIX + "lift").id],
         jaw_qpos=tuple(model.jnt_qposadr[model.joint(HAND + f"jaw_{j}/slide").id] for j in "ab"),
@@ -352,9 +353,13 @@ class _Task:
     """What one pickup picks up, and how."""
 
     design: NailDesign
+    """The nail design."""
     cable: CableType
+    """The cable picked up."""
     pads: str
+    """"nails" or "flat"."""
     settings: PickupSettings
+    """How the pickup is simulated."""
     grasp_stroke_mm: float
     """Nails: the slack stroke closed to, mm (NaN for pads)."""
     closing_force_n: float | None
@@ -370,7 +375,9 @@ class _Record:
     start_rel_m: float | None = None
     """Grasped section height minus carriage height at the start of the lift, m."""
     peak_force_n: float = 0.0
+    """Largest normal force of one jaw on the cable so far, N."""
     peak_depth_mm: float = 0.0
+    """Deepest jaw-cable penetration so far, mm."""
     hold_forces_n: list[float] = field(default_factory=list)
     """Mean normal force per jaw at each step of the last 20 % of the hold, N."""
     wall_s: float = 0.0
@@ -382,8 +389,11 @@ class _Grasp:
     """Times and heights fixed as the phases begin (s, m)."""
 
     close_start_s: float = math.nan
+    """Start of the close phase (the table touch), s."""
     lift_start_s: float = math.nan
+    """Start of the lift phase, s."""
     lift_hold_m: float = math.nan
+    """Lift target while closing: the touch height plus the back-off, m."""
 
 
 def _phases(task: _Task, scene: _Scene, record: _Record, half_open_m: float, hand: HandControl | None) -> list[Phase]:
