@@ -100,6 +100,7 @@ class CableContactReader:
         self.model, self.jaw_geoms = model, jaw_geoms
         self.cable_geoms = _cable_geoms(model, cable_geoms)
         self.jaws = tuple(jaw_geoms)
+        self.indices = np.arange(len(self.jaws))
         # per geom id, and a last entry that geom = -1 (a flex side) indexes: owning jaw (-1: none), is it cable
         self.owner = np.full(model.ngeom + 1, -1)
         for index, ids in enumerate(jaw_geoms.values()):
@@ -125,22 +126,20 @@ class CableContactReader:
         sign = np.where(side1, -1.0, 1.0)
         local = contact_frame_forces(self.model, data, rows)
         frame = contact.frame[rows].reshape(-1, 3, 3)
-        # columns: normal force, world force (3), force-weighted normal (3); summed per jaw in contact order
+        # columns: normal force, world force (3), force-weighted normal (3)
         sums = np.empty((len(rows), 7))
         sums[:, 0] = local[:, 0]
         sums[:, 1:4] = sign[:, None] * np.einsum("nij,ni->nj", frame, local)
         sums[:, 4:7] = (sign * local[:, 0])[:, None] * frame[:, 0]
-        depth = -contact.dist[rows]
-        result = {}
-        for index, jaw in enumerate(self.jaws):
-            mine = jaw_of == index
-            count = int(np.count_nonzero(mine))
-            if count:
-                total = _running_sum(sums[mine])
-                result[jaw] = _summary(count, total[0], total[1:4], total[4:7], depth[mine].max())
-            else:
-                result[jaw] = _empty()
-        return result
+        mine = jaw_of[:, None] == self.indices  # (n, jaws)
+        # each jaw's sums in contact order: the other jaws' rows add exact zeros
+        totals = _running_sum(sums[:, None, :] * mine[:, :, None])
+        counts = np.count_nonzero(mine, axis=0)
+        depths = np.where(mine, -contact.dist[rows][:, None], -np.inf).max(axis=0)
+        return {
+            jaw: _summary(counts[k], totals[k, 0], totals[k, 1:4], totals[k, 4:7], depths[k]) if counts[k] else _empty()
+            for k, jaw in enumerate(self.jaws)
+        }
 
     def _none(self) -> dict[str, JawContact]:
         return {jaw: _empty() for jaw in self.jaws}
