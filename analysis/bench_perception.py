@@ -32,8 +32,7 @@ import numpy as np  # noqa: E402
 
 from nailkit.errors import PerceptionError  # noqa: E402
 from nailkit.perception.evaluate import score_world  # noqa: E402
-from nailkit.perception.pipeline import perceive  # noqa: E402
-from nailkit.perception.segmentation import ColourContrastSegmenter  # noqa: E402
+from nailkit.routing.observe import cable_segmenter, perceive_frame  # noqa: E402
 from nailkit.sim.scenario import scenario_set  # noqa: E402
 from nailkit.sim.world import build_world  # noqa: E402
 from nailkit.units import m_to_mm, s_to_ms  # noqa: E402
@@ -57,13 +56,13 @@ def run_scene(scenario, repeat: int) -> dict:
     start = time.perf_counter()
     frame = world.degrade(clean)
     noise_ms = s_to_ms(time.perf_counter() - start)
-    segmenter = ColourContrastSegmenter(scenario.cable_type().rgba[:3])
+    segmenter = cable_segmenter(scenario)
     row = {"scenario": scenario.to_dict(), "build_s": build_s, "render_ms": render_ms, "noise_ms": noise_ms}
     runs, cpu_ms = [], []
     try:
         for _ in range(repeat):
             cpu = time.process_time()
-            runs.append(perceive(frame.rgb, frame.depth_m, frame.camera, segmenter, n_slots=scenario.n_slots))
+            runs.append(perceive_frame(world, frame, segmenter=segmenter))
             cpu_ms.append(s_to_ms(time.process_time() - cpu))
     except PerceptionError as exc:
         row["error"] = str(exc)

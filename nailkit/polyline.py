@@ -1,4 +1,6 @@
-"""Polylines shared by simulation and perception: segment and arc lengths, routing directions.
+"""Polylines shared by simulation, perception and scoring: lengths, resampling, projection, routing directions.
+
+The only home of polyline helpers: other modules call these instead of their own copies.
 
 Points are rows of an (N, D) array in any length unit (the results are in the same unit).
 """
@@ -16,6 +18,34 @@ def segment_lengths(points) -> np.ndarray:
 def polyline_length(points) -> float:
     """Arc length of a polyline (N, D)."""
     return float(np.sum(segment_lengths(points)))
+
+
+def arc_lengths(points) -> np.ndarray:
+    """Arc length (N,) from the first point to each point of a polyline (N, D); starts at 0."""
+    return np.concatenate([[0.0], np.cumsum(segment_lengths(points))])
+
+
+def resample(points, count: int) -> np.ndarray:
+    """``count`` points (count, D) equally spaced by arc length along a polyline (N, D), ends included."""
+    points = np.asarray(points, dtype=float)
+    arc = arc_lengths(points)
+    targets = np.linspace(0.0, arc[-1], count)
+    return np.stack([np.interp(targets, arc, points[:, k]) for k in range(points.shape[1])], axis=1)
+
+
+def project_on_polyline(points, polyline) -> tuple[np.ndarray, np.ndarray]:
+    """Distance (N,) of each point (N, D) to a polyline (M, D), and the arc length (N,) of its closest point."""
+    points, polyline = np.asarray(points, dtype=float), np.asarray(polyline, dtype=float)
+    a, b = polyline[:-1], polyline[1:]
+    seg = b - a
+    seg_len2 = np.maximum(np.sum(seg**2, axis=1), 1e-18)  # a zero-length segment projects onto its start
+    t = np.clip(np.einsum("nmk,mk->nm", points[:, None, :] - a[None], seg) / seg_len2, 0.0, 1.0)
+    closest = a[None] + t[..., None] * seg[None]
+    dist = np.linalg.norm(points[:, None, :] - closest, axis=2)
+    best = np.argmin(dist, axis=1)
+    arc0 = np.concatenate([[0.0], np.cumsum(np.sqrt(seg_len2))])
+    rows = np.arange(len(points))
+    return dist[rows, best], arc0[best] + t[rows, best] * np.sqrt(seg_len2[best])
 
 
 def routing_directions(fixed_end_m, centres_m) -> np.ndarray:

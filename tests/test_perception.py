@@ -36,7 +36,7 @@ def scenes():
     for scenario in QUICK:
         world = build_world(scenario)
         frame = world.observe()
-        perception = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), n_slots=scenario.n_slots)
+        perception = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), world.clamp_rgb, n_slots=scenario.n_slots)
         out.append((scenario, world, frame, perception, score_world(perception.config, world.truth)))
     return out
 
@@ -91,7 +91,7 @@ def test_timing_is_reported_per_stage(scenes):
 
 def test_perception_is_deterministic(scenes):
     scenario, _, frame, perception, _ = scenes[-1]
-    again = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), n_slots=scenario.n_slots)
+    again = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb, n_slots=scenario.n_slots)
     assert again.config == perception.config
 
 
@@ -116,7 +116,7 @@ def test_no_cable_is_reported():
     scenario = Scenario(seed=7, cable="pvc-hose-14mm", n_slots=2)
     frame = build_world(scenario, include_cable=False).observe()
     with pytest.raises(PerceptionError, match="no cable visible") as error:
-        perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario))
+        perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb)
     assert error.value.stage == "cable"
 
 
@@ -125,13 +125,13 @@ def test_cable_leaving_the_view_is_reported(scenes):
     u, v = frame.camera.project(np.array([world.truth.fixed_end_m]))[0]
     window = _crop(frame, slice(max(int(v) - 80, 0), int(v) + 80), slice(max(int(u) - 80, 0), int(u) + 120))
     with pytest.raises(PerceptionError, match="out of the field of view"):
-        perceive(window.rgb, window.depth_m, window.camera, _segmenter(scenario))
+        perceive(window.rgb, window.depth_m, window.camera, _segmenter(scenario), scenario.clamp_rgb)
 
 
 def test_border_margin_zero_checks_nothing_and_margins_count_pixels(scenes):
     scenario, _, frame, perception, _ = scenes[0]
     settings = PerceptionSettings(cable=CableSettings(border_margin_px=0))
-    again = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), settings=settings)
+    again = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb, settings=settings)
     assert again.config == perception.config
     mask = np.zeros((10, 12), dtype=bool)
     mask[2, 5] = True
@@ -144,15 +144,14 @@ def test_border_margin_zero_checks_nothing_and_margins_count_pixels(scenes):
 
 def test_missing_fixed_end_marker_is_reported(scenes):
     scenario, _, frame, _, _ = scenes[0]
-    settings = PerceptionSettings(marker_rgb=(0.1, 0.9, 0.1))  # no such marker in the cell
-    with pytest.raises(PerceptionError, match="marker is not visible"):
-        perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), settings=settings)
+    with pytest.raises(PerceptionError, match="marker is not visible"):  # no clamp of that colour in the cell
+        perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), (0.1, 0.9, 0.1))
 
 
 def test_missing_slot_is_reported(scenes):
     scenario, _, frame, _, _ = scenes[0]
     with pytest.raises(PerceptionError, match=f"{scenario.n_slots} slots visible, {scenario.n_slots + 1} expected"):
-        perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), n_slots=scenario.n_slots + 1)
+        perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb, n_slots=scenario.n_slots + 1)
 
 
 def test_slot_cut_by_the_image_border_is_reported(scenes):
@@ -169,7 +168,7 @@ def test_slot_cut_by_the_image_border_is_reported(scenes):
 def test_frame_shape_must_match_the_camera(scenes):
     scenario, _, frame, _, _ = scenes[0]
     with pytest.raises(PerceptionError, match="depth shape"):
-        perceive(frame.rgb, frame.depth_m[:-1], frame.camera, _segmenter(scenario))
+        perceive(frame.rgb, frame.depth_m[:-1], frame.camera, _segmenter(scenario), scenario.clamp_rgb)
 
 
 def test_flat_depth_without_a_table_is_reported():

@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from nailkit.commands.pickup import settable_line
+from nailkit.sim.report import settable_line
 from nailkit.errors import DesignError
 from nailkit.model.contact import contact_angle
 from nailkit.model.force import parallel_force_n, slack_force_n

@@ -12,8 +12,7 @@ from scipy import ndimage
 
 from nailkit.errors import DesignError, SimulationError, UnknownNameError
 from nailkit.camera_model import CameraModel, Intrinsics
-from nailkit.perception.evaluate import project_on_polyline
-from nailkit.polyline import polyline_length, routing_directions
+from nailkit.polyline import polyline_length, project_on_polyline, routing_directions
 from nailkit.cables import cable_catalogue
 from nailkit.sim.camera import (
     CameraPose,

@@ -36,20 +36,20 @@ def nail_set_section(ctx: DemoContext) -> list[str]:
 
 def model_section(ctx: DemoContext) -> list[str]:
     """The force-stroke model swept over the design's cables: CSVs, five figures, a recommendation, in ``model/``."""
-    from nailkit.commands.sweep import summary_text
-    from nailkit.model.study import SweepConfig, design_cables, run_sweep
     from nailkit.cables import cable_catalogue
+    from nailkit.model.report import sweep_summary_lines
+    from nailkit.model.study import SweepConfig, design_cables, run_sweep
 
     folder = ctx.out_dir / "model"
     config = SweepConfig(design=ctx.design, cables=design_cables(ctx.design, cable_catalogue().values())).validate()
     result = run_sweep(config, folder)
-    return ["== force-stroke model (analytic, paper Eqs. 1-8)", *summary_text(config, result, folder).splitlines()]
+    return ["== force-stroke model (analytic, paper Eqs. 1-8)", *sweep_summary_lines(config, result, folder)]
 
 
 def force_validation_section(ctx: DemoContext) -> list[str]:
     """MuJoCo contact forces against the model for a 6 mm cable (rigid, frictionless), in ``sim/``."""
-    from nailkit.commands.validate_force import header_line, summary_lines
     from nailkit.sim.force_validation import cable_for_diameter, validate_force
+    from nailkit.sim.report import header_line, summary_lines
     from nailkit.sim.validation_plot import plot_validation
 
     folder = ctx.out_dir / "sim"
@@ -62,37 +62,28 @@ def force_validation_section(ctx: DemoContext) -> list[str]:
 
 def pickup_section(ctx: DemoContext) -> list[str]:
     """Picking the flexible cable off the table with the nails, and the flat pads' least holding force."""
-    from nailkit.commands.pickup import describe_lines, settable_line
     from nailkit.cables import load_cable
     from nailkit.sim.pickup import PickupSettings, flat_force_search, run_pickup
+    from nailkit.sim.report import nails_vs_flat_lines, pickup_lines
 
     cable, settings = load_cable(DEMO_CABLE), PickupSettings()
     nails = run_pickup(ctx.design, cable, settings, "nails")
     flat = flat_force_search(ctx.design, cable, settings)
-    holding = nails.holding_normal_force_n / flat.min_force_n if flat.min_force_n > 0 else float("nan")
-    return [
-        "== pickup from the table (flexible cable)",
-        *describe_lines(nails),
-        f"flat pads: smallest holding force {flat.min_force_n:.4g} N per jaw vs N_p = {flat.n_p_n:.4g} N; "
-        f"the nails hold with {holding:.2f} x that force",
-        f"flat pads: {settable_line(flat)}",
-    ]
+    return ["== pickup from the table (flexible cable)", *pickup_lines(nails), *nails_vs_flat_lines(nails, flat)]
 
 
 def perception_section(ctx: DemoContext) -> list[str]:
     """One seeded routing scene seen by the RGB-D camera, perceived into a task configuration."""
-    from nailkit.commands.perceive import perceive_scene, report_text
     from nailkit.perception.overlay import write_overlay
-    from nailkit.perception.pipeline import PerceptionSettings
+    from nailkit.routing.observe import perceive_scene, report_lines
     from nailkit.sim.scenario import Scenario
 
     folder = ctx.out_dir / "perception"
     folder.mkdir(parents=True, exist_ok=True)
     scenario = Scenario(seed=DEMO_SEED, cable=DEMO_CABLE, n_slots=3, noise="l515").validate()
-    world, frame, perception, score, render_ms = perceive_scene(scenario, PerceptionSettings())
-    write_overlay(folder / "overlay.png", frame.rgb, frame.camera, perception.config)
-    return ["== routing world and RGB-D perception", *report_text(scenario, world, perception, score, render_ms).splitlines(),
-            f"overlay: {folder / 'overlay.png'}"]
+    observed = perceive_scene(scenario)
+    write_overlay(folder / "overlay.png", observed.frame.rgb, observed.frame.camera, observed.perception.config)
+    return ["== routing world and RGB-D perception", *report_lines(observed), f"overlay: {folder / 'overlay.png'}"]
 
 
 DEMO_CABLE = "usb-6mm"

@@ -31,7 +31,7 @@ from nailkit.errors import DesignError
 from nailkit.camera_model import CameraModel
 from nailkit.errors import PerceptionError
 from nailkit.perception.plane import Plane
-from nailkit.polyline import polyline_length, segment_lengths
+from nailkit.polyline import polyline_length, resample
 from nailkit.units import m_to_mm
 
 
@@ -158,13 +158,6 @@ def touches_border(mask: np.ndarray, margin_px: int) -> bool:
     return bool((mask & ~inner).any())
 
 
-def _resample(polyline: np.ndarray, count: int) -> np.ndarray:
-    """``count`` points equally spaced by arc length along a polyline (ends included)."""
-    arc = np.concatenate([[0.0], np.cumsum(segment_lengths(polyline))])
-    targets = np.linspace(0.0, arc[-1], count)
-    return np.stack([np.interp(targets, arc, polyline[:, k]) for k in range(3)], axis=1)
-
-
 def _near_footprint(points_m: np.ndarray, plane: Plane, footprint: cKDTree, distance_m: float) -> np.ndarray:
     """Indices of the points whose in-plane distance to the marker footprint is at most ``distance_m``."""
     gap = footprint.query(points_m @ plane.basis().T, k=1, distance_upper_bound=distance_m)[0]
@@ -220,7 +213,7 @@ def cylinder_radius(points_m: np.ndarray, heights_m: np.ndarray, chain_m: np.nda
     if np.count_nonzero(top) < 10:
         return None
     basis = plane.basis()
-    dense = _resample(chain_m, max(int(polyline_length(chain_m) / 0.001), 2) + 1)
+    dense = resample(chain_m, max(int(polyline_length(chain_m) / 0.001), 2) + 1)
     d = cKDTree(dense @ basis.T).query(points_m[top] @ basis.T, k=1)[0]
     h = heights_m[top]
     return float(np.median((d**2 + h**2) / (2 * h)))
@@ -305,7 +298,7 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
         chain = move_along_rays(chain, camera.t, plane, refined - radius)
         radius = refined
     return CableEstimate(
-        nodes_m=_resample(chain, settings.n_nodes),
+        nodes_m=resample(chain, settings.n_nodes),
         polyline_m=chain,
         fixed_end_m=chain[0],
         length_m=polyline_length(chain),

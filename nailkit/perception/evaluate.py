@@ -11,20 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nailkit.perception.task_config import TaskConfig
-
-
-def project_on_polyline(points: np.ndarray, polyline: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Distance (N,) of each point to a polyline (M, 3) and the arc length (N,) of its closest point."""
-    a, b = polyline[:-1], polyline[1:]
-    seg = b - a
-    seg_len2 = np.maximum(np.sum(seg**2, axis=1), 1e-18)
-    t = np.clip(np.einsum("nmk,mk->nm", points[:, None, :] - a[None], seg) / seg_len2, 0.0, 1.0)
-    closest = a[None] + t[..., None] * seg[None]
-    dist = np.linalg.norm(points[:, None, :] - closest, axis=2)
-    best = np.argmin(dist, axis=1)
-    arc0 = np.concatenate([[0.0], np.cumsum(np.sqrt(seg_len2))])
-    rows = np.arange(len(points))
-    return dist[rows, best], arc0[best] + t[rows, best] * np.sqrt(seg_len2[best])
+from nailkit.polyline import project_on_polyline
 
 
 @dataclass(frozen=True)

@@ -2,8 +2,9 @@
 
 Besides the frame and the calibrated camera (intrinsics; pose from the arm's kinematics),
 perception knows only what a user would: the cable segmenter (for the colour segmenter, the
-cable's nominal colour from the catalogue) and the colour of the work cell's fixed-end clamp.
-It never sees simulator state.
+cable's nominal colour from the catalogue) and the colour of the work cell's fixed-end clamp
+(the caller's: the routing world exposes its own as ``RoutingWorld.clamp_rgb``). It never sees
+simulator state.
 
 Stages (each timed): the table plane (RANSAC on back-projected depth), segmentation (the
 cable by the given segmenter, the clamp marker by its colour), the cable node chain
@@ -24,7 +25,7 @@ from nailkit.perception.cable import CableEstimate, CableSettings, estimate_cabl
 from nailkit.camera_model import CameraModel
 from nailkit.errors import PerceptionError
 from nailkit.perception.plane import Plane, fit_table_plane
-from nailkit.perception.segmentation import CLAMP_MARKER_RGB, ColourContrastSegmenter, Segmenter
+from nailkit.perception.segmentation import ColourContrastSegmenter, Segmenter
 from nailkit.perception.slots import SlotSettings, detect_slots
 from nailkit.perception.task_config import SlotEstimate, TaskConfig, orient_along_route
 from nailkit.units import s_to_ms
@@ -42,8 +43,6 @@ class PerceptionSettings:
     """RANSAC inlier distance of the table plane, m."""
     plane_stride_px: int = 4
     """Every this many pixels (both ways) feed the plane fit."""
-    marker_rgb: tuple[float, float, float] = CLAMP_MARKER_RGB
-    """Colour of the fixed-end clamp marker, RGB in [0, 1]."""
     marker_min_area_px: int = 20
     """A smaller marker is not visible, px."""
     exclude_px: int = 3
@@ -72,9 +71,9 @@ def _check_frame(rgb: np.ndarray, depth_m: np.ndarray, camera: CameraModel) -> N
         raise PerceptionError("input", f"depth shape {np.shape(depth_m)} does not match the camera's {shape}")
 
 
-def marker_mask(rgb: np.ndarray, settings: PerceptionSettings) -> np.ndarray:
-    """The largest component of the fixed-end marker colour; raises if the marker is not visible."""
-    mask = ColourContrastSegmenter(settings.marker_rgb, min_area_px=settings.marker_min_area_px).segment(rgb)
+def marker_mask(rgb: np.ndarray, clamp_rgb, settings: PerceptionSettings) -> np.ndarray:
+    """The largest component of the clamp colour ``clamp_rgb``; raises if the marker is not visible."""
+    mask = ColourContrastSegmenter(tuple(clamp_rgb), min_area_px=settings.marker_min_area_px).segment(rgb)
     labels, count = ndimage.label(mask, structure=np.ones((3, 3)))
     if count == 0:
         raise PerceptionError("fixed end", "the fixed-end clamp marker is not visible")
@@ -107,8 +106,11 @@ def order_slots(slots: list[SlotEstimate], fixed_end_m: np.ndarray) -> tuple[Slo
 
 
 def perceive(rgb: np.ndarray, depth_m: np.ndarray, camera: CameraModel, cable_segmenter: Segmenter,
-             n_slots: int | None = None, settings: PerceptionSettings = PerceptionSettings()) -> Perception:
+             clamp_rgb: tuple[float, float, float], n_slots: int | None = None,
+             settings: PerceptionSettings = PerceptionSettings()) -> Perception:
     """Task configuration of one RGB-D frame (depth: metric z-depth, 0 = missing).
+
+    ``clamp_rgb``: colour of the work cell's fixed-end clamp (the marker), RGB in [0, 1].
 
     ``n_slots``: when given, a different number of detected slots raises :class:`PerceptionError`.
     """
@@ -133,7 +135,7 @@ def perceive(rgb: np.ndarray, depth_m: np.ndarray, camera: CameraModel, cable_se
     lap("plane")
 
     cable_mask = np.asarray(cable_segmenter.segment(rgb), dtype=bool)
-    marker = marker_mask(rgb, settings)
+    marker = marker_mask(rgb, clamp_rgb, settings)
     lap("segmentation")
 
     footprint = marker_footprint(marker, depth, heights, camera, plane)

@@ -19,10 +19,6 @@ from scipy import ndimage
 
 from nailkit.errors import DesignError, MissingExtraError
 
-CLAMP_MARKER_RGB = (0.85, 0.10, 0.12)
-"""Colour of the fixed-end clamp block of the work cell (the world builds it in this colour)."""
-
-
 @runtime_checkable
 class Segmenter(Protocol):
     """Anything that turns an RGB image (H, W, 3) uint8 into a boolean object mask (H, W)."""

@@ -26,6 +26,8 @@ from nailkit.slots import SlotType, load_slot, slot_catalogue
 from nailkit.units import mm_to_m
 
 NO_NOISE = "none"
+CLAMP_RGB = (0.85, 0.10, 0.12)
+"""Default colour of the work cell's fixed-end clamp block, RGB in [0, 1] (unlike any cable or slot)."""
 MAX_SLOTS = 4
 MAX_TRIES = 4000
 
@@ -124,6 +126,8 @@ class Scenario:
     """Cable length, mm; None: 1.2 x the route length + 120 mm, within 400-1000 mm."""
     workspace: Workspace = field(default_factory=Workspace)
     """Table area used for the layout."""
+    clamp_rgb: tuple[float, float, float] = CLAMP_RGB
+    """Colour of the fixed-end clamp block, RGB in [0, 1]: the marker perception is told to look for."""
 
     def validate(self) -> "Scenario":
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
@@ -140,6 +144,8 @@ class Scenario:
                                   f"for the {cable.diameter_mm:g} mm cable {cable.name}")
         if self.noise != NO_NOISE:
             lookup("noise model", noise_models(), self.noise)
+        if len(self.clamp_rgb) != 3 or not all(0.0 <= float(v) <= 1.0 for v in self.clamp_rgb):
+            raise DesignError("clamp_rgb", self.clamp_rgb, "must be three values in [0, 1]")
         if self.cable_length_mm is not None and not 150 <= self.cable_length_mm <= 1500:
             raise DesignError("cable_length_mm", self.cable_length_mm, "must lie in 150..1500 mm")
         return self

@@ -7,8 +7,9 @@ and returns the world with its :class:`WorldTruth` (slot poses, cable centreline
 which is kept apart from anything perception sees. World frame: z up, table top z = 0, SI.
 
 The fixed end: the first cable edge is pinned to the world (``pin id="0 1"``) and a clamp
-block of its own colour (:data:`CLAMP_RGBA`, distinct from every cable and slot colour)
-sits right behind the first vertex, so the camera sees where the cable leaves the clamp.
+block of its own colour (the scenario's ``clamp_rgb``, distinct from every cable and slot colour;
+:attr:`RoutingWorld.clamp_rgb` tells perception) sits right behind the first vertex, so the
+camera sees where the cable leaves the clamp.
 The clamp is a visual fixture (no contacts): the pin does the clamping.
 """
 
@@ -22,7 +23,6 @@ import numpy as np
 
 from nailkit.errors import DesignError
 from nailkit.camera_model import CameraModel
-from nailkit.perception.segmentation import CLAMP_MARKER_RGB
 from nailkit.polyline import polyline_length
 from nailkit.sim.cable import FlexSettings, add_flex_cable, flex_vertices
 from nailkit.sim.camera import RgbdFrame, RgbdRenderer, add_camera, apply_noise, observation_camera
@@ -34,8 +34,6 @@ from nailkit.sim.slots import add_slot
 from nailkit.slots import load_slot
 from nailkit.units import mm_to_m
 
-CLAMP_RGBA = (*CLAMP_MARKER_RGB, 1.0)
-"""Colour of the fixed-end clamp block: the marker colour perception looks for."""
 CAMERA_NAME = "l515"
 CABLE_NAME = "cable"
 SETTLE_S = 0.6
@@ -113,6 +111,11 @@ class RoutingWorld:
     camera: CameraModel
     truth: WorldTruth
 
+    @property
+    def clamp_rgb(self) -> tuple[float, float, float]:
+        """Colour of the fixed-end clamp block, RGB in [0, 1] (the marker perception looks for)."""
+        return tuple(float(v) for v in self.scenario.clamp_rgb)
+
     def renderer(self) -> RgbdRenderer:
         """An RGB-D renderer of the world's camera (close it, or use ``with``)."""
         return RgbdRenderer(self.model, self.camera, CAMERA_NAME)
@@ -149,15 +152,15 @@ def add_room_lighting(spec: mujoco.MjSpec) -> None:
     spec.visual.headlight.specular = [0.1, 0.1, 0.1]
 
 
-def add_clamp(spec: mujoco.MjSpec, layout: Layout, half_size_m: np.ndarray) -> mujoco.MjsGeom:
-    """The fixed-end clamp block, its front face through the first cable vertex."""
+def add_clamp(spec: mujoco.MjSpec, layout: Layout, half_size_m: np.ndarray, rgb) -> mujoco.MjsGeom:
+    """The fixed-end clamp block of colour ``rgb``, its front face through the first cable vertex."""
     yaw = layout.clamp_yaw_rad
     fixed = np.asarray(layout.fixed_end_m)
     centre = fixed[:2] - half_size_m[0] * np.array([np.cos(yaw), np.sin(yaw)])
     return spec.worldbody.add_geom(
         name="clamp", type=mujoco.mjtGeom.mjGEOM_BOX, size=half_size_m.tolist(),
         pos=[float(centre[0]), float(centre[1]), float(half_size_m[2])], quat=rotation_z(yaw).tolist(),
-        rgba=list(CLAMP_RGBA), contype=0, conaffinity=0,
+        rgba=[*map(float, rgb), 1.0], contype=0, conaffinity=0,
     )
 
 
@@ -182,7 +185,7 @@ def world_spec(
     add_table(spec)
     add_room_lighting(spec)
     add_slots(spec, layout)
-    add_clamp(spec, layout, clamp_half_size_m(cable))
+    add_clamp(spec, layout, clamp_half_size_m(cable), scenario.clamp_rgb)
     if include_cable:
         add_flex_cable(spec, cable, layout.points, pin_first_end=True, name=CABLE_NAME, flex=FlexSettings(damping_s=0.002))
     add_camera(spec, camera, CAMERA_NAME)
