@@ -16,6 +16,7 @@ from functools import cached_property
 import numpy as np
 
 from nailkit.errors import DesignError
+from nailkit.tolerances import TOL
 
 
 @dataclass(frozen=True)
@@ -76,7 +77,7 @@ def look_at_rotation(eye_m, target_m, up_hint=(0.0, 1.0, 0.0)) -> np.ndarray:
         raise DesignError("camera target", tuple(target), "must differ from the camera position")
     z /= np.linalg.norm(z)
     x = np.cross(z, up)
-    if np.linalg.norm(x) < 1e-9:
+    if np.linalg.norm(x) < TOL.direction:
         raise DesignError("camera up_hint", tuple(up), "must not be parallel to the viewing direction")
     x /= np.linalg.norm(x)
     y = np.cross(z, x)

@@ -41,6 +41,10 @@ class InputFileError(NailkitError):
     """An input file is missing or malformed."""
 
 
+class GeometryError(NailkitError):
+    """The CAD kernel or a mesh operation failed on a part's geometry (a face without triangulation, a mesh that is not a closed 2-manifold)."""
+
+
 class SimulationError(NailkitError):
     """A simulation diverged (NaN), warned, or could not be set up.
 

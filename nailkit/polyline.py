@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from nailkit.tolerances import TOL
+
 
 def segment_lengths(points) -> np.ndarray:
     """Lengths (N - 1,) of the segments of a polyline (N, D)."""
@@ -38,7 +40,7 @@ def project_on_polyline(points, polyline) -> tuple[np.ndarray, np.ndarray]:
     points, polyline = np.asarray(points, dtype=float), np.asarray(polyline, dtype=float)
     a, b = polyline[:-1], polyline[1:]
     seg = b - a
-    seg_len2 = np.maximum(np.sum(seg**2, axis=1), 1e-18)  # a zero-length segment projects onto its start
+    seg_len2 = np.maximum(np.sum(seg**2, axis=1), TOL.direction**2)  # a zero-length segment projects onto its start
     t = np.clip(np.einsum("nmk,mk->nm", points[:, None, :] - a[None], seg) / seg_len2, 0.0, 1.0)
     closest = a[None] + t[..., None] * seg[None]
     dist = np.linalg.norm(points[:, None, :] - closest, axis=2)

@@ -28,14 +28,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nailkit.errors import DesignError
+from nailkit.errors import DesignError, GeometryError, UnknownNameError
 from nailkit.geometry.design import NailDesign, load_screw
 from nailkit.geometry.layout import jaw_slots
 from nailkit.geometry.profile import Profile
+from nailkit.tolerances import TOL
 
 GENERATOR_VERSION = "1"
 """Version of the generated geometry; bump it whenever a change here alters the parts."""
 
+JAWS = ("A", "B")
+"""The jaws: A carries two nails, B one."""
 _OVERCUT_MM = 0.5
 """How far hole tools reach past the faces they open, mm (keeps the cuts clean)."""
 
@@ -151,13 +154,17 @@ def nail_solid(profile: Profile, width_mm: float, settings: CadSettings = CadSet
     return _prism(profile.outline(settings.arc_step_deg), 0.0, width_mm)
 
 
+def _check_jaw(jaw: str) -> None:
+    if jaw not in JAWS:
+        raise UnknownNameError("jaw", jaw, JAWS)
+
+
 def jaw_part(design: NailDesign, jaw: str, settings: CadSettings = CadSettings()):
     """The printable part of jaw "A" (two nails) or "B" (one nail) in its part frame."""
     import cadquery as cq
 
     settings.validate()
-    if jaw not in ("A", "B"):
-        raise ValueError(f"jaw must be 'A' or 'B', got {jaw!r}")
+    _check_jaw(jaw)
     profile = Profile.from_design(design)
     t = design.mount_thickness_mm
     holes = fastening_holes(design, settings)
@@ -199,12 +206,11 @@ def assembly_transform(jaw: str, stroke_mm: float, span_mm: float) -> np.ndarray
 
     Jaw A: identity. Jaw B: half a turn about the line x = d/2, z = span/2.
     """
+    _check_jaw(jaw)
     matrix = np.eye(4)
     if jaw == "B":
         matrix[0, 0] = matrix[2, 2] = -1.0
         matrix[0, 3], matrix[2, 3] = stroke_mm, span_mm
-    elif jaw != "A":
-        raise ValueError(f"jaw must be 'A' or 'B', got {jaw!r}")
     return matrix
 
 
@@ -223,6 +229,9 @@ def tessellate(solid, linear_tolerance_mm: float, angular_tolerance_deg: float) 
     from OCP.TopLoc import TopLoc_Location
     from OCP.TopoDS import TopoDS
 
+    for name, value in (("linear_tolerance_mm", linear_tolerance_mm), ("angular_tolerance_deg", angular_tolerance_deg)):
+        if not (math.isfinite(value) and value > 0):
+            raise DesignError(name, value, "the tessellation tolerance must be a finite number > 0")
     shape = solid.wrapped
     BRepMesh_IncrementalMesh(shape, linear_tolerance_mm, False, math.radians(angular_tolerance_deg), True)
     points: list[tuple[float, float, float]] = []
@@ -234,7 +243,7 @@ def tessellate(solid, linear_tolerance_mm: float, angular_tolerance_deg: float) 
         location = TopLoc_Location()
         mesh = BRep_Tool.Triangulation_s(face, location)
         if mesh is None:
-            raise ValueError("tessellate: a face has no triangulation")
+            raise GeometryError("tessellate: a face has no triangulation (degenerate face)")
         trsf = location.Transformation()
         offset = len(points)
         points.extend(mesh.Node(i).Transformed(trsf).Coord() for i in range(1, mesh.NbNodes() + 1))
@@ -243,7 +252,7 @@ def tessellate(solid, linear_tolerance_mm: float, angular_tolerance_deg: float) 
         blocks.append(tri[:, [0, 2, 1]] if face.Orientation() == TopAbs_REVERSED else tri)
     vertices = np.array(points, dtype=float).reshape(-1, 3)
     faces = np.vstack(blocks) if blocks else np.zeros((0, 3), dtype=np.int64)
-    unique, inverse = np.unique(np.round(vertices, 9), axis=0, return_inverse=True)
+    unique, inverse = np.unique(np.round(vertices, TOL.merge_decimals), axis=0, return_inverse=True)
     faces = inverse.reshape(-1)[faces]
     keep = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
     return unique, faces[keep]

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nailkit.errors import DesignError
+from nailkit.errors import DesignError, GeometryError
 from nailkit.geometry.cad import assembly_transform
 from nailkit.geometry.design import NailDesign
 
@@ -52,7 +52,7 @@ class Clearance:
 
 
 def to_manifold(vertices: np.ndarray, faces: np.ndarray):
-    """A manifold3d.Manifold of a closed triangle mesh (mm); raises ValueError if it is not 2-manifold."""
+    """A manifold3d.Manifold of a closed triangle mesh (mm); raises :class:`GeometryError` if it is not 2-manifold."""
     import manifold3d
 
     mesh = manifold3d.Mesh64(
@@ -61,7 +61,7 @@ def to_manifold(vertices: np.ndarray, faces: np.ndarray):
     )
     solid = manifold3d.Manifold(mesh)
     if solid.status() != manifold3d.Error.NoError or solid.is_empty():
-        raise ValueError(f"mesh is not a closed 2-manifold: {solid.status()}")
+        raise GeometryError(f"mesh is not a closed 2-manifold: {solid.status()}")
     return solid
 
 

@@ -57,11 +57,15 @@ def _exit_distance(profile: Profile, start: np.ndarray, direction: np.ndarray, b
 def collision_boxes(
     profile: Profile,
     width_mm: float,
-    facet_angle_deg: float = 0.4,
-    mount_thickness_mm: float = 5.0,
+    facet_angle_deg: float,
+    mount_thickness_mm: float,
     margin_mm: float = 0.02,
 ) -> list[CollisionBox]:
-    """Boxes covering the inner contact surface of one nail spanning z in [0, width_mm]."""
+    """Boxes covering the inner contact surface of one nail spanning z in [0, width_mm].
+
+    ``facet_angle_deg`` and ``mount_thickness_mm`` are the design's (``NailDesign.facet_angle_deg``,
+    ``NailDesign.mount_thickness_mm``).
+    """
     if not 0 < facet_angle_deg <= 10:
         raise DesignError("facet_angle_deg", facet_angle_deg, "must lie in (0, 10]")
     angles = profile.inner_angles(facet_angle_deg)

@@ -7,7 +7,7 @@ the parameter, its value and the limit. Designs are read from TOML (see ``design
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +22,7 @@ from nailkit.catalogue import (
 )
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError, InputFileError, NailkitError
+from nailkit.geometry.printability import PrintLimits
 
 NOMINAL_NOTE = "nominal, verify against your gripper's drawing"
 
@@ -169,13 +170,13 @@ class NailDesign:
     """Width of one nail along the cable axis (z)."""
     clearance_mm: float
     """Gap along z between interleaved nails of opposite jaws."""
-    mount_thickness_mm: float
-    """Thickness (x) of the mount plate behind the jaw plane."""
-    nozzle_mm: float
-    """Printer nozzle diameter."""
     cable_diameter_range_mm: tuple[float, float]
     """Smallest and largest cable diameter the set is meant for."""
-    printer_volume_mm: tuple[float, float, float] = (220.0, 220.0, 250.0)
+    mount_thickness_mm: float = field(default=5.0, kw_only=True)
+    """Thickness (x) of the mount plate behind the jaw plane."""
+    nozzle_mm: float = field(default=PrintLimits.nozzle_mm, kw_only=True)
+    """Printer nozzle diameter."""
+    printer_volume_mm: tuple[float, float, float] = PrintLimits.printer_volume_mm
     """Printer build volume (x, y, z)."""
     description: str = ""
     """Free text."""
@@ -347,16 +348,16 @@ def design_from_dict(name: str, data: dict[str, Any]) -> NailDesign:
             tip_thickness_mm=nail["tip_thickness_mm"],
             width_mm=nail["width_mm"],
             clearance_mm=nail["clearance_mm"],
-            mount_thickness_mm=_table(data, "mount", where).get("thickness_mm", 5.0),
-            nozzle_mm=print_table.get("nozzle_mm", 0.4),
+            mount_thickness_mm=_table(data, "mount", where).get("thickness_mm", NailDesign.mount_thickness_mm),
+            nozzle_mm=print_table.get("nozzle_mm", NailDesign.nozzle_mm),
             printer_volume_mm=_numbers(
-                "printer_volume_mm", print_table.get("printer_volume_mm", (220.0, 220.0, 250.0)), 3, "[x, y, z]"
+                "printer_volume_mm", print_table.get("printer_volume_mm", NailDesign.printer_volume_mm), 3, "[x, y, z]"
             ),
             cable_diameter_range_mm=_numbers(
                 "cable_diameter_range_mm", _table(data, "cables", where)["diameter_range_mm"], 2, "[smallest, largest]"
             ),
             description=str(data.get("description", "")),
-            facet_angle_deg=_table(data, "simulation", where).get("facet_angle_deg", 0.4),
+            facet_angle_deg=_table(data, "simulation", where).get("facet_angle_deg", NailDesign.facet_angle_deg),
         )
     except NailkitError:
         raise

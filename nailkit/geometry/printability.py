@@ -32,8 +32,10 @@ from pathlib import Path
 
 import numpy as np
 
+from nailkit.catalogue import lookup
 from nailkit.checks import require_positive
-from nailkit.errors import DesignError, InputFileError
+from nailkit.errors import DesignError, InputFileError, UnknownNameError
+from nailkit.tolerances import TOL
 
 ROTATIONS: dict[str, tuple[tuple[float, ...], ...]] = {
     "-z": ((1, 0, 0), (0, 1, 0), (0, 0, 1)),
@@ -149,7 +151,7 @@ class PrintabilityReport:
         for c in self.checks:
             if c.name == name:
                 return c
-        raise KeyError(name)
+        raise UnknownNameError("printability check", name, [c.name for c in self.checks])
 
     def to_dict(self) -> dict:
         """A JSON-ready dict (mm, mm^2, mm^3)."""
@@ -240,7 +242,7 @@ def _moller_trumbore(tri: np.ndarray, origins: np.ndarray, dirs: np.ndarray, t_m
     e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
     p = np.cross(dirs[:, None, :], e2[None, :, :])
     det = np.einsum("tk,rtk->rt", e1, p)
-    ok = np.abs(det) > 1e-12
+    ok = np.abs(det) > TOL.zero
     inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
     s = origins[:, None, :] - tri[None, :, 0]
     u = np.einsum("rtk,rtk->rt", s, p) * inv
@@ -289,7 +291,7 @@ def wall_thickness(mesh, limits: PrintLimits = PrintLimits()) -> tuple[np.ndarra
     """Sampled wall thickness (mm, capped at ``wall_cap_mm``) and the sample points (see module doc)."""
     points, faces = surface_samples(mesh, limits.wall_samples, limits.seed)
     inward = -mesh.face_normals[faces]
-    offset = 1e-6 * max(1.0, float(np.max(mesh.extents)))
+    offset = TOL.ray_offset * max(1.0, float(np.max(mesh.extents)))
     dist, hit = first_hits(mesh.triangles, points + inward * offset, inward, limits.wall_cap_mm)
     found = hit >= 0
     opposing = np.zeros(len(points), dtype=bool)
@@ -305,7 +307,7 @@ def wall_thickness(mesh, limits: PrintLimits = PrintLimits()) -> tuple[np.ndarra
 
 def orientation_of(mesh, down: str, limits: PrintLimits = PrintLimits()) -> Orientation:
     """Overhang area, height and bed contact when body axis ``down`` points to the bed."""
-    rotation = np.array(ROTATIONS[down], dtype=float)
+    rotation = np.array(lookup("print orientation", ROTATIONS, down), dtype=float)
     normals = mesh.face_normals @ rotation.T
     heights = (mesh.vertices @ rotation.T)[:, 2]
     face_low = heights[mesh.faces]

@@ -39,6 +39,7 @@ from nailkit.geometry.profile import Profile
 from nailkit.model.domain import check_mu
 from nailkit.model.grasp import crossover_stroke_mm, grasp_state
 from nailkit.model.strength import envelope_stress
+from nailkit.tolerances import TOL
 
 
 @dataclass(frozen=True)
@@ -63,10 +64,10 @@ class StrokeRange:
 
 
 def inclusive_range(start: float, stop: float, step: float, name: str = "range") -> np.ndarray:
-    """start, start + step, ... up to stop inclusive (to 1e-9 step), as floats."""
+    """start, start + step, ... up to stop inclusive (to ``TOL.count`` step), as floats."""
     if not (math.isfinite(start) and math.isfinite(stop) and step > 0 and stop >= start):
         raise DesignError(name, f"{start:g}:{stop:g}:{step:g}", "needs START <= STOP and STEP > 0")
-    count = int(math.floor((stop - start) / step + 1e-9)) + 1
+    count = int(math.floor((stop - start) / step + TOL.count)) + 1
     return start + step * np.arange(count)
 
 

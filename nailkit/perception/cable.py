@@ -32,6 +32,7 @@ from nailkit.camera_model import CameraModel
 from nailkit.errors import PerceptionError
 from nailkit.perception.plane import Plane
 from nailkit.polyline import polyline_length, resample
+from nailkit.tolerances import TOL
 from nailkit.units import m_to_mm
 
 
@@ -97,7 +98,7 @@ def filtered_depth(depth_m: np.ndarray, support: np.ndarray, sigma_px: float) ->
     den = ndimage.gaussian_filter(w, sigma_px, mode="constant")
     depth, weight = np.zeros(support.shape), np.zeros(support.shape)
     weight[r0:r1, c0:c1] = den
-    depth[r0:r1, c0:c1] = np.divide(num, den, out=np.zeros_like(num), where=den > 1e-6)
+    depth[r0:r1, c0:c1] = np.divide(num, den, out=np.zeros_like(num), where=den > TOL.weight)
     return depth, weight
 
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nailkit.errors import PerceptionError
 from nailkit.perception.task_config import TaskConfig
 from nailkit.polyline import project_on_polyline
 
@@ -39,11 +40,11 @@ class PerceptionScore:
 
 def score(config: TaskConfig, slot_centres_m, slot_axes, centreline_m, fixed_end_m, cable_length_m,
           order_tolerance_m: float = 0.002, fixed_end_tolerance_m: float = 0.015) -> PerceptionScore:
-    """Compare ``config`` with the truth; slot counts must match (else a ValueError)."""
+    """Compare ``config`` with the truth; slot counts must match (else a :class:`PerceptionError`)."""
     true_centres = np.asarray(slot_centres_m, dtype=float).reshape(-1, 3)
     true_axes = np.asarray(slot_axes, dtype=float).reshape(-1, 3)
     if len(config.slots) != len(true_centres):
-        raise ValueError(f"{len(config.slots)} slots estimated, {len(true_centres)} true")
+        raise PerceptionError("score", f"{len(config.slots)} slots estimated, {len(true_centres)} true")
     centre_errors = np.linalg.norm(config.slot_centres - true_centres, axis=1)
     cosines = np.clip(np.sum(config.slot_axes * true_axes, axis=1)
                       / np.linalg.norm(config.slot_axes, axis=1) / np.linalg.norm(true_axes, axis=1), -1, 1)

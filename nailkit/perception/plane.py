@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nailkit.errors import PerceptionError
+from nailkit.tolerances import TOL
 
 
 @dataclass(frozen=True)
@@ -30,7 +31,7 @@ class Plane:
         """Two unit in-plane axes (2, 3), the first as close to world x as possible."""
         n = self.n
         e1 = np.array([1.0, 0.0, 0.0]) - n[0] * n
-        if np.linalg.norm(e1) < 1e-6:
+        if np.linalg.norm(e1) < TOL.parallel:
             e1 = np.array([0.0, 1.0, 0.0]) - n[1] * n
         e1 /= np.linalg.norm(e1)
         return np.stack([e1, np.cross(n, e1)])
@@ -60,7 +61,7 @@ def fit_table_plane(points_m: np.ndarray, viewpoint_m: np.ndarray, threshold_m: 
         a, b, c = subset[triple]
         normal = np.cross(b - a, c - a)
         norm = np.linalg.norm(normal)
-        if norm < 1e-9:
+        if norm < TOL.direction:
             continue
         normal /= norm
         count = int(np.count_nonzero(np.abs(subset @ normal - normal @ a) < threshold_m))

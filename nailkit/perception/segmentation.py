@@ -18,6 +18,7 @@ import numpy as np
 from scipy import ndimage
 
 from nailkit.errors import DesignError, MissingExtraError
+from nailkit.tolerances import TOL
 
 @runtime_checkable
 class Segmenter(Protocol):
@@ -114,7 +115,7 @@ class ColourContrastSegmenter:
         rr, r1 = float(ref @ ref), float(ref.sum())
         pr, p1 = pixels @ ref, pixels.sum(axis=1)
         det = rr * 3.0 - r1 * r1
-        if det > 1e-6:
+        if det > TOL.weight:
             w = np.clip((rr * p1 - r1 * pr) / det, 0.0, self.highlight)
         else:  # a grey reference: highlights are indistinguishable from shading
             w = np.zeros(len(pixels), dtype=np.float32)

@@ -21,6 +21,7 @@ from nailkit.camera_model import CameraModel
 from nailkit.errors import PerceptionError
 from nailkit.perception.plane import Plane
 from nailkit.perception.task_config import SlotEstimate
+from nailkit.tolerances import TOL
 from nailkit.units import m_to_mm
 
 
@@ -90,7 +91,7 @@ def wall_axis(tops_m: np.ndarray, step_deg: float = 0.25) -> np.ndarray:
     """
     coarse = np.arange(0.0, 180.0, 2.0)
     best = coarse[np.argmin(_wall_scatter(tops_m, coarse))]
-    fine = best + np.arange(-2.0, 2.0 + 1e-9, step_deg)
+    fine = best + np.arange(-2.0, 2.0 + TOL.count, step_deg)
     best = np.radians(fine[np.argmin(_wall_scatter(tops_m, fine))])
     axis = np.array([np.cos(best), np.sin(best)])
     side = _split_walls((tops_m @ np.array([-axis[1], axis[0]]))[:, None])[0][:, 0]

@@ -15,10 +15,11 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from nailkit.errors import DesignError
+from nailkit.errors import DesignError, UnknownNameError
 from nailkit.polyline import polyline_length
 from nailkit.cables import CableType
 from nailkit.sim.scene import friction_coefficients
+from nailkit.tolerances import TOL
 from nailkit.units import g_to_kg, mm_to_m, mpa_to_pa
 
 
@@ -29,6 +30,8 @@ STIFF_EDGE_SOLIMP = (0.99, 0.999, 0.001)
 MuJoCo's default edge solref (0.02 s) lets a finely discretised cable stretch several times
 under its own weight.
 """
+CABLE_MODELS = ("rigid", "flex")
+"""Cable models of the simulations: a rigid capsule, or a MuJoCo 4 flexcomp cable."""
 MAX_CABLE_LENGTH_MM = 1500.0
 """Longest simulated cable, mm (the routing scenarios use up to 1500 mm)."""
 MAX_FLEX_VERTICES = 1000
@@ -114,7 +117,7 @@ def add_rigid_cable(
 
 def flex_vertex_count(length: float, segment: float) -> int:
     """Vertices of a straight cable ``length`` long with edges at most ``segment`` (same unit)."""
-    return max(3, math.ceil(length / segment - 1e-9) + 1)  # tolerance: 0.1 / 0.002 is 50.000000000000001
+    return max(3, math.ceil(length / segment - TOL.count) + 1)  # 0.1 / 0.002 is 50.000000000000001
 
 
 def check_cable_size(length_mm: float, segment_mm: float | None = None) -> None:
@@ -196,6 +199,7 @@ def flex_vertices(model: mujoco.MjModel, data: mujoco.MjData, flex_name: str = "
     """Current vertex positions (N, 3) of a flex, m."""
     flex_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_FLEX, flex_name)
     if flex_id < 0:
-        raise KeyError(f"no flex named {flex_name!r}")
+        names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_FLEX, i) for i in range(model.nflex)]
+        raise UnknownNameError("flex", flex_name, [n for n in names if n])
     start = model.flex_vertadr[flex_id]
     return np.array(data.flexvert_xpos[start : start + model.flex_vertnum[flex_id]])

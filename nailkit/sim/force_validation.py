@@ -39,6 +39,7 @@ from nailkit.geometry.design import NailDesign
 from nailkit.model.contact import cable_center, contact_angle
 from nailkit.model.force import slack_force_n
 from nailkit.sim.cable import (
+    CABLE_MODELS,
     ContactSettings,
     FlexSettings,
     add_flex_cable,
@@ -55,8 +56,6 @@ from nailkit.sim.health import compile_spec
 from nailkit.files import json_safe
 from nailkit.sim.scene import PhysicsSettings
 from nailkit.units import kg_to_g, m_to_mm, mm_to_m, rad_to_deg, weight_n
-
-CABLE_MODELS = ("rigid", "flex")
 
 BANDS = (("theta>=20", 20.0, 0.01), ("10<=theta<20", 10.0, 0.03), ("theta<10", -math.inf, None))
 """Acceptance bands of the model contact angle: (name, lower bound deg, |rel_err| tolerance)."""

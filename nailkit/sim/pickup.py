@@ -31,6 +31,7 @@ from nailkit.geometry.profile import Profile
 from nailkit.model.contact import stroke_for_angle_mm
 from nailkit.model.force import parallel_force_n, slack_force_n
 from nailkit.sim.cable import (
+    CABLE_MODELS,
     ContactSettings,
     FlexSettings,
     add_flex_cable,
@@ -53,7 +54,6 @@ GRIPPER_PREFIX = "gripper/"
 """Name prefix of the lift mount in the pickup scene."""
 HAND = GRIPPER_PREFIX + HAND_PREFIX
 """Full name prefix of the hand in the pickup scene."""
-CABLE_MODELS = ("flex", "rigid")
 APPROACH_CHECK_EVERY = 1
 """Steps between health checks (and table-touch tests) while settling and descending."""
 GRASP_CHECK_EVERY = 20
@@ -107,9 +107,9 @@ class PickupSettings:
     noslip_iterations: int = 0
     """MuJoCo no-slip solver iterations (removes the creep of soft friction; rigid cable only:
     flex contacts do not support it)."""
-    solref: tuple[float, float] = (0.002, 1.0)
+    solref: tuple[float, float] = ContactSettings.solref
     """Contact solref of every contact."""
-    solimp: tuple[float, float, float, float, float] = (0.95, 0.99, 0.001, 0.5, 2.0)
+    solimp: tuple[float, float, float, float, float] = ContactSettings.solimp
     """Contact solimp of every contact."""
     flex_segment_mm: float = 4.0
     """Flex cable edge length, mm."""
