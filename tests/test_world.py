@@ -84,7 +84,8 @@ def test_same_seed_same_layout_and_different_seeds_differ():
 @pytest.mark.parametrize("changes, field", [
     ({"n_slots": 0}, "n_slots"), ({"n_slots": 5}, "n_slots"), ({"seed": -3}, "seed"),
     ({"slot_types": ("clip-8mm",), "cable": "nylon-rope-14mm"}, "slot_types"),
-    ({"cable_length_mm": 50.0}, "cable_length_mm"),
+    ({"cable_length_mm": 50.0}, "cable_length_mm"), ({"clamp_rgb": (1.2, 0.1, 0.1)}, "clamp_rgb"),
+    ({"clamp_rgb": (0.5, 0.5)}, "clamp_rgb"),
 ])
 def test_scenario_validation_names_the_choice(changes, field):
     with pytest.raises(DesignError, match=field):
@@ -194,6 +195,13 @@ def test_world_spec_is_composable():
     assert bare.model.body("probe").id > 0 and bare.model.nflex == 0 and len(bare.truth.centreline_m) == 0
 
 
+def test_the_clamp_has_the_scenario_colour_that_the_world_tells_perception():
+    scenario = Scenario(seed=5, n_slots=1, clamp_rgb=(0.1, 0.2, 0.9))
+    world = build_world(scenario, include_cable=False)
+    assert world.clamp_rgb == (0.1, 0.2, 0.9)
+    assert np.allclose(world.model.geom("clamp").rgba, [0.1, 0.2, 0.9, 1.0])
+
+
 # --- camera ----------------------------------------------------------------------------------
 
 def _table_with_markers(camera: CameraModel, markers_xy=()):
@@ -232,6 +240,8 @@ def test_depth_is_metric_distance_to_a_known_plane():
     rows, cols = np.nonzero(depth > 0)
     assert len(rows) == 640 * 480
     assert np.abs(observation.world_points(depth[rows, cols], rows, cols)[:, 2]).max() < 5e-4
+    with pytest.raises(UnknownNameError, match="unknown camera 'wrist'; known: l515"):
+        RgbdRenderer(model, observation, "wrist")
 
 
 def test_a_camera_on_a_body_rides_with_it_and_frames_carry_its_pose():

@@ -170,12 +170,12 @@ class NailDesign:
     """Width of one nail along the cable axis (z)."""
     clearance_mm: float
     """Gap along z between interleaved nails of opposite jaws."""
-    cable_diameter_range_mm: tuple[float, float]
-    """Smallest and largest cable diameter the set is meant for."""
     mount_thickness_mm: float = field(default=5.0, kw_only=True)
     """Thickness (x) of the mount plate behind the jaw plane."""
     nozzle_mm: float = field(default=PrintLimits.nozzle_mm, kw_only=True)
     """Printer nozzle diameter."""
+    cable_diameter_range_mm: tuple[float, float]
+    """Smallest and largest cable diameter the set is meant for."""
     printer_volume_mm: tuple[float, float, float] = PrintLimits.printer_volume_mm
     """Printer build volume (x, y, z)."""
     description: str = ""

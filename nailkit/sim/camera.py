@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from nailkit.errors import DesignError, SimulationError
+from nailkit.errors import DesignError, SimulationError, UnknownNameError
 from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.units import mm_to_m
 
@@ -197,7 +197,7 @@ class RgbdRenderer:
         k = camera.intrinsics
         cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera_name)
         if cam_id < 0:
-            raise DesignError("camera_name", camera_name, "no camera of that name in the model")
+            raise UnknownNameError("camera", camera_name, [model.camera(i).name for i in range(model.ncam)])
         self.model, self.camera, self.camera_name = model, camera, camera_name
         self.moving = bool(model.cam_bodyid[cam_id] != 0)
         try:
