@@ -26,8 +26,6 @@ from nailkit.slots import SlotType, load_slot, slot_catalogue
 from nailkit.units import mm_to_m
 
 NO_NOISE = "none"
-CLAMP_RGB = (0.85, 0.10, 0.12)
-"""Default colour of the work cell's fixed-end clamp block, RGB in [0, 1] (unlike any cable or slot)."""
 MAX_SLOTS = 4
 MAX_TRIES = 4000
 
@@ -126,8 +124,8 @@ class Scenario:
     """Cable length, mm; None: 1.2 x the route length + 120 mm, within 400-1000 mm."""
     workspace: Workspace = field(default_factory=Workspace)
     """Table area used for the layout."""
-    clamp_rgb: tuple[float, float, float] = CLAMP_RGB
-    """Colour of the fixed-end clamp block, RGB in [0, 1]: the marker perception is told to look for."""
+    clamp_rgb: tuple[float, float, float] = (0.85, 0.10, 0.12)
+    """Colour of the fixed-end clamp block, RGB in [0, 1] (unlike any cable or slot): the marker perception is told about."""
 
     def validate(self) -> "Scenario":
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
