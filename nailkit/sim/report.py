@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 
+from nailkit.sim.force_validation import THETA_TOLERANCE_DEG
+
 
 def _pct(value: float | None) -> str:
     return "      -" if value is None or math.isnan(value) else f"{100 * value:+6.2f}%"
@@ -36,7 +38,7 @@ def summary_lines(result) -> list[str]:
         if band == "failed" or not entry["rows"]:
             continue
         verdict = "" if entry["pass"] is None else ("  pass" if entry["pass"] else "  FAIL")
-        tol = "" if entry["tolerance"] is None else f" (tolerance {100 * entry['tolerance']:g} %, 0.5 deg)"
+        tol = "" if entry["tolerance"] is None else f" (tolerance {100 * entry['tolerance']:g} %, {THETA_TOLERANCE_DEG:g} deg)"
         theta_err = entry["max_abs_theta_err_deg"]
         lines.append(
             f"{band:>13}: {entry['rows']} rows, max |rel_err| {_pct(entry['max_abs_rel_err']).strip()}, "
