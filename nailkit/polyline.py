@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from nailkit.errors import DesignError
 from nailkit.tolerances import TOL
 
 
@@ -23,16 +24,41 @@ def polyline_length(points) -> float:
 
 
 def arc_lengths(points) -> np.ndarray:
-    """Arc length (N,) from the first point to each point of a polyline (N, D); starts at 0."""
+    """Cumulative arc length (N,) at each vertex of a polyline (N, D), starting at 0."""
     return np.concatenate([[0.0], np.cumsum(segment_lengths(points))])
 
 
 def resample(points, count: int) -> np.ndarray:
-    """``count`` points (count, D) equally spaced by arc length along a polyline (N, D), ends included."""
+    """``count`` points (count, D) equally spaced by arc length along a polyline (N, D), ends included.
+
+    :func:`resample_uniform` picks the count from a largest spacing instead.
+    """
     points = np.asarray(points, dtype=float)
     arc = arc_lengths(points)
     targets = np.linspace(0.0, arc[-1], count)
     return np.stack([np.interp(targets, arc, points[:, k]) for k in range(points.shape[1])], axis=1)
+
+
+def resample_uniform(points, step: float) -> np.ndarray:
+    """Points (M, D) equally spaced by arc length along a polyline (N, D), both ends kept.
+
+    The spacing is the largest that does not exceed ``step`` (M = ceil(length / step) + 1);
+    repeated vertices are harmless. A polyline of zero length gives its first point twice.
+    """
+    count = max(int(np.ceil(arc_lengths(points)[-1] / step - TOL.count)), 1) + 1
+    return resample(points, count)
+
+
+def oriented_centreline(centreline_m, fixed_end_m=None) -> np.ndarray:
+    """The centreline (N, 3) as a float array running from the end nearer ``fixed_end_m``."""
+    points = np.asarray(centreline_m, dtype=float)
+    if points.ndim != 2 or points.shape[1] != 3 or len(points) < 2 or not np.all(np.isfinite(points)):
+        raise DesignError("centreline", f"array of shape {points.shape}", "needs at least 2 finite points (N, 3)")
+    if fixed_end_m is not None:
+        fixed = np.asarray(fixed_end_m, dtype=float)
+        if np.linalg.norm(points[-1] - fixed) < np.linalg.norm(points[0] - fixed):
+            points = points[::-1].copy()
+    return points
 
 
 def project_on_polyline(points, polyline) -> tuple[np.ndarray, np.ndarray]:
@@ -61,21 +87,3 @@ def routing_directions(fixed_end_m, centres_m) -> np.ndarray:
     directions = points[ahead] - points[np.arange(k)]
     directions[:, 2] = 0.0
     return directions / np.linalg.norm(directions, axis=1, keepdims=True)
-
-
-def arc_lengths(points) -> np.ndarray:
-    """Cumulative arc length (N,) at each vertex of a polyline (N, D), starting at 0."""
-    return np.concatenate([[0.0], np.cumsum(segment_lengths(points))])
-
-
-def resample_uniform(points, step: float) -> np.ndarray:
-    """Points (M, D) equally spaced by arc length along a polyline (N, D), both ends kept.
-
-    The spacing is the largest that does not exceed ``step`` (M = ceil(length / step) + 1);
-    repeated vertices are harmless. A polyline of zero length gives its first point twice.
-    """
-    points = np.asarray(points, dtype=float)
-    arc = arc_lengths(points)
-    count = max(int(np.ceil(arc[-1] / step - 1e-9)), 1) + 1
-    targets = np.linspace(0.0, arc[-1], count)
-    return np.stack([np.interp(targets, arc, points[:, k]) for k in range(points.shape[1])], axis=1)

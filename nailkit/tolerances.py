@@ -26,6 +26,8 @@ class Tolerances:
     """A filter weight or a colour-model determinant below this carries no information."""
     ray_offset: float = 1e-6
     """Rays start this far inside a surface, relative to the mesh size (>= 1 mm), so they miss their own face."""
+    time_s: float = 1e-9
+    """Slack of a simulated-time comparison, s (a sum of timesteps rounds: 50 x 0.002 s is not exactly 0.1 s)."""
     merge_decimals: int = 9
     """Tessellated vertices equal to this many decimals (mm) are one vertex."""
 

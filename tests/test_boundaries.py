@@ -17,7 +17,7 @@ FORBIDDEN = {
     "geometry": ("mujoco", "nailkit.sim", "nailkit.perception", "nailkit.routing", "nailkit.commands"),
     "routing": ("nailkit.commands",),
 }
-"""Per subpackage: module prefixes none of its modules may import (also lazily, inside functions)."""
+"""Per subpackage: module prefixes none of its modules may import at run time (also lazily, inside functions)."""
 
 
 def module_name(path: Path, package: Path = PACKAGE) -> str:
@@ -25,13 +25,24 @@ def module_name(path: Path, package: Path = PACKAGE) -> str:
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
+def _is_type_checking(test: ast.expr) -> bool:
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+
+
 def imported_modules(path: Path, root: Path = PACKAGE) -> set[str]:
-    """Every module an ``import`` / ``from ... import`` anywhere in ``path`` names (relative ones resolved)."""
+    """Every module an ``import`` / ``from ... import`` in ``path`` names at run time, also inside functions
+    (relative ones resolved; annotations-only imports under ``if TYPE_CHECKING:`` do not count)."""
     package = module_name(path, root).split(".")
     if path.name != "__init__.py":
         package = package[:-1]
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    type_only = {id(node) for block in ast.walk(tree) if isinstance(block, ast.If) and _is_type_checking(block.test)
+                 for stmt in block.body for node in ast.walk(stmt)}
     names = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in ast.walk(tree):
+        if id(node) in type_only:
+            continue
         if isinstance(node, ast.Import):
             names.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
@@ -55,7 +66,8 @@ def violations(subpackage: str, forbidden, root: Path = PACKAGE) -> list[str]:
 def test_the_import_reader_sees_lazy_and_relative_imports(tmp_path):
     root = tmp_path / "nailkit"
     (root / "sim").mkdir(parents=True)
-    (root / "sim" / "probe.py").write_text("def f():\n    from ..perception import pipeline\n    import mujoco.viewer\n")
+    (root / "sim" / "probe.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import nailkit.routing\n"
+                                           "def f():\n    from ..perception import pipeline\n    import mujoco.viewer\n")
     assert violations("sim", FORBIDDEN["sim"], root) == ["nailkit.sim.probe imports nailkit.perception",
                                                          "nailkit.sim.probe imports nailkit.perception.pipeline"]
     assert violations("sim", ("mujoco",), root) == ["nailkit.sim.probe imports mujoco.viewer"]

@@ -49,7 +49,8 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from nailkit.errors import DesignError
-from nailkit.polyline import arc_lengths, resample_uniform
+from nailkit.polyline import arc_lengths, oriented_centreline, resample_uniform
+from nailkit.tolerances import TOL
 from nailkit.units import m_to_mm, mm_to_m, rad_to_deg
 
 if TYPE_CHECKING:
@@ -331,7 +332,7 @@ def _turn_folds(points: np.ndarray, step: float, diameter: float, settings: Scor
     tangents = np.diff(points, axis=0)
     tangents /= np.maximum(np.linalg.norm(tangents, axis=1, keepdims=True), 1e-15)
     n = len(tangents)
-    window = min(max(int(math.floor(settings.fold_window_dc * diameter / step + 1e-9)), 1), n - 1)
+    window = min(max(int(math.floor(settings.fold_window_dc * diameter / step + TOL.count)), 1), n - 1)
     angles = np.full((n, max(window, 0)), -1.0)  # angles[i, k - 1]: between segments i and i + k
     for lag in range(1, window + 1):
         angles[:-lag, lag - 1] = np.arccos(np.clip(np.sum(tangents[:-lag] * tangents[lag:], axis=1), -1.0, 1.0))
@@ -384,18 +385,6 @@ def slot_floor_m(slot: "SlotTruth") -> float:
     from nailkit.slots import load_slot
 
     return float(mm_to_m(load_slot(slot.slot_type).base_thickness_mm))
-
-
-def oriented_centreline(centreline_m, fixed_end_m=None) -> np.ndarray:
-    """The centreline (N, 3) as a float array running from the end nearer ``fixed_end_m``."""
-    points = np.asarray(centreline_m, dtype=float)
-    if points.ndim != 2 or points.shape[1] != 3 or len(points) < 2 or not np.all(np.isfinite(points)):
-        raise DesignError("centreline", f"array of shape {points.shape}", "needs at least 2 finite points (N, 3)")
-    if fixed_end_m is not None:
-        fixed = np.asarray(fixed_end_m, dtype=float)
-        if np.linalg.norm(points[-1] - fixed) < np.linalg.norm(points[0] - fixed):
-            points = points[::-1].copy()
-    return points
 
 
 def score(

@@ -32,8 +32,9 @@ import numpy as np
 from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.errors import DesignError, SimulationError
 from nailkit.files import atomic_path, check_folder
-from nailkit.polyline import arc_lengths
+from nailkit.polyline import arc_lengths, oriented_centreline
 from nailkit.sim.camera import add_camera
+from nailkit.tolerances import TOL
 
 if TYPE_CHECKING:
     from nailkit.routing.score import Score
@@ -152,7 +153,7 @@ class VideoRecorder:
         """
         if model is not self._model:
             raise DesignError("model", "another MjModel", "must be the model the recorder was made for")
-        if self._next_time is not None and data.time < self._next_time - 1e-9:
+        if self._next_time is not None and data.time < self._next_time - TOL.time_s:
             return False
         # keep the schedule (frames 1 / fps apart in simulated time), unless time jumped past it
         step = 1.0 / self.fps
@@ -224,7 +225,6 @@ def write_top_view(path: str | Path, slots: Sequence["SlotTruth"], centreline_m,
     """
     from matplotlib.figure import Figure
 
-    from nailkit.routing.score import oriented_centreline
     from nailkit.sim.validation_plot import figure_format
 
     fmt = figure_format(path)
