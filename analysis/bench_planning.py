@@ -22,11 +22,10 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np  # noqa: E402
 
 from nailkit.cables import load_cable  # noqa: E402
-from nailkit.commands.perceive import perceive_scene  # noqa: E402
 from nailkit.errors import NailkitError, PerceptionError  # noqa: E402
 from nailkit.geometry.design import load_design  # noqa: E402
-from nailkit.perception.pipeline import PerceptionSettings  # noqa: E402
 from nailkit.planning.single_grasp import plan_single_grasp  # noqa: E402
+from nailkit.routing.observe import perceive_scene  # noqa: E402
 from nailkit.sim.scenario import scenario_set  # noqa: E402
 from nailkit.units import s_to_ms  # noqa: E402
 
@@ -47,7 +46,7 @@ def run_task(scenario, design, repeat: int) -> dict:
     """Perceive one scene, then time planning it."""
     row = {"seed": scenario.seed, "cable": scenario.cable, "slots": scenario.n_slots, "noise": scenario.noise}
     try:
-        _, _, perception, _, _ = perceive_scene(scenario, PerceptionSettings())
+        perception = perceive_scene(scenario).perception
     except PerceptionError as exc:
         row["error"] = f"perception: {exc}"
         return row

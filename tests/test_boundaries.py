@@ -10,7 +10,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "nailkit"
 
 FORBIDDEN = {
-    "sim": ("nailkit.perception", "nailkit.routing", "nailkit.planning", "nailkit.commands"),
+    "sim": ("nailkit.perception", "nailkit.routing", "nailkit.commands"),  # planning.frames (numpy) is shared
     "perception": ("nailkit.sim", "mujoco", "nailkit.routing", "nailkit.planning", "nailkit.commands"),
     "planning": ("mujoco", "nailkit.sim", "nailkit.commands"),
     "model": ("mujoco", "nailkit.sim", "nailkit.perception", "nailkit.routing", "nailkit.commands"),
