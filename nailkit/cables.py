@@ -13,6 +13,32 @@ from nailkit.checks import require_positive
 from nailkit.errors import DesignError
 
 RIGIDITY_CLASSES = ("low", "medium", "high")
+PAPER_KEYS = ("paper_success", "paper_trials", "paper_failures_a", "paper_failures_b")
+"""Catalogue fields of the paper's real-robot result (Table I), all or none per cable."""
+
+
+@dataclass(frozen=True)
+class PaperResult:
+    """The paper's real-robot routing result for one cable (CaRoBio, Table I)."""
+
+    success: int
+    """Successful trials."""
+    trials: int
+    """Trials run."""
+    failures_a: int
+    """Failures A: the cable got folded."""
+    failures_b: int
+    """Failures B: the cable was not aligned with a slot."""
+
+    def validate(self, cable: str) -> "PaperResult":
+        for attr in ("success", "trials", "failures_a", "failures_b"):
+            value = getattr(self, attr)
+            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
+                raise DesignError(f"cable {cable}.paper_{attr}", value, "must be an integer >= 0")
+        if self.success + self.failures_a + self.failures_b > self.trials:
+            raise DesignError(f"cable {cable}.paper_trials", self.trials,
+                              "must be at least paper_success + paper_failures_a + paper_failures_b")
+        return self
 
 
 @dataclass(frozen=True)
@@ -35,6 +61,8 @@ class CableType:
     """The paper's rigidity class: low, medium or high."""
     rgba: tuple[float, float, float, float]
     """Render colour."""
+    paper: PaperResult | None = None
+    """The paper's real-robot result for this cable, if it has one (reference only)."""
 
     @property
     def radius_mm(self) -> float:
@@ -47,6 +75,8 @@ class CableType:
             raise DesignError(f"cable {self.name}.poisson", self.poisson, "must lie in [0, 0.5)")
         if self.rigidity not in RIGIDITY_CLASSES:
             raise DesignError(f"cable {self.name}.rigidity", self.rigidity, f"must be one of {RIGIDITY_CLASSES}")
+        if self.paper is not None:
+            self.paper.validate(self.name)
         return self
 
 
@@ -66,7 +96,19 @@ def _cable_from_row(name: str, row: dict) -> CableType:
         poisson=float(row.get("poisson", 0.3)),
         rigidity=str(row.get("rigidity", "medium")),
         rgba=tuple(float(c) for c in row.get("rgba", (0.9, 0.3, 0.1, 1.0))),
+        paper=_paper_from_row(name, row),
     ).validate()
+
+
+def _paper_from_row(name: str, row: dict) -> PaperResult | None:
+    present = [k for k in PAPER_KEYS if k in row]
+    if not present:
+        return None
+    if len(present) != len(PAPER_KEYS):
+        missing = [k for k in PAPER_KEYS if k not in row]
+        raise DesignError(f"cable {name}.{missing[0]}", None, f"is needed with {', '.join(present)} (all of "
+                          f"{', '.join(PAPER_KEYS)} or none)")
+    return PaperResult(*(row[k] for k in PAPER_KEYS))
 
 
 def load_cable(name: str, path: str | Path | None = None) -> CableType:
