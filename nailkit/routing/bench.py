@@ -111,6 +111,11 @@ def record_key(record: TrialRecord) -> tuple:
     return (record.design.sha256, record.cable, int(record.seed), record.strategy, record.robot, record.noise)
 
 
+def task_of(record: TrialRecord) -> TrialTask:
+    """The task whose trial ``record`` is."""
+    return TrialTask(record.design, record.cable, int(record.seed), record.strategy, record.robot, record.noise)
+
+
 def make_tasks(design: DesignRef, cables: Sequence[str], seeds: Sequence[int], strategies: Sequence[str],
                robot: str, noise: str) -> list[TrialTask]:
     """Every (cable, seed, strategy) task, cable-major, validated."""
