@@ -7,6 +7,7 @@ cables, no simulation): these tests check the runner's mechanics, not routing.
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 import signal
@@ -94,8 +95,17 @@ def test_resume_skips_finished_tasks(tmp_path, monkeypatch):
                                                                                  key=json.dumps)
 
 
-def test_a_raising_trial_is_a_recorded_failure():
-    result = run_benchmark(tasks([RAISING_SEED, 2], [SINGLE_GRASP]), seeded_trial, "out", progress=False)
+class FakeTerminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_a_raising_trial_is_a_recorded_failure_and_the_bar_shows_on_a_terminal(monkeypatch, capsys):
+    terminal = FakeTerminal()
+    with monkeypatch.context() as patch:
+        patch.setattr(sys, "stderr", terminal)
+        result = run_benchmark(tasks([RAISING_SEED, 2], [SINGLE_GRASP]), seeded_trial, "out")
+    assert "2/2" in terminal.getvalue() and f"successes={result.successes}" in terminal.getvalue()
     crashed, fine = result.records
     assert not crashed.success and crashed.failure_reason == OTHER
     assert crashed.failure_detail["kind"] == CRASH_KIND
@@ -106,6 +116,7 @@ def test_a_raising_trial_is_a_recorded_failure():
     back = TrialRecord.read(trials_dir("out") / tasks([RAISING_SEED], [SINGLE_GRASP])[0].file_name)
     assert back.to_dict() == crashed.to_dict()
     assert run_benchmark(tasks([RAISING_SEED, 2], [SINGLE_GRASP]), seeded_trial, "out").skipped == 2
+    assert capsys.readouterr().err == ""  # not a terminal: no bar
 
 
 def test_a_trial_returning_another_tasks_record_is_a_failure():

@@ -56,7 +56,8 @@ table { border-collapse: collapse; font-size: 0.85em; margin: 0.6em 0; }
 th, td { border: 1px solid #bbb; padding: 3px 7px; text-align: center; }
 th { background: #eee; } tr.total td { font-weight: bold; background: #f6f6f6; }
 td.paper { background: #f3f0e6; } img { max-width: 100%; }
-.examples { display: flex; flex-wrap: wrap; gap: 1em; }
+.examples, .design { display: flex; flex-wrap: wrap; gap: 1em; } .design { align-items: center; }
+.design > div { flex: 1 1 420px; }
 .example { flex: 1 1 45%; border: 1px solid #ccc; padding: 0.6em; }
 .keyframes img { width: 24%; } .none { color: #a33; font-style: italic; } .note { color: #555; font-size: 0.9em; }
 """
@@ -111,7 +112,7 @@ def read_design_export(design_dir: str | Path) -> tuple[dict, Path]:
     return manifest, stl
 
 
-def render_mesh_png(stl: str | Path, title: str = "", size_in: tuple[float, float] = (6.0, 4.5)) -> bytes:
+def render_mesh_png(stl: str | Path, title: str = "", size_in: tuple[float, float] = (5.5, 4.5)) -> bytes:
     """A shaded offscreen render of an STL (mm) as PNG bytes (matplotlib mplot3d, no pyplot)."""
     import trimesh
     from matplotlib.figure import Figure
@@ -161,7 +162,7 @@ def design_section(records: Sequence[TrialRecord], design_dir: str | Path | None
                 f'{_e(manifest.get("inputs_sha256"))}.</p>')
     table = "".join(f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>" for k, v in rows)
     render = _img(render_mesh_png(stl, f"{d['name']}: {stl.name}"), f"render of {stl.name}")
-    return f'<div class="examples"><div><table>{table}</table>{note}</div><div>{render}</div></div>'
+    return f'<div class="design"><div><table>{table}</table>{note}</div><div>{render}</div></div>'
 
 
 # --- tables and figures ------------------------------------------------------------------------

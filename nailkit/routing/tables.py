@@ -123,9 +123,10 @@ def cable_table(records: Sequence[TrialRecord], catalogue: Mapping[str, CableTyp
             rows.append(TableRow(name, name, float(m_to_mm(mine[0].cable_diameter_m)), "", tallies, None))
         else:
             rows.append(TableRow(entry.category, name, entry.diameter_mm, entry.rigidity, tallies, entry.paper))
-    stiff = [row for row in rows if row.rigidity in STIFF_CLASSES]
-    totals = [(f"{' + '.join(STIFF_CLASSES)} rigidity", stiff)] if stiff and len(stiff) < len(rows) else []
-    totals.append(("all cables", rows))
+    cable_rows = list(rows)
+    stiff = [row for row in cable_rows if row.rigidity in STIFF_CLASSES]
+    totals = [(f"{' + '.join(STIFF_CLASSES)} rigidity", stiff)] if stiff and len(stiff) < len(cable_rows) else []
+    totals.append(("all cables", cable_rows))
     for label, members in totals:
         tallies = tuple(_sum_tallies([m.tallies[k] for m in members]) for k in range(len(strategies)))
         rows.append(TableRow(label, "", math.nan, "", tallies, _sum_papers([m.paper for m in members])))

@@ -1,0 +1,124 @@
+"""Benchmark tables and figures from hand-made records against hand-counted numbers; the paper's column."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import xml.etree.ElementTree as ET
+
+import pytest
+from PIL import Image
+
+from bench_trials import laid_record
+from nailkit.cables import PaperResult, cable_catalogue
+from nailkit.errors import DesignError
+from nailkit.routing.bench import PICK_AND_PLACE, failure_record, make_tasks
+from nailkit.routing.record import SINGLE_GRASP, DesignRef
+from nailkit.routing.tables import FIGURES, cable_table, strategy_summaries, write_tables
+
+DESIGN = DesignRef("hand-made", "ab" * 32)
+USB, ROPE = "usb-6mm", "nylon-rope-4mm"
+# (cable, strategy, seed) -> outcome and squeeze force (N); "crash" = the trial function raised
+OUTCOMES = {
+    (USB, SINGLE_GRASP, 1): ("success", 10.0), (USB, SINGLE_GRASP, 2): ("success", 12.0),
+    (USB, SINGLE_GRASP, 3): ("misaligned", 14.0),
+    (ROPE, SINGLE_GRASP, 1): ("folded", 10.0), (ROPE, SINGLE_GRASP, 2): ("crash", math.nan),
+    (ROPE, SINGLE_GRASP, 3): ("success", 8.0),
+    (USB, PICK_AND_PLACE, 1): ("success", 30.0), (USB, PICK_AND_PLACE, 2): ("folded", 34.0),
+    (USB, PICK_AND_PLACE, 3): ("folded", 32.0),
+    (ROPE, PICK_AND_PLACE, 1): ("misaligned", 20.0), (ROPE, PICK_AND_PLACE, 2): ("misaligned", 22.0),
+    (ROPE, PICK_AND_PLACE, 3): ("success", 24.0),
+}
+
+
+def hand_made_records():
+    records = []
+    for task in make_tasks(DESIGN, [USB, ROPE], [1, 2, 3], [SINGLE_GRASP, PICK_AND_PLACE], "ur10", "l515"):
+        outcome, squeeze = OUTCOMES[(task.cable, task.strategy, task.seed)]
+        if outcome == "crash":
+            record = failure_record(task, RuntimeError("boom"))
+        else:
+            record = laid_record(task, offset_m=0.003 if outcome == "misaligned" else 0.0,
+                                 folded=outcome == "folded", squeeze_n=squeeze)
+        assert (record.failure_reason or "success") == {"crash": "other"}.get(outcome, outcome)
+        records.append(record)
+    return records
+
+
+RECORDS = hand_made_records()
+
+
+def test_table_matches_hand_counts():
+    table = cable_table(RECORDS)
+    assert table.strategies == (SINGLE_GRASP, PICK_AND_PLACE)
+    got = {row.label: [(t.success, t.trials, t.folded, t.misaligned, t.other) for t in row.tallies]
+           for row in table.rows}
+    assert list(got) == ["USB cable", "Nylon rope", "medium + high rigidity", "all cables"]
+    assert got["USB cable"] == [(2, 3, 0, 1, 0), (1, 3, 2, 0, 0)]
+    assert got["Nylon rope"] == [(1, 3, 1, 0, 1), (1, 3, 0, 2, 0)]
+    assert got["medium + high rigidity"] == got["USB cable"]
+    assert got["all cables"] == [(3, 6, 1, 1, 1), (2, 6, 2, 2, 0)]
+    papers = [row.paper for row in table.rows]
+    assert papers == [PaperResult(5, 5, 0, 0), PaperResult(0, 5, 5, 0), PaperResult(5, 5, 0, 0),
+                      PaperResult(5, 10, 5, 0)]
+    sg, pnp = strategy_summaries(RECORDS, table.strategies)
+    assert (sg.trials, sg.mean_squeeze_N, sg.max_squeeze_N, sg.mean_grasps) == (6, pytest.approx(10.8), 14.0, 1.0)
+    assert (pnp.trials, pnp.mean_squeeze_N, pnp.max_squeeze_N, pnp.mean_grasps) == (6, pytest.approx(27.0), 34.0, 3.0)
+
+
+def test_written_tables_and_figures(tmp_path):
+    paths = write_tables(tmp_path / "out", RECORDS)
+    assert sorted(p.name for p in paths) == sorted(["trials.csv", "table.md", "table.csv"] +
+                                                   [f"{f}.{x}" for f in FIGURES for x in ("png", "svg")])
+    rows = list(csv.DictReader(io.StringIO((tmp_path / "out" / "table.csv").read_text())))
+    usb = rows[0]
+    assert (usb["category"], usb["cable"], usb["diameter_mm"], usb["rigidity"]) == ("USB cable", USB, "6", "medium")
+    assert [usb[f"{SINGLE_GRASP}_{k}"] for k in ("success", "trials", "failures_a", "failures_b", "failures_c")] == \
+        ["2", "3", "0", "1", "0"]
+    assert [usb[f"paper_{k}"] for k in ("success", "trials", "failures_a", "failures_b")] == ["5", "5", "0", "0"]
+    assert rows[-1]["category"] == "all cables" and rows[-1][f"{PICK_AND_PLACE}_failures_b"] == "2"
+
+    md = (tmp_path / "out" / "table.md").read_text()
+    assert "| Nylon rope | 4 | low | 1/3 | 1 | 0 | 1 | 1/3 | 0 | 2 | 0 | 0/5 (A:5 B:0) |" in md
+    assert "| single-grasp | 6 | 10.8 | 14.0 | 1.00 |" in md
+
+    trials = list(csv.DictReader(io.StringIO((tmp_path / "out" / "trials.csv").read_text())))
+    assert len(trials) == 12
+    crash = next(t for t in trials if t["cable"] == ROPE and t["seed"] == "2" and t["strategy"] == SINGLE_GRASP)
+    assert crash["failure_reason"] == "other" and crash["failure_kind"] == "exception" and crash["peak_squeeze_N"] == ""
+    miss = next(t for t in trials if t["cable"] == USB and t["seed"] == "3" and t["strategy"] == SINGLE_GRASP)
+    assert miss["failure_kind"] == "missed_slot" and float(miss["slot1_lateral_offset_mm"]) == pytest.approx(3.0)
+    assert miss["slot1_routed"] == "False" and miss["n_slots"] == "3"
+
+    for stem in FIGURES:
+        with Image.open(tmp_path / "out" / f"{stem}.png") as image:
+            assert image.width > 300 and image.height > 300
+        assert ET.parse(tmp_path / "out" / f"{stem}.svg").getroot().tag.endswith("svg")
+
+
+def test_one_table_is_one_benchmark():
+    other = laid_record(make_tasks(DesignRef("b", "cd" * 32), [USB], [1], [SINGLE_GRASP], "ur10", "l515")[0])
+    with pytest.raises(DesignError, match="design"):
+        cable_table(RECORDS + [other])
+
+
+def test_catalogue_holds_the_papers_table_one():
+    catalogue = cable_catalogue()
+    stiff = [c.paper for c in catalogue.values() if c.rigidity != "low"]
+    assert len(stiff) == 7 and sum(p.success for p in stiff) == 31 and sum(p.trials for p in stiff) == 35  # the text's 31/35
+    assert catalogue["nylon-rope-8mm"].paper == PaperResult(1, 5, 3, 1)
+
+
+def test_paper_fields_come_all_or_none(tmp_path):
+    path = tmp_path / "cables.toml"
+    path.write_text('[c]\ndiameter_mm = 5\nlinear_density_g_per_m = 10\nyoungs_modulus_mpa = 5\n'
+                    'paper_success = 4\npaper_trials = 5\n')
+    with pytest.raises(DesignError, match="paper_failures_a"):
+        cable_catalogue(path)
+    path.write_text('[c]\ndiameter_mm = 5\nlinear_density_g_per_m = 10\nyoungs_modulus_mpa = 5\n'
+                    'paper_success = 4\npaper_trials = 5\npaper_failures_a = 1\npaper_failures_b = 1\n')
+    with pytest.raises(DesignError, match="paper_trials"):
+        cable_catalogue(path)
+    path.write_text('[c]\ndiameter_mm = 5\nlinear_density_g_per_m = 10\nyoungs_modulus_mpa = 5\n')
+    assert cable_catalogue(path)["c"].paper is None
