@@ -20,12 +20,13 @@ from pathlib import Path
 import pytest
 
 from bench_trials import CALLS_ENV, RAISING_SEED, seeded_trial
-from nailkit.errors import DesignError, MissingExtraError
+from nailkit.errors import DesignError, InputFileError, MissingExtraError
 from nailkit.routing.bench import (
     CRASH_KIND,
     PICK_AND_PLACE,
     TrialTask,
     make_tasks,
+    pin_settings,
     read_trials,
     run_benchmark,
     task_of,
@@ -123,6 +124,13 @@ def test_a_trial_returning_another_tasks_record_is_a_failure():
     result = run_benchmark(tasks([4], [SINGLE_GRASP]), _wrong_record, "out", progress=False)
     (record,) = result.records
     assert record.failure_reason == OTHER and "returned the record of" in record.failure_detail["text"]
+
+
+def test_settings_are_pinned_per_output_folder():
+    pin_settings("out", {"slots": 3, "noise": "l515"})
+    pin_settings("out", {"noise": "l515", "slots": 3})  # same settings: fine
+    with pytest.raises(InputFileError, match=r"other slots \(slots=3\)"):
+        pin_settings("out", {"slots": 2, "noise": "l515"})
 
 
 def _wrong_record(task: TrialTask) -> TrialRecord:

@@ -13,7 +13,8 @@ its own: ``"local"`` is a :class:`concurrent.futures.ProcessPoolExecutor` whose 
 ``workers`` CPUs (optional extra ``nailkit[ray]``). Either way the parent process writes each
 finished trial at once, atomically, to ``OUT/trials/<task.file_name>``:
 
-* resumable: a task whose JSON is there, readable and of the same task key is skipped;
+* resumable: a task whose JSON is there, readable and of the same task key is skipped
+  (:func:`pin_settings` guards what the key leaves out, e.g. the slot count);
 * an interrupt (SIGINT, SIGTERM) loses at most the trials in flight: the workers are stopped,
   a JSON being written is finished first, and no partial file is left (``KeyboardInterrupt``
   is raised to the caller afterwards);
@@ -27,6 +28,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
+import json
 import math
 import multiprocessing
 import os
@@ -36,13 +38,14 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from nailkit.errors import DesignError, InputFileError, MissingExtraError, NailkitError
+from nailkit.files import atomic_write, json_safe
 from nailkit.routing.record import ROBOTS, SINGLE_GRASP, DesignRef, TrialRecord
 from nailkit.routing.score import OTHER, ScoreSettings
 
@@ -50,6 +53,7 @@ PICK_AND_PLACE = "pick-and-place"
 STRATEGIES = (SINGLE_GRASP, PICK_AND_PLACE)
 EXECUTORS = ("local", "ray")
 TRIALS_FOLDER = "trials"
+SETTINGS_FILE = "bench.json"
 CRASH_KIND = "exception"
 """``failure_detail["kind"]`` of a trial whose function raised."""
 TRACEBACK_LINES = 12
@@ -187,6 +191,29 @@ class BenchResult:
 
 def trials_dir(out_dir: str | Path) -> Path:
     return Path(out_dir) / TRIALS_FOLDER
+
+
+def pin_settings(out_dir: str | Path, settings: Mapping) -> None:
+    """Keep what every trial of ``OUT`` shares but its task key does not (slot count, scorer settings, ...).
+
+    The first call writes ``OUT/bench.json``; a later call with other settings raises
+    :class:`InputFileError` naming the keys that differ, so a resumed run never mixes trials
+    of different benchmarks. ``settings`` must be JSON-ready.
+    """
+    path = Path(out_dir) / SETTINGS_FILE
+    wanted = json.loads(json.dumps(json_safe(dict(settings)), sort_keys=True))
+    if path.is_file():
+        try:
+            pinned = json.loads(path.read_text())
+        except (OSError, ValueError) as exc:
+            raise InputFileError(f"{path}: unreadable benchmark settings ({exc})") from None
+        if pinned != wanted:
+            keys = sorted(k for k in set(pinned) | set(wanted) if pinned.get(k) != wanted.get(k))
+            raise InputFileError(f"{path}: this folder holds a benchmark with other {', '.join(keys)} "
+                                 f"({', '.join(f'{k}={pinned.get(k)!r}' for k in keys)}); use another output folder")
+        return
+    Path(out_dir).mkdir(parents=True, exist_ok=True)
+    atomic_write(path, json.dumps(wanted, indent=1, sort_keys=True) + "\n")
 
 
 def read_trials(out_dir: str | Path) -> list[TrialRecord]:
