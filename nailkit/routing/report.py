@@ -57,7 +57,7 @@ th, td { border: 1px solid #bbb; padding: 3px 7px; text-align: center; }
 th { background: #eee; } tr.total td { font-weight: bold; background: #f6f6f6; }
 td.paper { background: #f3f0e6; } img { max-width: 100%; }
 .examples, .design { display: flex; flex-wrap: wrap; gap: 1em; } .design { align-items: center; }
-.design > div { flex: 1 1 420px; }
+.design > div { flex: 1 1 420px; } .design th { white-space: nowrap; text-align: left; }
 .example { flex: 1 1 45%; border: 1px solid #ccc; padding: 0.6em; }
 .keyframes img { width: 24%; } .none { color: #a33; font-style: italic; } .note { color: #555; font-size: 0.9em; }
 """
