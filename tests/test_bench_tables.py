@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import math
 import xml.etree.ElementTree as ET
@@ -101,6 +102,18 @@ def test_one_table_is_one_benchmark():
     other = laid_record(make_tasks(DesignRef("b", "cd" * 32), [USB], [1], [SINGLE_GRASP], "ur10", "l515")[0])
     with pytest.raises(DesignError, match="design"):
         cable_table(RECORDS + [other])
+
+
+def test_uncatalogued_cables_get_their_own_rows():
+    task = make_tasks(DESIGN, ["my-cable"], [1], [SINGLE_GRASP], "ur10", "l515")[0]
+    crash = failure_record(task, RuntimeError("boom"))
+    table = cable_table(RECORDS + [crash, laid_record(dataclasses.replace(task, seed=2))])
+    mine = next(row for row in table.rows if row.cable == "my-cable")
+    assert (mine.label, mine.diameter_mm, mine.rigidity, mine.paper) == ("my-cable", pytest.approx(6.0), "", None)
+    assert [(t.success, t.trials, t.other) for t in mine.tallies] == [(1, 2, 1), (0, 0, 0)]
+    assert table.rows[-1].paper is None  # the paper has no result for my-cable: no total either
+    only_crash = cable_table([crash])
+    assert math.isnan(only_crash.rows[0].diameter_mm)
 
 
 def test_catalogue_holds_the_papers_table_one():

@@ -120,7 +120,7 @@ def cable_table(records: Sequence[TrialRecord], catalogue: Mapping[str, CableTyp
         entry = catalogue.get(name)
         tallies = tuple(Tally.of([r for r in mine if r.strategy == s]) for s in strategies)
         if entry is None:
-            rows.append(TableRow(name, name, float(m_to_mm(mine[0].cable_diameter_m)), "", tallies, None))
+            rows.append(TableRow(name, name, _recorded_diameter_mm(mine), "", tallies, None))
         else:
             rows.append(TableRow(entry.category, name, entry.diameter_mm, entry.rigidity, tallies, entry.paper))
     cable_rows = list(rows)
@@ -131,6 +131,13 @@ def cable_table(records: Sequence[TrialRecord], catalogue: Mapping[str, CableTyp
         tallies = tuple(_sum_tallies([m.tallies[k] for m in members]) for k in range(len(strategies)))
         rows.append(TableRow(label, "", math.nan, "", tallies, _sum_papers([m.paper for m in members])))
     return CableTable(strategies, tuple(rows))
+
+
+def _recorded_diameter_mm(records: Sequence[TrialRecord]) -> float:
+    """The cable diameter the records state, mm (NaN if none does, e.g. only crashed trials)."""
+    known = [r.cable_diameter_m for r in records if isinstance(r.cable_diameter_m, (int, float))
+             and math.isfinite(r.cable_diameter_m)]
+    return float(m_to_mm(known[0])) if known else math.nan
 
 
 def _sum_tallies(tallies: Sequence[Tally]) -> Tally:
