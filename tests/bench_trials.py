@@ -11,6 +11,7 @@ workers, Ray workers and the interrupt test's script import them by name.
 from __future__ import annotations
 
 import os
+import signal
 import time
 from pathlib import Path
 
@@ -25,6 +26,8 @@ from nailkit.units import mm_to_m
 DIAMETER_M = 0.006  # usb-6mm
 RAISING_SEED = 13
 """The test trial raises for this seed (a crashed trial)."""
+KILLING_SEED = 66
+"""The test trial kills its own process for this seed (as a native crash would)."""
 CALLS_ENV = "NAILKIT_TEST_TRIAL_CALLS"
 """If set: a folder in which every call of a trial function leaves one file (counts calls across processes)."""
 
@@ -65,10 +68,13 @@ def laid_record(task: TrialTask, offset_m: float = 0.0, folded: bool = False, sq
 
 
 def seeded_trial(task: TrialTask) -> TrialRecord:
-    """Test double: :func:`laid_record` at a seeded offset (-3..3 mm); raises for :data:`RAISING_SEED`."""
+    """Test double: :func:`laid_record` at a seeded offset (-3..3 mm); raises for :data:`RAISING_SEED`, dies for
+    :data:`KILLING_SEED`."""
     _count_call(task)
     if task.seed == RAISING_SEED:
         raise RuntimeError(f"test trial refuses seed {task.seed}")
+    if task.seed == KILLING_SEED:
+        os.kill(os.getpid(), signal.SIGKILL)
     offset = np.random.default_rng(task.seed).uniform(-0.003, 0.003)
     return laid_record(task, offset, squeeze_n=10.0 * (3 if task.strategy == PICK_AND_PLACE else 1) + task.seed)
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from bench_trials import CALLS_ENV, RAISING_SEED, seeded_trial
+from bench_trials import CALLS_ENV, KILLING_SEED, RAISING_SEED, seeded_trial
 from nailkit.errors import DesignError, InputFileError, MissingExtraError
 from nailkit.routing.bench import (
     CRASH_KIND,
@@ -120,6 +120,20 @@ def test_a_raising_trial_is_a_recorded_failure_and_the_bar_shows_on_a_terminal(m
     assert capsys.readouterr().err == ""  # not a terminal: no bar
 
 
+def test_a_trial_whose_worker_dies_is_a_recorded_failure(tmp_path, monkeypatch):
+    counted = tmp_path / "calls"
+    counted.mkdir()
+    monkeypatch.setenv(CALLS_ENV, str(counted))
+    result = run_benchmark(tasks([1, KILLING_SEED, 2, 3], [SINGLE_GRASP]), seeded_trial, "out", workers=2,
+                           progress=False)
+    died = result.records[1]
+    assert died.failure_reason == OTHER and "worker process died" in died.failure_detail["text"]
+    assert [comparable(r) for i, r in enumerate(result.records) if i != 1] == \
+        [comparable(seeded_trial(t)) for t in tasks([1, 2, 3], [SINGLE_GRASP])]
+    killer = tasks([KILLING_SEED], [SINGLE_GRASP])[0].file_name
+    assert calls(counted).count(killer) == 2  # once in the pool, once alone
+
+
 def test_a_trial_returning_another_tasks_record_is_a_failure():
     result = run_benchmark(tasks([4], [SINGLE_GRASP]), _wrong_record, "out", progress=False)
     (record,) = result.records
@@ -195,10 +209,15 @@ def test_the_ray_executor_needs_the_extra(monkeypatch):
 def test_ray_gives_the_same_records_as_the_local_pool(monkeypatch):
     pytest.importorskip("ray", reason="Ray is not installed (pip install 'nailkit[ray]'); the Ray executor is untested")
     monkeypatch.delenv("RAY_ADDRESS", raising=False)  # a local instance with 2 CPUs, not a cluster
-    local = run_benchmark(tasks([1, 2, RAISING_SEED]), seeded_trial, "local", workers=2, progress=False)
-    ray = run_benchmark(tasks([1, 2, RAISING_SEED]), seeded_trial, "ray", executor="ray", workers=2, progress=False)
-    assert ray.ran == 6
+    seeds = [1, 2, RAISING_SEED, KILLING_SEED]
+    local = run_benchmark(tasks(seeds), seeded_trial, "local", workers=2, progress=False)
+    ray = run_benchmark(tasks(seeds), seeded_trial, "ray", executor="ray", workers=2, progress=False)
+    assert ray.ran == 8
     for a, b in zip(local.records, ray.records):
+        if a.seed == KILLING_SEED:
+            assert a.failure_reason == b.failure_reason == OTHER
+            assert "worker process died" in a.failure_detail["text"] and "worker process died" in b.failure_detail["text"]
+            continue
         a, b = comparable(a), comparable(b)
         if a["failure_detail"] and a["failure_detail"]["kind"] == CRASH_KIND:  # traceback paths differ per worker
             a["failure_detail"]["evidence"].pop("traceback"), b["failure_detail"]["evidence"].pop("traceback")

@@ -19,7 +19,9 @@ finished trial at once, atomically, to ``OUT/trials/<task.file_name>``:
   a JSON being written is finished first, and no partial file is left (``KeyboardInterrupt``
   is raised to the caller afterwards);
 * a trial function that raises becomes a recorded failure (reason "other", the exception
-  and the end of its traceback as evidence), never a crashed benchmark;
+  and the end of its traceback as evidence), never a crashed benchmark; so does a trial
+  whose worker process dies (a native crash: the local pool re-runs the trials that were in
+  flight alone to find it; Ray reports the task);
 * a progress bar (trials done / total, successes so far, ETA) is drawn on stderr when it is
   a terminal.
 """
@@ -28,6 +30,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
+import itertools
 import json
 import math
 import multiprocessing
@@ -44,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nailkit.errors import DesignError, InputFileError, MissingExtraError, NailkitError
+from nailkit.errors import DesignError, InputFileError, MissingExtraError, NailkitError, SimulationError
 from nailkit.files import atomic_write, json_safe
 from nailkit.routing.record import ROBOTS, SINGLE_GRASP, DesignRef, TrialRecord
 from nailkit.routing.score import OTHER, ScoreSettings
@@ -282,21 +285,72 @@ def run_benchmark(
 
 # --- executors --------------------------------------------------------------------------------
 
+class _PoolBroke(Exception):
+    """A worker of the pool died; which tasks were in flight and which had not started."""
+
+    def __init__(self, in_flight: list[TrialTask], not_started: list[TrialTask]):
+        super().__init__(f"{len(in_flight)} trial(s) in flight")
+        self.in_flight, self.not_started = in_flight, not_started
+
+
+def worker_died(detail: str) -> SimulationError:
+    """The error recorded for a trial whose worker process died (native crash or kill)."""
+    return SimulationError(f"the trial's worker process died ({detail}): a crash in native code (MuJoCo, "
+                           "rendering) or the process was killed")
+
+
 def _run_local(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Iterator[tuple[TrialTask, TrialRecord]]:
-    """Finished (task, record) pairs from a spawned process pool, as they complete."""
-    if not tasks:
-        return
+    """Finished (task, record) pairs from spawned process pools, as they complete.
+
+    If a worker dies, the trials that were in flight run again one at a time in a pool of
+    their own; one whose worker dies again is a failure record (:func:`worker_died`).
+    """
+    queue = list(tasks)
+    while queue:
+        try:
+            yield from _pool_run(trial_fn, queue, workers)
+            return
+        except _PoolBroke as broke:
+            for task in broke.in_flight:
+                try:
+                    yield from _pool_run(trial_fn, [task], 1)
+                except _PoolBroke:
+                    yield task, failure_record(task, worker_died("twice, the second time running this trial alone"))
+            queue = broke.not_started
+
+
+def _pool_run(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Iterator[tuple[TrialTask, TrialRecord]]:
+    """One process pool with at most ``workers`` trials in flight (so a broken pool knows which they were)."""
     pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=multiprocessing.get_context("spawn"))
+    todo = iter(tasks)
+    running: dict[cf.Future, TrialTask] = {}
+    unstarted: list[TrialTask] = []  # refused by a pool that broke meanwhile
+    broken: list[TrialTask] = []
+
+    def submit(task: TrialTask) -> None:
+        try:
+            running[pool.submit(run_trial, trial_fn, task)] = task
+        except cf.process.BrokenProcessPool:
+            unstarted.append(task)
+
     finished = False
     try:
-        futures = {pool.submit(run_trial, trial_fn, t): t for t in tasks}
-        for future in cf.as_completed(futures):
-            try:
-                record = future.result()
-            except cf.process.BrokenProcessPool as exc:
-                raise NailkitError(f"a trial worker process died ({exc}); the finished trials are saved, "
-                                   f"re-run to resume") from None
-            yield futures[future], record
+        for task in itertools.islice(todo, workers):
+            submit(task)
+        while running:
+            done, _ = cf.wait(running, return_when=cf.FIRST_COMPLETED)
+            for future in done:
+                task = running.pop(future)
+                if isinstance(future.exception(), cf.process.BrokenProcessPool):
+                    broken.append(task)
+                    continue
+                yield task, future.result()
+                if not (broken or unstarted):
+                    following = next(todo, None)
+                    if following is not None:
+                        submit(following)
+        if broken or unstarted:
+            raise _PoolBroke(broken, unstarted + list(todo))
         finished = True
     finally:
         if not finished:
@@ -346,7 +400,12 @@ def _run_ray(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Iterato
         waiting = list(refs)
         while waiting:
             done, waiting = ray.wait(waiting, num_returns=1)
-            yield refs[done[0]], ray.get(done[0])
+            task = refs[done[0]]
+            try:
+                record = ray.get(done[0])
+            except (ray.exceptions.WorkerCrashedError, ray.exceptions.NodeDiedError) as exc:
+                record = failure_record(task, worker_died(f"Ray: {type(exc).__name__}"))
+            yield task, record
         finished = True
     finally:
         if not finished:
