@@ -8,7 +8,8 @@ worker process: it builds its own MuJoCo state and must not rely on the parent's
 
 :func:`run_benchmark` maps it over the tasks with a standard executor, never a scheduler of
 its own: ``"local"`` is a :class:`concurrent.futures.ProcessPoolExecutor` whose workers are
-*spawned* (no MuJoCo / EGL state is forked); ``"ray"`` submits the same function as
+*spawned* (no MuJoCo / EGL state is forked), fed so that at most ``workers`` trials are in
+flight (a dead worker then names its trials); ``"ray"`` submits the same function as
 ``ray.remote`` tasks to the cluster at ``RAY_ADDRESS``, or to a local Ray instance with
 ``workers`` CPUs (optional extra ``nailkit[ray]``). Either way the parent process writes each
 finished trial at once, atomically, to ``OUT/trials/<task.file_name>``:
