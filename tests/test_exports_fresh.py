@@ -55,3 +55,21 @@ def test_the_fingerprint_sees_every_input(tmp_path, monkeypatch):
     assert export.inputs_digest(dataclasses.replace(design, gripper=other_pad), path) != base
     monkeypatch.setattr(export, "GENERATOR_VERSION", "test")
     assert export.inputs_digest(design, path) != base
+
+
+def test_the_fingerprint_sees_the_fastener_catalogue(tmp_path, monkeypatch):
+    """Editing the M4 clearance hole in fasteners.toml changes the CAD's holes, so it must change the digest."""
+    from nailkit.geometry import design as design_module
+    from nailkit.geometry.cad import fastening_holes
+
+    name = "robotiq-2f140-default"
+    design, path = load_design(name), shipped_design_path(name)
+    assert design.gripper.fastening.screw == "M4"
+    base, base_holes = export.inputs_digest(design, path), fastening_holes(design)
+    copy = tmp_path / "designs"
+    shutil.copytree(shipped_dir("designs"), copy)
+    fasteners = copy / "materials" / "fasteners.toml"
+    fasteners.write_text(fasteners.read_text().replace("clearance_mm = 4.5", "clearance_mm = 4.8"))
+    monkeypatch.setattr(design_module, "shipped_dir", lambda folder: copy if folder == "designs" else shipped_dir(folder))
+    assert {h.diameter_mm for h in fastening_holes(design)} == {4.8} != {h.diameter_mm for h in base_holes}
+    assert export.inputs_digest(design, path) != base

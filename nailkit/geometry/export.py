@@ -133,10 +133,12 @@ def _gripper_toml(design: NailDesign) -> Path | None:
 
 
 def inputs_digest(design: NailDesign, design_toml: Path | None = None) -> str:
-    """sha256 over what the files are made from: design TOML, gripper TOML, material, generator version.
+    """sha256 over what the files are made from: design TOML, gripper TOML, material, screw, generator version.
 
     The parsed design (every field, gripper and material included) is hashed too, so a
-    design built in code without a TOML still has a fingerprint.
+    design built in code without a TOML still has a fingerprint. Catalogue entries the CAD
+    looks up while building (the fastening screw of ``designs/materials/fasteners.toml``)
+    enter as their resolved values, so an edit of another screw size leaves the digest alone.
     """
     payload = {
         "generator_version": GENERATOR_VERSION,
@@ -144,6 +146,7 @@ def inputs_digest(design: NailDesign, design_toml: Path | None = None) -> str:
         "design_toml_sha256": _file_sha256(design_toml),
         "gripper_toml_sha256": _file_sha256(_gripper_toml(design)),
         "material": dataclasses.asdict(design.material),
+        "screw": dataclasses.asdict(design.gripper.fastening.screw_size()),
     }
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
