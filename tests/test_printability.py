@@ -182,3 +182,25 @@ def test_bad_limits_name_the_parameter():
         check_mesh(_box((1, 1, 1)), PrintLimits(nozzle_mm=0.0))
     with pytest.raises(DesignError, match="printer_volume_mm"):
         check_mesh(_box((1, 1, 1)), PrintLimits(printer_volume_mm=(200.0, -1.0, 200.0)))
+
+
+WALL_TOLERANCE_MM = 1e-3
+"""Sampled wall estimates of the same part agree to this (float32 STL vs the in-memory mesh)."""
+
+
+@pytest.mark.parametrize("part", ["jaw_a", "jaw_b"])
+def test_shipped_exports_printability_reproduces_from_their_stl(part):
+    """The check of an exported STL gives the manifest's verdicts and, within 1 um, its numbers."""
+    import json
+
+    from nailkit.catalogue import shipped_dir
+    from nailkit.geometry.design import design_names
+
+    exports = shipped_dir("designs").parent / "exports"
+    for name in design_names():
+        recorded = json.loads((exports / name / "manifest.json").read_text())["parts"][part]["printability"]["checks"]
+        report = check_mesh(load_mesh(exports / name / f"{part}.stl")).to_dict()["checks"]
+        assert {k: c["passed"] for k, c in report.items()} == {k: c["passed"] for k, c in recorded.items()}, name
+        assert report["min_wall"]["value"] == pytest.approx(recorded["min_wall"]["value"], abs=WALL_TOLERANCE_MM), name
+        assert report["volume"]["value"] == pytest.approx(recorded["volume"]["value"], rel=1e-5), name
+        assert report["fits_printer"]["limit"] == recorded["fits_printer"]["limit"], name

@@ -33,7 +33,6 @@ from nailkit.geometry.export import (
     write_files,
 )
 from nailkit.geometry.formats import read_3mf, step_bytes, stl_bytes
-from nailkit.geometry.printability import surface_samples
 
 
 @pytest.fixture(scope="module", params=design_names())
@@ -88,7 +87,7 @@ def test_no_material_inside_the_inner_circle(exported):
     r_i = design.inner_radius_mm
     step = math.radians(manifest["cad"]["arc_step_deg"])
     sagitta = r_i * (1 - math.cos(step / 2))  # chords of the outline polygon, the only allowed intrusion
-    points, _ = surface_samples(mesh, 20000, seed=1)
+    points, _ = trimesh.sample.sample_surface(mesh, 20000, seed=1)
     points = np.vstack([points, mesh.vertices])
     radial = np.hypot(points[:, 0] - r_i, points[:, 1])
     assert radial.min() >= r_i - sagitta - 1e-6
@@ -301,6 +300,8 @@ def test_stl_writer_is_binary_mm_with_outward_normals(tmp_path):
     assert back.volume == pytest.approx(6.0) and back.is_watertight
     record = np.frombuffer(data[84:], dtype=[("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")])
     assert np.allclose(record["n"], box.face_normals, atol=1e-6)
+    assert np.array_equal(record["v"], box.triangles.astype(np.float32))
+    assert data[:80].rstrip() == b"nailkit box binary STL, units mm"
 
 
 def test_insert_pilot_holes_are_blind_from_the_back(design):

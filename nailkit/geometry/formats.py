@@ -11,7 +11,6 @@ import contextlib
 import io
 import os
 import re
-import struct
 import tempfile
 import zipfile
 from collections.abc import Iterator
@@ -28,15 +27,15 @@ _ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 
 
 def stl_bytes(vertices: np.ndarray, faces: np.ndarray, name: str = "nailkit") -> bytes:
-    """Binary STL (mm) of a triangle mesh; facet normals from the right-hand winding."""
-    tri = np.asarray(vertices, dtype=np.float64)[np.asarray(faces)]
-    normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    length = np.linalg.norm(normals, axis=1, keepdims=True)
-    normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
-    record = np.zeros(len(tri), dtype=[("n", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
-    record["n"], record["v"] = normals, tri
+    """Binary STL (mm) of a triangle mesh (trimesh's writer); facet normals from the right-hand winding.
+
+    The 80-byte header names the part and the unit, which trimesh leaves blank.
+    """
+    import trimesh
+
+    mesh = trimesh.Trimesh(np.asarray(vertices, dtype=np.float64), np.asarray(faces), process=False)
     header = f"nailkit {name} binary STL, units mm".encode("ascii")[:80].ljust(80, b" ")
-    return header + struct.pack("<I", len(tri)) + record.tobytes()
+    return header + trimesh.exchange.stl.export_stl(mesh)[80:]
 
 
 def threemf_bytes(vertices: np.ndarray, faces: np.ndarray, name: str, rotation: np.ndarray | None = None) -> bytes:

@@ -224,19 +224,6 @@ def load_mesh(path: str | Path):
 # --- wall thickness ----------------------------------------------------------------------------
 
 
-def surface_samples(mesh, count: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """Area-weighted random points on the surface and their face indices (seeded)."""
-    rng = np.random.default_rng(seed)
-    areas = mesh.area_faces
-    faces = rng.choice(len(areas), size=count, p=areas / areas.sum())
-    r1, r2 = rng.random(count), rng.random(count)
-    flip = r1 + r2 > 1
-    r1[flip], r2[flip] = 1 - r1[flip], 1 - r2[flip]
-    tri = mesh.triangles[faces]
-    points = tri[:, 0] + r1[:, None] * (tri[:, 1] - tri[:, 0]) + r2[:, None] * (tri[:, 2] - tri[:, 0])
-    return points, faces
-
-
 def _moller_trumbore(tri: np.ndarray, origins: np.ndarray, dirs: np.ndarray, t_min: float) -> tuple[np.ndarray, np.ndarray]:
     """Nearest hit distance (R,) and triangle index (R,) of rays against triangles (T, 3, 3)."""
     e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
@@ -289,7 +276,9 @@ def first_hits(triangles: np.ndarray, origins: np.ndarray, dirs: np.ndarray, max
 
 def wall_thickness(mesh, limits: PrintLimits = PrintLimits()) -> tuple[np.ndarray, np.ndarray]:
     """Sampled wall thickness (mm, capped at ``wall_cap_mm``) and the sample points (see module doc)."""
-    points, faces = surface_samples(mesh, limits.wall_samples, limits.seed)
+    import trimesh.sample
+
+    points, faces = trimesh.sample.sample_surface(mesh, limits.wall_samples, seed=limits.seed)
     inward = -mesh.face_normals[faces]
     offset = TOL.ray_offset * max(1.0, float(np.max(mesh.extents)))
     dist, hit = first_hits(mesh.triangles, points + inward * offset, inward, limits.wall_cap_mm)
