@@ -3,7 +3,9 @@
 For every scenario of the set (default ``perception-default`` of ``sim/scenarios.toml``: 24
 scenes over the paper's cables and 1-4 slots, each without and with L515-like noise) it
 builds and settles the world, renders one 640x480 RGB-D frame, runs perception ``--repeat``
-times on it and scores it against the simulator truth. Per noise model it prints
+times on it and scores it against the simulator truth. ``--set`` picks another set, e.g.
+``routing-paper`` (scenes whose cable passes inside a slot's collision circle are summarised
+apart from the others: "near" / "clear"). Per noise model (and near / clear) it prints
 
 * slot centre error (median, p95, max, mm) and slot axis error (median, p95, max, deg),
 * node mean distance to the true centreline (median, p95, max over scenes, mm),
@@ -17,6 +19,7 @@ then the acceptance targets (slot centre median <= 3 mm and p95 <= 6 mm, axis <=
 mean distance <= 2 mm, ordered, length error <= 3 %, perception < 100 ms) as PASS / MISS.
 
     MUJOCO_GL=egl python analysis/bench_perception.py [--set perception-default] [--repeat 3] [--json FILE]
+    MUJOCO_GL=egl python analysis/bench_perception.py --set routing-paper
 """
 
 from __future__ import annotations
@@ -107,8 +110,14 @@ def summarise(rows: list[dict]) -> dict:
     return stats
 
 
-def print_summary(noise: str, stats: dict, rows: list[dict]) -> None:
-    print(f"\n== noise: {noise} ==")
+def group_name(scenario: dict) -> str:
+    """Summary group of a scene: its noise model, and near / clear where the set chooses that."""
+    near = scenario.get("near_slot")
+    return scenario["noise"] if near is None else f"{scenario['noise']}, {'near' if near else 'clear'}"
+
+
+def print_summary(group: str, stats: dict, rows: list[dict]) -> None:
+    print(f"\n== noise: {group} ==")
     for key, value in stats.items():
         print(f"  {key:<32} {value:.3f}" if isinstance(value, float) else f"  {key:<32} {value}")
     for r in rows:
@@ -132,10 +141,10 @@ def main() -> None:
         print(f"\r{k}/{len(scenarios)} scenes", end="", flush=True)
     print()
     summary = {}
-    for noise in dict.fromkeys(s.noise for s in scenarios):
-        subset = [r for r in rows if r["scenario"]["noise"] == noise]
-        summary[noise] = summarise(subset)
-        print_summary(noise, summary[noise], subset)
+    for group in dict.fromkeys(group_name(r["scenario"]) for r in rows):
+        subset = [r for r in rows if group_name(r["scenario"]) == group]
+        summary[group] = summarise(subset)
+        print_summary(group, summary[group], subset)
     if args.json:
         with open(args.json, "w") as handle:
             json.dump({"summary": summary, "scenes": rows}, handle, indent=1)

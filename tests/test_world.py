@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import math
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -25,7 +28,17 @@ from nailkit.sim.camera import (
     l515_intrinsics,
     observation_camera,
 )
-from nailkit.sim.scenario import Scenario, Workspace, noise_models, scenario_sets
+from nailkit.sim.scenario import (
+    SELF_ARC_FACTOR,
+    LayoutRules,
+    Scenario,
+    Workspace,
+    collision_circle_m,
+    noise_models,
+    scenario_set,
+    scenario_sets,
+    slot_gap_m,
+)
 from nailkit.sim.scene import add_table, new_spec
 from nailkit.sim.slots import add_slot, slot_boxes_m
 from nailkit.slots import FIT_CLEARANCE_MM, load_slot, slot_catalogue
@@ -108,41 +121,120 @@ def test_scenario_sets_expand_from_the_catalogue():
     assert isinstance(noise_models()["l515"], DepthNoise)
 
 
+def _slot_gap(points: np.ndarray, slot) -> float:
+    """Least distance of points to a slot's footprint rectangle, computed here independently of the sampler."""
+    catalogue_slot = load_slot(slot.slot_type)
+    half = np.array([mm_to_m(catalogue_slot.length_mm), mm_to_m(catalogue_slot.outer_width_mm)]) / 2
+    c, s = math.cos(slot.yaw_rad), math.sin(slot.yaw_rad)
+    local = (points[:, :2] - slot.centre_xy_m) @ np.array([[c, -s], [s, c]])
+    return float(np.linalg.norm(np.maximum(np.abs(local) - half, 0.0), axis=1).min())
+
+
+def _assert_layout_promises(scenario: Scenario):
+    """Slot order, spacing and axes, and the cable's length, self-clearance, slot clearance and visibility; the layout."""
+    rules, layout, camera = scenario.rules, scenario.layout(), observation_camera()
+    fixed = np.array(layout.fixed_end_m)
+    centres = np.array([[*s.centre_xy_m, 0.0] for s in layout.slots])
+    # slots ordered from the fixed end outward, spaced, axis along the route
+    distance = np.linalg.norm((centres - fixed)[:, :2], axis=1)
+    assert np.all(np.diff(distance) >= mm_to_m(rules.slot_step_out_mm) - 1e-9)
+    if len(centres) > 1:
+        gaps = np.linalg.norm(centres[:, None] - centres[None], axis=2) + np.eye(len(centres))
+        assert gaps.min() >= mm_to_m(rules.slot_spacing_mm) - 1e-9
+    axes = np.array([s.axis for s in layout.slots])
+    along = np.sum(axes * routing_directions(fixed, centres), axis=1)
+    assert np.all(along >= math.cos(math.radians(rules.axis_spread_deg)) - 1e-9)
+    # cable: right length, starts at the fixed end, no self-contact, clear of the slots, in view
+    points = layout.points
+    radius = mm_to_m(scenario.cable_type().radius_mm)
+    assert np.allclose(points[0], fixed)
+    assert polyline_length(points) == pytest.approx(layout.cable_length_m, rel=1e-3)
+    arc = np.linspace(0, layout.cable_length_m, len(points))
+    clearance = rules.self_clearance_m(radius)
+    far = np.abs(arc[:, None] - arc[None]) >= SELF_ARC_FACTOR * clearance
+    assert np.linalg.norm(points[:, None] - points[None], axis=2)[far].min() >= clearance - 1e-9
+    least_gap = rules.near_gap_mm if scenario.near_slot else rules.slot_clearance_mm
+    for slot in layout.slots:
+        assert _slot_gap(points, slot) >= radius + mm_to_m(least_gap) - 1e-9
+        assert _slot_gap(points, slot) == pytest.approx(slot_gap_m(points[:, :2], slot))
+    if scenario.near_slot is not None:
+        inside = [np.linalg.norm(points[:, :2] - s.centre_xy_m, axis=1).min() < collision_circle_m(s, rules)
+                  for s in layout.slots]
+        assert any(inside) == scenario.near_slot
+    assert Workspace().inside(points[:, :2], radius)
+    uv = camera.project(np.column_stack([points[:, :2], np.full(len(points), 2 * radius)]))
+    assert np.all((uv > 5) & (uv < [635, 475]))
+    return layout
+
+
 @pytest.mark.parametrize("cable", ["usb-4mm", "pvc-hose-14mm", "nylon-rope-24mm"])
 def test_layouts_keep_their_promises(cable):
-    camera = observation_camera()
     for seed in range(12):
-        scenario = Scenario(seed=seed, cable=cable, n_slots=1 + seed % 4)
-        layout = scenario.layout()
-        fixed = np.array(layout.fixed_end_m)
-        centres = np.array([[*s.centre_xy_m, 0.0] for s in layout.slots])
-        # slots ordered from the fixed end outward, spaced, axis along the route
-        distance = np.linalg.norm((centres - fixed)[:, :2], axis=1)
-        assert np.all(np.diff(distance) >= 0.06 - 1e-9)
-        if len(centres) > 1:
-            gaps = np.linalg.norm(centres[:, None] - centres[None], axis=2) + np.eye(len(centres))
-            assert gaps.min() >= 0.12 - 1e-9
-        axes = np.array([s.axis for s in layout.slots])
-        assert np.all(np.sum(axes * routing_directions(fixed, centres), axis=1) >= math.cos(math.radians(30)) - 1e-9)
-        # cable: right length, starts at the fixed end, no self-contact, clear of the slots, in view
-        points = layout.points
-        radius = mm_to_m(scenario.cable_type().radius_mm)
-        assert np.allclose(points[0], fixed)
-        assert polyline_length(points) == pytest.approx(layout.cable_length_m, rel=1e-3)
-        arc = np.linspace(0, layout.cable_length_m, len(points))
-        clearance = max(6 * radius, 0.03)
-        far = np.abs(arc[:, None] - arc[None]) >= 2.5 * clearance
-        assert np.linalg.norm(points[:, None] - points[None], axis=2)[far].min() >= clearance - 1e-9
-        for slot, centre in zip(layout.slots, centres):
-            catalogue_slot = load_slot(slot.slot_type)
-            half = np.array([mm_to_m(catalogue_slot.length_mm), mm_to_m(catalogue_slot.outer_width_mm)]) / 2
-            c, s = math.cos(slot.yaw_rad), math.sin(slot.yaw_rad)
-            local = (points - centre)[:, :2] @ np.array([[c, -s], [s, c]])
-            outside = np.linalg.norm(np.maximum(np.abs(local) - half, 0.0), axis=1)
-            assert outside.min() >= radius + 0.03 - 1e-9
-        assert Workspace().inside(points[:, :2], radius)
-        uv = camera.project(np.column_stack([points[:, :2], np.full(len(points), 2 * radius)]))
-        assert np.all((uv > 5) & (uv < [635, 475]))
+        _assert_layout_promises(Scenario(seed=seed, cable=cable, n_slots=1 + seed % 4))
+
+
+def _layout_digest(layout) -> str:
+    def rounded(x):
+        if isinstance(x, float):
+            return round(x, 9)
+        if isinstance(x, (list, tuple)):
+            return [rounded(v) for v in x]
+        if isinstance(x, dict):
+            return {k: rounded(v) for k, v in x.items()}
+        return x
+
+    return hashlib.sha256(json.dumps(rounded(dataclasses.asdict(layout)), sort_keys=True).encode()).hexdigest()[:16]
+
+
+def test_layouts_of_existing_sets_and_scenarios_are_unchanged():
+    """Layouts recorded before the routing sets and layout rules were added still come out."""
+    recorded = json.loads((Path(__file__).parent / "data" / "scenario_layouts.json").read_text())["layouts"]
+    sets = scenario_sets()
+    for key, digest in recorded.items():
+        parts = key.split("/")
+        if parts[0] in sets:
+            scenario = next(s for s in sets[parts[0]] if s.seed == int(parts[1]))
+        else:
+            scenario = Scenario(seed=int(parts[1]), cable=parts[0], n_slots=int(parts[2]))
+        assert _layout_digest(scenario.layout()) == digest, key
+
+
+def test_routing_paper_set_has_the_papers_cables_near_scenes_and_turning_slots():
+    scenes = scenario_set("routing-paper")
+    assert {s.cable for s in scenes} == set(cable_catalogue())
+    assert {s.n_slots for s in scenes} == {3}
+    near = [s for s in scenes if s.near_slot]
+    assert len(near) == math.floor(0.3 * len(scenes)) and all(s.near_slot is False for s in scenes if not s.near_slot)
+    assert scenes[0].rules == dataclasses.replace(LayoutRules(), axis_spread_deg=60.0)
+    turns = []
+    for scenario in scenes[:12]:  # 3 near scenes among them
+        yaws = [s.yaw_rad for s in _assert_layout_promises(scenario).slots]
+        turns += [abs((math.degrees(b - a) + 180) % 360 - 180) for a, b in zip(yaws, yaws[1:])]
+    assert max(turns) > 90  # neighbouring slots whose orientations differ strongly
+
+
+def test_routing_smoke_set_has_a_near_and_a_clear_scene_and_is_reproducible():
+    scenes = scenario_set("routing-smoke")
+    assert {s.cable for s in scenes} == {"usb-6mm"} and {s.n_slots for s in scenes} == {2}
+    assert {s.near_slot for s in scenes} == {True, False}
+    for scenario in scenes:
+        _assert_layout_promises(scenario)
+        assert dataclasses.replace(scenario).layout() == scenario.layout()
+    assert scenes[0].to_dict()["near_slot"] is False and "layout" not in scenes[0].to_dict()
+    assert "near_slot" not in Scenario(seed=1).to_dict()
+
+
+@pytest.mark.parametrize("text, field", [
+    ("near_share = 1.5", "near_share"),
+    ("[set.x.layout]\nslot_clearence_mm = 10.0", "slot_clearence_mm"),
+    ("[set.x.layout]\naxis_spread_deg = 120.0", "axis_spread_deg"),
+    ("[set.x.layout]\nnear_gap_mm = 50.0", "near_gap_mm"),
+])
+def test_bad_routing_set_rules_name_the_key(tmp_path, text, field):
+    path = tmp_path / "scenarios.toml"
+    path.write_text('[set.x]\nseed0 = 1\nscenes = 2\ncables = ["usb-6mm"]\nslots = [2]\nnoise = ["none"]\n' + text + "\n")
+    with pytest.raises(DesignError, match=field):
+        scenario_sets(path)
 
 
 def test_workspace_lies_in_the_camera_view_with_margin():
@@ -289,7 +381,7 @@ def test_depth_noise_keeps_missing_pixels_missing():
     depth = np.full((60, 80), 0.65, dtype=np.float32)
     depth[10:40, 20:60] = 0.0  # no return
     rgb = np.zeros((60, 80, 3), dtype=np.uint8)
-    noise = DepthNoise(blob_rate=0.0, edge_dropout=0.0)
+    noise = dataclasses.replace(noise_models()["l515"], blob_rate=0.0, edge_dropout=0.0)
     _, noisy = apply_noise(rgb, depth, noise, np.random.default_rng(0))
     assert np.all(noisy[10:40, 20:60] == 0.0)
     assert np.all(noisy[depth > 0] != 0.65) and np.all(noisy[depth > 0] > 0)

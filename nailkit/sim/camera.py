@@ -99,21 +99,21 @@ def camera_in_world(model: mujoco.MjModel, data: mujoco.MjData, name: str, intri
 
 @dataclass(frozen=True)
 class DepthNoise:
-    """L515-like depth degradation (see ``sim/scenarios.toml`` for the shipped values)."""
+    """An RGB-D degradation model; the shipped L515-like values are ``[noise.l515]`` of ``sim/scenarios.toml``."""
 
-    sigma_base_mm: float = 0.5
+    sigma_base_mm: float
     """Range-independent Gaussian depth noise, mm (1 sigma)."""
-    sigma_quadratic_mm: float = 1.5
+    sigma_quadratic_mm: float
     """Range-dependent part: sigma = base + this * (z / 1 m)^2, mm."""
-    blob_rate: float = 12.0
+    blob_rate: float
     """Mean number (Poisson) of missing-pixel blobs per frame."""
-    blob_radius_px: tuple[float, float] = (2.0, 7.0)
+    blob_radius_px: tuple[float, float]
     """Range of blob radii, px (uniform)."""
-    edge_jump_mm: float = 8.0
+    edge_jump_mm: float
     """A pixel whose depth differs from a 4-neighbour's by more than this lies on an edge, mm."""
-    edge_dropout: float = 0.5
+    edge_dropout: float
     """Probability that an edge pixel has no depth (L515 drops mixed returns at silhouettes)."""
-    rgb_sigma: float = 2.0
+    rgb_sigma: float
     """Gaussian colour noise, 8-bit levels."""
 
     def validate(self) -> "DepthNoise":

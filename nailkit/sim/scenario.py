@@ -2,17 +2,25 @@
 
 :meth:`Scenario.layout` samples, with ``numpy.random.default_rng`` seeded by the scenario, the
 clamped fixed end, K slots placed along a random route from the fixed end outward (each
-farther from the fixed end than the last, spaced >= 0.12 m apart, axis within 30 deg of the
-routing direction) and a smooth, non-self-intersecting initial cable curve on the table
-that keeps clear of the slots and the workspace edge. Same scenario, same layout. Layout
-lengths are SI (m, rad); the scenario speaks the user's units (mm) and catalogue names.
-Noise models and scenario sets live in ``sim/scenarios.toml``.
+farther from the fixed end than the last, spaced apart, axis near the routing direction) and
+a smooth, non-self-intersecting initial cable curve on the table that keeps clear of the
+slots and the workspace edge; :class:`LayoutRules` holds the spacings and clearances.
+
+Near-slot scenes (``Scenario.near_slot``) take up the paper's collision circle (Sec. III-C):
+a circle about each slot centre of radius R_s + R_g, R_s the footprint's half-diagonal and
+R_g the gripper's outer profile radius (``LayoutRules.collision_margin_mm``). With
+``near_slot=True`` the cable passes inside at least one slot's circle (its surface never
+closer than ``near_gap_mm`` to a slot's outline: it never runs through a slot); with
+``near_slot=False`` every cable point stays outside every circle (the ideal state the
+paper's cable preprocessing produces); ``None`` ignores the circles. Same scenario, same
+layout. Layout lengths are SI (m, rad); the scenario speaks the user's units (mm, deg) and
+catalogue names. Noise models and scenario sets live in ``sim/scenarios.toml``.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +36,46 @@ from nailkit.units import mm_to_m
 NO_NOISE = "none"
 MAX_SLOTS = 4
 MAX_TRIES = 4000
+SELF_ARC_FACTOR = 2.5
+"""Cable points at least this many self-clearances apart along the cable keep the self-clearance."""
+
+
+@dataclass(frozen=True)
+class LayoutRules:
+    """How slots and the cable are placed relative to each other (mm, deg)."""
+
+    slot_spacing_mm: float = 120.0
+    """Least distance between two slot centres."""
+    slot_step_out_mm: float = 60.0
+    """Each slot centre lies at least this much farther from the fixed end than the one before."""
+    axis_spread_deg: float = 30.0
+    """Largest angle between a slot's channel axis and its routing direction (from the previous
+    slot or the fixed end); neighbouring axes differ by up to twice this plus the route's turn."""
+    slot_clearance_mm: float = 30.0
+    """Least gap between the cable's surface and a slot's footprint outline (not near-slot scenes)."""
+    near_gap_mm: float = 3.0
+    """Least gap between the cable's surface and a slot's outline in a near-slot scene."""
+    collision_margin_mm: float = 100.0
+    """R_g: a slot's collision circle has radius (footprint half-diagonal + this)."""
+    self_clearance_radii: float = 6.0
+    """Least distance between two far-apart stretches of the cable, in cable radii ..."""
+    self_clearance_min_mm: float = 30.0
+    """... and at least this."""
+
+    def validate(self) -> "LayoutRules":
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise DesignError(f"layout.{f.name}", value, "must be a finite number >= 0")
+        if not self.axis_spread_deg <= 90:
+            raise DesignError("layout.axis_spread_deg", self.axis_spread_deg, "must lie in 0..90 deg")
+        if self.near_gap_mm > self.slot_clearance_mm:
+            raise DesignError("layout.near_gap_mm", self.near_gap_mm, f"must be <= slot_clearance_mm ({self.slot_clearance_mm:g})")
+        return self
+
+    def self_clearance_m(self, radius_m: float) -> float:
+        """Least distance between far-apart stretches of a cable of this radius, m."""
+        return max(self.self_clearance_radii * radius_m, mm_to_m(self.self_clearance_min_mm))
 
 
 @dataclass(frozen=True)
@@ -126,6 +174,11 @@ class Scenario:
     """Table area used for the layout."""
     clamp_rgb: tuple[float, float, float] = (0.85, 0.10, 0.12)
     """Colour of the fixed-end clamp block, RGB in [0, 1] (unlike any cable or slot): the marker perception is told about."""
+    rules: LayoutRules = field(default_factory=LayoutRules)
+    """Spacings and clearances of the layout."""
+    near_slot: bool | None = None
+    """True: the cable passes inside a slot's collision circle; False: it keeps out of every
+    circle; None: circles ignored (see the module docstring)."""
 
     def validate(self) -> "Scenario":
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
@@ -146,6 +199,9 @@ class Scenario:
             raise DesignError("clamp_rgb", self.clamp_rgb, "must be three values in [0, 1]")
         if self.cable_length_mm is not None and not 150 <= self.cable_length_mm <= 1500:
             raise DesignError("cable_length_mm", self.cable_length_mm, "must lie in 150..1500 mm")
+        if self.near_slot not in (None, True, False):
+            raise DesignError("near_slot", self.near_slot, "must be true, false or absent")
+        self.rules.validate()
         return self
 
     def cable_type(self) -> CableType:
@@ -165,8 +221,14 @@ class Scenario:
         return sample_layout(self, self.rng(0))
 
     def to_dict(self) -> dict:
-        return {"seed": int(self.seed), "cable": self.cable, "n_slots": self.n_slots, "slot_types": list(self.slot_types),
-                "noise": self.noise, "cable_length_mm": self.cable_length_mm}
+        """The choices; the near-slot choice and the layout rules only where they are not the defaults."""
+        out = {"seed": int(self.seed), "cable": self.cable, "n_slots": self.n_slots, "slot_types": list(self.slot_types),
+               "noise": self.noise, "cable_length_mm": self.cable_length_mm}
+        if self.near_slot is not None:
+            out["near_slot"] = self.near_slot
+        if self.rules != LayoutRules():
+            out["layout"] = asdict(self.rules)
+        return out
 
 
 def scenario_sets(path: str | Path | None = None) -> dict[str, list[Scenario]]:
@@ -178,10 +240,28 @@ def scenario_sets(path: str | Path | None = None) -> dict[str, list[Scenario]]:
 def _scenario_set_from_row(name: str, row: dict) -> list[Scenario]:
     cables, slots, noises = list(row["cables"]), [int(k) for k in row["slots"]], list(row["noise"])
     seed0, scenes = int(row["seed0"]), int(row["scenes"])
+    rules = _layout_rules_from_row(name, row.get("layout", {}))
+    share = row.get("near_share")
+    if share is not None and not (isinstance(share, (int, float)) and 0 <= share <= 1):
+        raise DesignError(f"set.{name}.near_share", share, "must be a number in 0..1")
     return [
-        Scenario(seed=seed0 + i, cable=cables[i % len(cables)], n_slots=slots[i % len(slots)], noise=noise).validate()
+        Scenario(seed=seed0 + i, cable=cables[i % len(cables)], n_slots=slots[i % len(slots)], noise=noise,
+                 rules=rules, near_slot=None if share is None else _is_near(i, share)).validate()
         for noise in noises for i in range(scenes)
     ]
+
+
+def _layout_rules_from_row(name: str, row: dict) -> LayoutRules:
+    known = {f.name for f in fields(LayoutRules)}
+    unknown = sorted(set(row) - known)
+    if unknown:
+        raise DesignError(f"set.{name}.layout.{unknown[0]}", row[unknown[0]], f"unknown key; known: {', '.join(sorted(known))}")
+    return replace(LayoutRules(), **{k: float(v) for k, v in row.items()}).validate()
+
+
+def _is_near(index: int, share: float) -> bool:
+    """Scene ``index`` of a set is near-slot; spreads exactly floor(n * share) of n scenes evenly."""
+    return math.floor((index + 1) * share + 1e-9) > math.floor(index * share + 1e-9)
 
 
 def scenario_set(name: str) -> list[Scenario]:
@@ -221,7 +301,7 @@ def _slot_types_for(scenario: Scenario, cable: CableType, rng: np.random.Generat
     return [fitting[i] for i in rng.integers(0, len(fitting), scenario.n_slots)]
 
 
-def _sample_slots(ws: Workspace, fixed_xy: np.ndarray, clamp_yaw: float, clamp_half: np.ndarray,
+def _sample_slots(ws: Workspace, rules: LayoutRules, fixed_xy: np.ndarray, clamp_yaw: float, clamp_half: np.ndarray,
                   types: list[SlotType], rng: np.random.Generator) -> list[SlotPlacement] | None:
     """One attempt at a slot route; None if it breaks a constraint."""
     centres = []
@@ -233,7 +313,8 @@ def _sample_slots(ws: Workspace, fixed_xy: np.ndarray, clamp_yaw: float, clamp_h
             heading += rng.uniform(-np.radians(60), np.radians(60))
         centre = previous + step * np.array([math.cos(heading), math.sin(heading)])
         distance = float(np.linalg.norm(centre - fixed_xy))
-        if distance < previous_distance + 0.06 or any(np.linalg.norm(centre - c) < 0.12 for c in centres):
+        if (distance < previous_distance + mm_to_m(rules.slot_step_out_mm)
+                or any(np.linalg.norm(centre - c) < mm_to_m(rules.slot_spacing_mm) for c in centres)):
             return None
         centres.append(centre)
         previous, previous_distance = centre, distance
@@ -241,7 +322,8 @@ def _sample_slots(ws: Workspace, fixed_xy: np.ndarray, clamp_yaw: float, clamp_h
     placements = []
     clamp_centre = fixed_xy - clamp_half[0] * np.array([math.cos(clamp_yaw), math.sin(clamp_yaw)])
     for centre, direction, slot in zip(centres, route, types):
-        yaw = math.atan2(direction[1], direction[0]) + rng.uniform(-np.radians(30), np.radians(30))
+        spread = np.radians(rules.axis_spread_deg)
+        yaw = math.atan2(direction[1], direction[0]) + rng.uniform(-spread, spread)
         half = (mm_to_m(slot.length_mm) / 2, mm_to_m(slot.outer_width_mm) / 2)
         if not ws.inside(_rectangle(centre, yaw, *half), 0.02):
             return None
@@ -271,21 +353,45 @@ def _sample_curve(start_xy: np.ndarray, yaw0: float, length: float, n_points: in
     return start_xy + np.vstack([[0.0, 0.0], np.cumsum(steps, axis=0)])
 
 
-def _curve_ok(curve: np.ndarray, length: float, radius: float, ws: Workspace, slots: list[SlotPlacement],
+def collision_circle_m(placement: SlotPlacement, rules: LayoutRules) -> float:
+    """Radius of a slot's collision circle: footprint half-diagonal + R_g, m."""
+    slot = load_slot(placement.slot_type)
+    return math.hypot(mm_to_m(slot.length_mm), mm_to_m(slot.outer_width_mm)) / 2 + mm_to_m(rules.collision_margin_mm)
+
+
+def slot_gap_m(points_xy: np.ndarray, placement: SlotPlacement) -> float:
+    """Least distance from points (N, 2) to a slot's footprint outline (0 inside), m."""
+    slot = load_slot(placement.slot_type)
+    half = (mm_to_m(slot.length_mm) / 2, mm_to_m(slot.outer_width_mm) / 2)
+    return float(np.min(_distance_to_rectangle(points_xy, placement.centre_xy_m, placement.yaw_rad, *half)))
+
+
+def _near_slot_ok(curve: np.ndarray, radius: float, slots: list[SlotPlacement], rules: LayoutRules,
+                  near_slot: bool | None) -> bool:
+    """The cable's slot clearances and collision-circle promise (see the module docstring)."""
+    gap = mm_to_m(rules.near_gap_mm if near_slot else rules.slot_clearance_mm)
+    if any(slot_gap_m(curve, placement) < radius + gap for placement in slots):
+        return False
+    if near_slot is None:
+        return True
+    inside = [np.min(np.linalg.norm(curve - placement.centre_xy_m, axis=1)) < collision_circle_m(placement, rules)
+              for placement in slots]
+    return any(inside) if near_slot else not any(inside)
+
+
+def _curve_ok(curve: np.ndarray, length: float, radius: float, ws: Workspace, rules: LayoutRules,
+              near_slot: bool | None, slots: list[SlotPlacement],
               clamp_centre: np.ndarray, clamp_yaw: float, clamp_half: np.ndarray) -> bool:
     if not ws.inside(curve, radius + 0.015):
         return False
-    for placement in slots:
-        slot = load_slot(placement.slot_type)
-        half = (mm_to_m(slot.length_mm) / 2, mm_to_m(slot.outer_width_mm) / 2)
-        if np.min(_distance_to_rectangle(curve, placement.centre_xy_m, placement.yaw_rad, *half)) < radius + 0.03:
-            return False
+    if not _near_slot_ok(curve, radius, slots, rules, near_slot):
+        return False
     beyond_clamp = curve[1:]
     if np.min(_distance_to_rectangle(beyond_clamp, clamp_centre, clamp_yaw, clamp_half[0], clamp_half[1])) < 0.5 * np.linalg.norm(curve[1] - curve[0]):
         return False
-    clearance = max(6 * radius, 0.03)
+    clearance = rules.self_clearance_m(radius)
     arc = np.linspace(0.0, length, len(curve))
-    far_apart = np.abs(arc[:, None] - arc[None, :]) >= 2.5 * clearance
+    far_apart = np.abs(arc[:, None] - arc[None, :]) >= SELF_ARC_FACTOR * clearance
     gaps = np.linalg.norm(curve[:, None, :] - curve[None, :, :], axis=2)
     return bool(np.all(gaps[far_apart] >= clearance))
 
@@ -302,7 +408,7 @@ def sample_layout(scenario: Scenario, rng: np.random.Generator) -> Layout:
         fixed_xy = np.array([ws.x_range_m[0] + 2 * clamp_half[0] + 0.02,
                              rng.uniform(ws.y_range_m[0] + 0.08, ws.y_range_m[1] - 0.08)])
         clamp_yaw = float(rng.uniform(-np.radians(35), np.radians(35)))
-        slots = _sample_slots(ws, fixed_xy, clamp_yaw, clamp_half, types, rng)
+        slots = _sample_slots(ws, scenario.rules, fixed_xy, clamp_yaw, clamp_half, types, rng)
         if slots is None:
             continue
         if scenario.cable_length_mm is not None:
@@ -313,7 +419,8 @@ def sample_layout(scenario: Scenario, rng: np.random.Generator) -> Layout:
         clamp_centre = fixed_xy - clamp_half[0] * np.array([math.cos(clamp_yaw), math.sin(clamp_yaw)])
         for _ in range(40):
             curve = _sample_curve(fixed_xy, clamp_yaw, length, n_points, min_radius, rng)
-            if _curve_ok(curve, length, radius, ws, slots, clamp_centre, clamp_yaw, clamp_half):
+            if _curve_ok(curve, length, radius, ws, scenario.rules, scenario.near_slot, slots,
+                         clamp_centre, clamp_yaw, clamp_half):
                 points = np.column_stack([curve, np.full(len(curve), radius + 0.0005)])
                 return Layout(
                     fixed_end_m=tuple(float(v) for v in points[0]),
@@ -323,5 +430,6 @@ def sample_layout(scenario: Scenario, rng: np.random.Generator) -> Layout:
                     cable_length_m=length,
                 )
     raise SimulationError(f"scenario seed {scenario.seed}: no valid layout found in {MAX_TRIES} tries "
-                          f"(cable {scenario.cable}, {scenario.n_slots} slots, length {scenario.cable_length_mm} mm)")
+                          f"(cable {scenario.cable}, {scenario.n_slots} slots, length {scenario.cable_length_mm} mm, "
+                          f"near_slot {scenario.near_slot})")
 
