@@ -25,18 +25,19 @@ def test_unknown_command_is_one_line_exit_2():
     assert "Traceback" not in result.stderr
 
 
-def test_help_does_not_import_heavy_libraries():
+def test_help_and_every_command_module_import_no_heavy_library():
     code = (
-        "import sys, contextlib, io\n"
-        "from nailkit.cli import main\n"
+        "import sys, contextlib, importlib, io\n"
+        "from nailkit.cli import COMMANDS, main\n"
+        "for name in COMMANDS: importlib.import_module('nailkit.commands.' + name.replace('-', '_'))\n"
         "with contextlib.redirect_stdout(io.StringIO()):\n"
         "    try: main(['--help'])\n"
         "    except SystemExit: pass\n"
-        "heavy = [m for m in ('cadquery', 'mujoco', 'matplotlib', 'trimesh', 'scipy', 'manifold3d') if m in sys.modules]\n"
-        "print(','.join(heavy))\n"
+        "heavy = ('cadquery', 'OCP', 'mujoco', 'matplotlib', 'trimesh', 'scipy', 'manifold3d')\n"
+        "print(','.join(m for m in heavy if m in sys.modules))\n"
     )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert result.stdout.strip() == ""
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=60)
+    assert result.stdout.strip() == "", result.stdout + result.stderr
 
 
 def test_every_command_module_has_the_interface():

@@ -1,4 +1,4 @@
-"""``nailkit design``, ``check`` and ``demo`` from the command line: output, bad input, lazy imports."""
+"""``nailkit design``, ``check`` and ``demo`` from the command line: output and bad input."""
 
 from __future__ import annotations
 
@@ -75,7 +75,7 @@ def test_bad_arguments_give_one_line_and_write_nothing(tmp_path, args, fragment)
     assert list(tmp_path.iterdir()) == []
 
 
-def test_check_bad_input(tmp_path):
+def test_check_bad_input_is_one_line_exit_2(tmp_path):
     _one_line_error(_nailkit("check", str(tmp_path / "none.stl"), cwd=tmp_path), "file not found")
     (tmp_path / "junk.stl").write_bytes(b"\x00garbage")
     _one_line_error(_nailkit("check", str(tmp_path / "junk.stl"), cwd=tmp_path), "junk.stl")
@@ -147,13 +147,3 @@ def test_demo_runs_every_section_on_the_default_design(tmp_path, capsys):
     assert "theta>=20: 10 rows" in text and "pass" in text and (out / "sim" / "validate_force.png").stat().st_size > 0
     assert "nails (stroke" in text and "SUCCESS" in text and "the nails hold with" in text
     assert "ordered from the fixed end: yes" in text and (out / "perception" / "overlay.png").stat().st_size > 0
-
-
-def test_commands_import_no_heavy_library():
-    code = (
-        "import sys, nailkit.cli, nailkit.commands.design, nailkit.commands.check, nailkit.commands.demo;"
-        "heavy = [m for m in ('cadquery', 'OCP', 'trimesh', 'manifold3d', 'mujoco', 'matplotlib') if m in sys.modules];"
-        "print(heavy)"
-    )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert result.stdout.strip() == "[]", result.stdout + result.stderr

@@ -38,7 +38,7 @@ def slack_point(r_i: float, fit_frac: float, d_frac: float) -> tuple[float, floa
 
 
 @pytest.mark.parametrize("case", GOLDEN["cases"], ids=lambda c: f"{c['cable']}-R{c['inner_radius_mm']:g}-{c['mode']}-d{c['stroke_mm']:.4g}")
-def test_golden(case):
+def test_grasp_state_reproduces_the_golden_cases(case):
     assert GOLDEN["gravity_m_s2"] == GRAVITY
     weight = cable_weight_n(linear_density_g_per_m=case["linear_density_g_per_m"], lifted_length_mm=case["lifted_length_mm"])
     tight = None
@@ -133,7 +133,7 @@ def test_scale_invariance_any_factor(r_i, fit_frac, d_frac, k):
     assert scaled.theta_rad == pytest.approx(base.theta_rad, rel=1e-9)
 
 
-def test_mode_boundaries():
+def test_modes_switch_at_the_cable_diameter_and_twice_the_inner_radius():
     r_i, d_c = 13.0, 6.0
     strokes = np.array([0.1, np.nextafter(d_c, 0), d_c, 15.0, 2 * r_i, np.nextafter(2 * r_i, 99), 60.0])
     state = grasp_state(strokes, r_i, d_c, weight_n=1.0)
@@ -189,7 +189,7 @@ def test_contact_geometry_is_an_internal_tangency_on_the_profile_arc(r_i, fit_fr
 
 
 @given(radius, fit, st.floats(0.01, 0.99))
-def test_crossover_stroke(r_i, fit_frac, mu):
+def test_crossover_stroke_is_where_sin_theta_equals_mu_and_the_ratio_crosses_1(r_i, fit_frac, mu):
     d_c = 2 * r_i * fit_frac
     d_star = float(crossover_stroke_mm(r_i, d_c, mu))
     assert d_c < d_star < 2 * r_i
@@ -205,7 +205,7 @@ def test_no_crossover_when_friction_is_high():
     assert grasp_state(20.0, 13.0, 6.0, mu=1.2).ratio > 1
 
 
-def test_record_is_json_ready():
+def test_grasp_record_is_strict_json_with_every_key():
     record = grasp_state(3.0, 13.0, 6.0, weight_n=1.0).record()
     json.dumps(record, allow_nan=False)
     assert record["mode"] == "tight" and record["theta_deg"] is None and record["n_p_N"] == pytest.approx(1.0)
@@ -248,7 +248,7 @@ def test_cable_that_does_not_fit_is_an_error_for_a_scalar_call(d_c):
 
 
 @pytest.mark.parametrize("mu", [0.0, -0.1, 1.5000001, 2.0, math.nan])
-def test_bad_friction(mu):
+def test_friction_outside_0_to_1_5_names_mu(mu):
     with pytest.raises(DesignError) as info:
         grasp_state(20.0, 13.0, 6.0, mu=mu)
     assert info.value.parameter == "mu" and "(0, 1.5]" in str(info.value)
@@ -258,7 +258,7 @@ def test_friction_limits_are_inclusive_at_1_5():
     assert grasp_state(20.0, 13.0, 6.0, mu=1.5).mode == "slack"
 
 
-def test_cable_weight():
+def test_cable_weight_from_density_or_mass_and_not_both():
     assert cable_weight_n(linear_density_g_per_m=38.0, lifted_length_mm=300.0) == pytest.approx(0.0114 * GRAVITY)
     assert cable_weight_n(mass_g=11.4) == pytest.approx(0.0114 * GRAVITY)
     with pytest.raises(DesignError, match="lifted_length_mm"):
@@ -353,7 +353,7 @@ def test_stress_is_linear_in_force_and_thicker_nails_are_safer():
     assert thick < one
 
 
-def test_envelope_load():
+def test_envelope_stress_covers_the_root_stress_and_grows_with_force():
     assert grasp_load_n(0.0, 1.0, 125.0) == pytest.approx(125.0)
     assert grasp_load_n(math.pi / 2, 1.0, 125.0) == pytest.approx(0.5)
     envelope = envelope_stress(PROFILE, 8.0, 1.0, 125.0)

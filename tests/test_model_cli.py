@@ -76,7 +76,7 @@ def test_force_without_weight_gives_geometry_and_ratio(capsys):
     assert any("weight" in note for note in report["notes"])
 
 
-def test_force_text(capsys):
+def test_force_text_report_names_the_mode_forces_and_crossover(capsys):
     assert main(["force", "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "20", "--mass", "20"]) == 0
     out = capsys.readouterr().out
     assert "slack" in out and "N_c per side" in out and "crossover stroke" in out

@@ -56,7 +56,7 @@ def test_slot_centres_and_axes(scenes, noise):
 
 
 @pytest.mark.parametrize("index", range(len(QUICK)))
-def test_node_chain(scenes, index):
+def test_cable_nodes_are_an_equally_spaced_ordered_chain_on_the_cable(scenes, index):
     scenario, world, _, perception, score = scenes[index]
     assert score.node_mean_distance_m <= 0.002
     assert score.ordered

@@ -111,7 +111,7 @@ def test_a_simulation_that_goes_nan_is_a_failed_pickup(design, tmp_path, monkeyp
     assert result.to_dict()["slip_mm"] is None
 
 
-def test_bad_pickup_inputs(design):
+def test_bad_pickup_inputs_name_the_parameter(design):
     cable = load_cable("usb-6mm")
     with pytest.raises(DesignError, match="closing_force_n"):
         run_pickup(design, cable, RIGID, "flat")

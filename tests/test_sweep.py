@@ -34,7 +34,7 @@ def test_advantage_window_matches_the_model_on_a_grid(r_i, d_c, mu):
         assert width == pytest.approx((2 * r_i - d_c) * math.sqrt(1 - mu**2))
 
 
-def test_slack_window_and_clearance():
+def test_slack_window_width_and_approach_clearance_follow_the_stroke_range():
     widths = sweep.slack_window_width_mm(13.0, np.array([4.0, 25.0, 26.0, 30.0]), STROKES)
     np.testing.assert_allclose(widths, [22.0, 1.0, 0.0, 0.0])
     assert sweep.slack_window_width_mm(80.0, 20.0, STROKES) == pytest.approx(110.0)  # capped by the stroke
@@ -85,14 +85,14 @@ def test_strength_filter_drops_weak_nails():
     assert sweep.recommend([30.0, 36.0], [4.0, 24.0], [0.5], STROKES, strength=strict) == []
 
 
-def test_strength_map():
+def test_strength_map_skips_nails_that_do_not_fit_and_deeper_roots_are_safer():
     smap = sweep.strength_map(13.0, [14.0, 20.0, 30.0], [0.8, 1.6], width_mm=8.0, weight_n=1.0, force_max_n=125.0,
                               yield_strength_mpa=45.0)
     assert np.isfinite(smap.safety_factor[0, 0]) and np.isnan(smap.safety_factor[0, 1])  # 14 <= 13 + 1.6
     assert np.all(np.diff(smap.root_depth_mm[1:], axis=0) > 0) and np.all(np.diff(smap.safety_factor[1:], axis=1) > 0)
 
 
-def test_inclusive_range():
+def test_inclusive_range_keeps_both_ends_and_rejects_reversed_bounds():
     np.testing.assert_allclose(sweep.inclusive_range(4.0, 6.0, 0.5), [4.0, 4.5, 5.0, 5.5, 6.0])
     np.testing.assert_allclose(sweep.inclusive_range(0.1, 0.3, 0.1), [0.1, 0.2, 0.3])
     with pytest.raises(DesignError):
@@ -150,7 +150,7 @@ def test_grid_csv_rows_match_the_model(tmp_path):
                 assert float(row["ratio_nail_to_parallel"]) == pytest.approx(float(state.ratio), rel=1e-5)
 
 
-def test_config_validation():
+def test_sweep_config_validation_names_the_bad_field():
     with pytest.raises(DesignError, match="mu"):
         small_config(mus=(0.5, 2.0)).validate()
     with pytest.raises(DesignError, match="cables"):
