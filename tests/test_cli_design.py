@@ -86,6 +86,7 @@ def test_check_bad_input_is_one_line_exit_2(tmp_path):
     _one_line_error(_nailkit("check", str(tmp_path / "cube.stl"), "--nozzle", "-1", cwd=tmp_path), "nozzle_mm")
 
 
+@pytest.mark.slow
 def test_design_writes_the_set_and_prints_the_manifest(tmp_path, capsys):
     out = tmp_path / "set"
     assert main(["design", str(shipped_design_path("robotiq-2f85-small")), "--out", str(out), "--format", "stl,3mf", "--stroke", "6", "--json"]) == 0
@@ -135,6 +136,7 @@ def test_all_shipped_regenerates_every_design_and_drops_stale_ones(tmp_path, cap
     assert (keep / "mine.txt").exists()
 
 
+@pytest.mark.slow
 def test_demo_runs_every_section_on_the_default_design(tmp_path, capsys):
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out)]) == 0

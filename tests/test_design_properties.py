@@ -11,6 +11,7 @@ import math
 import tempfile
 from pathlib import Path
 
+import pytest
 import trimesh
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -54,6 +55,7 @@ def valid_designs(draw) -> NailDesign:
     ).validate()
 
 
+@pytest.mark.slow
 @PROPERTY_SETTINGS
 @given(valid_designs())
 def test_valid_designs_give_watertight_single_bodies(design):

@@ -126,6 +126,7 @@ SMALL_SWEEP = ["--inner-radius", "10:40:10", "--cable-diameter", "4,20", "--stro
                "--cables", "usb-6mm,nylon-rope-24mm", "--no-progress"]
 
 
+@pytest.mark.slow
 def test_sweep_cli_text_and_json(tmp_path, capsys):
     assert main(["sweep", *SMALL_SWEEP, "--out", str(tmp_path / "a")]) == 0
     out = capsys.readouterr().out

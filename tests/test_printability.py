@@ -62,6 +62,7 @@ def test_tube_wall_equals_outer_minus_inner_radius():
     assert np.all((np.abs(thickness - 1.5) < 0.02) | (thickness >= 1.5))
 
 
+@pytest.mark.slow
 def test_grazing_hits_next_to_an_edge_are_not_walls():
     """Half a rod (radius R = 5) on its flat face: rays from the flat face near the rim graze the
     curved face. Only hits whose exit normal is within 60 deg of the ray count, so the thinnest

@@ -209,6 +209,7 @@ def test_clearance_detects_nails_that_collide(design):
     assert info.value.parameter == "cable_diameter_range_mm[0]"
 
 
+@pytest.mark.slow
 def test_exports_are_deterministic(design, tmp_path):
     first = build_nail_set(design, ExportOptions(stroke_mm=10.0))
     second = build_nail_set(design, ExportOptions(stroke_mm=10.0))

@@ -59,6 +59,7 @@ def test_flat_pads_hold_above_n_p_and_drop_below_it(design):
     assert "table" in drops.reason
 
 
+@pytest.mark.slow
 def test_flat_search_finds_n_p_and_nails_need_less(design):
     """The paper's claim at sin(theta) > mu: nails hold with less squeeze than flat pads' N_p."""
     cable = load_cable("usb-4mm")
@@ -83,6 +84,7 @@ def test_flat_search_finds_n_p_and_nails_need_less(design):
     assert report["below_settable"] is True and report["squeeze_n"] == gripper.force_min_n
 
 
+@pytest.mark.slow
 def test_nails_pick_up_a_flexible_cable(design):
     cable = load_cable("usb-6mm")
     settings = PickupSettings(cable_model="flex", cable_length_mm=120.0, hold_s=0.5)

@@ -116,6 +116,7 @@ def small_config(**overrides) -> SweepConfig:
     return SweepConfig(**values)
 
 
+@pytest.mark.slow
 def test_run_sweep_writes_every_output(tmp_path, capsys):
     config = small_config()
     result = run_sweep(config, tmp_path, progress=True)
@@ -139,6 +140,7 @@ def test_run_sweep_writes_every_output(tmp_path, capsys):
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temp files left
 
 
+@pytest.mark.slow
 def test_grid_csv_rows_match_the_model(tmp_path):
     run_sweep(small_config(), tmp_path)
     with (tmp_path / "grid.csv").open() as handle:
@@ -163,6 +165,7 @@ def test_sweep_config_validation_names_the_bad_field():
         small_config(outer_radius_span_mm=(6.0, 2.0)).validate()
 
 
+@pytest.mark.slow
 def test_a_failed_sweep_leaves_the_folder_as_it_was(tmp_path, monkeypatch):
     from nailkit.model import figures
 

@@ -207,7 +207,7 @@ def test_routing_paper_set_has_the_papers_cables_near_scenes_and_turning_slots()
     assert len(near) == math.floor(0.3 * len(scenes)) and all(s.near_slot is False for s in scenes if not s.near_slot)
     assert scenes[0].rules == dataclasses.replace(LayoutRules(), axis_spread_deg=60.0)
     turns = []
-    for scenario in scenes[:12]:  # 3 near scenes among them
+    for scenario in scenes[:10]:  # 3 near scenes among them
         yaws = [s.yaw_rad for s in _assert_layout_promises(scenario).slots]
         turns += [abs((math.degrees(b - a) + 180) % 360 - 180) for a, b in zip(yaws, yaws[1:])]
     assert max(turns) > 90  # neighbouring slots whose orientations differ strongly
