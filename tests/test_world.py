@@ -158,7 +158,8 @@ def _assert_layout_promises(scenario: Scenario):
         assert _slot_gap(points, slot) >= radius + mm_to_m(least_gap) - 1e-9
         assert _slot_gap(points, slot) == pytest.approx(slot_gap_m(points[:, :2], slot))
     if scenario.near_slot is not None:
-        inside = [np.linalg.norm(points[:, :2] - s.centre_xy_m, axis=1).min() < collision_circle_m(s, rules)
+        margin = rules.near_circle_margin_mm if scenario.near_slot else rules.clear_circle_margin_mm
+        inside = [np.linalg.norm(points[:, :2] - s.centre_xy_m, axis=1).min() < collision_circle_m(s, margin)
                   for s in layout.slots]
         assert any(inside) == scenario.near_slot
     assert Workspace().inside(points[:, :2], radius)
@@ -229,6 +230,7 @@ def test_routing_smoke_set_has_a_near_and_a_clear_scene_and_is_reproducible():
     ("[set.x.layout]\nslot_clearence_mm = 10.0", "slot_clearence_mm"),
     ("[set.x.layout]\naxis_spread_deg = 120.0", "axis_spread_deg"),
     ("[set.x.layout]\nnear_gap_mm = 50.0", "near_gap_mm"),
+    ("[set.x.layout]\nnear_circle_margin_mm = 150.0", "near_circle_margin_mm"),
 ])
 def test_bad_routing_set_rules_name_the_key(tmp_path, text, field):
     path = tmp_path / "scenarios.toml"

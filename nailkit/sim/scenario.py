@@ -8,12 +8,13 @@ slots and the workspace edge; :class:`LayoutRules` holds the spacings and cleara
 
 Near-slot scenes (``Scenario.near_slot``) take up the paper's collision circle (Sec. III-C):
 a circle about each slot centre of radius R_s + R_g, R_s the footprint's half-diagonal and
-R_g the gripper's outer profile radius (``LayoutRules.collision_margin_mm``). With
-``near_slot=True`` the cable passes inside at least one slot's circle (its surface never
-closer than ``near_gap_mm`` to a slot's outline: it never runs through a slot); with
-``near_slot=False`` every cable point stays outside every circle (the ideal state the
-paper's cable preprocessing produces); ``None`` ignores the circles. Same scenario, same
-layout. Layout lengths are SI (m, rad); the scenario speaks the user's units (mm, deg) and
+R_g the gripper's top-view radius (:mod:`nailkit.planning.hand`: 27-43 mm for the shipped
+designs and their cables). With ``near_slot=True`` the cable passes closer to a slot centre
+than R_s + ``near_circle_margin_mm`` (inside the circle of any such gripper), its surface
+never closer than ``near_gap_mm`` to a slot's outline (it never runs through a slot); with
+``near_slot=False`` every cable point stays farther than R_s + ``clear_circle_margin_mm``
+from every slot centre (outside the circle of any such gripper: the ideal state the paper's
+cable preprocessing produces); ``None`` ignores the circles. Same scenario, same layout. Layout lengths are SI (m, rad); the scenario speaks the user's units (mm, deg) and
 catalogue names. Noise models and scenario sets live in ``sim/scenarios.toml``.
 """
 
@@ -55,8 +56,10 @@ class LayoutRules:
     """Least gap between the cable's surface and a slot's footprint outline (not near-slot scenes)."""
     near_gap_mm: float = 3.0
     """Least gap between the cable's surface and a slot's outline in a near-slot scene."""
-    collision_margin_mm: float = 100.0
-    """R_g: a slot's collision circle has radius (footprint half-diagonal + this)."""
+    near_circle_margin_mm: float = 25.0
+    """Near-slot scene: the cable passes closer to a slot centre than its footprint half-diagonal + this."""
+    clear_circle_margin_mm: float = 100.0
+    """Clear scene (``near_slot=False``): every cable point lies farther than half-diagonal + this from every slot centre."""
     self_clearance_radii: float = 6.0
     """Least distance between two far-apart stretches of the cable, in cable radii ..."""
     self_clearance_min_mm: float = 30.0
@@ -71,6 +74,9 @@ class LayoutRules:
             raise DesignError("layout.axis_spread_deg", self.axis_spread_deg, "must lie in 0..90 deg")
         if self.near_gap_mm > self.slot_clearance_mm:
             raise DesignError("layout.near_gap_mm", self.near_gap_mm, f"must be <= slot_clearance_mm ({self.slot_clearance_mm:g})")
+        if self.near_circle_margin_mm > self.clear_circle_margin_mm:
+            raise DesignError("layout.near_circle_margin_mm", self.near_circle_margin_mm,
+                              f"must be <= clear_circle_margin_mm ({self.clear_circle_margin_mm:g})")
         return self
 
     def self_clearance_m(self, radius_m: float) -> float:
@@ -178,7 +184,7 @@ class Scenario:
     """Spacings and clearances of the layout."""
     near_slot: bool | None = None
     """True: the cable passes inside a slot's collision circle; False: it keeps out of every
-    circle; None: circles ignored (see the module docstring)."""
+    circle; None: circles ignored (see the module docstring and :class:`LayoutRules`)."""
 
     def validate(self) -> "Scenario":
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
@@ -353,10 +359,10 @@ def _sample_curve(start_xy: np.ndarray, yaw0: float, length: float, n_points: in
     return start_xy + np.vstack([[0.0, 0.0], np.cumsum(steps, axis=0)])
 
 
-def collision_circle_m(placement: SlotPlacement, rules: LayoutRules) -> float:
-    """Radius of a slot's collision circle: footprint half-diagonal + R_g, m."""
+def collision_circle_m(placement: SlotPlacement, margin_mm: float) -> float:
+    """Radius of a slot's collision circle: footprint half-diagonal (R_s) + ``margin_mm`` (R_g), m."""
     slot = load_slot(placement.slot_type)
-    return math.hypot(mm_to_m(slot.length_mm), mm_to_m(slot.outer_width_mm)) / 2 + mm_to_m(rules.collision_margin_mm)
+    return math.hypot(mm_to_m(slot.length_mm), mm_to_m(slot.outer_width_mm)) / 2 + mm_to_m(margin_mm)
 
 
 def slot_gap_m(points_xy: np.ndarray, placement: SlotPlacement) -> float:
@@ -374,7 +380,8 @@ def _near_slot_ok(curve: np.ndarray, radius: float, slots: list[SlotPlacement], 
         return False
     if near_slot is None:
         return True
-    inside = [np.min(np.linalg.norm(curve - placement.centre_xy_m, axis=1)) < collision_circle_m(placement, rules)
+    margin = rules.near_circle_margin_mm if near_slot else rules.clear_circle_margin_mm
+    inside = [np.min(np.linalg.norm(curve - placement.centre_xy_m, axis=1)) < collision_circle_m(placement, margin)
               for placement in slots]
     return any(inside) if near_slot else not any(inside)
 
