@@ -200,6 +200,28 @@ def test_layouts_of_existing_sets_and_scenarios_are_unchanged():
         assert _layout_digest(scenario.layout()) == digest, key
 
 
+def _planner_finds_nodes_in_circles(scenario: Scenario, layout) -> set[bool]:
+    """For each shipped design that holds the cable: does the planner's preprocessing see a node
+    (20 equally spaced along the initial cable) inside a collision circle?"""
+    from nailkit.geometry.design import design_names, load_design
+    from nailkit.planning.hand import footprint_radius_mm, open_stroke_mm
+    from nailkit.planning.preprocess import nodes_inside, slot_radius_m
+    from nailkit.planning.settings import PlannerSettings
+    from nailkit.polyline import resample_uniform
+
+    nodes = resample_uniform(layout.points, layout.cable_length_m / 19)
+    centres = np.array([[*p.centre_xy_m, 0.0] for p in layout.slots])
+    r_s = [slot_radius_m(mm_to_m(load_slot(p.slot_type).length_mm), mm_to_m(load_slot(p.slot_type).outer_width_mm))
+           for p in layout.slots]
+    cable, seen = scenario.cable_type(), set()
+    for design in map(load_design, design_names()):
+        low, high = design.cable_diameter_range_mm
+        if low <= cable.diameter_mm <= high:
+            r_g = mm_to_m(footprint_radius_mm(design, open_stroke_mm(design, cable.diameter_mm, PlannerSettings().jaw_clearance_mm)))
+            seen.add(bool(nodes_inside(nodes, centres, [r + r_g for r in r_s])))
+    return seen
+
+
 def test_routing_paper_set_has_the_papers_cables_near_scenes_and_turning_slots():
     scenes = scenario_set("routing-paper")
     assert {s.cable for s in scenes} == set(cable_catalogue())
@@ -209,7 +231,10 @@ def test_routing_paper_set_has_the_papers_cables_near_scenes_and_turning_slots()
     assert scenes[0].rules == dataclasses.replace(LayoutRules(), axis_spread_deg=60.0)
     turns = []
     for scenario in scenes[:10]:  # 3 near scenes among them
-        yaws = [s.yaw_rad for s in _assert_layout_promises(scenario).slots]
+        layout = _assert_layout_promises(scenario)
+        # near scenes are the ones the planner's cable preprocessing acts on, for every shipped design
+        assert _planner_finds_nodes_in_circles(scenario, layout) == {scenario.near_slot}
+        yaws = [s.yaw_rad for s in layout.slots]
         turns += [abs((math.degrees(b - a) + 180) % 360 - 180) for a, b in zip(yaws, yaws[1:])]
     assert max(turns) > 90  # neighbouring slots whose orientations differ strongly
 
@@ -219,8 +244,9 @@ def test_routing_smoke_set_has_a_near_and_a_clear_scene_and_is_reproducible():
     assert {s.cable for s in scenes} == {"usb-6mm"} and {s.n_slots for s in scenes} == {2}
     assert {s.near_slot for s in scenes} == {True, False}
     for scenario in scenes:
-        _assert_layout_promises(scenario)
-        assert dataclasses.replace(scenario).layout() == scenario.layout()
+        layout = _assert_layout_promises(scenario)
+        assert _planner_finds_nodes_in_circles(scenario, layout) == {scenario.near_slot}
+        assert dataclasses.replace(scenario).layout() == layout
     assert scenes[0].to_dict()["near_slot"] is False and "layout" not in scenes[0].to_dict()
     assert "near_slot" not in Scenario(seed=1).to_dict()
 

@@ -8,7 +8,7 @@ slots and the workspace edge; :class:`LayoutRules` holds the spacings and cleara
 
 Near-slot scenes (``Scenario.near_slot``) take up the paper's collision circle (Sec. III-C):
 a circle about each slot centre of radius R_s + R_g, R_s the footprint's half-diagonal and
-R_g the gripper's top-view radius (:mod:`nailkit.planning.hand`: 27-43 mm for the shipped
+R_g the gripper's top-view radius (:mod:`nailkit.planning.hand`: 30-46 mm for the shipped
 designs and their cables). With ``near_slot=True`` the cable passes closer to a slot centre
 than R_s + ``near_circle_margin_mm`` (inside the circle of any such gripper), its surface
 never closer than ``near_gap_mm`` to a slot's outline (it never runs through a slot); with
