@@ -14,8 +14,11 @@ than R_s + ``near_circle_margin_mm`` (inside the circle of any such gripper), it
 never closer than ``near_gap_mm`` to a slot's outline (it never runs through a slot); with
 ``near_slot=False`` every cable point stays farther than R_s + ``clear_circle_margin_mm``
 from every slot centre (outside the circle of any such gripper: the ideal state the paper's
-cable preprocessing produces); ``None`` ignores the circles. Same scenario, same layout. Layout lengths are SI (m, rad); the scenario speaks the user's units (mm, deg) and
-catalogue names. Noise models and scenario sets live in ``sim/scenarios.toml``.
+cable preprocessing produces); ``None`` ignores the circles.
+
+Same scenario, same layout. Layout lengths are SI (m, rad); the scenario speaks the user's
+units (mm, deg) and catalogue names. Noise models and scenario sets live in
+``sim/scenarios.toml``.
 """
 
 from __future__ import annotations
