@@ -3,7 +3,7 @@
 Like mujoco_menagerie's model test: compile, step briefly, and fail on any entry of
 ``data.warning`` or a non-finite state. Scenes: the force-validation fixture (rigid and flex
 cable), the pickup scene (nails and flat pads) and routing worlds of scenario-set entries with
-the design's gripper hanging above the table.
+the arm at its home pose carrying the design's hand.
 """
 
 from __future__ import annotations
@@ -14,15 +14,15 @@ import pytest
 from nailkit.geometry.design import design_names, load_design
 from nailkit.sim import force_validation, pickup
 from nailkit.sim.force_validation import ValidationSettings, cable_for_diameter, slack_strokes_mm
-from nailkit.sim.gripper import GripperDrive, gripper_spec
+from nailkit.sim.arm import ARM_PREFIX, add_arm, flange_frame
+from nailkit.sim.gripper import HandSettings, hand_spec
 from nailkit.sim.health import problems
+from nailkit.sim.ik import ArmKinematics, home_pose
 from nailkit.sim.scenario import scenario_set
 from nailkit.sim.world import build_world
 
 STEPS = 500
 """Steps each scene is run for after compiling."""
-GRIPPER_HEIGHT_M = 0.35
-"""Height of the gripper above the table in the routing worlds (clear of the cable and slots)."""
 
 
 def _smallest_cable(design):
@@ -36,17 +36,19 @@ def _force_fixture(design, cable_model: str):
 
 
 def _pickup_scene(design, pads: str):
-    drive = GripperDrive(jaw_control="position" if pads == "nails" else "force")
-    scene, _ = pickup._build_scene(design, _smallest_cable(design), pads, pickup.PickupSettings(), drive)
+    hand = HandSettings(jaw_control="position" if pads == "nails" else "force")
+    scene = pickup._build_scene(design, _smallest_cable(design), pads, pickup.PickupSettings(), hand)
     return scene.model, scene.data
 
 
 def _routing_world(design, set_name: str, index: int):
-    def hand(spec):
-        frame = spec.worldbody.add_frame(pos=[0.0, 0.0, GRIPPER_HEIGHT_M])
-        spec.attach(gripper_spec(design), frame=frame, prefix="gripper/")
+    """The routing rig: the world of a scenario-set entry, the arm at home (TCP 0.3 m above the table) with the hand."""
+    def arm_and_hand(spec):
+        add_arm(spec, q_home=home_pose(ArmKinematics()))
+        spec.attach(hand_spec(design), frame=flange_frame(spec), prefix="hand/")
 
-    world = build_world(scenario_set(set_name)[index], parts=[hand], settle_s=0.0)
+    world = build_world(scenario_set(set_name)[index], parts=[arm_and_hand], settle_s=0.0)
+    mujoco.mj_resetDataKeyframe(world.model, world.data, world.model.key(ARM_PREFIX + "home").id)
     return world.model, world.data
 
 
