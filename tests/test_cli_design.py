@@ -103,6 +103,7 @@ def test_design_writes_the_set_and_prints_the_manifest(tmp_path, capsys):
     assert not (out / "jaw_a.3mf").exists()  # files the new manifest no longer lists are removed
 
 
+@pytest.mark.slow
 def test_check_reports_pass_and_fail(tmp_path, capsys):
     import trimesh
 

@@ -63,8 +63,11 @@ SCENES = {
     "perception-quick-4-slots": lambda d: _routing_world(d, "perception-quick", 2),
 }
 
+SLOW = {"routing-paper-near-thick", "perception-quick-4-slots"}
+"""Scenes that only widen the coverage (more slots, thicker cables): full runs only."""
 
-@pytest.mark.parametrize("scene", SCENES)
+
+@pytest.mark.parametrize("scene", [pytest.param(s, marks=pytest.mark.slow) if s in SLOW else s for s in SCENES])
 @pytest.mark.parametrize("design_name", design_names())
 def test_scene_compiles_and_steps_without_mujoco_warnings(design_name, scene):
     model, data = SCENES[scene](load_design(design_name))
