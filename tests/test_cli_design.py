@@ -121,6 +121,7 @@ def test_check_reports_pass_and_fail(tmp_path, capsys):
     assert report["checks"]["watertight"]["passed"]
 
 
+@pytest.mark.slow
 def test_all_shipped_regenerates_every_design_and_drops_stale_ones(tmp_path, capsys):
     out = tmp_path / "exports"
     stale = out / "retired-design"
