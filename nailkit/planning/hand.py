@@ -18,6 +18,11 @@ the open jaws: along the closing direction each side reaches d_open / 2 + mount 
 thickness (jaw plane, mount plate, fingertip pad of the gripper profile), along the cable half
 the larger of the nail span and the pad width; R_g = hypot of the two. The nails themselves lie
 inside (their tips reach R_i inward from each jaw plane).
+
+The pick-and-place baseline holds the cable with **flat pads** instead (no nails: the
+simulated hand's ``pads="flat"``, one flat face per jaw on its jaw plane, reaching h_g below the
+TCP as the nail tips do): open d = D_c + 2 clearance (nothing reaches inward), and a tight
+pinch sized as above (:class:`FlatPadParameters`).
 """
 
 from __future__ import annotations
@@ -64,23 +69,32 @@ class HandParameters:
         return cls(**{k: float(v) for k, v in data.items()})
 
 
-def open_stroke_mm(design, cable_diameter_mm: float, jaw_clearance_mm: float) -> float:
-    """d_open = 2 R_i + D_c + 2 clearance; raises when it exceeds the design's usable stroke."""
-    stroke = 2 * design.inner_radius_mm + cable_diameter_mm + 2 * jaw_clearance_mm
+def open_stroke_mm(design, cable_diameter_mm: float, jaw_clearance_mm: float, pads: str = "nails") -> float:
+    """d_open = 2 R_i + D_c + 2 clearance (nails) or D_c + 2 clearance (flat pads); raises above the usable stroke."""
+    reach = 2 * design.inner_radius_mm if pads == "nails" else 0.0
+    stroke = reach + cable_diameter_mm + 2 * jaw_clearance_mm
     if stroke > design.max_stroke_mm:
         raise PlanningError(
-            f"open stroke 2 R_i + D_c + 2 x jaw clearance = {stroke:g} mm exceeds the usable stroke "
+            f"open stroke ({pads}) = {stroke:g} mm (with {jaw_clearance_mm:g} mm jaw clearance) exceeds the usable stroke "
             f"{design.max_stroke_mm:g} mm of design {design.name}"
         )
     return stroke
 
 
+def nail_height_m(design) -> float:
+    """h_g = R_i + t_tip: how far the nail tips (and the flat pads' bottom edge) lie below the TCP, m."""
+    return mm_to_m(design.inner_radius_mm + design.tip_thickness_mm)
+
+
+def jaw_length_mm(design) -> float:
+    """Extent of a jaw (nails, mount plate, fingertip pad) along the cable: the larger of span and pad width, mm."""
+    return max(design.span_mm, design.gripper.pad_width_mm)
+
+
 def footprint_radius_mm(design, stroke_mm: float) -> float:
     """R_g (mm): circle about the TCP containing jaws, mounts and pads at this stroke (module docstring)."""
-    gripper = design.gripper
-    across = stroke_mm / 2 + design.mount_thickness_mm + gripper.pad_thickness_mm
-    along = max(design.span_mm, gripper.pad_width_mm) / 2
-    return math.hypot(across, along)
+    across = stroke_mm / 2 + design.mount_thickness_mm + design.gripper.pad_thickness_mm
+    return math.hypot(across, jaw_length_mm(design) / 2)
 
 
 def slack_stroke_mm(inner_radius_mm: float, cable_diameter_mm: float, settings) -> tuple[float, float]:
@@ -109,8 +123,13 @@ def tight_stroke_mm(design, cable, lifted_length_m: float, settings) -> tuple[fl
                                    cable.youngs_modulus_mpa, cable.poisson))
     squeeze = min(squeeze, MAX_RELATIVE_COMPRESSION * cable.diameter_mm)
     stroke = cable.diameter_mm - squeeze
-    achieved, _ = model.squeeze_force_n(stroke, cable.diameter_mm)
-    return stroke, float(achieved)
+    achieved = float(model.squeeze_force_n(stroke, cable.diameter_mm)[0])
+    for _ in range(64):  # the inverse's round-off: never squeeze below the force asked for (e.g. force_min_n)
+        if achieved >= force:
+            break
+        stroke = math.nextafter(stroke, 0.0)
+        achieved = float(model.squeeze_force_n(stroke, cable.diameter_mm)[0])
+    return stroke, achieved
 
 
 def hand_parameters(design, cable, lifted_length_m: float, settings) -> HandParameters:
@@ -125,7 +144,7 @@ def hand_parameters(design, cable, lifted_length_m: float, settings) -> HandPara
     tight, force = tight_stroke_mm(design, cable, lifted_length_m, settings)
     return HandParameters(
         w_g_m=mm_to_m(design.span_mm),
-        h_g_m=mm_to_m(r_i + design.tip_thickness_mm),
+        h_g_m=nail_height_m(design),
         r_g_m=mm_to_m(footprint_radius_mm(design, opened)),
         open_stroke_mm=opened,
         slack_stroke_mm=slack,
@@ -133,4 +152,43 @@ def hand_parameters(design, cable, lifted_length_m: float, settings) -> HandPara
         tight_stroke_mm=tight,
         tight_force_n=force,
         cable_diameter_mm=d_c,
+    )
+
+
+@dataclass(frozen=True)
+class FlatPadParameters:
+    """The flat-pad hand of the pick-and-place baseline, for one design and cable."""
+
+    jaw_length_m: float
+    """Jaw extent along the cable (the larger of nail span and fingertip pad width), m."""
+    pad_depth_m: float
+    """Depth of the flat pads' bottom edge below the TCP (h_g = R_i + t_tip, as the nail tips), m."""
+    r_g_m: float
+    """Radius of the gripper's top-view footprint about the TCP with the jaws open, m."""
+    open_stroke_mm: float
+    """Stroke of the open pads on approach and release, D_c + 2 x jaw clearance, mm."""
+    tight_stroke_mm: float
+    """Pinch stroke, below D_c, mm."""
+    tight_force_n: float
+    """Model squeeze force per side at the pinch stroke, N (within the gripper's force range)."""
+    cable_diameter_mm: float
+    """D_c of the catalogue cable the strokes are sized for, mm."""
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "FlatPadParameters":
+        return cls(**{k: float(v) for k, v in data.items()})
+
+
+def flat_pad_parameters(design, cable, lifted_length_m: float, settings) -> FlatPadParameters:
+    """The :class:`FlatPadParameters` of ``design``'s gripper with flat pads pinching ``cable``."""
+    opened = open_stroke_mm(design, cable.diameter_mm, settings.jaw_clearance_mm, pads="flat")
+    tight, force = tight_stroke_mm(design, cable, lifted_length_m, settings)
+    return FlatPadParameters(
+        jaw_length_m=mm_to_m(jaw_length_mm(design)),
+        pad_depth_m=nail_height_m(design),
+        r_g_m=mm_to_m(footprint_radius_mm(design, opened)),
+        open_stroke_mm=opened, tight_stroke_mm=tight, tight_force_n=force, cable_diameter_mm=cable.diameter_mm,
     )

@@ -7,22 +7,29 @@ index); linear interpolation between consecutive waypoints is the intended motio
 it: while ``adjustments`` is non-empty, execute them, perceive again and re-plan with
 ``adjust_round + 1``; otherwise execute ``routing``. Geometry is in the world frame = robot
 base frame (m, z up, table top z = 0), conventions in :mod:`nailkit.planning.primitives`.
+
+:class:`PickAndPlacePlan` is the baseline's plan of one slot (grasp, place, release with flat
+pads; no adjust steps): the same schema and keys where they apply, told apart by
+``strategy``. :func:`plan_from_dict` reads either.
 """
 
 from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from typing import ClassVar
 
 from nailkit.errors import InputFileError
-from nailkit.planning.hand import HandParameters
+from nailkit.planning.hand import FlatPadParameters, HandParameters
 from nailkit.planning.preprocess import Adjustment, Preprocessing
 from nailkit.planning.primitives import Waypoints, primitive_from_dict, primitive_to_dict
-from nailkit.planning.settings import PlannerSettings
+from nailkit.planning.settings import PickAndPlaceSettings, PlannerSettings
 from nailkit.planning.voting import VoteTable
 
 PLAN_SCHEMA = "nailkit.plan/1"
 """Schema name and version of the plan JSON."""
+SINGLE_GRASP, PICK_AND_PLACE = "single-grasp", "pick-and-place"
+"""The planner strategies (the JSON's ``strategy``; a document without it is single-grasp)."""
 
 Vec3 = tuple[float, float, float]
 
@@ -78,6 +85,29 @@ class Sequence:
         )
 
 
+def _header(plan) -> dict:
+    return {"schema": plan.schema, "strategy": plan.strategy, "design": plan.design, "cable": plan.cable}
+
+
+def _footer(plan) -> dict:
+    return {"table_height_m": plan.table_height_m, "hand": plan.hand.to_dict(), "settings": plan.settings.to_dict(),
+            **plan.routing.to_dict()}
+
+
+def _check_header(data: dict, strategy: str) -> None:
+    if data["schema"] != PLAN_SCHEMA:
+        raise InputFileError(f"plan: schema {data['schema']!r} is not {PLAN_SCHEMA!r}")
+    if data.get("strategy", SINGLE_GRASP) != strategy:
+        raise InputFileError(f"plan: strategy {data.get('strategy')!r} is not {strategy!r}")
+
+
+def _json(text: str) -> dict:
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputFileError(f"plan: malformed JSON: {exc}") from None
+
+
 @dataclass(frozen=True)
 class Plan:
     """One single-grasp routing plan (see the module docstring for how to execute it)."""
@@ -112,6 +142,7 @@ class Plan:
     """Grasp, offset / guide / insert per slot, release."""
     schema: str = PLAN_SCHEMA
     """Schema name and version."""
+    strategy: ClassVar[str] = SINGLE_GRASP
 
     @property
     def clear(self) -> bool:
@@ -121,9 +152,7 @@ class Plan:
         pre = self.preprocessing
         hand = self.hand
         return {
-            "schema": self.schema,
-            "design": self.design,
-            "cable": self.cable,
+            **_header(self),
             "next": "adjust" if pre.adjustments else "route",
             "grasp": self.vote.to_dict(),
             "preprocessing": {
@@ -144,11 +173,8 @@ class Plan:
             "G_m": [list(g) for g in self.g_m],
             "arc_centre_m": [list(c) for c in self.arc_centre_m],
             "tcp_above_g_m": self.tcp_above_g_m,
-            "table_height_m": self.table_height_m,
             "strokes_mm": {"open": hand.open_stroke_mm, "slack": hand.slack_stroke_mm, "tight": hand.tight_stroke_mm},
-            "hand": hand.to_dict(),
-            "settings": self.settings.to_dict(),
-            **self.routing.to_dict(),
+            **_footer(self),
         }
 
     def to_json(self, indent: int | None = None) -> str:
@@ -158,8 +184,7 @@ class Plan:
     def from_dict(cls, data: dict) -> "Plan":
         """Inverse of :meth:`to_dict`; malformed input raises :class:`InputFileError`."""
         try:
-            if data["schema"] != PLAN_SCHEMA:
-                raise InputFileError(f"plan: schema {data['schema']!r} is not {PLAN_SCHEMA!r}")
+            _check_header(data, cls.strategy)
             pre = data["preprocessing"]
             adjustments = tuple(
                 Adjustment(slot=int(a["slot"]), closest_node=int(a["closest_node"]), adjust_node=int(a["adjust_node"]),
@@ -190,8 +215,126 @@ class Plan:
 
     @classmethod
     def from_json(cls, text: str) -> "Plan":
+        return cls.from_dict(_json(text))
+
+
+@dataclass(frozen=True)
+class PickAndPlacePlan:
+    """The pick-and-place baseline's plan of one slot (:mod:`nailkit.planning.pick_and_place`).
+
+    How to run it: execute ``routing`` (grasp, place, release), perceive again, plan the next slot.
+    """
+
+    design: str
+    """Design name (its gripper, with flat pads instead of the nails)."""
+    cable: str
+    """Cable catalogue name the strokes are sized for."""
+    settings: PickAndPlaceSettings
+    """Settings the plan was made with."""
+    hand: FlatPadParameters
+    """Jaw length, pad depth, R_g and the open / pinch strokes."""
+    slot: int
+    """Slot j placed by this plan, 1-based."""
+    n_slots: int
+    """Slots K in the task."""
+    anchor_m: Vec3
+    """A_j: where the routed cable is held before slot j (the fixed end; the exit of slot j-1), m."""
+    anchor_arc_m: float
+    """Chain arc length from the fixed end at the anchor (the chain point nearest to A_j), m."""
+    anchor_offset_m: float
+    """Distance from A_j to the perceived chain, m (large: slot j-1 does not hold the cable)."""
+    taut_length_m: float
+    """Cable needed taut from the anchor to the grasped point: laid through slot j, or at the carry height, m."""
+    target_arc_m: float
+    """Chain arc length asked for at the grasp: anchor arc + (1 + slack_fraction) x taut length, m."""
+    node_index: int
+    """Grasped node, 1-based: the first node at or beyond the target arc length."""
+    node_arc_m: float
+    """Chain arc length of the grasped node, m."""
+    w_s_m: float
+    """Slot j's extent along its axis (the paper's slot width w_s), m."""
+    h_s_m: float
+    """Slot j's height (wall tops above the table), m."""
+    beyond_m: float
+    """b = L_jaw / 2 + w_s / 2 + delta: the grasped point ends this far beyond S_j along O_j, m."""
+    place_point_m: Vec3
+    """Where the grasped point (the cable's centre under the TCP) is released: S_j + b O_j at the cable height, m."""
+    place_yaw_rad: float
+    """Gripper yaw at the place (the slot axis, turning the grasped direction V onto +O_j), rad."""
+    hold_depth_m: float
+    """The pinched cable's centre lies this far below the TCP, m."""
+    carry_height_m: float
+    """TCP height of the carry, m."""
+    place_height_m: float
+    """TCP height at the release, m."""
+    table_height_m: float
+    """Table top height the plan used, m."""
+    routing: Sequence
+    """Grasp (tight pinch), place, release."""
+    schema: str = PLAN_SCHEMA
+    """Schema name and version."""
+    strategy: ClassVar[str] = PICK_AND_PLACE
+    adjust_steps: ClassVar[tuple] = ()
+    """No adjust step: the baseline re-perceives after each slot instead."""
+
+    def to_dict(self) -> dict:
+        hand = self.hand
+        return {
+            **_header(self),
+            "next": "route",
+            "slot": self.slot,
+            "n_slots": self.n_slots,
+            "grasp": {"node_index": self.node_index, "node_arc_m": self.node_arc_m, "anchor_m": list(self.anchor_m),
+                      "anchor_arc_m": self.anchor_arc_m, "anchor_offset_m": self.anchor_offset_m,
+                      "taut_length_m": self.taut_length_m, "target_arc_m": self.target_arc_m},
+            "place": {"point_m": list(self.place_point_m), "beyond_m": self.beyond_m, "yaw_rad": self.place_yaw_rad,
+                      "hold_depth_m": self.hold_depth_m, "carry_height_m": self.carry_height_m,
+                      "place_height_m": self.place_height_m, "pads": "flat"},
+            "offsets": {"w_g_m": hand.jaw_length_m, "h_g_m": hand.pad_depth_m, "delta_m": self.settings.delta_m,
+                        "w_s_m": self.w_s_m, "h_s_m": self.h_s_m},
+            "strokes_mm": {"open": hand.open_stroke_mm, "tight": hand.tight_stroke_mm},
+            **_footer(self),
+        }
+
+    def to_json(self, indent: int | None = None) -> str:
+        return json.dumps(self.to_dict(), indent=indent)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "PickAndPlacePlan":
+        """Inverse of :meth:`to_dict`; malformed input raises :class:`InputFileError`."""
         try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise InputFileError(f"plan: malformed JSON: {exc}") from None
-        return cls.from_dict(data)
+            _check_header(data, cls.strategy)
+            grasp, place, offsets = data["grasp"], data["place"], data["offsets"]
+            return cls(
+                design=data["design"], cable=data["cable"], settings=PickAndPlaceSettings.from_dict(data["settings"]),
+                hand=FlatPadParameters.from_dict(data["hand"]), slot=int(data["slot"]), n_slots=int(data["n_slots"]),
+                anchor_m=tuple(grasp["anchor_m"]), anchor_arc_m=float(grasp["anchor_arc_m"]),
+                anchor_offset_m=float(grasp["anchor_offset_m"]), taut_length_m=float(grasp["taut_length_m"]),
+                target_arc_m=float(grasp["target_arc_m"]), node_index=int(grasp["node_index"]),
+                node_arc_m=float(grasp["node_arc_m"]), w_s_m=float(offsets["w_s_m"]), h_s_m=float(offsets["h_s_m"]),
+                beyond_m=float(place["beyond_m"]), place_point_m=tuple(place["point_m"]),
+                place_yaw_rad=float(place["yaw_rad"]), hold_depth_m=float(place["hold_depth_m"]),
+                carry_height_m=float(place["carry_height_m"]), place_height_m=float(place["place_height_m"]),
+                table_height_m=float(data["table_height_m"]), routing=Sequence.from_dict(data), schema=data["schema"],
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputFileError(f"plan: missing or malformed field {exc}") from None
+
+    @classmethod
+    def from_json(cls, text: str) -> "PickAndPlacePlan":
+        return cls.from_dict(_json(text))
+
+
+def plan_from_dict(data: dict) -> Plan | PickAndPlacePlan:
+    """A :class:`Plan` or :class:`PickAndPlacePlan` by the document's ``strategy`` (none: single-grasp)."""
+    if not isinstance(data, dict):
+        raise InputFileError("plan: expected a JSON object")
+    strategy = data.get("strategy", SINGLE_GRASP)
+    kinds = {SINGLE_GRASP: Plan, PICK_AND_PLACE: PickAndPlacePlan}
+    if strategy not in kinds:
+        raise InputFileError(f"plan: unknown strategy {strategy!r} (known: {', '.join(kinds)})")
+    return kinds[strategy].from_dict(data)
+
+
+def plan_from_json(text: str) -> Plan | PickAndPlacePlan:
+    return plan_from_dict(_json(text))

@@ -47,7 +47,7 @@ class _Primitive:
     mode: ClassVar[str]
 
     def parameters(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("slot", "stroke_mm")}
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in ("slot", "stroke_mm", "mode")}
 
     def targets(self, start: ToolState | None) -> list[Target]:
         raise NotImplementedError
@@ -55,18 +55,17 @@ class _Primitive:
 
 @dataclass(frozen=True)
 class Grasp(_Primitive):
-    """Approach above the node with the jaws open, tips down to the table, close to slack, lift."""
+    """Approach above the node with the jaws open, tips (or flat pads) down to the table, close, lift."""
 
     name: ClassVar[str] = "grasp"
-    mode: ClassVar[str] = "slack"
     slot: int | None
-    """Slot this grasp serves (an adjust step's slot), or None for the routing grasp."""
+    """Slot this grasp serves (an adjust step's slot, the placed slot), or None for the routing grasp."""
     stroke_mm: float
-    """Slack stroke closed to, mm."""
+    """Stroke closed to (slack with nails, a tight pinch with flat pads), mm."""
     node: int
     """Grasped node, 1-based."""
     position_m: Vec3
-    """TCP at the grasp: over the node, nail tips on the table (height table + h_g), m."""
+    """TCP at the grasp: over the node, nail tips (or pad bottoms) at the table, m."""
     yaw_rad: float
     """Gripper yaw: the node's cable direction, rad."""
     open_stroke_mm: float
@@ -75,6 +74,12 @@ class Grasp(_Primitive):
     """Start height above ``position_m``, m."""
     lift_m: float
     """Lift after closing, m."""
+    mode: str = "slack"
+    """Grasp mode: "slack" (the nails' single grasp) or "tight" (the flat-pad pinch of pick-and-place)."""
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("slack", "tight"):
+            raise InputFileError(f"grasp: mode {self.mode!r} must be 'slack' or 'tight'")
 
     def targets(self, start):
         grasp = np.asarray(self.position_m, dtype=float)
@@ -184,6 +189,30 @@ class Adjust(_Primitive):
 
 
 @dataclass(frozen=True)
+class Place(_Primitive):
+    """Tight pinch: rise to the carry height, travel above the place point turning to its yaw, lower."""
+
+    name: ClassVar[str] = "place"
+    mode: ClassVar[str] = "tight"
+    slot: int
+    """Slot j the cable is placed into, 1-based."""
+    stroke_mm: float
+    """Pinch stroke, mm."""
+    carry_height_m: float
+    """TCP height of the carry (pads above every slot wall top), m."""
+    position_m: Vec3
+    """TCP at the place: above the place point, at the place height, m."""
+    yaw_rad: float
+    """Yaw at the place: the slot axis, rad."""
+
+    def targets(self, start):
+        place = np.asarray(self.position_m, dtype=float)
+        return [(_up(start.position, self.carry_height_m), start.yaw, self.stroke_mm, APPROACH),
+                (_up(place, self.carry_height_m), self.yaw_rad, self.stroke_mm, TRAVEL),
+                (place, self.yaw_rad, self.stroke_mm, APPROACH)]
+
+
+@dataclass(frozen=True)
 class Release(_Primitive):
     """Open the jaws where the tool is, then lift."""
 
@@ -201,7 +230,7 @@ class Release(_Primitive):
                 (_up(start.position, self.lift_to_m), start.yaw, self.stroke_mm, APPROACH)]
 
 
-PRIMITIVES = {cls.name: cls for cls in (Grasp, Offset, Guide, Insert, Adjust, Release)}
+PRIMITIVES = {cls.name: cls for cls in (Grasp, Offset, Guide, Insert, Adjust, Place, Release)}
 """Primitive classes by name."""
 
 
@@ -217,7 +246,8 @@ def primitive_to_dict(primitive) -> dict:
 def primitive_from_dict(data: dict):
     try:
         cls = PRIMITIVES[data["name"]]
-        return cls(slot=data["slot"], stroke_mm=float(data["stroke_mm"]),
+        mode = {"mode": data["mode"]} if "mode" in {f.name for f in fields(cls)} else {}
+        return cls(slot=data["slot"], stroke_mm=float(data["stroke_mm"]), **mode,
                    **{k: _frozen(v) for k, v in data["parameters"].items()})
     except (KeyError, TypeError) as exc:
         raise InputFileError(f"plan: malformed primitive {exc}") from None

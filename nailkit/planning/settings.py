@@ -77,3 +77,27 @@ class PlannerSettings:
     @classmethod
     def from_dict(cls, data: dict) -> "PlannerSettings":
         return cls(**data).validate()
+
+
+@dataclass(frozen=True)
+class PickAndPlaceSettings(PlannerSettings):
+    """The pick-and-place baseline's settings: the planner's speeds, heights, clearances and squeeze
+    sizing (inherited, one default each) plus the baseline's own three.
+
+    Of the inherited fields it uses delta_m (pad-to-slot clearance along the axis), the speeds,
+    approach_height_m, lift_m, jaw_clearance_mm, mu and tight_safety_factor.
+    """
+
+    pad_table_clearance_m: float = 0.001
+    """Height of the flat pads' bottom edge above the table at the pinch, m (below D_c / 2, so the
+    pads meet the cable at its equator)."""
+    carry_clearance_m: float = 0.03
+    """Height of the pads' bottom edge above the highest slot wall top while carrying, m."""
+    slack_fraction: float = 0.05
+    """Cable allowed beyond the taut length from the anchor to the grasped point, as a fraction of it."""
+
+    def validate(self) -> "PickAndPlaceSettings":
+        super().validate()
+        if self.slack_fraction >= 1:
+            raise DesignError("slack_fraction", self.slack_fraction, "must be below 1")
+        return self
