@@ -1,4 +1,4 @@
-"""``nailkit plan``: the single-grasp routing plan of a perceived task (JSON, URScript, top view)."""
+"""``nailkit plan``: the routing plan of a perceived task (JSON, URScript, top view), single-grasp or pick-and-place."""
 
 from __future__ import annotations
 
@@ -14,15 +14,20 @@ def add_arguments(parser) -> None:
 
     parser.add_argument("--task", required=True, metavar="TASK.json",
                         help="a 'nailkit perceive --json' output (its estimate is used) or an object with the estimate keys")
+    parser.add_argument("--strategy", choices=("single-grasp", "pick-and-place"), default="single-grasp",
+                        help="single-grasp (the nails, every slot) or pick-and-place (the flat-pad baseline, one slot; default single-grasp)")
+    parser.add_argument("--slot", type=int, metavar="J",
+                        help="pick-and-place: the slot to place, 1-based, in routing order (default 1)")
     parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
     parser.add_argument("--cable", metavar="NAME", help="cable catalogue name (default: the perceive output's scenario cable)")
     parser.add_argument("--delta", type=float, metavar="MM",
                         help=f"redundancy tolerance delta of the offsets, mm (default {m_to_mm(PlannerSettings().delta_m):g})")
     parser.add_argument("--adjust-round", type=int, default=0, metavar="N",
-                        help="adjust rounds already executed before this task was perceived (default 0)")
+                        help="single-grasp: adjust rounds already executed before this task was perceived (default 0)")
     parser.add_argument("--json", action="store_true", help="print the plan as one JSON object")
     parser.add_argument("--urscript", metavar="FILE.script", help="write the plan as URScript (untested on hardware)")
-    parser.add_argument("--plot", metavar="FILE.png", help="write the top view: slots, circles, votes, G_j, paths")
+    parser.add_argument("--plot", metavar="FILE.png",
+                        help="write the top view: slots, circles, votes, G_j, paths (pick-and-place: grasp, place, heights)")
 
 
 def read_task_file(path: str):
@@ -60,14 +65,50 @@ def summary_text(plan) -> str:
     return "\n".join(lines)
 
 
-def run(args) -> int:
+def pick_and_place_text(plan) -> str:
+    hand = plan.hand
+    names = " ".join(p.name for p in plan.routing.primitives)
+    return "\n".join([
+        f"plan {plan.schema} (pick-and-place): design {plan.design} with flat pads, cable {plan.cable}, slot {plan.slot} of {plan.n_slots}",
+        f"  grasp N{plan.node_index} at {m_to_mm(plan.node_arc_m - plan.anchor_arc_m):.0f} mm of cable past the anchor "
+        f"(taut {m_to_mm(plan.taut_length_m):.0f} mm + {plan.settings.slack_fraction:.0%} slack; anchor "
+        f"{m_to_mm(plan.anchor_offset_m):.1f} mm off the chain)",
+        f"  place {m_to_mm(plan.beyond_m):.1f} mm beyond S{plan.slot} along its axis, cable centre at "
+        f"{m_to_mm(plan.place_point_m[2] - plan.table_height_m):.1f} mm; carry TCP at {m_to_mm(plan.carry_height_m):.1f} mm",
+        f"  strokes: open {hand.open_stroke_mm:.2f} mm, pinch {hand.tight_stroke_mm:.3f} mm ({hand.tight_force_n:.1f} N)",
+        f"  routing: {names}; {len(plan.routing.waypoints)} waypoints, {plan.routing.duration_s:.1f} s",
+    ])
+
+
+def make_plan(args, task, design, cable):
+    """The plan of ``--strategy`` (flags of the other strategy are refused, one line)."""
     from dataclasses import replace
 
+    from nailkit.errors import DesignError
+
+    if args.strategy == "pick-and-place":
+        from nailkit.planning.pick_and_place import plan_pick_and_place
+        from nailkit.planning.settings import PickAndPlaceSettings
+
+        if args.adjust_round:
+            raise DesignError("--adjust-round", args.adjust_round, "applies to --strategy single-grasp only")
+        settings = PickAndPlaceSettings()
+        if args.delta is not None:
+            settings = replace(settings, delta_m=mm_to_m(args.delta))
+        return plan_pick_and_place(task, design, cable, 1 if args.slot is None else args.slot, settings)
+    from nailkit.planning.settings import PlannerSettings
+    from nailkit.planning.single_grasp import plan_single_grasp
+
+    if args.slot is not None:
+        raise DesignError("--slot", args.slot, "applies to --strategy pick-and-place only (single-grasp routes every slot)")
+    settings = PlannerSettings() if args.delta is None else replace(PlannerSettings(), delta_m=mm_to_m(args.delta))
+    return plan_single_grasp(task, design, cable, settings, adjust_round=args.adjust_round)
+
+
+def run(args) -> int:
     from nailkit.cables import load_cable
     from nailkit.files import atomic_write, check_folder
     from nailkit.geometry.design import default_design, load_design
-    from nailkit.planning.settings import PlannerSettings
-    from nailkit.planning.single_grasp import plan_single_grasp
 
     plot = check_folder(args.plot) if args.plot else None
     if plot is not None and plot.suffix.lower() != ".png":
@@ -79,8 +120,7 @@ def run(args) -> int:
         raise InputFileError(f"--task {args.task} names no cable (no scenario.cable): give --cable NAME")
     design = load_design(args.design) if args.design else default_design()
     cable = load_cable(cable_name)
-    settings = PlannerSettings() if args.delta is None else replace(PlannerSettings(), delta_m=mm_to_m(args.delta))
-    plan = plan_single_grasp(task, design, cable, settings, adjust_round=args.adjust_round)
+    plan = make_plan(args, task, design, cable)
     if script is not None:
         from nailkit.planning.urscript import plan_urscript
 
@@ -92,7 +132,7 @@ def run(args) -> int:
     if args.json:
         print(plan.to_json())
     else:
-        print(summary_text(plan))
+        print(pick_and_place_text(plan) if args.strategy == "pick-and-place" else summary_text(plan))
         for flag, path in (("urscript", script), ("plot", plot)):
             if path is not None:
                 print(f"  {flag}: {path}")
