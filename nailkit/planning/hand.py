@@ -38,8 +38,19 @@ from nailkit.model.tight import MAX_RELATIVE_COMPRESSION, TightModel, compressio
 from nailkit.units import m_to_mm, mm_to_m
 
 
+class _Figures:
+    """JSON round trip of a dataclass of floats."""
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict):
+        return cls(**{k: float(v) for k, v in data.items()})
+
+
 @dataclass(frozen=True)
-class HandParameters:
+class HandParameters(_Figures):
     """The hand's figures one plan uses."""
 
     w_g_m: float
@@ -60,13 +71,6 @@ class HandParameters:
     """Model squeeze force per side at the tight stroke, N (within the gripper's force range)."""
     cable_diameter_mm: float
     """D_c of the catalogue cable the strokes are sized for, mm."""
-
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, data: dict) -> "HandParameters":
-        return cls(**{k: float(v) for k, v in data.items()})
 
 
 def open_stroke_mm(design, cable_diameter_mm: float, jaw_clearance_mm: float, pads: str = "nails") -> float:
@@ -156,7 +160,7 @@ def hand_parameters(design, cable, lifted_length_m: float, settings) -> HandPara
 
 
 @dataclass(frozen=True)
-class FlatPadParameters:
+class FlatPadParameters(_Figures):
     """The flat-pad hand of the pick-and-place baseline, for one design and cable."""
 
     jaw_length_m: float
@@ -173,13 +177,6 @@ class FlatPadParameters:
     """Model squeeze force per side at the pinch stroke, N (within the gripper's force range)."""
     cable_diameter_mm: float
     """D_c of the catalogue cable the strokes are sized for, mm."""
-
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, data: dict) -> "FlatPadParameters":
-        return cls(**{k: float(v) for k, v in data.items()})
 
 
 def flat_pad_parameters(design, cable, lifted_length_m: float, settings) -> FlatPadParameters:
