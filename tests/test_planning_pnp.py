@@ -123,8 +123,11 @@ def test_bad_slot_index_short_cable_and_high_pads_are_refused(design):
         with pytest.raises(DesignError, match="slot_index"):
             plan_pick_and_place(task, design, USB6, bad)
     short = task_from([slot(-0.15, 0.05)], task.node_array[:8])
-    with pytest.raises(PlanningError, match="slot 1: the perceived cable ends 0.140 m .* needs"):
+    with pytest.raises(PlanningError, match="slot 1: the perceived cable ends 0.140 m .* shorter than the 0.206 m"):
         plan_pick_and_place(short, design, USB6, 1)
+    just = task_from([slot(-0.15, 0.05)], np.vstack([task.node_array[:11], [-0.09, 0.0, 0.003]]))  # ends at 0.21 m
+    plan = plan_pick_and_place(just, design, USB6, 1)  # taut 0.206 m reached, not the 5 % slack: the last node
+    assert plan.node_index == 12 and plan.taut_length_m < plan.node_arc_m < plan.target_arc_m
     with pytest.raises(DesignError, match="pad_table_clearance_m"):
         plan_pick_and_place(task, design, USB6, 1, PickAndPlaceSettings(pad_table_clearance_m=0.003))
     with pytest.raises(DesignError, match="slack_fraction"):
@@ -152,8 +155,8 @@ def test_json_round_trip_and_strategy_dispatch(design):
 
 # --- properties ---------------------------------------------------------------------------------
 
-def _expected_target(task, design, j: int, settings) -> tuple[float, float]:
-    """(anchor arc, target arc) re-derived from the rule in the module docstring."""
+def _expected_target(task, design, j: int, settings) -> tuple[float, float, float]:
+    """(anchor arc, taut length, target arc) re-derived from the rule in the module docstring."""
     axes = np.array([s.axis[:2] for s in task.slots])
     axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
     chain = np.vstack([task.fixed_end_m, task.node_array])
@@ -175,7 +178,8 @@ def _expected_target(task, design, j: int, settings) -> tuple[float, float]:
     clear, radius = settings.pad_table_clearance_m, USB6.diameter_mm / 2e3  # table at z = 0
     carried_z = max(max(x.height_m for x in task.slots) + settings.carry_clearance_m, clear + settings.lift_m) - clear + radius
     carried = np.linalg.norm(np.array([*(centre[:2] + b * axes[j - 1]), carried_z]) - a)
-    return s_a, s_a + (1 + settings.slack_fraction) * max(laid, carried)
+    taut = max(laid, carried)
+    return s_a, taut, s_a + (1 + settings.slack_fraction) * taut
 
 
 @PROPERTY
@@ -183,17 +187,21 @@ def _expected_target(task, design, j: int, settings) -> tuple[float, float]:
 def test_pick_and_place_properties(task, j):
     design, settings = default_design(), PickAndPlaceSettings()
     j = min(j, len(task.slots))
-    s_a, target = _expected_target(task, design, j, settings)
+    s_a, taut, target = _expected_target(task, design, j, settings)
     chain = np.vstack([task.fixed_end_m, task.node_array])
     arcs = np.cumsum(np.linalg.norm(np.diff(chain, axis=0), axis=1))
     try:
         plan = plan_pick_and_place(task, design, USB6, j, settings)
     except PlanningError as exc:
-        assert "perceived cable ends" in str(exc) and arcs[-1] < target + 1e-6
+        assert "perceived cable ends" in str(exc) and arcs[-1] < s_a + taut + 1e-9
         return
-    assert plan.anchor_arc_m == pytest.approx(s_a, abs=1e-3) and plan.target_arc_m == pytest.approx(target, abs=1e-3)
+    # (1e-6: the polyline projection counts a zero-length segment, fixed end = N_1, as TOL.direction long)
+    assert plan.anchor_arc_m == pytest.approx(s_a, abs=1e-6) and plan.target_arc_m == pytest.approx(target, abs=1e-6)
     g = plan.node_index - 1
-    assert arcs[g] >= plan.target_arc_m and (g == 0 or arcs[g - 1] < plan.target_arc_m)  # the first node at or beyond
+    if arcs[g] >= plan.target_arc_m:  # the first node at or beyond the target ...
+        assert g == 0 or arcs[g - 1] < plan.target_arc_m
+    else:  # ... or the last node, still beyond the taut length
+        assert g == len(arcs) - 1 and arcs[g] >= plan.anchor_arc_m + plan.taut_length_m
     assert plan.node_arc_m > plan.anchor_arc_m  # on the free side
     w = plan.routing.waypoints
     assert np.all(np.diff(w.t_s) > 0)

@@ -21,7 +21,8 @@ path, A_j straight to the slot's entry E_j = S_j - (w_s / 2) O_j then along the 
 (length |E_j - A_j| + w_s / 2 + b), and the carry, A_j to P at the carry height; the larger is
 the taut length L. The grasp node is the **first node whose chain arc length is at least
 s_A + (1 + slack_fraction) L**: on the free side of slot j, with the slack it needs and no
-more. None (the cable is too short) is a :class:`PlanningError` naming the lengths.
+more. When the chain ends before that, the last node, if it still lies at least s_A + L along
+(less slack); a cable shorter than that is a :class:`PlanningError` naming the lengths.
 
 **Heights.** The flat pads' bottom edge lies h_g = R_i + t_tip below the TCP (as the nail tips
 do; :mod:`nailkit.planning.hand`). Pinch: TCP at table + h_g + ``pad_table_clearance_m``, so
@@ -132,10 +133,12 @@ def plan_pick_and_place(task, design, cable, slot_index: int, settings: PickAndP
     arcs = arc_lengths(chain(task))[1:]
     g = grasp_node(arcs, target)
     if g is None:
-        raise PlanningError(
-            f"slot {j}: the perceived cable ends {arcs[-1] - s_a:.3f} m along the chain past its anchor, but placing it "
-            f"needs {taut:.3f} m taut + {settings.slack_fraction:.0%} slack = {target - s_a:.3f} m"
-        )
+        if arcs[-1] < s_a + taut:
+            raise PlanningError(
+                f"slot {j}: the perceived cable ends {arcs[-1] - s_a:.3f} m along the chain past its anchor, "
+                f"shorter than the {taut:.3f} m it needs taut to be placed"
+            )
+        g = len(arcs) - 1
     hand = flat_pad_parameters(design, cable, arcs[g] - s_a, settings)
     node, direction = task.node_array[g], task.direction_array[g]
     yaw = line_yaw(direction)

@@ -248,7 +248,7 @@ class PickAndPlacePlan:
     target_arc_m: float
     """Chain arc length asked for at the grasp: anchor arc + (1 + slack_fraction) x taut length, m."""
     node_index: int
-    """Grasped node, 1-based: the first node at or beyond the target arc length."""
+    """Grasped node, 1-based: the first node at or beyond the target arc length (else the last node)."""
     node_arc_m: float
     """Chain arc length of the grasped node, m."""
     w_s_m: float
