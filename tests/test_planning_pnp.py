@@ -60,6 +60,16 @@ def test_grasp_node_and_placement_by_hand(design):
     assert names == [("grasp", "tight"), ("place", "tight"), ("release", "release")]
 
 
+def test_grasp_skips_nodes_where_the_pads_would_come_down_on_a_slot(design):
+    # R_c = R_s + R_g = hypot(40, 16) / 2 + hypot(16 / 2 + 6 + 7.5, 27 / 2) mm = 46.9 mm about a second slot at
+    # (-0.08, 0.02): N_12..N_14 (x = -0.08, -0.06, -0.04) lie inside it, N_15 (x = -0.02, 63 mm away) is clear.
+    task = task_from([slot(-0.15, 0.05), slot(-0.08, 0.02)], straight_task().node_array)
+    plan = plan_pick_and_place(task, design, USB6, 1)
+    assert plan.node_index == 15 and plan.grasp_clear
+    assert plan.hand.r_g_m == pytest.approx(math.hypot(0.0215, 0.0135), rel=1e-12)
+    assert plan_pick_and_place(straight_task(), design, USB6, 1).grasp_clear
+
+
 def test_the_grasped_point_ends_beyond_the_slot_on_its_axis_with_the_axis_yaw(design):
     for axis in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (math.cos(2.5), math.sin(2.5), 0.0)):
         task = straight_task(axis)
@@ -182,6 +192,12 @@ def _expected_target(task, design, j: int, settings) -> tuple[float, float, floa
     return s_a, taut, s_a + (1 + settings.slack_fraction) * taut
 
 
+def _clear(task, plan, n: int) -> bool:
+    """Node n (0-based) outside every slot's circle R_s + R_g."""
+    return all(np.hypot(*(task.node_array[n][:2] - np.array(s.centre_m[:2]))) >= 0.5 * np.hypot(s.length_m, s.width_m)
+               + plan.hand.r_g_m for s in task.slots)
+
+
 @PROPERTY
 @given(random_tasks(), st.integers(1, 3))
 def test_pick_and_place_properties(task, j):
@@ -198,8 +214,11 @@ def test_pick_and_place_properties(task, j):
     # (1e-6: the polyline projection counts a zero-length segment, fixed end = N_1, as TOL.direction long)
     assert plan.anchor_arc_m == pytest.approx(s_a, abs=1e-6) and plan.target_arc_m == pytest.approx(target, abs=1e-6)
     g = plan.node_index - 1
-    if arcs[g] >= plan.target_arc_m:  # the first node at or beyond the target ...
-        assert g == 0 or arcs[g - 1] < plan.target_arc_m
+    reached = [n for n in range(len(arcs)) if arcs[n] >= plan.target_arc_m]
+    clear = [n for n in reached if _clear(task, plan, n)]
+    assert plan.grasp_clear == _clear(task, plan, g)
+    if reached:  # the first clear node at or beyond the target, or the first such node when none is clear ...
+        assert g == (clear[0] if clear else reached[0])
     else:  # ... or the last node, still beyond the taut length
         assert g == len(arcs) - 1 and arcs[g] >= plan.anchor_arc_m + plan.taut_length_m
     assert plan.node_arc_m > plan.anchor_arc_m  # on the free side

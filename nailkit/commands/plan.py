@@ -72,7 +72,8 @@ def pick_and_place_text(plan) -> str:
         f"plan {plan.schema} (pick-and-place): design {plan.design} with flat pads, cable {plan.cable}, slot {plan.slot} of {plan.n_slots}",
         f"  grasp N{plan.node_index} at {m_to_mm(plan.node_arc_m - plan.anchor_arc_m):.0f} mm of cable past the anchor "
         f"(taut {m_to_mm(plan.taut_length_m):.0f} mm + {plan.settings.slack_fraction:.0%} slack; anchor "
-        f"{m_to_mm(plan.anchor_offset_m):.1f} mm off the chain)",
+        f"{m_to_mm(plan.anchor_offset_m):.1f} mm off the chain; "
+        f"{'clear of every slot' if plan.grasp_clear else 'INSIDE a slot collision circle'})",
         f"  place {m_to_mm(plan.beyond_m):.1f} mm beyond S{plan.slot} along its axis, cable centre at "
         f"{m_to_mm(plan.place_point_m[2] - plan.table_height_m):.1f} mm; carry TCP at {m_to_mm(plan.carry_height_m):.1f} mm",
         f"  strokes: open {hand.open_stroke_mm:.2f} mm, pinch {hand.tight_stroke_mm:.3f} mm ({hand.tight_force_n:.1f} N)",

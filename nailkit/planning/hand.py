@@ -179,13 +179,19 @@ class FlatPadParameters(_Figures):
     """D_c of the catalogue cable the strokes are sized for, mm."""
 
 
+def flat_open_footprint(design, cable_diameter_mm: float, settings) -> tuple[float, float]:
+    """(open stroke mm, R_g m) of the flat-pad jaws opened past the cable."""
+    opened = open_stroke_mm(design, cable_diameter_mm, settings.jaw_clearance_mm, pads="flat")
+    return opened, mm_to_m(footprint_radius_mm(design, opened))
+
+
 def flat_pad_parameters(design, cable, lifted_length_m: float, settings) -> FlatPadParameters:
     """The :class:`FlatPadParameters` of ``design``'s gripper with flat pads pinching ``cable``."""
-    opened = open_stroke_mm(design, cable.diameter_mm, settings.jaw_clearance_mm, pads="flat")
+    opened, r_g = flat_open_footprint(design, cable.diameter_mm, settings)
     tight, force = tight_stroke_mm(design, cable, lifted_length_m, settings)
     return FlatPadParameters(
         jaw_length_m=mm_to_m(jaw_length_mm(design)),
         pad_depth_m=nail_height_m(design),
-        r_g_m=mm_to_m(footprint_radius_mm(design, opened)),
+        r_g_m=r_g,
         open_stroke_mm=opened, tight_stroke_mm=tight, tight_force_n=force, cable_diameter_mm=cable.diameter_mm,
     )

@@ -21,8 +21,11 @@ path, A_j straight to the slot's entry E_j = S_j - (w_s / 2) O_j then along the 
 (length |E_j - A_j| + w_s / 2 + b), and the carry, A_j to P at the carry height; the larger is
 the taut length L. The grasp node is the **first node whose chain arc length is at least
 s_A + (1 + slack_fraction) L**: on the free side of slot j, with the slack it needs and no
-more. When the chain ends before that, the last node, if it still lies at least s_A + L along
-(less slack); a cable shorter than that is a :class:`PlanningError` naming the lengths.
+more, skipping nodes inside a slot's collision circle R_s + R_g (R_g of the open flat-pad jaws;
+the pads would come down on that slot) while a clear one follows. When the chain ends before
+the target, the last node, if it still lies at least s_A + L along (less slack); a cable
+shorter than that is a :class:`PlanningError` naming the lengths. The plan records whether
+the grasp node is clear of every circle.
 
 **Heights.** The flat pads' bottom edge lies h_g = R_i + t_tip below the TCP (as the nail tips
 do; :mod:`nailkit.planning.hand`). Pinch: TCP at table + h_g + ``pad_table_clearance_m``, so
@@ -54,9 +57,10 @@ import numpy as np
 
 from nailkit.errors import DesignError, PlanningError
 from nailkit.planning.frames import line_yaw
-from nailkit.planning.hand import flat_pad_parameters, jaw_length_mm, nail_height_m
+from nailkit.planning.hand import flat_open_footprint, flat_pad_parameters, jaw_length_mm, nail_height_m
 from nailkit.planning.inputs import check_cable_fits, check_task
 from nailkit.planning.plan import PickAndPlacePlan, Sequence
+from nailkit.planning.preprocess import planar_distances, slot_radius_m
 from nailkit.planning.primitives import Grasp, Place, Release, timed_waypoints
 from nailkit.planning.settings import PickAndPlaceSettings
 from nailkit.planning.single_grasp import table_axes, table_height_m
@@ -79,10 +83,14 @@ def anchor(task, slot_index: int) -> tuple[np.ndarray, float, float]:
     return point, float(arc[0]), float(distance[0])
 
 
-def grasp_node(node_arcs, target_arc_m: float) -> int | None:
-    """0-based index of the first node whose arc length reaches ``target_arc_m``, or None."""
+def grasp_node(node_arcs, target_arc_m: float, clear) -> int | None:
+    """0-based index of the first node whose arc length reaches ``target_arc_m``, the first ``clear`` one
+    if any is; None when no node reaches it."""
     reached = np.flatnonzero(np.asarray(node_arcs) >= target_arc_m)
-    return int(reached[0]) if reached.size else None
+    if reached.size == 0:
+        return None
+    free = reached[np.asarray(clear, dtype=bool)[reached]]
+    return int(free[0] if free.size else reached[0])
 
 
 def place_yaw(grasp_yaw: float, grasp_direction, axis) -> float:
@@ -131,7 +139,10 @@ def plan_pick_and_place(task, design, cable, slot_index: int, settings: PickAndP
     taut = max(laid, carried)
     target = s_a + (1 + settings.slack_fraction) * taut
     arcs = arc_lengths(chain(task))[1:]
-    g = grasp_node(arcs, target)
+    _, r_g = flat_open_footprint(design, cable.diameter_mm, settings)
+    radii = np.array([slot_radius_m(s.length_m, s.width_m) + r_g for s in task.slots])
+    clear = np.all(planar_distances(task.node_array, task.slot_centres) >= radii[None, :], axis=1)
+    g = grasp_node(arcs, target, clear)
     if g is None:
         if arcs[-1] < s_a + taut:
             raise PlanningError(
@@ -153,7 +164,7 @@ def plan_pick_and_place(task, design, cable, slot_index: int, settings: PickAndP
     return PickAndPlacePlan(
         design=design.name, cable=cable.name, settings=settings, hand=hand, slot=j, n_slots=len(task.slots),
         anchor_m=tuple(a.tolist()), anchor_arc_m=s_a, anchor_offset_m=offset, taut_length_m=taut, target_arc_m=target,
-        node_index=g + 1, node_arc_m=float(arcs[g]), w_s_m=slot.length_m, h_s_m=slot.height_m, beyond_m=beyond,
+        node_index=g + 1, node_arc_m=float(arcs[g]), grasp_clear=bool(clear[g]), w_s_m=slot.length_m, h_s_m=slot.height_m, beyond_m=beyond,
         place_point_m=tuple(place_point.tolist()), place_yaw_rad=primitives[1].yaw_rad, hold_depth_m=hold,
         carry_height_m=carry_z, place_height_m=place_z, table_height_m=table_z,
         routing=Sequence(tuple(primitives), timed_waypoints(primitives, settings)),

@@ -251,6 +251,8 @@ class PickAndPlacePlan:
     """Grasped node, 1-based: the first node at or beyond the target arc length (else the last node)."""
     node_arc_m: float
     """Chain arc length of the grasped node, m."""
+    grasp_clear: bool
+    """True when the grasped node lies outside every slot's collision circle R_s + R_g (open flat-pad jaws)."""
     w_s_m: float
     """Slot j's extent along its axis (the paper's slot width w_s), m."""
     h_s_m: float
@@ -284,7 +286,8 @@ class PickAndPlacePlan:
             "next": "route",
             "slot": self.slot,
             "n_slots": self.n_slots,
-            "grasp": {"node_index": self.node_index, "node_arc_m": self.node_arc_m, "anchor_m": list(self.anchor_m),
+            "grasp": {"node_index": self.node_index, "node_arc_m": self.node_arc_m, "clear": self.grasp_clear,
+                      "anchor_m": list(self.anchor_m),
                       "anchor_arc_m": self.anchor_arc_m, "anchor_offset_m": self.anchor_offset_m,
                       "taut_length_m": self.taut_length_m, "target_arc_m": self.target_arc_m},
             "place": {"point_m": list(self.place_point_m), "beyond_m": self.beyond_m, "yaw_rad": self.place_yaw_rad,
@@ -311,7 +314,7 @@ class PickAndPlacePlan:
                 anchor_m=tuple(grasp["anchor_m"]), anchor_arc_m=float(grasp["anchor_arc_m"]),
                 anchor_offset_m=float(grasp["anchor_offset_m"]), taut_length_m=float(grasp["taut_length_m"]),
                 target_arc_m=float(grasp["target_arc_m"]), node_index=int(grasp["node_index"]),
-                node_arc_m=float(grasp["node_arc_m"]), w_s_m=float(offsets["w_s_m"]), h_s_m=float(offsets["h_s_m"]),
+                node_arc_m=float(grasp["node_arc_m"]), grasp_clear=bool(grasp["clear"]), w_s_m=float(offsets["w_s_m"]), h_s_m=float(offsets["h_s_m"]),
                 beyond_m=float(place["beyond_m"]), place_point_m=tuple(place["point_m"]),
                 place_yaw_rad=float(place["yaw_rad"]), hold_depth_m=float(place["hold_depth_m"]),
                 carry_height_m=float(place["carry_height_m"]), place_height_m=float(place["place_height_m"]),

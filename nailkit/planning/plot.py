@@ -13,6 +13,7 @@ import numpy as np
 
 from nailkit.planning.pick_and_place import chain
 from nailkit.planning.plan import PICK_AND_PLACE
+from nailkit.planning.preprocess import slot_radius_m
 from nailkit.polyline import arc_lengths
 from nailkit.units import m_to_mm
 
@@ -114,6 +115,8 @@ def pick_and_place_figure(plan, task):
     fig = Figure(figsize=(11.0, 8.5), dpi=110, layout="constrained")
     top, side = fig.subplots(2, 1, height_ratios=(3, 1.3))
     _draw_task(top, task)
+    for j, slot in enumerate(task.slots, start=1):  # the circles the grasp node keeps out of
+        top.add_patch(_circle(m_to_mm(slot.centre_m[:2]), m_to_mm(slot_radius_m(slot.length_m, slot.width_m) + plan.hand.r_g_m), j == 1))
     nodes = m_to_mm(task.node_array)
     top.scatter(nodes[:, 0], nodes[:, 1], s=14, color="0.6", zorder=3, label="node")
     node = plan.node_index - 1
@@ -140,7 +143,8 @@ def pick_and_place_figure(plan, task):
     top.plot(*m_to_mm(jaws).T, "-", color="tab:orange", lw=1.0, label="open jaws at the release")
     _draw_paths(top, plan.routing, "-", set())
     top.set_title(f"pick-and-place plan: {plan.design} (flat pads), {plan.cable}; slot {plan.slot} of {plan.n_slots}: "
-                  f"grasp N{plan.node_index}, place {m_to_mm(plan.beyond_m):.1f} mm beyond S{plan.slot}", fontsize=10)
+                  f"grasp N{plan.node_index}{'' if plan.grasp_clear else ' (inside a circle)'}, "
+                  f"place {m_to_mm(plan.beyond_m):.1f} mm beyond S{plan.slot}", fontsize=10)
     _finish_top_view(top)
     w = plan.routing.waypoints
     t, z = np.array(w.t_s), m_to_mm(w.positions()[:, 2])
