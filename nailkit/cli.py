@@ -26,7 +26,7 @@ COMMANDS: dict[str, str] = {
     "validate-force": "compare simulated contact forces with the model over the slack window",
     "pickup": "simulate picking a cable off the table with nails or flat pads",
     "perceive": "render a seeded routing scene and estimate slots and cable from RGB-D",
-    "plan": "single-grasp routing plan of a perceived task: grasp vote, primitives, JSON, URScript",
+    "plan": "routing plan of a perceived task (single-grasp, or the pick-and-place baseline one slot at a time): JSON, URScript, plot",
 }
 
 

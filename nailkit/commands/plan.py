@@ -10,11 +10,12 @@ from nailkit.units import m_to_mm, mm_to_m
 
 
 def add_arguments(parser) -> None:
+    from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP
     from nailkit.planning.settings import PlannerSettings
 
     parser.add_argument("--task", required=True, metavar="TASK.json",
                         help="a 'nailkit perceive --json' output (its estimate is used) or an object with the estimate keys")
-    parser.add_argument("--strategy", choices=("single-grasp", "pick-and-place"), default="single-grasp",
+    parser.add_argument("--strategy", choices=(SINGLE_GRASP, PICK_AND_PLACE), default=SINGLE_GRASP,
                         help="single-grasp (the nails, every slot) or pick-and-place (the flat-pad baseline, one slot; default single-grasp)")
     parser.add_argument("--slot", type=int, metavar="J",
                         help="pick-and-place: the slot to place, 1-based, in routing order (default 1)")
@@ -86,8 +87,9 @@ def make_plan(args, task, design, cable):
     from dataclasses import replace
 
     from nailkit.errors import DesignError
+    from nailkit.planning.plan import PICK_AND_PLACE
 
-    if args.strategy == "pick-and-place":
+    if args.strategy == PICK_AND_PLACE:
         from nailkit.planning.pick_and_place import plan_pick_and_place
         from nailkit.planning.settings import PickAndPlaceSettings
 
@@ -110,6 +112,7 @@ def run(args) -> int:
     from nailkit.cables import load_cable
     from nailkit.files import atomic_write, check_folder
     from nailkit.geometry.design import default_design, load_design
+    from nailkit.planning.plan import PickAndPlacePlan
 
     plot = check_folder(args.plot) if args.plot else None
     if plot is not None and plot.suffix.lower() != ".png":
@@ -133,7 +136,7 @@ def run(args) -> int:
     if args.json:
         print(plan.to_json())
     else:
-        print(pick_and_place_text(plan) if args.strategy == "pick-and-place" else summary_text(plan))
+        print(pick_and_place_text(plan) if isinstance(plan, PickAndPlacePlan) else summary_text(plan))
         for flag, path in (("urscript", script), ("plot", plot)):
             if path is not None:
                 print(f"  {flag}: {path}")

@@ -18,7 +18,7 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from nailkit.errors import InputFileError
+from nailkit.errors import DesignError, InputFileError
 
 Vec3 = tuple[float, float, float]
 TRAVEL, APPROACH, INSERT = "travel", "approach", "insert"
@@ -79,7 +79,7 @@ class Grasp(_Primitive):
 
     def __post_init__(self) -> None:
         if self.mode not in ("slack", "tight"):
-            raise InputFileError(f"grasp: mode {self.mode!r} must be 'slack' or 'tight'")
+            raise DesignError("grasp.mode", self.mode, "must be 'slack' or 'tight'")
 
     def targets(self, start):
         grasp = np.asarray(self.position_m, dtype=float)

@@ -94,7 +94,7 @@ class PickAndPlaceSettings(PlannerSettings):
     carry_clearance_m: float = 0.03
     """Height of the pads' bottom edge above the highest slot wall top while carrying, m."""
     slack_fraction: float = 0.05
-    """Cable allowed beyond the taut length from the anchor to the grasped point, as a fraction of it."""
+    """Cable allowed beyond the taut length from the anchor to the grasped point, as a fraction of it, in (0, 1)."""
 
     def validate(self) -> "PickAndPlaceSettings":
         super().validate()
