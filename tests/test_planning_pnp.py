@@ -229,8 +229,13 @@ def test_pick_and_place_properties(task, j):
     # The open jaws at the release lie wholly beyond slot j's end face, delta clear of it.
     slot_j = task.slots[j - 1]
     axis = np.array(slot_j.axis[:2]) / np.linalg.norm(slot_j.axis[:2])
-    along = np.dot(np.subtract(plan.place_point_m[:2], slot_j.centre_m[:2]), axis)
-    assert along - plan.hand.jaw_length_m / 2 - slot_j.length_m / 2 == pytest.approx(settings.delta_m, abs=1e-12)
+    offset = np.subtract(plan.place_point_m[:2], slot_j.centre_m[:2])
+    assert abs(axis[0] * offset[1] - axis[1] * offset[0]) < 1e-12  # on the slot axis
+    assert np.dot(offset, axis) - plan.hand.jaw_length_m / 2 - slot_j.length_m / 2 == pytest.approx(settings.delta_m, abs=1e-12)
+    grasp, place, _ = plan.routing.primitives
+    v, turn = task.direction_array[g][:2], place.yaw_rad - grasp.yaw_rad  # the wrist turn takes V onto +O_j
+    np.testing.assert_allclose(np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]]) @ v
+                               / np.linalg.norm(v), axis, atol=1e-9)
     assert PickAndPlacePlan.from_json(plan.to_json()) == plan
 
 
