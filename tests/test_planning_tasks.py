@@ -10,10 +10,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, given, reject, settings
 from hypothesis import strategies as st
 
 from nailkit.cables import load_cable
+from nailkit.errors import PlanningError
 from nailkit.geometry.design import default_design
 from nailkit.perception.task_config import SlotEstimate, TaskConfig, orient_along_route
 from nailkit.planning.plan import Plan
@@ -73,8 +74,17 @@ def random_tasks(draw) -> TaskConfig:
 PROPERTY = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
+UNPLANNABLE = ("every node lies inside a collision circle", "no grasp candidate")
+"""The reasons a random scene may have no plan; any other PlanningError fails the property."""
+
+
 def _plan(task):
-    return plan_single_grasp(task, default_design(), load_cable("usb-6mm"))
+    try:
+        return plan_single_grasp(task, default_design(), load_cable("usb-6mm"))
+    except PlanningError as exc:
+        if not any(reason in str(exc) for reason in UNPLANNABLE):
+            raise
+        reject()
 
 
 @PROPERTY
