@@ -13,6 +13,9 @@ from nailkit.checks import require_positive
 from nailkit.errors import DesignError
 
 RIGIDITY_CLASSES = ("low", "medium", "high")
+CONSTRUCTIONS = ("solid", "hollow", "braided")
+"""How a cable resists squeezing (:mod:`nailkit.model.tight` has one squeeze model per construction)."""
+DEFAULT_CONSTRUCTION = "solid"
 PAPER_KEYS = ("paper_success", "paper_trials", "paper_failures_a", "paper_failures_b")
 """Catalogue fields of the paper's real-robot result (Table I), all or none per cable."""
 
@@ -63,6 +66,12 @@ class CableType:
     """Render colour."""
     paper: PaperResult | None = None
     """The paper's real-robot result for this cable, if it has one (reference only)."""
+    construction: str = DEFAULT_CONSTRUCTION
+    """One of :data:`CONSTRUCTIONS`: solid (jacketed conductors), hollow (a hose), braided (a rope)."""
+    bore_mm: float | None = None
+    """Inner diameter of a hollow cable, mm (required for "hollow", else unused)."""
+    packing_fraction: float | None = None
+    """Fibre volume fraction of a braided rope, in (0, 1) (required for "braided", else unused)."""
 
     @property
     def radius_mm(self) -> float:
@@ -77,6 +86,12 @@ class CableType:
             raise DesignError(f"cable {self.name}.rigidity", self.rigidity, f"must be one of {RIGIDITY_CLASSES}")
         if self.paper is not None:
             self.paper.validate(self.name)
+        if self.construction not in CONSTRUCTIONS:
+            raise DesignError(f"cable {self.name}.construction", self.construction, f"must be one of {CONSTRUCTIONS}")
+        if self.construction == "hollow" and not (self.bore_mm is not None and 0 < self.bore_mm < self.diameter_mm):
+            raise DesignError(f"cable {self.name}.bore_mm", self.bore_mm, f"a hollow cable needs 0 < bore_mm < diameter_mm = {self.diameter_mm:g}")
+        if self.construction == "braided" and not (self.packing_fraction is not None and 0 < self.packing_fraction < 1):
+            raise DesignError(f"cable {self.name}.packing_fraction", self.packing_fraction, "a braided cable needs a packing fraction in (0, 1)")
         return self
 
 
@@ -97,6 +112,8 @@ def _cable_from_row(name: str, row: dict) -> CableType:
         rigidity=str(row.get("rigidity", "medium")),
         rgba=tuple(float(c) for c in row.get("rgba", (0.9, 0.3, 0.1, 1.0))),
         paper=_paper_from_row(name, row),
+        **{key: (str(row[key]) if key == "construction" else float(row[key]))
+           for key in ("construction", "bore_mm", "packing_fraction") if key in row},
     ).validate()
 
 

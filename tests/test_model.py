@@ -43,7 +43,8 @@ def test_grasp_state_reproduces_the_golden_cases(case):
     weight = cable_weight_n(linear_density_g_per_m=case["linear_density_g_per_m"], lifted_length_mm=case["lifted_length_mm"])
     tight = None
     if case["mode"] == "tight":
-        tight = TightModel(case["youngs_modulus_mpa"], case["poisson"], case["gripped_length_mm"], case["force_max_n"])
+        tight = TightModel(case["youngs_modulus_mpa"], case["poisson"], case["gripped_length_mm"], case["force_max_n"],
+                           case["construction"], case.get("bore_mm"), case.get("packing_fraction"))
     state = grasp_state(case["stroke_mm"], case["inner_radius_mm"], case["cable_diameter_mm"], weight_n=weight, mu=case["mu"], tight=tight)
     record = state.record()
     assert record["mode"] == case["mode"]

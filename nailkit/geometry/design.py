@@ -124,10 +124,18 @@ class GripperProfile:
     """Pad fastening (hole pattern, screw)."""
     notes: str = ""
     """Free text, e.g. where the figures come from."""
+    stroke_resolution_mm: float | None = None
+    """Smallest commanded change of the opening (one position step), mm; None: not known.
+    The TOML gives it as ``stroke_resolution_mm`` or as ``position_counts`` over ``stroke_mm``."""
 
     def validate(self) -> None:
         for attr in ("stroke_mm", "force_max_n", "pad_width_mm", "pad_height_mm", "pad_thickness_mm"):
             require_positive(f"gripper.{attr}", getattr(self, attr))
+        if self.stroke_resolution_mm is not None:
+            require_positive("gripper.stroke_resolution_mm", self.stroke_resolution_mm)
+            if self.stroke_resolution_mm >= self.stroke_mm:
+                raise DesignError("gripper.stroke_resolution_mm", self.stroke_resolution_mm,
+                                  f"must be below the stroke {self.stroke_mm:g}")
         if not 0 <= self.force_min_n <= self.force_max_n:
             raise DesignError("gripper.force_min_n", self.force_min_n, f"must lie in [0, force_max_n={self.force_max_n}]")
         self.fastening.validate("gripper.fastening")
@@ -275,11 +283,25 @@ def _gripper_from_dict(name: str, data: dict[str, Any]) -> GripperProfile:
                 nominal=bool(fast.get("nominal", True)),
             ),
             notes=data.get("notes", ""),
+            stroke_resolution_mm=_stroke_resolution(name, data),
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise InputFileError(f"gripper profile {name!r}: missing or malformed field {exc}") from None
     gripper.validate()
     return gripper
+
+
+def _stroke_resolution(name: str, data: dict[str, Any]) -> float | None:
+    """One position step in mm: ``stroke_resolution_mm``, or ``stroke_mm / (position_counts - 1)``."""
+    if "stroke_resolution_mm" in data and "position_counts" in data:
+        raise InputFileError(f"gripper profile {name!r}: give stroke_resolution_mm or position_counts, not both")
+    if "position_counts" in data:
+        counts = data["position_counts"]
+        if not isinstance(counts, int) or isinstance(counts, bool) or counts < 2:
+            raise DesignError("gripper.position_counts", counts, "must be an integer >= 2")
+        return float(data["stroke_mm"]) / (counts - 1)
+    value = data.get("stroke_resolution_mm")
+    return None if value is None else float(value)
 
 
 def material_catalogue() -> dict[str, Material]:

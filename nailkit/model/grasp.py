@@ -100,6 +100,8 @@ class GraspState:
     """Least squeeze per side of a flat parallel gripper, N (Eq. 8)."""
     tight_capped: np.ndarray
     """True where the tight squeeze force is the gripper's limit, not the cable model."""
+    tight_valid: np.ndarray
+    """True where the tight squeeze estimate lies inside its model's validity range."""
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -199,6 +201,7 @@ class GraspState:
             "jaw_force_N": num(self.jaw_force_n),
             "diverged": bool(np.broadcast_to(self.diverged, self.shape)[index]),
             "tight_force_capped": bool(np.broadcast_to(self.tight_capped, self.shape)[index]),
+            "tight_force_within_validity": bool(np.broadcast_to(self.tight_valid, self.shape)[index]),
         }
 
 
@@ -239,16 +242,15 @@ def grasp_state(
     sin_theta, mode_code = np.broadcast_to(sin_theta, shape), np.broadcast_to(mode_code, shape)
     with np.errstate(divide="ignore"):
         n_c = np.broadcast_to((0.5 * weight) / sin_theta, shape)
-    capped = np.broadcast_to(False, shape)
+    capped = valid = np.broadcast_to(False, shape)
     if tight is not None:
         tight_mask = mode_code == TIGHT
         if tight_mask.any():
-            capped = np.zeros(shape, dtype=bool)
-            force, capped[tight_mask] = tight.squeeze_force_n(
-                np.broadcast_to(d, shape)[tight_mask], np.broadcast_to(d_c, shape)[tight_mask]
-            )
+            capped, valid = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool)
+            squeeze = tight.squeeze(np.broadcast_to(d, shape)[tight_mask], np.broadcast_to(d_c, shape)[tight_mask])
+            capped[tight_mask], valid[tight_mask] = squeeze.capped, squeeze.within_validity
             n_c = np.array(n_c)
-            n_c[tight_mask] = force
+            n_c[tight_mask] = squeeze.force_n
     n_p = np.broadcast_to((0.5 * weight) / mu, shape)
     return GraspState(
         stroke_mm=d,
@@ -261,4 +263,5 @@ def grasp_state(
         n_c_n=n_c,
         n_p_n=n_p,
         tight_capped=capped,
+        tight_valid=valid,
     )
