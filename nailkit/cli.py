@@ -22,6 +22,7 @@ COMMANDS: dict[str, str] = {
     "check": "report printability of a mesh (STL/3MF)",
     "force": "contact force, angle and grasp mode at one stroke (analytic model)",
     "sweep": "sweep inner radius x cable diameter x stroke; CSV, figures, recommendation",
+    "recommend": "the smallest nail with a robust slack window for a gripper and cable set; design, files, figure",
     "export-mjcf": "write the MuJoCo force-validation fixture of a design",
     "validate-force": "compare simulated contact forces with the model over the slack window",
     "pickup": "simulate picking a cable off the table with nails or flat pads",

@@ -36,13 +36,13 @@ def _one_line_error(result: subprocess.CompletedProcess, fragment: str) -> str:
         (None, "file not found"),
         ("[nail\n", "malformed TOML"),
         (DEFAULT_TOML.replace('gripper = "robotiq-2f140"', 'gripper = "robotiq-3f"'), "unknown gripper 'robotiq-3f'"),
-        (DEFAULT_TOML.replace("outer_radius_mm = 30.0", "outer_radius_mm = 10.0"), "outer_radius_mm = 10.0"),
-        (DEFAULT_TOML.replace("tip_thickness_mm = 1.6", "tip_thickness_mm = 0.5"), "two nozzle widths"),
+        (DEFAULT_TOML.replace("outer_radius_mm = 20.7", "outer_radius_mm = 10.0"), "outer_radius_mm = 10.0"),
+        (DEFAULT_TOML.replace("tip_thickness_mm = 1.2", "tip_thickness_mm = 0.5"), "two nozzle widths"),
         (DEFAULT_TOML.replace("[nail]\n", "[nails]\n"), "missing or malformed field 'nail'"),
         (DEFAULT_TOML.replace("diameter_range_mm = [4.0, 24.0]", "diameter_range_mm = 4"), "cable_diameter_range_mm = 4: needs"),
         (DEFAULT_TOML.replace("printer_volume_mm = [220.0, 220.0, 250.0]", "printer_volume_mm = 5"), "printer_volume_mm = 5: needs"),
         (DEFAULT_TOML.replace("[nail]\n", "nail = 5\n[nails]\n"), "[nail] must be a table, got 5"),
-        (DEFAULT_TOML.replace("inner_radius_mm = 13.0", 'inner_radius_mm = "13"'), "inner_radius_mm = '13': must be a finite number"),
+        (DEFAULT_TOML.replace("inner_radius_mm = 14.5", 'inner_radius_mm = "13"'), "inner_radius_mm = '13': must be a finite number"),
     ],
 )
 def test_bad_design_files_give_one_line_and_write_nothing(tmp_path, toml, fragment):

@@ -11,7 +11,6 @@ undefined, or not computable from what was given, are null in ``--json`` and the
 from __future__ import annotations
 
 import json
-import math
 
 from nailkit.model.force import DEFAULT_LIFTED_LENGTH_MM
 from nailkit.model.grasp import DEFAULT_MU

@@ -4,7 +4,9 @@
 2. ``slack_window``    slack-window width over (R_i, D_c) within the gripper's stroke range;
 3. ``best_ratio``      least N_c / N_p in that window, one panel per mu;
 4. ``crossover``       crossover stroke d* over (R_i, D_c), one panel per mu;
-5. ``strength``        nail thickness and envelope safety factor vs R_o and t_tip.
+5. ``strength``        nail thickness and envelope safety factor vs R_o and t_tip;
+
+and for ``nailkit recommend`` the robust margin against nail height (:func:`plot_recommendation`).
 
 matplotlib is imported inside the functions so importing this module stays cheap.
 """
@@ -169,4 +171,92 @@ def plot_strength(strength, *, title: str, min_safety_factor: float, design_poin
     depth_ax.legend(fontsize=8)
     sf_ax.legend(fontsize=8)
     fig.suptitle(title, fontsize=10)
+    return save(fig, stem)
+
+
+@dataclass(frozen=True)
+class NailMark:
+    """A nail to mark on the recommendation figure (mm)."""
+
+    label: str
+    inner_radius_mm: float
+    tip_thickness_mm: float
+    worst_half_window_steps: float
+    """Its robust margin for the cable set, position steps."""
+
+
+def plot_recommendation(rec, *, marks: list[NailMark], strength, stem: Path) -> list[Path]:
+    """Robust margin vs nail height (the Pareto view), per-cable margins vs R_i, strength vs R_o and t_tip.
+
+    ``rec`` is a :class:`~nailkit.model.recommend.Recommendation`; ``strength`` the
+    :class:`~nailkit.model.sweep.StrengthMap` at the recommended R_i (or None).
+    """
+    settings, need = rec.settings, rec.settings.stroke_steps
+    fig = _figure(15.0, 5.0)
+    pareto, per_cable, sf_ax = (fig.add_subplot(1, 3, k) for k in (1, 2, 3))
+    heights = np.array([c.nail_height_mm for c in rec.candidates])
+    margins = np.array([c.worst_half_window_steps for c in rec.candidates])
+    groups = {
+        "serves every cable": [c.meets_all for c in rec.candidates],
+        "a robust window too narrow": [not all(f.window_ok for f in c.fits) for c in rec.candidates],
+        "approach clearance too small": [not all(f.approach_ok for f in c.fits) for c in rec.candidates],
+        "too weak": [not c.strength_ok for c in rec.candidates],
+    }
+    for (label, mask), colour, marker in zip(groups.items(), ("tab:green", "tab:orange", "tab:red", "0.5"), "o^sx"):
+        mask = np.asarray(mask, bool)
+        if mask.any():
+            pareto.scatter(heights[mask], np.maximum(margins[mask], 0.05), s=14, color=colour, marker=marker, label=label, zorder=2)
+    pareto.plot(heights, np.maximum(margins, 0.05), color="0.7", lw=0.8, zorder=1)
+    pareto.axhline(need, color="k", ls="--", lw=1.0, label=f"required: +-{need:g} step")
+    best = rec.best
+    if best is not None:
+        pareto.scatter([best.nail_height_mm], [best.worst_half_window_steps], s=160, marker="*", color="tab:blue", zorder=3,
+                       label=("recommended" if rec.choice is not None else "best compromise") + f" R_i {best.inner_radius_mm:g}")
+    for k, mark in enumerate(marks):
+        pareto.scatter([mark.inner_radius_mm + mark.tip_thickness_mm], [max(mark.worst_half_window_steps, 0.05)], s=70,
+                       marker="D", facecolor="none", edgecolor=f"C{(k + 4) % 10}", lw=1.5, zorder=3,
+                       label=f"{mark.label} (R_i {mark.inner_radius_mm:g})")
+    pareto.set_yscale("log")
+    pareto.set_xlabel("nail height h_g = R_i + t_tip (mm)")
+    pareto.set_ylabel("robust margin: worst cable's half-window (position steps)")
+    pareto.set_title("smaller nail (left) vs robust set point (up); the first green point is the pick", fontsize=9)
+    pareto.grid(True, which="both", alpha=0.25)
+    pareto.legend(fontsize=7, loc="lower right")
+
+    radii = np.array([c.inner_radius_mm for c in rec.candidates])
+    by_diameter: dict[float, list[str]] = {}
+    for cable in rec.cables:
+        by_diameter.setdefault(cable.diameter_mm, []).append(cable.name)
+    for k, (diameter, names) in enumerate(sorted(by_diameter.items())):
+        index = [c.name for c in rec.cables].index(names[0])
+        values = np.array([c.fits[index].half_window_steps for c in rec.candidates])
+        per_cable.plot(radii, np.where(values > 0, values, np.nan), color=f"C{k % 10}", lw=1.4,
+                       label=f"{diameter:g} mm: " + ", ".join(names))
+    per_cable.axhline(need, color="k", ls="--", lw=1.0)
+    limit = float(np.min(rec.approach_radius_mm))
+    per_cable.axvspan(limit, max(radii.max(), limit) + 1, color="tab:red", alpha=0.12,
+                      label=f"approach clearance fails (R_i > {limit:.1f})")
+    if best is not None:
+        per_cable.axvline(best.inner_radius_mm, color="tab:blue", lw=1.0)
+    per_cable.set_yscale("log")
+    per_cable.set_xlabel("inner radius R_i (mm)")
+    per_cable.set_ylabel("half-window (position steps)")
+    per_cable.set_title(f"per cable: band sin(theta) >= {settings.mu + settings.sin_margin:g}, theta <= "
+                        f"{settings.max_contact_angle_deg:g} deg, D +-{100 * settings.diameter_tolerance:g} %", fontsize=9)
+    per_cable.grid(True, which="both", alpha=0.25)
+    per_cable.legend(fontsize=7, loc="lower right")
+
+    if strength is not None and best is not None:
+        for j, tip in enumerate(strength.tip_thicknesses_mm):
+            sf_ax.plot(strength.outer_radii_mm, strength.safety_factor[:, j], color=f"C{j % 10}", label=f"t_tip = {tip:g} mm")
+        sf_ax.axhline(settings.min_safety_factor, color="k", ls="--", lw=1.0, label=f"minimum {settings.min_safety_factor:g}")
+        sf_ax.scatter([best.outer_radius_mm], [best.safety_factor], s=120, marker="*", color="tab:blue", zorder=3)
+        sf_ax.set_yscale("log")
+        sf_ax.set_title(f"strength at R_i = {best.inner_radius_mm:g} mm: R_o and t_tip only matter here", fontsize=9)
+        sf_ax.legend(fontsize=7)
+    sf_ax.set_xlabel("outer radius R_o (mm)")
+    sf_ax.set_ylabel("envelope safety factor")
+    sf_ax.grid(True, which="both", alpha=0.25)
+    fig.suptitle(f"{rec.gripper.display_name}: usable stroke {rec.max_stroke_mm:g} mm, position step {rec.step_mm:.3g} mm, "
+                 f"{len(rec.cables)} cables", fontsize=10)
     return save(fig, stem)

@@ -118,6 +118,9 @@ class PickupSettings:
     facet_angle_deg: float | None = 1.0
     """Nail collision facet angle, deg (None: the design's). 1 deg keeps the contact-angle error
     within 0.5 deg and runs the flex pickup ~2.5x faster than 0.4 deg."""
+    clamp_first_end: bool = False
+    """Flex cable only: pin its first end (y < 0) to the world, as the routing world's clamp does,
+    so the gripper lifts the middle of a cable held at one end."""
 
     def validate(self) -> "PickupSettings":
         if self.cable_model not in CABLE_MODELS:
@@ -136,6 +139,8 @@ class PickupSettings:
         if self.max_closing_speed_mm_s is not None:
             require_positive("max_closing_speed_mm_s", self.max_closing_speed_mm_s)
         check_cable_size(self.cable_length_mm, self.flex_segment_mm if self.cable_model == "flex" else None)
+        if self.clamp_first_end and self.cable_model != "flex":
+            raise DesignError("clamp_first_end", True, 'needs cable_model = "flex" (a rigid cable has no end to pin)')
         return self
 
     @property
@@ -243,7 +248,8 @@ def _build_scene(design: NailDesign, cable: CableType, pads: str, settings: Pick
     z_cable = mm_to_m(cable.radius_mm + 0.05)
     if flex:
         points = straight_cable_points_m(length, mm_to_m(settings.flex_segment_mm), z_m=z_cable)
-        add_flex_cable(spec, cable, points, contact=contact, flex=FlexSettings(damping_s=settings.flex_damping_s))
+        add_flex_cable(spec, cable, points, pin_first_end=settings.clamp_first_end, contact=contact,
+                       flex=FlexSettings(damping_s=settings.flex_damping_s))
     else:
         add_rigid_cable(spec, cable, length, pos_m=(0.0, 0.0, z_cable), axis="y", contact=contact, shape="capsule")
     o_height_mm = Profile.from_design(design).height_mm + settings.approach_mm
