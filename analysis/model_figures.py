@@ -30,13 +30,15 @@ def main() -> None:
         cables = design_cables(design, catalogue)
         start = time.perf_counter()
         result = run_sweep(SweepConfig(design=design, cables=cables), Path(args.out) / name)
-        best = result.recommendations[0] if result.recommendations else None
+        rec = result.recommendation
+        best = rec.best if rec is not None else None
         print(f"{name}: {len(cables)} cables ({', '.join(c.name for c in cables)}), "
               f"{len(result.paths)} files in {time.perf_counter() - start:.1f} s")
-        print(f"  design R_i = {design.inner_radius_mm:g} mm: worst-case margin {result.design_margin_mm:.3g} mm")
+        print(f"  design R_i = {design.inner_radius_mm:g} mm: worst robust half-window {result.design_margin_steps:.3g} steps")
         if best is not None:
-            print(f"  recommended R_i = {best.inner_radius_mm:g} mm: worst-case margin {best.worst_margin_mm:.3g} mm "
-                  f"({best.limited_by}, {best.limiting_cable_mm:g} mm cable), safety factor {best.safety_factor:.3g}")
+            print(f"  {'recommended' if rec.choice else 'best compromise'} R_i = {best.inner_radius_mm:g} mm, "
+                  f"R_o = {best.outer_radius_mm:g} mm, t_tip = {best.tip_thickness_mm:g} mm: worst robust half-window "
+                  f"{best.worst_half_window_steps:.3g} steps, safety factor {best.safety_factor:.3g}")
 
 
 if __name__ == "__main__":

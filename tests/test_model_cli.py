@@ -130,13 +130,13 @@ SMALL_SWEEP = ["--inner-radius", "10:40:10", "--cable-diameter", "4,20", "--stro
 def test_sweep_cli_text_and_json(tmp_path, capsys):
     assert main(["sweep", *SMALL_SWEEP, "--out", str(tmp_path / "a")]) == 0
     out = capsys.readouterr().out
-    assert "recommendation 1: R_i = 30 mm" in out and "worst-case margin" in out
+    assert "recommended (robotiq-2f140-recommended): R_i 14 mm" in out and "worst robust half-window" in out
     assert (tmp_path / "a" / "fig1_force_curves.png").is_file()
     assert main(["sweep", *SMALL_SWEEP, "--out", str(tmp_path / "b"), "--json"]) == 0
     out = capsys.readouterr().out
     assert out.count("\n") == 1
     report = json.loads(out)
-    assert report["recommendations"][0]["inner_radius_mm"] == 30.0 and report["gripper"] == "robotiq-2f140"
+    assert report["recommendation"]["recommendation"]["inner_radius_mm"] == 14.0 and report["gripper"] == "robotiq-2f140"
 
 
 @pytest.mark.parametrize(

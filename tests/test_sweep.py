@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from nailkit.errors import DesignError
+from nailkit.files import json_safe
 from nailkit.geometry.design import default_design
 from nailkit.model import sweep
 from nailkit.model.grasp import grasp_state
@@ -58,31 +59,16 @@ def test_crossover_map_masks_strokes_out_of_range():
     assert 6.0 < float(inside[0]) < 26.0
 
 
-def test_recommendation_maximises_the_worst_case_margin():
-    radii = sweep.inclusive_range(4.0, 60.0, 1.0)
-    cables = [4.0, 6.0, 14.0, 20.0, 24.0]
-    picks = sweep.recommend(radii, cables, [0.3, 0.5, 0.7], STROKES, top=3)
-    margins = sweep.design_margins_mm(radii, cables, [0.3, 0.5, 0.7], STROKES).min(axis=(-1, -2))
-    assert picks[0].worst_margin_mm == pytest.approx(margins.max())
-    assert [p.worst_margin_mm for p in picks] == sorted((p.worst_margin_mm for p in picks), reverse=True)
-    best = picks[0]
-    # the balance point for the largest cable: window (2R_i - 24) sqrt(1 - 0.7^2) = clearance 130 - 2R_i - 24
-    balance = (106 + 24 * math.sqrt(0.51)) / (2 + 2 * math.sqrt(0.51))
-    assert abs(best.inner_radius_mm - balance) <= 1.0 and best.limiting_cable_mm == 24.0
-    assert len(best.margins_mm) == len(cables) and min(best.margins_mm) == pytest.approx(best.worst_margin_mm)
+def test_sweep_recommends_what_nailkit_recommend_gives(tmp_path):
+    from nailkit.model.recommend import recommend
 
-
-def test_recommendation_is_empty_when_nothing_covers_the_set():
-    assert sweep.recommend([10.0, 20.0], [4.0, 60.0], [0.5], STROKES) == []  # 60 mm cable: no approach clearance
-    assert sweep.recommend([10.0, 20.0], [4.0], [1.2], STROKES) == []  # mu >= 1: no advantage window
-
-
-def test_strength_filter_drops_weak_nails():
-    design = default_design()
-    check = sweep.StrengthCheck.from_design(design, weight_n=1.0, min_safety_factor=2.0)
-    strict = sweep.StrengthCheck.from_design(design, weight_n=1.0, min_safety_factor=1e6)
-    assert sweep.recommend([30.0, 36.0], [4.0, 24.0], [0.5], STROKES, strength=check)[0].safety_factor >= 2.0
-    assert sweep.recommend([30.0, 36.0], [4.0, 24.0], [0.5], STROKES, strength=strict) == []
+    config = small_config()
+    result = run_sweep(config, tmp_path)
+    direct = recommend(config.design.gripper, config.cables, config.criterion, config.design.material.name)
+    assert result.recommendation.best.inner_radius_mm == direct.best.inner_radius_mm
+    assert config.criterion.mu == max(config.mus)
+    assert result.report["recommendation"]["recommendation"]["inner_radius_mm"] == direct.best.inner_radius_mm
+    assert result.design_margin_steps == pytest.approx(result.report["design_margin_steps"])
 
 
 def test_strength_map_skips_nails_that_do_not_fit_and_deeper_roots_are_safer():
@@ -135,8 +121,9 @@ def test_run_sweep_writes_every_output(tmp_path, capsys):
     modes = {row[4] for row in rows[1:]}
     assert modes == {"tight", "slack", "release"}
     report = json.loads((tmp_path / "recommendation.json").read_text())
-    assert report["recommendations"][0]["inner_radius_mm"] == result.recommendations[0].inner_radius_mm
-    assert report == result.report
+    assert report["recommendation"]["found"] is True
+    assert report["recommendation"]["recommendation"]["inner_radius_mm"] == result.recommendation.best.inner_radius_mm
+    assert report == json.loads(json.dumps(json_safe(result.report)))
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temp files left
 
 

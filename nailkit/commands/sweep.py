@@ -1,12 +1,13 @@
 """``nailkit sweep``: inner radius x cable diameter x stroke x mu; CSV, figures, recommendation.
 
-Writes into ``--out`` the files listed in :mod:`nailkit.model.study` and ends by recommending
-the nail radii that cover the cable set within the gripper's stroke with the largest worst-case
-margin (defined in :mod:`nailkit.model.sweep`).
+Writes into ``--out`` the files listed in :mod:`nailkit.model.study` and ends with the nail
+``nailkit recommend`` gives for the design's gripper and the cable set (criterion:
+:mod:`nailkit.model.recommend`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 
@@ -43,17 +44,14 @@ def add_arguments(parser) -> None:
     parser.add_argument("--lifted-length", type=float, default=DEFAULT_LIFTED_LENGTH_MM, metavar="MM", help="lifted cable length L (default %(default)s)")
     parser.add_argument("--set-point-margin", type=float, default=1.0, metavar="MM",
                         help="keep stroke set points this far inside 2 R_i (default %(default)s)")
-    parser.add_argument("--min-safety-factor", type=float, default=2.0, metavar="X",
-                        help="smallest envelope safety factor of a recommended nail (default %(default)s)")
-    parser.add_argument("--top", type=int, default=3, metavar="N", help="how many radii to recommend (default %(default)s)")
+    parser.add_argument("--min-safety-factor", type=float, metavar="X",
+                        help="smallest envelope safety factor of the recommended nail (default 2)")
     parser.add_argument("--out", default="out/sweep", metavar="DIR", help="output folder (default %(default)s)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--json", action="store_true", help="print the recommendation as one JSON object")
 
 
 def _config(args):
-    import dataclasses
-
     from nailkit.geometry.design import load_design, load_gripper
     from nailkit.model.study import SweepConfig, design_cables
     from nailkit.cables import cable_catalogue, load_cable
@@ -74,9 +72,17 @@ def _config(args):
         mus=tuple(args.mu),
         lifted_length_mm=args.lifted_length,
         set_point_margin_mm=args.set_point_margin,
-        min_safety_factor=args.min_safety_factor,
-        top=args.top,
+        **_criterion(args),
     ).validate()
+
+
+def _criterion(args) -> dict:
+    """``recommend=`` for SweepConfig when a criterion flag was given (else its defaults hold)."""
+    if args.min_safety_factor is None:
+        return {}
+    from nailkit.model.recommend import RecommendSettings
+
+    return {"recommend": dataclasses.replace(RecommendSettings(), min_safety_factor=args.min_safety_factor)}
 
 
 def run(args) -> int:

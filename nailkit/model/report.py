@@ -4,21 +4,17 @@ from __future__ import annotations
 
 
 def sweep_summary_lines(config, result, out) -> list[str]:
-    """Files written, the design's own worst-case margin and the recommended radii of a :func:`run_sweep`."""
+    """Files written, the design's own robust margin and the recommended nail of a :func:`run_sweep`."""
+    from nailkit.model.recommend_files import report_lines
+
     design = config.design
     lines = [f"wrote {len(result.paths)} files to {out}"]
-    own = result.design_margin_mm
-    lines.append(
-        f"design {design.name} (R_i = {design.inner_radius_mm:g} mm): worst-case margin "
-        + (f"{own:.3g} mm" if own > float("-inf") else "none (does not cover the cable set)")
-    )
-    if not result.recommendations:
-        lines.append("no radius in the sweep covers the cable set within the stroke range and strength limit")
-    for k, pick in enumerate(result.recommendations, 1):
-        lines.append(
-            f"recommendation {k}: R_i = {pick.inner_radius_mm:g} mm (R_o = {pick.outer_radius_mm:g}, "
-            f"t_tip = {pick.tip_thickness_mm:g} mm): worst-case margin {pick.worst_margin_mm:.3g} mm, "
-            f"limited by the {pick.limited_by} of the {pick.limiting_cable_mm:g} mm cable; "
-            f"safety factor {pick.safety_factor:.3g}"
-        )
-    return lines
+    own = result.design_margin_steps
+    rec = result.recommendation
+    if rec is None:
+        lines.append(f"no recommendation: the gripper profile {design.gripper.name} gives no stroke resolution")
+        return lines
+    verdict = "meets" if own >= rec.settings.stroke_steps else "misses"
+    lines.append(f"design {design.name} (R_i = {design.inner_radius_mm:g} mm): worst robust half-window "
+                 f"{max(own, 0.0):.2f} position steps ({verdict} the criterion of +-{rec.settings.stroke_steps:g})")
+    return lines + report_lines(rec, f"{design.gripper.name}-recommended")[1:]

@@ -8,8 +8,9 @@ Outputs in the output folder (every file written whole or not at all):
 * ``cables.csv``  per cable of the set, at the design's R_i: weight, slack window, d*, advantage
   window, N_p, the least N_c (best set point), approach clearance;
 * ``strength.csv`` root depth, mid-arc thickness and envelope safety factor over R_o x t_tip;
-* ``recommendation.json`` the nail radii covering the cable set with the largest worst-case
-  margin (definition in :mod:`nailkit.model.sweep`) and the settings used;
+* ``recommendation.json`` the nail of :mod:`nailkit.model.recommend` for the design's gripper
+  and the cable set (as ``nailkit recommend`` gives it), the base design's own robust margin
+  and the settings used;
 * figures 1-5 of :mod:`nailkit.model.figures`, PNG and SVG.
 """
 
@@ -29,11 +30,12 @@ import numpy as np
 
 from nailkit.checks import require_positive_array
 from nailkit.errors import DesignError
-from nailkit.files import atomic_path, staged_folder
+from nailkit.files import atomic_path, json_safe, staged_folder
 from nailkit.model import figures, sweep
 from nailkit.model.domain import check_mu
 from nailkit.model.force import DEFAULT_LIFTED_LENGTH_MM, cable_weight_n
 from nailkit.model.grasp import MODES, SLACK, TIGHT, crossover_stroke_mm, grasp_state
+from nailkit.model.recommend import Recommendation, RecommendSettings, cable_fits, recommend
 from nailkit.model.tight import TightModel
 
 
@@ -67,10 +69,8 @@ class SweepConfig:
     """Lifted cable length L of figure 1, the strength check and cables.csv (the paper gives none)."""
     set_point_margin_mm: float = 1.0
     """How far inside the release edge 2 R_i a stroke set point must stay (best-ratio map)."""
-    min_safety_factor: float = 2.0
-    """Smallest acceptable envelope safety factor of a recommended nail."""
-    top: int = 3
-    """How many radii to recommend."""
+    recommend: RecommendSettings = RecommendSettings()
+    """The recommendation's criterion; its friction is replaced by the largest of ``mus``."""
     tip_thicknesses_mm: tuple[float, ...] = (0.8, 1.2, 1.6, 2.4, 3.2)
     """t_tip values of figure 5."""
     outer_radius_span_mm: tuple[float, float] = (2.0, 40.0)
@@ -85,7 +85,6 @@ class SweepConfig:
         if self.stroke_step_mm > self.strokes.max_mm:
             raise DesignError("stroke_step_mm", self.stroke_step_mm, f"must not exceed the largest stroke {self.strokes.max_mm:g} mm")
         require_positive_array("lifted_length_mm", self.lifted_length_mm)
-        require_positive_array("min_safety_factor", self.min_safety_factor)
         low, high = (list(self.outer_radius_span_mm) + [None, None])[:2]
         if len(self.outer_radius_span_mm) != 2 or not low <= high:
             raise DesignError("outer_radius_span_mm", list(self.outer_radius_span_mm), "needs [smallest, largest]")
@@ -94,11 +93,15 @@ class SweepConfig:
             raise DesignError("mus", [], "needs at least one value")
         if not self.cables:
             raise DesignError("cables", [], "needs at least one cable")
-        if self.top < 1:
-            raise DesignError("top", self.top, "must be at least 1")
+        self.criterion.validate()
         if not self.set_point_margin_mm >= 0:
             raise DesignError("set_point_margin_mm", self.set_point_margin_mm, "must be >= 0")
         return self
+
+    @property
+    def criterion(self) -> RecommendSettings:
+        """:attr:`recommend` with the largest friction of the sweep and its lifted length."""
+        return dataclasses.replace(self.recommend, mu=max(self.mus), lifted_length_mm=self.lifted_length_mm)
 
     @property
     def strokes(self) -> sweep.StrokeRange:
@@ -113,12 +116,12 @@ class SweepConfig:
 class SweepResult:
     """What a sweep produced."""
 
-    recommendations: list
-    """:class:`~nailkit.model.sweep.Recommendation` list, best first (empty if nothing covers the set)."""
+    recommendation: Recommendation | None
+    """The :func:`~nailkit.model.recommend.recommend` answer (None: the gripper gives no stroke resolution)."""
     paths: list[Path] = field(default_factory=list)
     """Files written."""
-    design_margin_mm: float = float("nan")
-    """Worst-case margin of the base design's own R_i, mm (negative/-inf: it does not cover the set)."""
+    design_margin_steps: float = float("nan")
+    """Robust margin of the base design's own R_i: the worst cable's half-window, position steps."""
     report: dict = field(default_factory=dict)
     """The content of ``recommendation.json``."""
 
@@ -271,9 +274,7 @@ def _write_sweep(config: SweepConfig, out: Path, progress: bool) -> SweepResult:
                                                                strength.mid_thickness_mm, strength.safety_factor)))))
 
     diameters = sorted({c.diameter_mm for c in config.cables})
-    check = sweep.StrengthCheck.from_design(design, heaviest, config.min_safety_factor)
-    picks = sweep.recommend(config.inner_radii_mm, diameters, config.mus, strokes, strength=check, top=config.top)
-    own = float(sweep.design_margins_mm(design.inner_radius_mm, diameters, config.mus, strokes).min())
+    rec, own = _recommendation(config)
     report = {
         "design": design.name,
         "gripper": design.gripper.name,
@@ -282,17 +283,18 @@ def _write_sweep(config: SweepConfig, out: Path, progress: bool) -> SweepResult:
         "cable_diameters_mm": diameters,
         "mus": list(config.mus),
         "lifted_length_mm": config.lifted_length_mm,
-        "margin_definition": "min over cables and mu of min(advantage-window width, approach clearance), mm",
+        "margin_definition": "robust margin: the worst cable's half-window of the contact-angle band, in gripper "
+                             "position steps (nailkit.model.recommend)",
         "design_inner_radius_mm": design.inner_radius_mm,
-        "design_worst_margin_mm": own if np.isfinite(own) else None,
-        "recommendations": [p.as_dict() for p in picks],
+        "design_margin_steps": own if math.isfinite(own) else None,
+        "recommendation": rec.as_dict() if rec is not None else None,
     }
     with atomic_path(out / "recommendation.json") as tmp:
-        tmp.write_text(json.dumps(report, indent=2, allow_nan=False) + "\n")
+        tmp.write_text(json.dumps(json_safe(report), indent=2, allow_nan=False) + "\n")
     paths.append(out / "recommendation.json")
 
     marks = {"cables": diameters, "radii": [(design.inner_radius_mm, f"design {design.inner_radius_mm:g}")]
-             + [(p.inner_radius_mm, f"recommended {p.inner_radius_mm:g}") for p in picks[:1]]}
+             + ([(rec.best.inner_radius_mm, f"recommended {rec.best.inner_radius_mm:g}")] if rec and rec.best else [])}
     where = f"{design.gripper.display_name}, strokes {strokes.min_mm:g}-{strokes.max_mm:g} mm"
     paths += figures.plot_force_curves(
         curves, release_stroke_mm=2 * design.inner_radius_mm, force_max_n=design.gripper.force_max_n, stem=out / "fig1_force_curves",
@@ -310,9 +312,19 @@ def _write_sweep(config: SweepConfig, out: Path, progress: bool) -> SweepResult:
                                  title=f"Crossover stroke d* (sin theta = mu): above it the nail needs less force, {where}",
                                  marks=marks, stem=out / "fig4_crossover", cmap="cividis")
     paths += figures.plot_strength(
-        strength, min_safety_factor=config.min_safety_factor, design_point=(design.outer_radius_mm, design.tip_thickness_mm),
+        strength, min_safety_factor=config.recommend.min_safety_factor, design_point=(design.outer_radius_mm, design.tip_thickness_mm),
         title=f"{design.name}: R_i = {design.inner_radius_mm:g} mm, {design.material.name}, width {design.width_mm:g} mm, "
               f"gripper limit {design.gripper.force_max_n:g} N, heaviest cable {heaviest:.2g} N",
         stem=out / "fig5_strength",
     )
-    return SweepResult(recommendations=picks, paths=paths, design_margin_mm=own, report=report)
+    return SweepResult(recommendation=rec, paths=paths, design_margin_steps=own, report=report)
+
+
+def _recommendation(config: SweepConfig) -> tuple[Recommendation | None, float]:
+    """The recommender's answer for the design's gripper and the cable set, and the design's own margin."""
+    design = config.design
+    if design.gripper.stroke_resolution_mm is None:
+        return None, math.nan
+    rec = recommend(design.gripper, config.cables, config.criterion, design.material.name)
+    fits = cable_fits(design.inner_radius_mm, config.cables, rec.step_mm, design.max_stroke_mm, config.criterion)
+    return rec, min(f.half_window_steps for f in fits)

@@ -1,4 +1,4 @@
-"""Sweeps of the grasp model over nail radius, cable diameter, stroke and friction; design choice.
+"""Sweeps of the grasp model over nail radius, cable diameter, stroke and friction; the strength map.
 
 Strokes are jaw-plane separations d (mm), as in :mod:`nailkit.model.grasp`; a gripper reaches
 d in [0, stroke - 2 * mount thickness] (:class:`StrokeRange`). Per nail radius R_i and cable
@@ -14,16 +14,9 @@ diameter D_c (R_c = D_c / 2), with [lo, hi] the stroke range:
   with both nail tips (each R_i out from its jaw plane) at table level, so the tip gap
   hi - 2 R_i must exceed D_c.
 
-Design margin of nail radius R_i for a cable set {D_k} and friction values {mu_j}:
-
-    margin_k,j = min(advantage-window width(R_i, D_k, mu_j), approach clearance(R_i, D_k))   (mm)
-    worst-case margin M(R_i) = min over k, j of margin_k,j
-
-i.e. the stroke error the worst cable tolerates both when holding (the band where the nail beats a
-flat gripper) and when approaching (spare opening). R_i covers the set when M > 0 and, if a
-strength check is given, its envelope safety factor reaches the minimum; :func:`recommend`
-returns the covering radii by decreasing M. A wider advantage window wants a larger nail, the
-approach wants a smaller one: the best radius balances the two for the largest cable.
+These maps describe the design space; which nail to print is :mod:`nailkit.model.recommend`
+(robust set points under the gripper's stroke resolution and the cables' diameter tolerance),
+which ``nailkit sweep`` calls for its recommendation. :func:`strength_map` sweeps R_o x t_tip.
 """
 
 from __future__ import annotations
@@ -116,128 +109,7 @@ def crossover_map_mm(inner_radius_mm, cable_diameter_mm, mu, strokes: StrokeRang
     return np.where((d_star >= strokes.min_mm) & (d_star <= strokes.max_mm), d_star, np.nan)
 
 
-# --- strength and design choice ------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class StrengthCheck:
-    """Envelope safety factor of a nail of radius R_i shaped like a base design."""
-
-    outer_offset_mm: float
-    """R_o - R_i, kept from the base design, mm."""
-    tip_thickness_mm: float
-    """t_tip, mm."""
-    width_mm: float
-    """Nail width (one nail carries its side's force), mm."""
-    weight_n: float
-    """Weight of the heaviest lifted cable, N (times any load factor)."""
-    force_max_n: float
-    """Gripper force limit, N."""
-    yield_strength_mpa: float
-    """Print material strength, MPa."""
-    min_safety_factor: float = 2.0
-    """Smallest acceptable safety factor."""
-
-    @classmethod
-    def from_design(cls, design, weight_n: float, min_safety_factor: float = 2.0) -> "StrengthCheck":
-        return cls(
-            outer_offset_mm=design.outer_radius_mm - design.inner_radius_mm,
-            tip_thickness_mm=design.tip_thickness_mm,
-            width_mm=design.width_mm,
-            weight_n=weight_n,
-            force_max_n=design.gripper.force_max_n,
-            yield_strength_mpa=design.material.yield_strength_mpa,
-            min_safety_factor=min_safety_factor,
-        )
-
-    def profile(self, inner_radius_mm: float) -> Profile:
-        return Profile(inner_radius_mm, inner_radius_mm + self.outer_offset_mm, self.tip_thickness_mm)
-
-    def safety_factor(self, inner_radius_mm: float) -> float:
-        stress = envelope_stress(self.profile(inner_radius_mm), self.width_mm, self.weight_n, self.force_max_n)
-        return float(stress.safety_factor(self.yield_strength_mpa))
-
-
-def design_margins_mm(inner_radius_mm, cable_diameters_mm, mus, strokes: StrokeRange) -> np.ndarray:
-    """margin_k,j (mm) of the module docstring, shape (..., cables, mus) for R_i of shape (...)."""
-    r_i = require_positive_array("inner_radius_mm", inner_radius_mm)[..., None, None]
-    d_c = require_positive_array("cable_diameters_mm", cable_diameters_mm)[:, None]
-    mu = check_mu(mus)[None, :]
-    window = advantage_window_width_mm(r_i, d_c, mu, strokes)
-    clearance = approach_clearance_mm(r_i, d_c, strokes)
-    return np.where(window > 0, np.minimum(window, clearance), -np.inf)
-
-
-@dataclass(frozen=True)
-class Recommendation:
-    """One nail radius that covers a cable set, with its worst-case margin."""
-
-    inner_radius_mm: float
-    """R_i, mm."""
-    worst_margin_mm: float
-    """min over cables and mu of min(advantage window, approach clearance), mm."""
-    limiting_cable_mm: float
-    """Diameter of the cable that sets the worst margin, mm."""
-    limited_by: str
-    """"stroke window" (advantage window) or "approach clearance"."""
-    margins_mm: tuple[float, ...]
-    """Worst margin per cable (over mu), in the order given, mm."""
-    safety_factor: float | None = None
-    """Envelope safety factor of the nail shaped like the base design, if checked."""
-    outer_radius_mm: float | None = None
-    """R_o of that nail, mm."""
-    tip_thickness_mm: float | None = None
-    """t_tip of that nail, mm."""
-
-    def as_dict(self) -> dict:
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
-
-
-def recommend(
-    inner_radii_mm,
-    cable_diameters_mm,
-    mus,
-    strokes: StrokeRange,
-    *,
-    strength: StrengthCheck | None = None,
-    top: int = 3,
-) -> list[Recommendation]:
-    """The ``top`` radii covering every cable with the largest worst-case margin (empty if none)."""
-    radii = np.unique(require_positive_array("inner_radii_mm", inner_radii_mm).ravel())
-    d_c = require_positive_array("cable_diameters_mm", cable_diameters_mm).ravel()
-    mu = check_mu(mus).ravel()
-    margins = design_margins_mm(radii, d_c, mu, strokes)  # (radii, cables, mus)
-    per_cable = margins.min(axis=-1)
-    worst = per_cable.min(axis=-1)
-    picks = []
-    for i in np.argsort(-worst, kind="stable"):
-        if not worst[i] > 0 or len(picks) == top:
-            break
-        r_i = float(radii[i])
-        extra = {}
-        if strength is not None:
-            sf = strength.safety_factor(r_i)
-            if sf < strength.min_safety_factor:
-                continue
-            extra = dict(
-                safety_factor=sf,
-                outer_radius_mm=r_i + strength.outer_offset_mm,
-                tip_thickness_mm=strength.tip_thickness_mm,
-            )
-        k = int(np.argmin(per_cable[i]))
-        j = int(np.argmin(margins[i, k]))
-        window = float(advantage_window_width_mm(r_i, d_c[k], mu[j], strokes))
-        picks.append(
-            Recommendation(
-                inner_radius_mm=r_i,
-                worst_margin_mm=float(worst[i]),
-                limiting_cable_mm=float(d_c[k]),
-                limited_by="stroke window" if window <= float(approach_clearance_mm(r_i, d_c[k], strokes)) else "approach clearance",
-                margins_mm=tuple(float(m) for m in per_cable[i]),
-                **extra,
-            )
-        )
-    return picks
+# --- strength -------------------------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
