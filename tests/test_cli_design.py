@@ -147,7 +147,7 @@ def test_demo_runs_every_section_on_the_default_design(tmp_path, capsys):
     assert (out / "summary.txt").read_text().strip() == text.strip()
     manifest = json.loads((out / "nails" / "manifest.json").read_text())
     assert manifest["parts"]["jaw_a"]["printability"]["passed"]
-    assert "recommendation 1: R_i =" in text and (out / "model" / "recommendation.json").is_file()
+    assert "recommended (robotiq-2f140-recommended): R_i " in text and (out / "model" / "recommendation.json").is_file()
     assert "theta>=20: 10 rows" in text and "pass" in text and (out / "sim" / "validate_force.png").stat().st_size > 0
     assert "nails (stroke" in text and "SUCCESS" in text and "the nails hold with" in text
     assert "ordered from the fixed end: yes" in text and (out / "perception" / "overlay.png").stat().st_size > 0
