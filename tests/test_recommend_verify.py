@@ -28,19 +28,19 @@ def test_verify_settings_clamp_a_long_flexible_cable():
 def test_clamped_end_is_pinned_to_the_world(design):
     import mujoco
 
-    from nailkit.sim.gripper import GripperDrive
+    from nailkit.sim.gripper import HandSettings
     from nailkit.sim.pickup import _build_scene
 
     settings = verify_settings(cable_length_mm=600.0)
-    scene, _ = _build_scene(design, load_cable("usb-6mm"), "nails", settings, GripperDrive(jaw_control="position"))
+    hand = HandSettings(jaw_control="position")
+    scene = _build_scene(design, load_cable("usb-6mm"), "nails", settings, hand)
     model = scene.model
     flex = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_FLEX, "cable_flex")
     start = model.flex_vertadr[flex]
     bodies = model.flex_vertbodyid[start:start + model.flex_vertnum[flex]]
     assert bodies[0] == 0 and bodies[1] == 0  # the first edge belongs to the world: clamped
     assert np.all(bodies[2:] > 0)
-    loose, _ = _build_scene(design, load_cable("usb-6mm"), "nails", dataclasses.replace(settings, clamp_first_end=False),
-                            GripperDrive(jaw_control="position"))
+    loose = _build_scene(design, load_cable("usb-6mm"), "nails", dataclasses.replace(settings, clamp_first_end=False), hand)
     assert np.all(loose.model.flex_vertbodyid > 0)
 
 

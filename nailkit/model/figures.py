@@ -185,11 +185,13 @@ class NailMark:
     """Its robust margin for the cable set, position steps."""
 
 
-def plot_recommendation(rec, *, marks: list[NailMark], strength, stem: Path) -> list[Path]:
+def plot_recommendation(rec, *, marks: list[NailMark], strength, stem: Path, printable_outer_mm: float | None = None) -> list[Path]:
     """Robust margin vs nail height (the Pareto view), per-cable margins vs R_i, strength vs R_o and t_tip.
 
     ``rec`` is a :class:`~nailkit.model.recommend.Recommendation`; ``strength`` the
-    :class:`~nailkit.model.sweep.StrengthMap` at the recommended R_i (or None).
+    :class:`~nailkit.model.sweep.StrengthMap` at the recommended R_i (or None);
+    ``printable_outer_mm`` the least R_o that prints without support (shaded below it).
+    Margins <= 0 (no robust window) are drawn at 0.05 steps.
     """
     settings, need = rec.settings, rec.settings.stroke_steps
     fig = _figure(15.0, 5.0)
@@ -219,7 +221,8 @@ def plot_recommendation(rec, *, marks: list[NailMark], strength, stem: Path) -> 
     pareto.set_yscale("log")
     pareto.set_xlabel("nail height h_g = R_i + t_tip (mm)")
     pareto.set_ylabel("robust margin: worst cable's half-window (position steps)")
-    pareto.set_title("smaller nail (left) vs robust set point (up); the first green point is the pick", fontsize=9)
+    pareto.set_title("smaller nail (left) vs robust set point (up); the first green point is the pick\n"
+                     "a larger nail adds margin it does not need and costs h_g (routing offsets, R_g, mass)", fontsize=9)
     pareto.grid(True, which="both", alpha=0.25)
     pareto.legend(fontsize=7, loc="lower right")
 
@@ -250,6 +253,9 @@ def plot_recommendation(rec, *, marks: list[NailMark], strength, stem: Path) -> 
         for j, tip in enumerate(strength.tip_thicknesses_mm):
             sf_ax.plot(strength.outer_radii_mm, strength.safety_factor[:, j], color=f"C{j % 10}", label=f"t_tip = {tip:g} mm")
         sf_ax.axhline(settings.min_safety_factor, color="k", ls="--", lw=1.0, label=f"minimum {settings.min_safety_factor:g}")
+        if printable_outer_mm is not None:
+            sf_ax.axvspan(strength.outer_radii_mm[0], printable_outer_mm, color="tab:red", alpha=0.12,
+                          label=f"needs support nails-up (R_o < {printable_outer_mm:.1f})")
         sf_ax.scatter([best.outer_radius_mm], [best.safety_factor], s=120, marker="*", color="tab:blue", zorder=3)
         sf_ax.set_yscale("log")
         sf_ax.set_title(f"strength at R_i = {best.inner_radius_mm:g} mm: R_o and t_tip only matter here", fontsize=9)

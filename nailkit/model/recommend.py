@@ -308,6 +308,15 @@ class StrengthCase:
         return float(stress.safety_factor(self.yield_strength_mpa))
 
 
+def printable_outer_radius_mm(inner_radius_mm: float, overhang_angle_deg: float | None = None) -> float:
+    """Least R_o that prints mounted back down without support: R_i / cos(overhang limit), mm.
+
+    The outer arc meets the jaw plane with its normal at R_i / R_o from the print's down direction.
+    """
+    angle = PrintLimits().overhang_angle_deg if overhang_angle_deg is None else overhang_angle_deg
+    return inner_radius_mm / math.cos(math.radians(angle))
+
+
 def strongest_enough(r_i: float, case: StrengthCase, settings: RecommendSettings) -> tuple[float, float, float, bool]:
     """(t_tip, R_o, safety factor, passes): the thinnest tip with the least R_o reaching the minimum.
 
@@ -318,7 +327,7 @@ def strongest_enough(r_i: float, case: StrengthCase, settings: RecommendSettings
     largest R_o is returned with ``passes`` False.
     """
     offsets = inclusive_range(settings.outer_radius_step_mm, settings.outer_offset_max_mm, settings.outer_radius_step_mm)
-    printable = r_i / math.cos(math.radians(case.overhang_angle_deg))
+    printable = printable_outer_radius_mm(r_i, case.overhang_angle_deg)
     for nozzles in sorted(settings.tip_nozzles):
         tip = round(nozzles * case.nozzle_mm, 6)
         radii = r_i + tip + offsets

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from nailkit.files import atomic_write, json_safe, staged_folder
 from nailkit.model import figures
-from nailkit.model.recommend import Recommendation, cable_fits, heaviest_weight_n
+from nailkit.model.recommend import Recommendation, cable_fits, heaviest_weight_n, printable_outer_radius_mm
 
 JSON_NAME = "recommendation.json"
 REPORT_NAME = "recommendation.txt"
@@ -117,7 +117,8 @@ def write_recommendation(rec: Recommendation, out_dir: str | Path, name: str, *,
         nail_set = build_nail_set(design, export_options or ExportOptions(), design_toml=toml_path)
         for file_name, data in nail_set.files.items():
             atomic_write(stage / file_name, data)
-        figures.plot_recommendation(rec, marks=marks, strength=strength, stem=stage / FIGURE_STEM)
+        figures.plot_recommendation(rec, marks=marks, strength=strength, stem=stage / FIGURE_STEM,
+                                    printable_outer_mm=printable_outer_radius_mm(best.inner_radius_mm))
         atomic_write(stage / JSON_NAME, json.dumps(json_safe(document), indent=2, allow_nan=False) + "\n")
         atomic_write(stage / REPORT_NAME, "\n".join(report_lines(rec, name, verify_lines)) + "\n")
         names = sorted(p.name for p in stage.iterdir())
