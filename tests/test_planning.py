@@ -117,12 +117,13 @@ def test_adjust_rounds_run_out():
 # --- hand: R_g and strokes --------------------------------------------------------------------------
 
 def test_footprint_radius_by_hand(design):
-    # d_open = 2*13 + 6 + 2*5 = 42; across 21 + 6 (mount) + 7.5 (pad) = 34.5; along max(26, 27) / 2 = 13.5.
+    # the default set (R_i 14.5, t_tip 1.2): d_open = 2*14.5 + 6 + 2*5 = 45; across 22.5 + 6 (mount) + 7.5 (pad) = 36;
+    # along max(26, 27) / 2 = 13.5.
     hand = hand_parameters(design, USB6, 0.1, PlannerSettings())
-    assert hand.open_stroke_mm == 42.0
-    assert footprint_radius_mm(design, 42.0) == pytest.approx(math.hypot(34.5, 13.5), rel=1e-12)
-    assert hand.r_g_m == pytest.approx(math.hypot(34.5, 13.5) / 1000, rel=1e-12)
-    assert hand.w_g_m == pytest.approx(0.026) and hand.h_g_m == pytest.approx(0.0146)
+    assert hand.open_stroke_mm == 45.0
+    assert footprint_radius_mm(design, 45.0) == pytest.approx(math.hypot(36.0, 13.5), rel=1e-12)
+    assert hand.r_g_m == pytest.approx(math.hypot(36.0, 13.5) / 1000, rel=1e-12)
+    assert hand.w_g_m == pytest.approx(0.026) and hand.h_g_m == pytest.approx(0.0157)
 
 
 def test_slack_stroke_is_the_target_angle_inside_the_window():

@@ -204,7 +204,7 @@ def test_clearance_detects_nails_that_collide(design):
     assert intersection_volume(a, a, 2.0, design.span_mm) > 1.0
     result = find_d_min(a, a, design.span_mm, design.max_stroke_mm, -2 * design.mount_thickness_mm)
     assert result.d_min_mm == pytest.approx(2 * design.inner_radius_mm, abs=0.02)
-    with pytest.raises(DesignError, match=r"d_min = 26\.0") as info:
+    with pytest.raises(DesignError, match=rf"d_min = {2 * design.inner_radius_mm:.1f}") as info:
         clearance(design, a, a)
     assert info.value.parameter == "cable_diameter_range_mm[0]"
 
