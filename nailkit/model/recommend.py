@@ -114,7 +114,7 @@ class RecommendSettings:
 def template_table(gripper: GripperProfile, cables, settings: RecommendSettings, material: str | None = None) -> dict:
     """A design TOML table for ``gripper`` without the [nail] radii (``nailkit design`` fills the rest).
 
-    Width: the widest of ``max_width_mm`` and what three nails and two gaps leave of the pad
+    Width: the smaller of ``max_width_mm`` and what three nails and two gaps leave of the pad
     (0.5 mm steps). Mount plate: a clearance-hole fastening sinks a socket head flush
     (head height + counterbore floor); an insert needs about its own diameter of depth plus
     the skin in front of it (pilot diameter + insert skin).
