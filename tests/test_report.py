@@ -61,7 +61,9 @@ def test_report_is_self_contained_and_complete(report):
     links = re.findall(r'(?:src|href)="([^"]*)"', page)
     assert links and all(link.startswith("data:") for link in links)
     assert "http://" not in page and "https://" not in page
-    assert MANIFEST["inputs_sha256"] in page and "13 mm" in page and "30 mm" in page  # hash, R_i, R_o
+    nail = MANIFEST["design"]
+    assert MANIFEST["inputs_sha256"] in page  # hash, R_i, R_o
+    assert f"{nail['inner_radius_mm']:g} mm" in page and f"{nail['outer_radius_mm']:g} mm" in page
     assert page.count("<img") == 1 + 2 + 3 + 2 * KEYFRAMES  # render, figures, top views, keyframes (MP4 + GIF)
     assert page.count("<video") == 1
     assert "pick-and-place has no success in this benchmark." in page
