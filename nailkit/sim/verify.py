@@ -96,8 +96,9 @@ def verify_lines(rows: list[VerifyRow]) -> list[str]:
     lines = [f"verification: {rows[0].cable_length_mm:g} mm cable, first end clamped, lifted at mid-length" if rows else "",
              f"{'cable':<17}{'rigidity':<9}{'set point':>10}{'theta model':>12}{'theta sim':>10}{'peak N':>8}  result"]
     for r in rows:
+        sim = f"{r.theta_sim_deg:.1f}d" if math.isfinite(r.theta_sim_deg) else "-"
         lines.append(f"{r.cable:<17}{r.rigidity:<9}{r.set_point_mm:>8.2f}mm{r.theta_model_deg:>10.1f}d"
-                     f"{r.theta_sim_deg:>9.1f}d{r.peak_normal_force_n:>8.2f}  "
+                     f"{sim:>10}{r.peak_normal_force_n:>8.2f}  "
                      + ("picked up" if r.success else f"FAILED: {r.reason}"))
     firm = [r for r in rows if r.rigidity != "low"]
     failed = [r.cable for r in firm if not r.success]
