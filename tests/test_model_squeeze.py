@@ -102,3 +102,12 @@ def test_force_report_names_the_model_and_says_estimate_and_capped():
     assert any("capped at the gripper's force limit" in note for note in capped["notes"])
     slack = force_report(ForceQuery(stroke_mm=20.0, design=design, cable=load_cable("usb-6mm")))
     assert slack["squeeze"] is None
+
+
+@pytest.mark.parametrize("name", ["usb-6mm", "pvc-hose-14mm", "nylon-rope-14mm"])
+def test_compression_for_a_force_inverts_the_squeeze(name):
+    cable = load_cable(name)
+    model = TightModel.for_cable(cable, SPAN, 1e6)
+    for force in (2.0, 10.0, 40.0):
+        delta = float(model.compression_for_force_mm(force, cable.diameter_mm))
+        assert float(model.squeeze(cable.diameter_mm - delta, cable.diameter_mm).force_n) == pytest.approx(force, rel=1e-9)

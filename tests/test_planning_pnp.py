@@ -43,12 +43,12 @@ def _pad_bottoms(plan) -> np.ndarray:
 
 def test_grasp_node_and_placement_by_hand(design):
     plan = plan_pick_and_place(straight_task(), design, USB6, 1)
-    # Default design: jaw length max(span 26, pad 27) = 27 mm, h_g = 13 + 1.6 mm; clip 40 mm long, 22 mm high.
+    # Default design: jaw length max(span 26, pad 27) = 27 mm, h_g = 14.5 + 1.2 mm; clip 40 mm long, 22 mm high.
     b = 0.0135 + 0.020 + 0.010
     assert plan.beyond_m == pytest.approx(b, abs=1e-15)
     np.testing.assert_allclose(plan.place_point_m, (-0.15 + b, 0.05, 0.011), atol=1e-15)
-    hold = 0.0146 + 0.001 - 0.003  # pinched centre below the TCP: h_g + pad clearance - D_c / 2
-    carry = 0.022 + 0.030 + 0.0146  # pad bottoms 30 mm above the wall tops
+    hold = 0.0157 + 0.001 - 0.003  # pinched centre below the TCP: h_g + pad clearance - D_c / 2
+    carry = 0.022 + 0.030 + 0.0157  # pad bottoms 30 mm above the wall tops
     assert plan.hold_depth_m == pytest.approx(hold, abs=1e-15) and plan.carry_height_m == pytest.approx(carry, abs=1e-15)
     laid = math.sqrt(0.13**2 + 0.05**2 + 0.008**2) + 0.020 + b  # fixed end -> slot entry, then along the channel to P
     carried = math.sqrt((0.15 + b) ** 2 + 0.05**2 + (carry - hold - 0.003) ** 2)  # fixed end -> P at the carry height

@@ -208,6 +208,23 @@ class TightModel:
             half_width = hertz_half_width_mm(load, d_c, e_mod, self.poisson)
             return load, np.isfinite(load), half_width <= HERTZ_MAX_HALF_WIDTH * d_c / 2
 
+    def compression_for_force_mm(self, force_n, cable_diameter_mm) -> np.ndarray:
+        """The inverse of :meth:`squeeze`: the compression D_c - d (mm) at which the model squeezes ``force_n``.
+
+        Clipped to the end of the model's range (Hertz: 0.54 D_c; hollow: the bore; braided:
+        the packed-solid compression), where the gripper's limit takes over.
+        """
+        load, d_c = np.broadcast_arrays(np.asarray(force_n, dtype=float) / self.gripped_length_mm,
+                                        np.asarray(cable_diameter_mm, dtype=float))
+        e_mod = self.youngs_modulus_mpa
+        if self.construction == "hollow":
+            per_mm = ring_line_load_n_per_mm(1.0, d_c, self.bore_mm, e_mod)
+            return np.minimum(load / per_mm, self.bore_mm)
+        if self.construction == "braided":
+            delta = (1.5 * load * np.sqrt(d_c / 2) / e_mod) ** (2.0 / 3.0)
+            return np.minimum(delta, d_c * (1.0 - self.packing_fraction / CLOSE_PACKING))
+        return np.minimum(compression_mm(load, d_c, e_mod, self.poisson), MAX_RELATIVE_COMPRESSION * d_c)
+
     def squeeze_force_n(self, stroke_mm, cable_diameter_mm) -> tuple[np.ndarray, np.ndarray]:
         """(force per side N, capped flag) of :meth:`squeeze`."""
         result = self.squeeze(stroke_mm, cable_diameter_mm)

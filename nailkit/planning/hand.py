@@ -8,8 +8,9 @@ Sizes (m) from the design, strokes (mm, the model's jaw-plane separation d) from
 * **slack** (grasp, offset, guide): the stroke of the contact angle theta = asin(mu) + margin
   (:func:`~nailkit.model.contact.stroke_for_angle_mm`), so sin(theta) > mu, clipped inside
   the slack window (D_c, 2 R_i) by ``slack_window_margin`` of its width at each end;
-* **tight** (insert): below D_c by the Hertz compression (:mod:`nailkit.model.tight`) of the
-  squeeze ``tight_safety_factor`` x N_p (N_p = m g / (2 mu), m the cable from the fixed end to
+* **tight** (insert): below D_c by the compression the cable's squeeze model
+  (:mod:`nailkit.model.tight`, one per construction) needs for the squeeze
+  ``tight_safety_factor`` x N_p (N_p = m g / (2 mu), m the cable from the fixed end to
   the grasp), held inside the gripper's force range [force_min_n, force_max_n].
 
 R_g, the radius of the gripper's outer profile seen from above (the paper's collision-circle
@@ -34,7 +35,7 @@ from nailkit.errors import PlanningError
 from nailkit.model.contact import stroke_for_angle_mm
 from nailkit.model.force import cable_weight_n, parallel_force_n
 from nailkit.model.grasp import SLACK, grasp_state
-from nailkit.model.tight import MAX_RELATIVE_COMPRESSION, TightModel, compression_mm
+from nailkit.model.tight import TightModel
 from nailkit.units import m_to_mm, mm_to_m
 
 
@@ -123,10 +124,7 @@ def tight_stroke_mm(design, cable, lifted_length_m: float, settings) -> tuple[fl
     wanted = settings.tight_safety_factor * float(parallel_force_n(weight, settings.mu))
     force = min(max(wanted, gripper.force_min_n), gripper.force_max_n)
     model = TightModel.for_cable(cable, design.span_mm, gripper.force_max_n)
-    squeeze = float(compression_mm(force / model.gripped_length_mm, cable.diameter_mm,
-                                   cable.youngs_modulus_mpa, cable.poisson))
-    squeeze = min(squeeze, MAX_RELATIVE_COMPRESSION * cable.diameter_mm)
-    stroke = cable.diameter_mm - squeeze
+    stroke = cable.diameter_mm - float(model.compression_for_force_mm(force, cable.diameter_mm))
     achieved = float(model.squeeze_force_n(stroke, cable.diameter_mm)[0])
     for _ in range(64):  # the inverse's round-off: never squeeze below the force asked for (e.g. force_min_n)
         if achieved >= force:
