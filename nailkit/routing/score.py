@@ -60,7 +60,7 @@ FOLDED = "folded"
 MISALIGNED = "misaligned"
 OTHER = "other"
 FAILURE_REASONS = (FOLDED, MISALIGNED, OTHER)
-EVENT_KINDS = ("grasp_lost", "ik_unreachable", "unstable", "time_limit")
+EVENT_KINDS = ("grasp_lost", "ik_unreachable", "unstable", "time_limit", "perception_failed", "planning_failed")
 """What an executor may report as a reason-C event."""
 
 

@@ -221,13 +221,19 @@ def build_world(
     parts: Sequence[Part] = (),
     settle_s: float = SETTLE_S,
     include_cable: bool = True,
+    initial_state: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None,
 ) -> RoutingWorld:
-    """Compile the routing world, let the cable settle on the table, record the ground truth."""
+    """Compile the routing world, let the cable settle on the table, record the ground truth.
+
+    ``initial_state(model, data)`` sets up the parts' start (e.g. a robot's home keyframe) before settling.
+    """
     layout = scenario.layout()
     camera = camera or observation_camera()
     spec = world_spec(scenario, layout, camera, parts, include_cable)
     model = compile_spec(spec, f"routing world of scenario seed {scenario.seed}")
     data = mujoco.MjData(model)
+    if initial_state is not None:
+        initial_state(model, data)
     cable = scenario.cable_type()
     if include_cable:
         settle(model, data, settle_s, f"settling the cable of scenario seed {scenario.seed}")

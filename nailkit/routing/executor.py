@@ -1,0 +1,207 @@
+"""Execute a Plan in the routing scene through the actuators only (never a ``qpos`` write, never a weld).
+
+The arm follows the plan's reference through :class:`~nailkit.sim.arm_control.ArmTracker`:
+a straight segment to the first waypoint of a sequence (where the arm settles), then the
+sequence's ``Waypoints.at(t)`` streamed once per control period; the stroke goes to the
+jaws through :class:`~nailkit.sim.gripper.HandControl` every step (closing rate-limited by
+the hand's settings). All of it runs in the one health-checked loop,
+:func:`~nailkit.sim.control.step_until`.
+
+What stops a trial early is a :class:`~nailkit.routing.score.TrialEvent` (the scorer's reason
+C), raised as :class:`TrialStopped`: ``grasp_lost`` (no jaw touches the cable for
+``grasp_lost_s`` while the plan holds it: from the end of a grasp's closing to the start of
+its release), ``ik_unreachable`` (the tracker's ExecutionError: unreachable target, QP
+without solution, arm blocked), ``unstable`` (SimulationError: NaN or a MuJoCo warning),
+``time_limit`` (more than ``time_limit_s`` of simulated time).
+
+Measured along the way (every control period): the peak squeeze, the largest per-jaw sum
+of contact normal forces on the cable (N, the model's N_c per side), and the peak cable
+tension, the largest force of the flex's edge-length equality constraints (N: the axial
+force an inextensible edge carries), plus the grasps used.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from nailkit.errors import ExecutionError, SimulationError
+from nailkit.planning.plan import Sequence
+from nailkit.routing.score import TrialEvent
+from nailkit.sim.arm_control import ArmTracker, TrackerSettings, settled
+from nailkit.sim.control import step_until
+from nailkit.sim.routing_scene import RoutingScene
+
+
+@dataclass(frozen=True)
+class ExecutorSettings:
+    """Time limits and thresholds of the executor (SI)."""
+
+    tracker: TrackerSettings = field(default_factory=TrackerSettings)
+    """The arm tracker's rates and limits."""
+    move_timeout_s: float = 15.0
+    """A segment move (to a sequence's start, the observation pose, home) must settle within this, s."""
+    hold_s: float = 0.3
+    """Extra time at a sequence's last waypoint, s."""
+    grasp_lost_s: float = 0.3
+    """No jaw contact with the cable for this long while the plan holds it: grasp lost, s."""
+    time_limit_s: float = 240.0
+    """Simulated time budget of a whole trial, s."""
+    settle_position_m: float = 0.002
+    """A segment move has arrived when the TCP is this close to its target, m."""
+
+
+class TrialStopped(Exception):
+    """A reason-C event ended the execution."""
+
+    def __init__(self, event: TrialEvent):
+        super().__init__(f"{event.kind} during {event.primitive}: {event.message}")
+        self.event = event
+
+
+def primitive_label(primitive) -> str:
+    """``name_slot`` (e.g. ``guide_2``), or the name alone for the routing grasp."""
+    return primitive.name if primitive.slot is None else f"{primitive.name}_{primitive.slot}"
+
+
+def held_window_s(sequence: Sequence) -> tuple[float, float]:
+    """(start, end) of the time the sequence holds the cable: end of the grasp's closing to the start of the release, s."""
+    w, names = sequence.waypoints, [p.name for p in sequence.primitives]
+    grasp, release = names.index("grasp"), names.index("release")
+    grasp_rows = [n for n, p in enumerate(w.primitive) if p == grasp]
+    release_rows = [n for n, p in enumerate(w.primitive) if p == release]
+    closed = grasp_rows[-2] if len(grasp_rows) >= 2 else grasp_rows[-1]  # the closed row, before the lift
+    return w.t_s[closed], w.t_s[max(release_rows[0] - 1, 0)]
+
+
+class Executor:
+    """Drives one routing scene; ``recorder`` (a VideoRecorder) captures the overview camera if given."""
+
+    def __init__(self, scene: RoutingScene, settings: ExecutorSettings = ExecutorSettings(), recorder=None):
+        self.scene, self.settings, self.recorder = scene, settings, recorder
+        model = scene.model
+        self.tracker = ArmTracker(model, scene.kinematics, settings.tracker)
+        self._spc = self.tracker.steps_per_control(model)
+        self._steps = 0
+        self.label = "start"
+        """The primitive (or move) running now."""
+        self.stroke_mm: float | None = None
+        self._stream: Callable[[float], None] | None = None
+        self._held: tuple[float, float] | None = None
+        self._no_contact_since: float | None = None
+        self.peak_squeeze_n = 0.0
+        self.peak_tension_n = 0.0
+        self.n_grasps = 0
+        self._flex_eq = np.flatnonzero(model.eq_type == mujoco.mjtEq.mjEQ_FLEX)
+
+    # ------------------------------------------------------------------ the loop
+    def _before(self) -> None:
+        data = self.scene.data
+        if self._steps % self._spc == 0:
+            if self._stream is not None:
+                self._stream(data.time)
+            self.tracker.control(self.scene.model, data)
+        if self.stroke_mm is not None:
+            self.scene.hand.command_stroke(data, self.stroke_mm)
+        self._steps += 1
+
+    def _after(self) -> None:
+        if self._steps % self._spc:
+            return
+        model, data = self.scene.model, self.scene.data
+        self._measure(data)
+        if self.recorder is not None:
+            self.recorder.maybe_capture(model, data, self.label)
+        if data.time > self.settings.time_limit_s:
+            raise TrialStopped(TrialEvent("time_limit", self.label, f"simulated time passed {self.settings.time_limit_s} s",
+                                          float(data.time)))
+
+    def _measure(self, data: mujoco.MjData) -> None:
+        contacts = self.scene.contacts(data)
+        squeeze = max(c.normal_sum_n for c in contacts.values())
+        self.peak_squeeze_n = max(self.peak_squeeze_n, squeeze)
+        n = data.nefc
+        if len(self._flex_eq) and n:
+            rows = (data.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & np.isin(data.efc_id[:n], self._flex_eq)
+            if rows.any():
+                self.peak_tension_n = max(self.peak_tension_n, float(np.abs(data.efc_force[:n][rows]).max()))
+        if self._held is None:
+            return
+        start, end = self._held
+        if not start <= data.time <= end or any(c.count for c in contacts.values()):
+            self._no_contact_since = None
+            return
+        if self._no_contact_since is None:
+            self._no_contact_since = float(data.time)
+        elif data.time - self._no_contact_since > self.settings.grasp_lost_s:
+            raise TrialStopped(TrialEvent("grasp_lost", self.label, f"no jaw touched the cable for {self.settings.grasp_lost_s} s "
+                                          f"while the plan held it (since t = {self._no_contact_since:.3f} s)", float(data.time)))
+
+    def _step(self, context: str, until: Callable[[], bool] | None = None, duration_s: float | None = None) -> bool:
+        """Step until ``until`` or the duration; reason-C events raise :class:`TrialStopped`."""
+        try:
+            stepped = step_until(self.scene.model, self.scene.data, context, until=until, duration_s=duration_s,
+                                 before_step=self._before, after_step=self._after)
+        except ExecutionError as exc:
+            raise TrialStopped(TrialEvent("ik_unreachable", self.label, str(exc), float(self.scene.data.time))) from None
+        except SimulationError as exc:
+            raise TrialStopped(TrialEvent("unstable", self.label, str(exc), float(self.scene.data.time))) from None
+        return stepped.met
+
+    # --------------------------------------------------------------- the moves
+    def _settle_move(self, context: str) -> None:
+        data, s = self.scene.data, self.settings
+        arrived = self._step(context, until=lambda: settled(self.tracker, data, s.settle_position_m, math.radians(1.0), 0.02),
+                             duration_s=s.move_timeout_s)
+        if not arrived:
+            error = self.tracker.error()
+            raise TrialStopped(TrialEvent("ik_unreachable", self.label, f"{context}: not settled after {s.move_timeout_s} s "
+                                          f"({error.position_m * 1e3:.1f} mm from the target)", float(data.time)))
+
+    def move_to(self, position_m, yaw_rad: float, label: str) -> None:
+        """Straight TCP segment to a pose (tool down), then settle there."""
+        self.label, self._stream, self._held = label, None, None
+        try:
+            self.tracker.set_target(position_m, yaw_rad)
+        except ExecutionError as exc:
+            raise TrialStopped(TrialEvent("ik_unreachable", label, str(exc), float(self.scene.data.time))) from None
+        self._settle_move(f"moving to {label}")
+
+    def move_joints(self, q, label: str) -> None:
+        """Joint-space segment to ``q`` (rad), then settle there."""
+        self.label, self._stream, self._held = label, None, None
+        try:
+            self.tracker.set_joint_target(q)
+        except ExecutionError as exc:
+            raise TrialStopped(TrialEvent("ik_unreachable", label, str(exc), float(self.scene.data.time))) from None
+        self._settle_move(f"moving to {label}")
+
+    def wait(self, duration_s: float, label: str) -> None:
+        """Hold the arm where it is for ``duration_s``."""
+        self.label, self._stream, self._held = label, None, None
+        self._step(label, duration_s=duration_s)
+
+    def run_sequence(self, sequence: Sequence) -> None:
+        """Move to the sequence's first waypoint, then stream its waypoints and strokes to the end."""
+        w = sequence.waypoints
+        first, _ = w.at(0.0)
+        self.stroke_mm = first.stroke
+        self.move_to(first.position, first.yaw, f"approach {primitive_label(sequence.primitives[0])}")
+        t0 = float(self.scene.data.time)
+        start, end = held_window_s(sequence)
+        self._held, self._no_contact_since = (t0 + start, t0 + end), None
+        self.n_grasps += sum(1 for p in sequence.primitives if p.name == "grasp")
+
+        def stream(time_s: float) -> None:
+            state, index = w.at(time_s - t0)
+            self.label = primitive_label(sequence.primitives[index])
+            self.tracker.follow(state.position, state.yaw)
+            self.stroke_mm = state.stroke
+
+        self._stream = stream
+        self._step(f"sequence {' '.join(p.name for p in sequence.primitives)}", duration_s=sequence.duration_s + self.settings.hold_s)
+        self._stream, self._held = None, None

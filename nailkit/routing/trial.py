@@ -1,0 +1,191 @@
+"""One end-to-end single-grasp routing trial: observe, perceive, plan, execute, score.
+
+:func:`run_trial` is a pure function of its :class:`TrialConfig` (JSON-able, picklable) that
+returns a :class:`~nailkit.routing.record.TrialRecord`, so a benchmark can map it over tasks.
+Flow: build the seeded routing scene (arm at home, cable settled); move the arm to the
+observation pose; render RGB-D from the wrist camera (the scenario's sensor noise, one frame
+index per observation); the camera model from the arm's own kinematics at the measured joint
+angles; perceive (never the simulator's truth); plan. While the plan has adjust steps: execute
+them, re-observe, re-plan (the planner caps the rounds). Then the routing sequence (grasp,
+offset / guide / insert per slot, release), a retreat to the home pose, and the cable settles.
+The score reads the truth only: the settled flex vertices and the slots. An error of
+perception or planning, or an executor event, ends the trial as reason C with its evidence.
+Same config, same record apart from the wall time.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+from nailkit.errors import DesignError, PerceptionError, PlanningError
+from nailkit.routing.record import ROBOTS, SINGLE_GRASP, DesignRef, TrialMetrics, TrialRecord, make_record
+from nailkit.routing.score import TrialEvent
+
+STRATEGIES = (SINGLE_GRASP,)
+SETTLE_AFTER_S = 1.0
+"""Time the cable settles after the retreat, before scoring, s."""
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    """What one trial runs (JSON-able: plain strings and numbers)."""
+
+    seed: int
+    """Scenario seed (layout and sensor noise)."""
+    cable: str = "usb-6mm"
+    """Cable catalogue name."""
+    n_slots: int = 3
+    """Number of slots K."""
+    design: str | None = None
+    """Nail design TOML path or shipped name (None: the shipped default design)."""
+    noise: str = "l515"
+    """Depth-noise model ("none" or a model of ``sim/scenarios.toml``)."""
+    robot: str = "ur10"
+    """"ur10" (the UR10-like arm); "floating" is not built yet."""
+    strategy: str = SINGLE_GRASP
+    """Planner strategy."""
+    video: str | None = None
+    """Write the overview video here (.mp4 or .gif), or None."""
+    out_dir: str | None = None
+    """Keep the plan JSON, the perception overlay and the final top view in this folder, or None."""
+
+    def validate(self) -> "TrialConfig":
+        if self.robot not in ROBOTS:
+            raise DesignError("robot", self.robot, f"must be one of {', '.join(ROBOTS)}")
+        if self.robot != "ur10":
+            raise DesignError("robot", self.robot, "only the UR10-like arm (ur10) is built so far")
+        if self.strategy not in STRATEGIES:
+            raise DesignError("strategy", self.strategy, f"must be one of {', '.join(STRATEGIES)}")
+        return self
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _scenario(config: TrialConfig):
+    from nailkit.sim.scenario import Scenario
+
+    return Scenario(seed=config.seed, cable=config.cable, n_slots=config.n_slots, noise=config.noise).validate()
+
+
+def _design(config: TrialConfig):
+    from nailkit.geometry.design import default_design, load_design
+
+    return default_design() if config.design is None else load_design(config.design)
+
+
+class _Observer:
+    """Renders the wrist camera at the observation pose and perceives; counts the frames for the noise."""
+
+    def __init__(self, scene, executor, cable, n_slots: int):
+        from nailkit.perception.segmentation import ColourContrastSegmenter
+        from nailkit.sim.camera import RgbdRenderer, observation_camera
+        from nailkit.sim.ik import camera_pose_joints, wrist_camera_model
+        from nailkit.sim.routing_scene import WRIST_CAMERA
+
+        self.scene, self.executor, self.n_slots = scene, executor, n_slots
+        self.q_observe = camera_pose_joints(scene.kinematics, observation_camera(), scene.q_home)
+        self.segmenter = ColourContrastSegmenter(cable.rgba[:3])
+        self.renderer = RgbdRenderer(scene.model, wrist_camera_model(scene.kinematics, self.q_observe, scene.intrinsics),
+                                     WRIST_CAMERA)
+        self._camera_model = wrist_camera_model
+        self.frames = 0
+        self.last = None
+
+    def observe(self):
+        """Move to the observation pose, render, perceive; returns the Perception."""
+        from nailkit.perception.pipeline import perceive
+
+        self.executor.move_joints(self.q_observe, "observe")
+        data = self.scene.data
+        frame = self.scene.world.degrade(self.renderer.render(data), self.frames)
+        self.frames += 1
+        camera = self._camera_model(self.scene.kinematics, self.executor.tracker.q_measured, self.scene.intrinsics)
+        perception = perceive(frame.rgb, frame.depth_m, camera, self.segmenter, n_slots=self.n_slots)
+        self.last = (frame.rgb, camera, perception.config)
+        return perception
+
+    def close(self) -> None:
+        self.renderer.close()
+
+
+def _execute(config: TrialConfig, scene, executor, design, cable, out: Path | None) -> None:
+    """Observe, plan, adjust, route, release, retreat (raises TrialStopped, PerceptionError, PlanningError)."""
+    from nailkit.planning.single_grasp import plan_single_grasp
+
+    observer = _Observer(scene, executor, cable, config.n_slots)
+    try:
+        round_ = 0
+        plan = plan_single_grasp(observer.observe().config, design, cable, adjust_round=round_)
+        while plan.preprocessing.adjustments:
+            for steps in plan.adjust_steps:
+                executor.run_sequence(steps)
+            round_ += 1
+            plan = plan_single_grasp(observer.observe().config, design, cable, adjust_round=round_)
+        if out is not None:
+            from nailkit.files import atomic_write
+            from nailkit.perception.overlay import write_overlay
+
+            atomic_write(out / "plan.json", plan.to_json(indent=1) + "\n")
+            write_overlay(out / "perception.png", *observer.last)
+        executor.run_sequence(plan.routing)
+    finally:
+        observer.close()
+    executor.move_joints(scene.q_home, "retreat")
+    executor.wait(SETTLE_AFTER_S, "settle")
+
+
+def run_trial(config: TrialConfig) -> TrialRecord:
+    """Run one trial (module docstring) and return its record."""
+    from nailkit.cables import load_cable
+    from nailkit.routing.executor import Executor, TrialStopped
+    from nailkit.sim.cable import flex_vertices
+    from nailkit.sim.routing_scene import build_routing_scene
+    from nailkit.sim.world import CABLE_NAME
+
+    started = time.perf_counter()
+    config.validate()
+    scenario, design, cable = _scenario(config), _design(config), load_cable(config.cable)
+    out = None
+    if config.out_dir is not None:
+        from nailkit.files import check_folder
+
+        out = check_folder(Path(config.out_dir) / "record.json").parent
+    scene = build_routing_scene(scenario, design)
+    recorder = None
+    if config.video is not None:
+        from nailkit.sim.video import VideoRecorder
+
+        recorder = VideoRecorder(config.video, scene.model)
+    executor = Executor(scene, recorder=recorder)
+    sim_start = float(scene.data.time)
+    event = None
+    try:
+        _execute(config, scene, executor, design, cable, out)
+    except TrialStopped as stop:
+        event = stop.event
+    except PerceptionError as exc:
+        event = TrialEvent("perception_failed", executor.label, str(exc), float(scene.data.time))
+    except PlanningError as exc:
+        event = TrialEvent("planning_failed", executor.label, str(exc), float(scene.data.time))
+    finally:
+        if recorder is not None:
+            recorder.close()
+    world = scene.world
+    centreline = flex_vertices(scene.model, scene.data, f"{CABLE_NAME}_flex")
+    metrics = TrialMetrics(n_grasps=executor.n_grasps, peak_squeeze_N=executor.peak_squeeze_n,
+                           peak_tension_N=executor.peak_tension_n, sim_time_s=float(scene.data.time) - sim_start,
+                           wall_time_s=time.perf_counter() - started)
+    record = make_record(seed=config.seed, cable=cable.name, design=DesignRef(design.name), robot=config.robot,
+                         truth=replace(world.truth, centreline_m=centreline), metrics=metrics, noise=config.noise,
+                         strategy=config.strategy, event=event)
+    if out is not None:
+        from nailkit.routing.record import rescore
+        from nailkit.sim.video import write_top_view
+
+        record.write(out / "record.json")
+        write_top_view(out / "top_view.png", record.slots_truth, record.final_centreline_m, record.fixed_end_m,
+                       rescore(record), title=f"seed {config.seed}, {cable.name}, {config.n_slots} slots, {config.robot}")
+    return record

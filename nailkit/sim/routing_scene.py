@@ -1,0 +1,122 @@
+"""The routing world with a robot: the UR10-like arm on its base, the nailed hand on its flange,
+the wrist camera on the arm's ``camera_mount`` and the fixed overview camera.
+
+:func:`build_routing_scene` composes the parts into :func:`~nailkit.sim.world.build_world`:
+the arm (with a ``home`` keyframe, so that it starts above the table, not stretched over it
+at q = 0), the hand (:func:`~nailkit.sim.gripper.hand_spec`, the design's nails at the
+``facet_angle_deg`` of :class:`SceneSettings`) attached at the flange, a camera ``wrist`` with
+the L515 intrinsics whose frame is the mount's optical frame, and the overview camera. The
+world starts at the home keyframe with the jaws open and only then lets the cable settle, so
+the settled cable never met a moving arm. The IK model (:class:`~nailkit.sim.ik.ArmKinematics`)
+gets the hand's TCP offset from the compiled model (:func:`~nailkit.sim.ik.site_in_flange`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from nailkit.camera_model import CameraModel, Intrinsics
+from nailkit.geometry.design import NailDesign
+from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, BasePlacement, add_arm, flange_frame
+from nailkit.sim.camera import add_camera, l515_intrinsics
+from nailkit.sim.cable import ContactSettings
+from nailkit.sim.contacts import CableContactReader
+from nailkit.sim.gripper import JAW_PREFIX, TCP_SITE, HandControl, HandSettings, hand_spec
+from nailkit.sim.ik import ArmKinematics, home_pose, site_in_flange
+from nailkit.sim.scenario import Scenario
+from nailkit.sim.video import add_overview_camera
+from nailkit.sim.world import RoutingWorld, build_world
+
+HAND = "hand/"
+"""Name prefix of the hand attached at the flange."""
+WRIST_CAMERA = "wrist"
+"""Name of the wrist camera (on the arm's camera mount)."""
+HOME_KEY = ARM_PREFIX + "home"
+"""Keyframe the scene starts from."""
+
+
+@dataclass(frozen=True)
+class SceneSettings:
+    """How the robot is put into the routing world."""
+
+    palm_length_mm: float = 165.0
+    """Flange face to the top of the jaws, mm: the Robotiq 2F-140's body (not modelled as geometry), so
+    that the TCP lies 0.23 m below the flange, as the wrist camera's mount assumes."""
+    facet_angle_deg: float = 1.0
+    """Nail collision facet angle, deg (coarser than the design's 0.4 deg for speed; its effect on
+    N_c is stated in the README's ``nailkit route`` section)."""
+    max_closing_speed_mm_s: float = 20.0
+    """Rate limit of the jaws' closing, mm/s (gentle closing: the closing transient pushes the cable less)."""
+    jaw_force_limit_n: float | None = None
+    """Jaw actuator force limit, N, inside the gripper's force range (None: its maximum)."""
+    placement: BasePlacement = BasePlacement()
+    """Base of the arm in the world."""
+
+
+@dataclass
+class RoutingScene:
+    """A settled routing world with the arm, the hand and the cameras, and what drives them."""
+
+    world: RoutingWorld
+    """The compiled world (its ``truth`` is the settled start, for scoring only)."""
+    kinematics: ArmKinematics
+    """The arm-only IK model with the hand's TCP."""
+    hand: HandControl
+    """The hand's jaws."""
+    contacts: CableContactReader
+    """Per-jaw contact forces on the cable."""
+    intrinsics: Intrinsics
+    """The wrist camera's intrinsics (its pose comes from the arm)."""
+    q_home: np.ndarray
+    """The arm's home joint angles (its keyframe), rad."""
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        return self.world.model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        return self.world.data
+
+
+def _robot_part(design: NailDesign, hand: HandSettings, facet_angle_deg: float, placement: BasePlacement,
+                q_home: np.ndarray, intrinsics: Intrinsics):
+    def part(spec: mujoco.MjSpec) -> None:
+        add_arm(spec, placement=placement, q_home=q_home)
+        spec.attach(hand_spec(design, contact=ContactSettings(), settings=hand, facet_angle_deg=facet_angle_deg),
+                    frame=flange_frame(spec), prefix=HAND)
+        # the hand's mounting face lies on the flange face: no contacts between them
+        for jaw in JAW_PREFIX.values():
+            for body in (FLANGE, LINK_NAMES[-1]):
+                spec.add_exclude(bodyname1=ARM_PREFIX + body, bodyname2=HAND + jaw + "jaw")
+        optical = CameraModel(intrinsics, ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)), (0.0, 0.0, 0.0))
+        add_camera(spec, optical, WRIST_CAMERA, body=spec.body(ARM_PREFIX + CAMERA_MOUNT))
+        add_overview_camera(spec)
+    return part
+
+
+def build_routing_scene(scenario: Scenario, design: NailDesign, settings: SceneSettings = SceneSettings()) -> RoutingScene:
+    """The routing world of ``scenario`` with the robot at home, the jaws open, the cable settled."""
+    hand_settings = HandSettings(palm_length_mm=settings.palm_length_mm, max_closing_speed_mm_s=settings.max_closing_speed_mm_s,
+                                 jaw_force_limit_n=settings.jaw_force_limit_n).validate(design)
+    rough = ArmKinematics(placement=settings.placement)
+    q_home = home_pose(rough)
+    intrinsics = l515_intrinsics()
+    part = _robot_part(design, hand_settings, settings.facet_angle_deg, settings.placement, q_home, intrinsics)
+    
+
+    def start(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        mujoco.mj_resetDataKeyframe(model, data, model.key(HOME_KEY).id)
+        HandControl(model, design, HAND, hand_settings).place_open(data, design.max_stroke_mm)
+        mujoco.mj_forward(model, data)
+
+    world = build_world(scenario, parts=[part], initial_state=start)
+    model, data = world.model, world.data
+    offset, quat = site_in_flange(model, data, HAND + TCP_SITE)
+    kinematics = ArmKinematics(placement=settings.placement, tcp_offset_m=offset, tcp_quat=quat)
+    hand = HandControl(model, design, HAND, hand_settings)
+    return RoutingScene(world=world, kinematics=kinematics, hand=hand, contacts=CableContactReader(model, hand.geoms),
+                        intrinsics=intrinsics, q_home=q_home)
