@@ -28,8 +28,9 @@ class PlannerSettings:
     """TCP speed of the vertical descents and lifts around a grasp or release, m/s."""
     yaw_speed_rad_s: float = 1.0
     """Largest gripper yaw rate, rad/s (a move lasts at least |delta yaw| / this)."""
-    gripper_speed_mm_s: float = 50.0
-    """Jaw-plane separation rate of a stroke command, mm/s."""
+    gripper_speed_mm_s: float = 30.0
+    """Jaw-plane separation rate of a stroke command, mm/s (the Robotiq 2F-140's slowest closing speed:
+    a gentle closing pushes the cable less, and the simulated hand closes at this rate)."""
     approach_height_m: float = 0.08
     """Height of the TCP above its grasp height where a grasp starts and a release ends, m."""
     lift_m: float = 0.03

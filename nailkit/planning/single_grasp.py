@@ -9,9 +9,10 @@ C_1 = the fixed end, C_j = S_(j-1) + d^h_S(j-1) for j >= 2 (where the gripper le
 along O_(j-1)). The paper places the gripper's centre at these points: the middle of the
 nails, so the TCP (the points O, at the top of the nails) stands h_g / 2 above each of them.
 
-Sequence: **grasp** N_final (slack); per slot j: **offset** (slack; up to the height of G_j,
-then, from j = 2 on, along the previous slot's axis back to C_j), **guide** (slack, straight to
-G_j, turning the yaw onto O_j), **insert** (tight, the arc about C_j of radius |G_j - C_j|
+Sequence: **grasp** N_final (slack); per slot j: **offset** (slack; for j = 1 up to the height
+of G_j; from j = 2 on the gripper stands at C_j after the previous insert and only reopens to
+slack: rising there would lift the cable out of slot j-1), **guide** (slack, straight to
+G_j, climbing from C_j for j >= 2, turning the yaw onto O_j), **insert** (tight, the arc about C_j of radius |G_j - C_j|
 down to where the held cable reaches the channel: the middle of the nails at S_j's height, or
 the tips ``insert_tip_clearance_m`` above the table if that is higher); finally **release**.
 The planner reads only the TaskConfig, the design and the catalogue cable.
@@ -90,9 +91,9 @@ def routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g: float, tab
     position, yaw = np.asarray(grasp.position_m) + settings.lift_m * E_Z, grasp.yaw_rad
     for j, (slot, axis) in enumerate(zip(task.slots, table_axes(task)), start=1):
         target = g[j] + tcp_above_g * E_Z
-        via = [(position[0], position[1], target[2])]
-        if j >= 2:
-            via.append((arc_centres[j - 1][0], arc_centres[j - 1][1], target[2]))
+        # from j = 2 on the gripper stands just past slot j-1 with the cable in its channel: a vertical
+        # rise there would lift the cable out of the channel, so the guide climbs to G_j on a slope instead
+        via = [(position[0], position[1], target[2])] if j == 1 else []
         primitives.append(Offset(slot=j, stroke_mm=hand.slack_stroke_mm, via_m=tuple(tuple(map(float, v)) for v in via)))
         yaw = nearest_line_yaw(line_yaw(axis), yaw)
         primitives.append(Guide(slot=j, stroke_mm=hand.slack_stroke_mm, end_m=tuple(target.tolist()), yaw_rad=yaw))

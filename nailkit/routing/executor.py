@@ -52,7 +52,9 @@ class ExecutorSettings:
     time_limit_s: float = 240.0
     """Simulated time budget of a whole trial, s."""
     settle_position_m: float = 0.002
-    """A segment move has arrived when the TCP is this close to its target, m."""
+    """A segment move has arrived when the TCP is this close to its target, m ..."""
+    stroke_tolerance_mm: float = 1.0
+    """... and the jaws this close to their commanded stroke, mm."""
 
 
 class TrialStopped(Exception):
@@ -155,8 +157,11 @@ class Executor:
     # --------------------------------------------------------------- the moves
     def _settle_move(self, context: str) -> None:
         data, s = self.scene.data, self.settings
-        arrived = self._step(context, until=lambda: settled(self.tracker, data, s.settle_position_m, math.radians(1.0), 0.02),
-                             duration_s=s.move_timeout_s)
+        def arrived_now() -> bool:
+            jaws = self.stroke_mm is None or abs(self.scene.hand.stroke_mm(data) - self.stroke_mm) <= s.stroke_tolerance_mm
+            return jaws and settled(self.tracker, data, s.settle_position_m, math.radians(1.0), 0.02)
+
+        arrived = self._step(context, until=arrived_now, duration_s=s.move_timeout_s)
         if not arrived:
             error = self.tracker.error()
             raise TrialStopped(TrialEvent("ik_unreachable", self.label, f"{context}: not settled after {s.move_timeout_s} s "

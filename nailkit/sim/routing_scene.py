@@ -22,6 +22,7 @@ from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.geometry.design import NailDesign
 from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, BasePlacement, add_arm, flange_frame
 from nailkit.sim.camera import add_camera, l515_intrinsics
+from nailkit.planning.settings import PlannerSettings
 from nailkit.sim.cable import ContactSettings
 from nailkit.sim.contacts import CableContactReader
 from nailkit.sim.gripper import JAW_PREFIX, TCP_SITE, HandControl, HandSettings, hand_spec
@@ -48,8 +49,9 @@ class SceneSettings:
     facet_angle_deg: float = 1.0
     """Nail collision facet angle, deg (coarser than the design's 0.4 deg for speed; its effect on
     N_c is stated in the README's ``nailkit route`` section)."""
-    max_closing_speed_mm_s: float = 20.0
-    """Rate limit of the jaws' closing, mm/s (gentle closing: the closing transient pushes the cable less)."""
+    max_closing_speed_mm_s: float | None = None
+    """Rate limit of the jaws' closing, mm/s (None: the planner's ``gripper_speed_mm_s``, so the hand closes
+    as fast as the plan's timing assumes, and gently)."""
     jaw_force_limit_n: float | None = None
     """Jaw actuator force limit, N, inside the gripper's force range (None: its maximum)."""
     placement: BasePlacement = BasePlacement()
@@ -100,7 +102,9 @@ def _robot_part(design: NailDesign, hand: HandSettings, facet_angle_deg: float, 
 
 def build_routing_scene(scenario: Scenario, design: NailDesign, settings: SceneSettings = SceneSettings()) -> RoutingScene:
     """The routing world of ``scenario`` with the robot at home, the jaws open, the cable settled."""
-    hand_settings = HandSettings(palm_length_mm=settings.palm_length_mm, max_closing_speed_mm_s=settings.max_closing_speed_mm_s,
+    closing = settings.max_closing_speed_mm_s
+    hand_settings = HandSettings(palm_length_mm=settings.palm_length_mm,
+                                 max_closing_speed_mm_s=PlannerSettings().gripper_speed_mm_s if closing is None else closing,
                                  jaw_force_limit_n=settings.jaw_force_limit_n).validate(design)
     rough = ArmKinematics(placement=settings.placement)
     q_home = home_pose(rough)

@@ -1,0 +1,88 @@
+"""End-to-end routing benchmark: seeds 1..N x K slots x catalogue cables, UR10-like arm, L515 noise.
+
+Prints, per cable, the successes x/N, the failure reasons (A folded, B misaligned, C other),
+the mean wall time and real-time factor of a trial, and writes every TrialRecord as JSON
+(``--out``, one file per trial). Default cables: the medium- and high-rigidity ones (the
+issue's acceptance set); ``--all`` adds the low-rigidity ropes. Trials run one after the other
+in this process (``--jobs`` > 1 maps :func:`~nailkit.routing.trial.run_trial` over a process pool).
+
+    MUJOCO_GL=egl python analysis/bench_routing.py --seeds 3 --cables usb-6mm pvc-hose-14mm --out /tmp/routing
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections import Counter, defaultdict
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from nailkit.cables import cable_catalogue  # noqa: E402
+from nailkit.routing.trial import TrialConfig, run_trial  # noqa: E402
+
+REASON_LETTER = {"folded": "A", "misaligned": "B", "other": "C"}
+
+
+def default_cables(include_low: bool) -> list[str]:
+    return [name for name, cable in sorted(cable_catalogue().items()) if include_low or cable.rigidity != "low"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=10, help="seeds 1..N (default 10)")
+    parser.add_argument("--slots", type=int, default=3, help="slots K (default 3)")
+    parser.add_argument("--cables", nargs="*", help="cable names (default: medium and high rigidity)")
+    parser.add_argument("--all", action="store_true", help="add the low-rigidity cables")
+    parser.add_argument("--noise", default="l515", help="depth noise model (default l515)")
+    parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
+    parser.add_argument("--out", type=Path, help="write each trial record as OUT/<cable>_seed<N>.json")
+    args = parser.parse_args()
+    cables = args.cables or default_cables(args.all)
+    configs = [TrialConfig(seed=s, cable=c, n_slots=args.slots, noise=args.noise) for c in cables
+               for s in range(1, args.seeds + 1)]
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    by_cable = defaultdict(list)
+    with ProcessPoolExecutor(args.jobs) if args.jobs > 1 else _Serial() as pool:
+        for config, record in zip(configs, pool.map(run_trial, configs)):
+            by_cable[config.cable].append(record)
+            reason = "ok" if record.success else f"{REASON_LETTER[record.failure_reason]} {record.failure_detail.get('text', '')}"
+            print(f"{config.cable:16s} seed {config.seed:3d}: {record.slots_routed}/{args.slots} slots, "
+                  f"{record.wall_time_s:6.1f} s wall, RTF {record.real_time_factor:.2f} | {reason}", flush=True)
+            if args.out is not None:
+                record.write(args.out / f"{config.cable}_seed{config.seed}.json")
+    print(f"\n{'cable':16s} {'success':>8s} {'A':>3s} {'B':>3s} {'C':>3s} {'wall s':>7s} {'RTF':>5s}")
+    total = Counter()
+    for cable, records in by_cable.items():
+        reasons = Counter(REASON_LETTER[r.failure_reason] for r in records if not r.success)
+        ok = sum(r.success for r in records)
+        total.update(reasons)
+        total["ok"] += ok
+        total["n"] += len(records)
+        wall = sum(r.wall_time_s for r in records) / len(records)
+        rtf = sum(r.sim_time_s for r in records) / sum(r.wall_time_s for r in records)
+        print(f"{cable:16s} {ok:>3d}/{len(records):<4d} {reasons['A']:3d} {reasons['B']:3d} {reasons['C']:3d} {wall:7.1f} {rtf:5.2f}")
+    print(f"{'all':16s} {total['ok']:>3d}/{total['n']:<4d} {total['A']:3d} {total['B']:3d} {total['C']:3d}"
+          f"   ({time.perf_counter() - started:.0f} s in all)")
+
+
+class _Serial:
+    """map() in this process, with the pool's context-manager interface."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    @staticmethod
+    def map(function, items):
+        return map(function, items)
+
+
+if __name__ == "__main__":
+    main()

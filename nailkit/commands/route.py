@@ -1,0 +1,61 @@
+"""``nailkit route``: one end-to-end single-grasp routing trial in MuJoCo, scored from simulator truth."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from nailkit.errors import InputFileError
+from nailkit.units import m_to_mm
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--seed", type=int, required=True, help="scenario seed (same seed, same trial)")
+    parser.add_argument("--cable", default="usb-6mm", help="cable catalogue name (default: usb-6mm)")
+    parser.add_argument("--slots", type=int, default=3, help="number of slots K, 1-4 (default: 3)")
+    parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
+    parser.add_argument("--robot", default="ur10", choices=("ur10", "floating"), help="robot (default: ur10, the UR10-like arm)")
+    parser.add_argument("--noise", default="l515", help="depth noise model: none or l515 (default: l515)")
+    parser.add_argument("--json", action="store_true", help="print the trial record as one JSON object")
+    parser.add_argument("--video", metavar="FILE.mp4|FILE.gif", help="render the trial from the overview camera")
+    parser.add_argument("--out", metavar="DIR", help="keep plan.json, perception.png, top_view.png and record.json in DIR")
+
+
+def summary_text(record) -> str:
+    outcome = "success" if record.success else f"FAILED ({record.failure_reason})"
+    lines = [f"route seed {record.seed}: cable {record.cable}, {len(record.slots_truth)} slots, design {record.design.name}, "
+             f"robot {record.robot}, strategy {record.strategy}, noise {record.noise}",
+             f"  {outcome}: {record.slots_routed}/{len(record.slots_truth)} slots routed, {record.n_grasps} grasp(s)"]
+    if record.failure_detail is not None:
+        where = f" during {record.failure_primitive}" if record.failure_primitive else ""
+        lines.append(f"  reason{where}: {record.failure_detail.get('text', '')}")
+    for j, slot in enumerate(record.per_slot, start=1):
+        lines.append(f"  slot {j}: {100 * slot['inside_fraction']:.0f} % of its length inside, "
+                     f"lateral offset {slot['lateral_offset_mm']:.1f} mm")
+    lines.append(f"  peak squeeze {record.peak_squeeze_N:.1f} N per jaw, peak cable tension {record.peak_tension_N:.2f} N")
+    lines.append(f"  simulated {record.sim_time_s:.1f} s in {record.wall_time_s:.1f} s wall "
+                 f"(real-time factor {record.real_time_factor:.2f}); final cable {len(record.final_centreline_m)} vertices, "
+                 f"{m_to_mm(record.cable_diameter_m):.0f} mm")
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    from nailkit.files import check_folder
+    from nailkit.routing.trial import TrialConfig, run_trial
+    from nailkit.sim.video import video_format
+
+    if args.video is not None:
+        video_format(args.video)
+        check_folder(args.video)
+    if args.out is not None and not Path(args.out).is_dir():
+        raise InputFileError(f"--out {args.out}: folder does not exist")
+    config = TrialConfig(seed=args.seed, cable=args.cable, n_slots=args.slots, design=args.design, noise=args.noise,
+                         robot=args.robot, video=args.video, out_dir=args.out).validate()
+    record = run_trial(config)
+    if args.json:
+        print(record.to_json())
+    else:
+        print(summary_text(record))
+        for flag, path in (("video", args.video), ("out", args.out)):
+            if path is not None:
+                print(f"  {flag}: {path}")
+    return 0
