@@ -10,9 +10,9 @@ along O_(j-1)). The paper places the gripper's centre at these points: the middl
 nails, so the TCP (the points O, at the top of the nails) stands h_g / 2 above each of them.
 
 Sequence: **grasp** N_final (slack); per slot j: **offset** (slack; for j = 1 up to the height
-of G_j; from j = 2 on the gripper stands at C_j after the previous insert and only reopens to
-slack: rising there would lift the cable out of slot j-1), **guide** (slack, straight to
-G_j, climbing from C_j for j >= 2, turning the yaw onto O_j), **insert** (tight, the arc about C_j of radius |G_j - C_j|
+of G_j; from j = 2 on, from C_j where the previous insert ended, a climb to the height of G_j
+while moving d^h_(j-1) on along O_(j-1): a vertical rise at C_j would lift the cable out of
+slot j-1), **guide** (slack, straight to G_j, turning the yaw onto O_j), **insert** (tight, the arc about C_j of radius |G_j - C_j|
 down to where the held cable reaches the channel: the middle of the nails at S_j's height, or
 the tips ``insert_tip_clearance_m`` above the table if that is higher); finally **release**.
 The planner reads only the TaskConfig, the design and the catalogue cable.
@@ -91,9 +91,13 @@ def routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g: float, tab
     position, yaw = np.asarray(grasp.position_m) + settings.lift_m * E_Z, grasp.yaw_rad
     for j, (slot, axis) in enumerate(zip(task.slots, table_axes(task)), start=1):
         target = g[j] + tcp_above_g * E_Z
-        # from j = 2 on the gripper stands just past slot j-1 with the cable in its channel: a vertical
-        # rise there would lift the cable out of the channel, so the guide climbs to G_j on a slope instead
-        via = [(position[0], position[1], target[2])] if j == 1 else []
+        if j == 1:
+            via = [(position[0], position[1], target[2])]
+        else:
+            # the gripper stands at C_j = S_(j-1) + d^h_(j-1), just past slot j-1 with the cable in its
+            # channel: a vertical rise there lifts the cable out, so it climbs on a slope, d^h_(j-1) on along O_(j-1)
+            ahead = 2 * arc_centres[j - 1] - task.slot_centres[j - 2]
+            via = [(ahead[0], ahead[1], target[2])]
         primitives.append(Offset(slot=j, stroke_mm=hand.slack_stroke_mm, via_m=tuple(tuple(map(float, v)) for v in via)))
         yaw = nearest_line_yaw(line_yaw(axis), yaw)
         primitives.append(Guide(slot=j, stroke_mm=hand.slack_stroke_mm, end_m=tuple(target.tolist()), yaw_rad=yaw))

@@ -167,23 +167,21 @@ class Executor:
             raise TrialStopped(TrialEvent("ik_unreachable", self.label, f"{context}: not settled after {s.move_timeout_s} s "
                                           f"({error.position_m * 1e3:.1f} mm from the target)", float(data.time)))
 
-    def move_to(self, position_m, yaw_rad: float, label: str) -> None:
-        """Straight TCP segment to a pose (tool down), then settle there."""
+    def _segment(self, set_target: Callable[[], None], label: str) -> None:
         self.label, self._stream, self._held = label, None, None
         try:
-            self.tracker.set_target(position_m, yaw_rad)
+            set_target()
         except ExecutionError as exc:
             raise TrialStopped(TrialEvent("ik_unreachable", label, str(exc), float(self.scene.data.time))) from None
         self._settle_move(f"moving to {label}")
 
+    def move_to(self, position_m, yaw_rad: float, label: str) -> None:
+        """Straight TCP segment to a pose (tool down), then settle there."""
+        self._segment(lambda: self.tracker.set_target(position_m, yaw_rad), label)
+
     def move_joints(self, q, label: str) -> None:
         """Joint-space segment to ``q`` (rad), then settle there."""
-        self.label, self._stream, self._held = label, None, None
-        try:
-            self.tracker.set_joint_target(q)
-        except ExecutionError as exc:
-            raise TrialStopped(TrialEvent("ik_unreachable", label, str(exc), float(self.scene.data.time))) from None
-        self._settle_move(f"moving to {label}")
+        self._segment(lambda: self.tracker.set_joint_target(q), label)
 
     def wait(self, duration_s: float, label: str) -> None:
         """Hold the arm where it is for ``duration_s``."""

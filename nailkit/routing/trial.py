@@ -90,19 +90,19 @@ class _Observer:
         self.segmenter = ColourContrastSegmenter(cable.rgba[:3])
         self.renderer = RgbdRenderer(scene.model, wrist_camera_model(scene.kinematics, self.q_observe, scene.intrinsics),
                                      WRIST_CAMERA)
-        self._camera_model = wrist_camera_model
         self.frames = 0
         self.last = None
 
     def observe(self):
         """Move to the observation pose, render, perceive; returns the Perception."""
         from nailkit.perception.pipeline import perceive
+        from nailkit.sim.ik import wrist_camera_model
 
         self.executor.move_joints(self.q_observe, "observe")
         data = self.scene.data
         frame = self.scene.world.degrade(self.renderer.render(data), self.frames)
         self.frames += 1
-        camera = self._camera_model(self.scene.kinematics, self.executor.tracker.q_measured, self.scene.intrinsics)
+        camera = wrist_camera_model(self.scene.kinematics, self.executor.tracker.q_measured, self.scene.intrinsics)
         perception = perceive(frame.rgb, frame.depth_m, camera, self.segmenter, n_slots=self.n_slots)
         self.last = (frame.rgb, camera, perception.config)
         return perception
