@@ -96,7 +96,7 @@ def routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g: float, tab
         else:
             # the gripper stands at C_j = S_(j-1) + d^h_(j-1), just past slot j-1 with the cable in its
             # channel: a vertical rise there lifts the cable out, so it climbs on a slope, d^h_(j-1) on along O_(j-1)
-            ahead = 2 * arc_centres[j - 1] - task.slot_centres[j - 2]
+            ahead = 3 * arc_centres[j - 1] - 2 * task.slot_centres[j - 2]
             via = [(ahead[0], ahead[1], target[2])]
         primitives.append(Offset(slot=j, stroke_mm=hand.slack_stroke_mm, via_m=tuple(tuple(map(float, v)) for v in via)))
         yaw = nearest_line_yaw(line_yaw(axis), yaw)
