@@ -50,6 +50,18 @@ class TrialConfig:
     """Write the overview video here (.mp4 or .gif), or None."""
     out_dir: str | None = None
     """Keep the plan JSON, the perception overlay and the final top view in this folder, or None."""
+    scenario_set: str | None = None
+    """Take the scene of this seed from a scenario set of ``sim/scenarios.toml`` (its layout rules and
+    near-slot choice; cable, slots and noise must match), or None: the sampler's defaults."""
+
+    @classmethod
+    def from_scenario_set(cls, name: str, index: int, **choices) -> "TrialConfig":
+        """The config of scene ``index`` of scenario set ``name``."""
+        from nailkit.sim.scenario import scenario_set
+
+        scene = scenario_set(name)[index]
+        return cls(seed=int(scene.seed), cable=scene.cable, n_slots=scene.n_slots, noise=scene.noise,
+                   scenario_set=name, **choices)
 
     def validate(self) -> "TrialConfig":
         if self.robot not in ROBOTS:
@@ -65,9 +77,15 @@ class TrialConfig:
 
 
 def _scenario(config: TrialConfig):
-    from nailkit.sim.scenario import Scenario
+    from nailkit.sim.scenario import Scenario, scenario_set
 
-    return Scenario(seed=config.seed, cable=config.cable, n_slots=config.n_slots, noise=config.noise).validate()
+    if config.scenario_set is None:
+        return Scenario(seed=config.seed, cable=config.cable, n_slots=config.n_slots, noise=config.noise).validate()
+    wanted = (config.seed, config.cable, config.n_slots, config.noise)
+    for scene in scenario_set(config.scenario_set):
+        if (scene.seed, scene.cable, scene.n_slots, scene.noise) == wanted:
+            return scene.validate()
+    raise DesignError("scenario_set", config.scenario_set, f"has no scene with seed, cable, slots, noise = {wanted}")
 
 
 def _design(config: TrialConfig):
@@ -103,7 +121,8 @@ class _Observer:
         frame = self.scene.world.degrade(self.renderer.render(data), self.frames)
         self.frames += 1
         camera = wrist_camera_model(self.scene.kinematics, self.executor.tracker.q_measured, self.scene.intrinsics)
-        perception = perceive(frame.rgb, frame.depth_m, camera, self.segmenter, n_slots=self.n_slots)
+        perception = perceive(frame.rgb, frame.depth_m, camera, self.segmenter, self.scene.world.clamp_rgb,
+                              n_slots=self.n_slots)
         self.last = (frame.rgb, camera, perception.config)
         return perception
 
