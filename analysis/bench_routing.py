@@ -1,10 +1,11 @@
 """End-to-end routing benchmark: seeds 1..N x K slots x catalogue cables, UR10-like arm, L515 noise.
 
-Prints, per cable, the successes x/N, the failure reasons (A folded, B misaligned, C other),
-the mean wall time and real-time factor of a trial, and writes every TrialRecord as JSON
-(``--out``, one file per trial). Default cables: the medium- and high-rigidity ones (the
-issue's acceptance set); ``--all`` adds the low-rigidity ropes. Trials run one after the other
-in this process (``--jobs`` > 1 maps :func:`~nailkit.routing.trial.run_trial` over a process pool).
+Maps :func:`nailkit.routing.trial.bench_trial` over the tasks with
+:func:`nailkit.routing.bench.run_benchmark` (spawned worker processes, ``--workers``; resumable:
+finished trials in ``OUT/trials`` are kept), then prints per trial and per cable the successes
+x/N, the failure reasons (A folded, B misaligned, C other), the mean wall time of a trial and the
+real-time factor. Default cables: the medium- and high-rigidity ones (the issue's acceptance
+set); ``--all`` adds the low-rigidity ropes.
 
     MUJOCO_GL=egl python analysis/bench_routing.py --seeds 3 --cables usb-6mm pvc-hose-14mm --out /tmp/routing
 """
@@ -12,16 +13,18 @@ in this process (``--jobs`` > 1 maps :func:`~nailkit.routing.trial.run_trial` ov
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import time
 from collections import Counter, defaultdict
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from nailkit.cables import cable_catalogue  # noqa: E402
-from nailkit.routing.trial import TrialConfig, run_trial  # noqa: E402
+from nailkit.routing.bench import make_tasks, run_benchmark  # noqa: E402
+from nailkit.routing.record import SINGLE_GRASP  # noqa: E402
+from nailkit.routing.trial import BenchSettings, bench_trial, trial_design  # noqa: E402
 
 REASON_LETTER = {"folded": "A", "misaligned": "B", "other": "C"}
 
@@ -37,24 +40,22 @@ def main() -> None:
     parser.add_argument("--cables", nargs="*", help="cable names (default: medium and high rigidity)")
     parser.add_argument("--all", action="store_true", help="add the low-rigidity cables")
     parser.add_argument("--noise", default="l515", help="depth noise model (default l515)")
-    parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
-    parser.add_argument("--out", type=Path, help="write each trial record as OUT/<cable>_seed<N>.json")
+    parser.add_argument("--design", help="design TOML or shipped name (default: the shipped default)")
+    parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    parser.add_argument("--out", type=Path, required=True, help="benchmark folder (records in OUT/trials)")
     args = parser.parse_args()
     cables = args.cables or default_cables(args.all)
-    configs = [TrialConfig(seed=s, cable=c, n_slots=args.slots, noise=args.noise) for c in cables
-               for s in range(1, args.seeds + 1)]
-    if args.out is not None:
-        args.out.mkdir(parents=True, exist_ok=True)
+    _, design = trial_design(args.design)
+    tasks = make_tasks(design, cables, range(1, args.seeds + 1), [SINGLE_GRASP], "ur10", args.noise)
     started = time.perf_counter()
+    result = run_benchmark(tasks, functools.partial(bench_trial, BenchSettings(args.slots, args.design)), args.out,
+                           workers=args.workers)
     by_cable = defaultdict(list)
-    with ProcessPoolExecutor(args.jobs) if args.jobs > 1 else _Serial() as pool:
-        for config, record in zip(configs, pool.map(run_trial, configs)):
-            by_cable[config.cable].append(record)
-            reason = "ok" if record.success else f"{REASON_LETTER[record.failure_reason]} {record.failure_detail.get('text', '')}"
-            print(f"{config.cable:16s} seed {config.seed:3d}: {record.slots_routed}/{args.slots} slots, "
-                  f"{record.wall_time_s:6.1f} s wall, RTF {record.real_time_factor:.2f} | {reason}", flush=True)
-            if args.out is not None:
-                record.write(args.out / f"{config.cable}_seed{config.seed}.json")
+    for task, record in zip(tasks, result.records):
+        by_cable[task.cable].append(record)
+        reason = "ok" if record.success else f"{REASON_LETTER[record.failure_reason]} {record.failure_detail.get('text', '')}"
+        print(f"{task.cable:16s} seed {task.seed:3d}: {record.slots_routed}/{args.slots} slots, "
+              f"{record.wall_time_s:6.1f} s wall, RTF {record.real_time_factor:.2f} | {reason}")
     print(f"\n{'cable':16s} {'success':>8s} {'A':>3s} {'B':>3s} {'C':>3s} {'wall s':>7s} {'RTF':>5s}")
     total = Counter()
     for cable, records in by_cable.items():
@@ -67,21 +68,7 @@ def main() -> None:
         rtf = sum(r.sim_time_s for r in records) / sum(r.wall_time_s for r in records)
         print(f"{cable:16s} {ok:>3d}/{len(records):<4d} {reasons['A']:3d} {reasons['B']:3d} {reasons['C']:3d} {wall:7.1f} {rtf:5.2f}")
     print(f"{'all':16s} {total['ok']:>3d}/{total['n']:<4d} {total['A']:3d} {total['B']:3d} {total['C']:3d}"
-          f"   ({time.perf_counter() - started:.0f} s in all)")
-
-
-class _Serial:
-    """map() in this process, with the pool's context-manager interface."""
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-    @staticmethod
-    def map(function, items):
-        return map(function, items)
+          f"   ({result.ran} run, {result.skipped} kept, {time.perf_counter() - started:.0f} s in all)")
 
 
 if __name__ == "__main__":

@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
+import pickle
 
 import numpy as np
 import pytest
 
 from nailkit.cli import main
 from nailkit.geometry.design import default_design
+from nailkit.routing.bench import TrialTask
 from nailkit.routing.record import TrialRecord, rescore
-from nailkit.routing.trial import TrialConfig, run_trial
+from nailkit.routing.trial import BenchSettings, TrialConfig, bench_trial, run_trial, trial_design
 
 @pytest.fixture(scope="module")
 def trial() -> tuple[TrialConfig, TrialRecord]:
@@ -59,6 +62,14 @@ def test_record_json_round_trip(trial):
     back = TrialRecord.from_json(record.to_json())
     assert back.to_dict() == record.to_dict()
     assert json.loads(record.to_json())["per_slot"][0].keys() >= {"inside_fraction", "lateral_offset_mm"}
+
+
+def test_record_is_the_benchmark_task_of_its_config(trial):
+    config, record = trial
+    _, design = trial_design(config.design)
+    task = TrialTask(design, config.cable, config.seed, config.strategy, config.robot, config.noise).validate()
+    assert task.matches(record)
+    assert pickle.loads(pickle.dumps(functools.partial(bench_trial, BenchSettings(n_slots=2)))).args[0].n_slots == 2
 
 
 @pytest.mark.parametrize("argv, text", [

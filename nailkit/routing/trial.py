@@ -88,10 +88,30 @@ def _scenario(config: TrialConfig):
     raise DesignError("scenario_set", config.scenario_set, f"has no scene with seed, cable, slots, noise = {wanted}")
 
 
-def _design(config: TrialConfig):
-    from nailkit.geometry.design import default_design, load_design
+def trial_design(name_or_path: str | None):
+    """(NailDesign, DesignRef with the export manifest's ``inputs_sha256``) of a design file or shipped name
+    (None: the shipped default design)."""
+    from nailkit.geometry.design import default_design, design_path, load_design
+    from nailkit.geometry.export import inputs_digest
 
-    return default_design() if config.design is None else load_design(config.design)
+    design = default_design() if name_or_path is None else load_design(name_or_path)
+    return design, DesignRef(design.name, inputs_digest(design, design_path(name_or_path or design.name)))
+
+
+@dataclass(frozen=True)
+class BenchSettings:
+    """What every trial of a benchmark shares (for :func:`bench_trial`)."""
+
+    n_slots: int = 3
+    """Slots K of every scene."""
+    design: str | None = None
+    """Design TOML path or shipped name (None: the shipped default); the tasks' design hash must be its."""
+
+
+def bench_trial(settings: BenchSettings, task) -> TrialRecord:
+    """One trial of a :class:`nailkit.routing.bench.TrialTask`; map ``functools.partial(bench_trial, settings)``."""
+    return run_trial(TrialConfig(seed=int(task.seed), cable=task.cable, n_slots=settings.n_slots, design=settings.design,
+                                 noise=task.noise, robot=task.robot, strategy=task.strategy))
 
 
 class _Observer:
@@ -166,7 +186,8 @@ def run_trial(config: TrialConfig) -> TrialRecord:
 
     started = time.perf_counter()
     config.validate()
-    scenario, design, cable = _scenario(config), _design(config), load_cable(config.cable)
+    scenario, cable = _scenario(config), load_cable(config.cable)
+    design, design_ref = trial_design(config.design)
     out = None
     if config.out_dir is not None:
         from nailkit.files import check_folder
@@ -197,7 +218,7 @@ def run_trial(config: TrialConfig) -> TrialRecord:
     metrics = TrialMetrics(n_grasps=executor.n_grasps, peak_squeeze_N=executor.peak_squeeze_n,
                            peak_tension_N=executor.peak_tension_n, sim_time_s=float(scene.data.time) - sim_start,
                            wall_time_s=time.perf_counter() - started)
-    record = make_record(seed=config.seed, cable=cable.name, design=DesignRef(design.name), robot=config.robot,
+    record = make_record(seed=config.seed, cable=cable.name, design=design_ref, robot=config.robot,
                          truth=replace(world.truth, centreline_m=centreline), metrics=metrics, noise=config.noise,
                          strategy=config.strategy, event=event)
     if out is not None:
