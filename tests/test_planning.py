@@ -215,7 +215,7 @@ def test_every_primitive_records_its_mode_and_stroke(design):
     hand = plan.hand
     assert modes["insert"] == ("tight", hand.tight_stroke_mm)
     assert modes["guide"] == modes["offset"] == modes["grasp"] == ("slack", hand.slack_stroke_mm)
-    assert modes["release"] == ("release", hand.open_stroke_mm)
+    assert modes["release"] == ("release", design.max_stroke_mm)  # the routing release opens fully
     assert sum(r["duration_s"] for r in records) == pytest.approx(plan.routing.duration_s)
     w = plan.routing.waypoints
     for n, primitive in enumerate(plan.routing.primitives):  # waypoints inside a primitive carry its stroke

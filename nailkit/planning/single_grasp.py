@@ -14,7 +14,9 @@ of G_j; from j = 2 on, from C_j where the previous insert ended, a climb to the 
 while moving d^h_(j-1) on along O_(j-1): a vertical rise at C_j would lift the cable out of
 slot j-1), **guide** (slack, straight to G_j, turning the yaw onto O_j), **insert** (tight, the arc about C_j of radius |G_j - C_j|
 down to where the held cable reaches the channel: the middle of the nails at S_j's height, or
-the tips ``insert_tip_clearance_m`` above the table if that is higher); finally **release**.
+the tips ``insert_tip_clearance_m`` above the table if that is higher); finally **release**
+to the gripper's full usable stroke: the taut cable pulls sideways against one jaw as the jaws
+open, and at the open stroke that jaw's nail still carries it up on the lift.
 The planner reads only the TaskConfig, the design and the catalogue cable.
 """
 
@@ -83,8 +85,9 @@ def _insert(j: int, centre: np.ndarray, start: np.ndarray, end_z: float, hand, s
                   end_height_m=end_z, arc_step_deg=settings.arc_step_deg)
 
 
-def routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g: float, table_z: float, settings) -> list:
-    """Grasp, offset / guide / insert per slot, release (module docstring)."""
+def routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g: float, table_z: float, settings,
+                       release_stroke_mm: float) -> list:
+    """Grasp, offset / guide / insert per slot, release to ``release_stroke_mm`` (module docstring)."""
     grasp_z = table_z + hand.h_g_m
     grasp = _grasp(vote.node_index, None, task, hand, grasp_z, settings)
     primitives = [grasp]
@@ -105,7 +108,7 @@ def routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g: float, tab
         insert = _insert(j, arc_centres[j - 1] + tcp_above_g * E_Z, target, end_z, hand, settings)
         primitives.append(insert)
         position = insert.arc_points()[-1]
-    primitives.append(Release(slot=len(task.slots), stroke_mm=hand.open_stroke_mm, lift_to_m=grasp_z + settings.approach_height_m))
+    primitives.append(Release(slot=len(task.slots), stroke_mm=release_stroke_mm, lift_to_m=grasp_z + settings.approach_height_m))
     return primitives
 
 
@@ -146,7 +149,7 @@ def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = No
     d_h, d_v = slot_offsets(task, hand.w_g_m, hand.h_g_m, settings.delta_m)
     g, arc_centres = guide_points(task, d_h, d_v)
     tcp_above_g = hand.h_g_m / 2
-    routing = routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g, table_z, settings)
+    routing = routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g, table_z, settings, design.max_stroke_mm)
     adjust_steps = tuple(
         Sequence(tuple(p), timed_waypoints(p, settings))
         for p in (adjust_primitives(a, task, hand, table_z, settings) for a in pre.adjustments)
