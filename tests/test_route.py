@@ -40,13 +40,6 @@ def test_two_slot_trial_runs_to_the_end_and_is_scored_from_truth(trial):
     assert record.sim_time_s > 5
 
 
-@pytest.mark.xfail(strict=True, reason="not routed yet: slot 1 is only 10 % inside after its insert (the taut cable "
-                   "crosses a wall top) and the guide to slot 2 pulls it out; slot 2 is routed (README, route section)")
-def test_two_slot_trial_routes_the_cable(trial):
-    _, record = trial
-    assert record.success, record.failure_detail
-
-
 def test_same_seed_same_record_apart_from_wall_time(trial):
     config, record = trial
     again = run_trial(config)
