@@ -7,6 +7,8 @@ copies under ``nailkit/_shipped/``. :func:`shipped_dir` finds whichever exists.
 
 from __future__ import annotations
 
+import difflib
+import stat
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -33,17 +35,40 @@ def shipped_dir(name: str) -> Path:
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
-    """Parse a TOML file; a missing or malformed file raises :class:`InputFileError`."""
+    """Parse a TOML file; a missing, unreadable or malformed file raises :class:`InputFileError`."""
     path = Path(path)
     try:
+        mode = path.stat().st_mode  # follows links; a loop or a missing target raises here
+        if stat.S_ISDIR(mode):
+            raise InputFileError(f"{path}: is a directory, expected a TOML file")
+        if not stat.S_ISREG(mode):  # a FIFO or device would block or never end
+            raise InputFileError(f"{path}: is not a regular file, expected a TOML file")
         with path.open("rb") as handle:
             return tomllib.load(handle)
     except FileNotFoundError:
         raise InputFileError(f"{path}: file not found") from None
-    except IsADirectoryError:
-        raise InputFileError(f"{path}: is a directory, expected a TOML file") from None
+    except OSError as exc:  # permission denied, a symlink loop, an I/O error
+        raise InputFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise InputFileError(f"{path}: not a TOML file: byte {exc.start} is not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputFileError(f"{path}: malformed TOML: {exc}") from None
+
+
+def check_keys(where: str, table: dict[str, Any], known: dict[str, Any]) -> None:
+    """Refuse keys of ``table`` that ``known`` lacks, recursively (a nested dict lists a sub-table's keys).
+
+    The error names the key and suggests the closest known one, so a typo is not silently ignored.
+    """
+    for key, value in table.items():
+        if key not in known:
+            spelled = {k: k for k in known} | {  # a key of a sub-table, e.g. one put above its [table]
+                k: f"[{t}] {k}" for t, sub in known.items() if isinstance(sub, dict) for k in sub if k not in known}
+            close = difflib.get_close_matches(key, list(spelled), n=1, cutoff=0.6)
+            hint = f"; did you mean {spelled[close[0]]!r}?" if close else f"; known: {', '.join(sorted(known))}"
+            raise InputFileError(f"{where}: unknown key {key!r}{hint}")
+        if isinstance(known[key], dict) and isinstance(value, dict):
+            check_keys(f"{where} [{key}]", value, known[key])
 
 
 def catalogue_names(folder: str, subfolder: str = "") -> list[str]:

@@ -1,21 +1,26 @@
 """Writing output files whole or not at all, and JSON-ready values.
 
 Every file nailkit writes goes through a temporary sibling in the same folder that replaces
-the target with ``os.replace`` only once it is complete, so an error or an interruption
-leaves no partial file (and an existing file untouched).
+the target with ``os.replace`` only once it is complete; a set of files (a design export, a
+sweep) is written into a staging folder beside its target that then takes the target's place
+(:func:`staged_folder`). So an error, SIGINT or SIGTERM leaves no partial file or set (and an
+earlier one untouched), and what a run killed outright leaves behind is cleaned up by the next
+write to the same place.
 """
 
 from __future__ import annotations
 
 import contextlib
+import glob
 import math
 import os
 import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from nailkit.errors import InputFileError
+from nailkit.interrupts import Interrupted, deferred
 
 
 def check_folder(path: str | Path) -> Path:
@@ -35,6 +40,14 @@ def _umask() -> int:
     return mask
 
 
+def _sweep_stale_files(path: Path) -> None:
+    """Delete the temporary siblings of ``path`` that killed runs left (``.<name>.<pid>.<random>.tmp<suffix>``)."""
+    for tmp in path.parent.glob(f".{glob.escape(path.name)}.*.tmp{glob.escape(path.suffix)}"):
+        pid = tmp.name[len(path.name) + 2:].partition(".")[0]
+        if pid.isdigit() and not _alive(int(pid)) and tmp.is_file():
+            tmp.unlink(missing_ok=True)
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path next to ``path`` (same suffix); on success it replaces ``path``.
@@ -43,8 +56,9 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     gets ordinary permissions (0666 less the umask), not mkstemp's 0600.
     """
     path = check_folder(path)
+    _sweep_stale_files(path)
     try:
-        handle, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+        handle, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=f".tmp{path.suffix}", dir=path.parent)
     except OSError as exc:
         raise InputFileError(f"{path}: cannot write: {exc.strerror or exc}") from None
     os.close(handle)
@@ -68,68 +82,152 @@ def atomic_write(path: str | Path, data: bytes | str) -> None:
         os.fsync(handle.fileno())
 
 
-@contextlib.contextmanager
-def staged_folder(out_dir: str | Path) -> Iterator[Path]:
-    """Yield an empty temporary folder in which to write a whole set of files meant for ``out_dir``.
+STAGE_TAG = ".nailkit-stage-"
+"""Middle part of a staging folder's name: ``.<target>.nailkit-stage-<pid>-<random>``."""
+BACKUP_TAG = ".nailkit-old-"
+"""Middle part of the name the previous folder has during a swap: ``.<target>.nailkit-old-<pid>-<random>``."""
 
-    When the block succeeds the files move into ``out_dir`` (created, parents included, if
-    missing), replacing same-named ones and leaving others alone. When it raises, or a move
-    fails, ``out_dir`` is left as it was (replaced files are put back) and the folders this
-    call created are removed. Write failures raise :class:`InputFileError`.
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` still runs (its staging folders may be in use)."""
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # another user's process
+        return True
+    return True
+
+
+def _owner_pid(name: str, tag: str) -> int | None:
+    """The pid in a staging or backup folder name, None if the name is not one."""
+    pid, _, rest = name.partition(tag)[2].partition("-")
+    return int(pid) if pid.isdigit() and rest else None
+
+
+def sweep_stale(out_dir: Path) -> None:
+    """Clean up after runs that were killed while writing ``out_dir``.
+
+    A backup of a killed swap whose target is missing is the complete earlier set and is put
+    back; other backups and staging folders of processes that no longer run are deleted.
     """
-    out_dir = Path(out_dir)
+    parent = out_dir.parent
+    if not parent.is_dir():
+        return
+    for tag in (BACKUP_TAG, STAGE_TAG):
+        for folder in sorted(parent.glob(f".{glob.escape(out_dir.name)}{tag}*")):
+            pid = _owner_pid(folder.name[len(out_dir.name) + 1:], tag)
+            if pid is None or _alive(pid) or not folder.is_dir():
+                continue
+            if tag == BACKUP_TAG and not out_dir.exists():
+                os.rename(folder, out_dir)
+            else:
+                shutil.rmtree(folder, ignore_errors=True)
+
+
+def _target(out_dir: str | Path) -> Path:
+    """The folder a set of files is committed to; refuses targets that cannot be swapped."""
+    if str(out_dir).strip() == "":
+        raise InputFileError("output folder: empty name (it would be the current folder)")
+    out_dir = Path(os.path.abspath(out_dir))
+    if out_dir.is_symlink():
+        out_dir = out_dir.resolve()  # swap the folder the link points to; the link stays
     if out_dir.exists() and not out_dir.is_dir():
         raise InputFileError(f"{out_dir}: exists and is not a folder")
-    created = [p for p in (out_dir, *out_dir.parents) if not p.exists()][::-1]  # outermost first
-    stage = None
+    cwd = Path.cwd().resolve()
+    if out_dir.exists() and (out_dir.resolve() == cwd or out_dir.resolve() in cwd.parents):
+        raise InputFileError(f"{out_dir}: is the current folder or holds it; an output folder is replaced as a whole, "
+                             "name a folder of its own")
+    if out_dir.exists() and os.path.ismount(out_dir):
+        raise InputFileError(f"{out_dir}: is a mount point; an output folder is replaced as a whole, name a folder inside it")
+    return out_dir
+
+
+def _carry_over(out_dir: Path, stage: Path, replaces: Iterable[str]) -> None:
+    """Link into ``stage`` every entry of ``out_dir`` that the new set neither holds nor replaces."""
+    new, dropped = {p.name for p in stage.iterdir()}, set(replaces)
+    for entry in out_dir.iterdir():
+        if entry.name in dropped:
+            continue
+        if entry.name in new:
+            if entry.is_dir() and not entry.is_symlink():
+                raise InputFileError(f"{entry}: is a folder, expected a file name")
+            continue
+        if entry.is_symlink():
+            os.symlink(os.readlink(entry), stage / entry.name)
+        elif entry.is_dir():
+            shutil.copytree(entry, stage / entry.name, symlinks=True, copy_function=_link_or_copy)
+        else:
+            _link_or_copy(entry, stage / entry.name)
+
+
+def _link_or_copy(src, dst) -> None:
     try:
+        os.link(src, dst)
+    except OSError:
+        shutil.copy2(src, dst)
+
+
+@contextlib.contextmanager
+def staged_folder(out_dir: str | Path, *, replaces: Iterable[str] = ()) -> Iterator[Path]:
+    """Yield an empty folder in which to write the whole set of files meant for ``out_dir``.
+
+    When the block succeeds the folder takes the place of ``out_dir`` (parents created as
+    needed) in one swap of renames: the new set replaces same-named files and the names in
+    ``replaces`` (an earlier set's files), other entries are kept (hard-linked across). When
+    it raises, ``out_dir`` is left as it was and the folders this call created are removed.
+    SIGINT and SIGTERM wait for the swap (:func:`nailkit.interrupts.deferred`); after a run
+    killed outright, the next call puts the earlier set back or deletes the stale staging
+    folder (:func:`sweep_stale`). Write failures raise :class:`InputFileError`.
+    """
+    out_dir = _target(out_dir)
+    created = [p for p in (out_dir, *out_dir.parents) if not p.exists()][::-1]  # outermost first
+    stage, committed = None, False
+    try:
+        sweep_stale(out_dir)
         out_dir.parent.mkdir(parents=True, exist_ok=True)
-        # Inside an existing out_dir the moves stay on its file system (out_dir may be a link).
-        home = out_dir if out_dir.is_dir() else out_dir.parent
-        stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".tmp", dir=home))
+        stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}{STAGE_TAG}{os.getpid()}-", dir=out_dir.parent))
         yield stage
-        _move_in(stage, out_dir)
+        if out_dir.is_dir():
+            _carry_over(out_dir, stage, replaces)
+            shutil.copymode(out_dir, stage)
+        else:
+            os.chmod(stage, 0o777 & ~_umask())
+        backup = stage.with_name(stage.name.replace(STAGE_TAG, BACKUP_TAG, 1))
+        try:
+            with deferred():
+                committed = _swap(stage, out_dir, backup)
+        finally:
+            if committed:  # also when a signal that waited for the swap is now raised
+                shutil.rmtree(backup, ignore_errors=True)
     except BaseException as exc:
-        if stage is not None:
-            shutil.rmtree(stage, ignore_errors=True)
-        for folder in reversed(created):
-            with contextlib.suppress(OSError):
-                folder.rmdir()
+        if isinstance(exc, Interrupted):
+            exc.outcomes.append(f"{out_dir} written completely" if committed else f"{out_dir} left as it was")
+        if not committed:
+            if stage is not None:
+                shutil.rmtree(stage, ignore_errors=True)
+            for folder in reversed(created):
+                with contextlib.suppress(OSError):
+                    folder.rmdir()
         if isinstance(exc, OSError):
             raise InputFileError(f"{out_dir}: cannot write: {exc.strerror or exc}") from None
         raise
-    if stage.exists():
-        shutil.rmtree(stage, ignore_errors=True)
 
 
-def _move_in(stage: Path, out_dir: Path) -> None:
-    """Move every file of ``stage`` into ``out_dir``; on a failure put ``out_dir`` back as it was."""
-    names = sorted(p.name for p in stage.iterdir())
+def _swap(stage: Path, out_dir: Path, backup: Path) -> bool:
+    """Put ``stage`` in the place of ``out_dir`` (moved to ``backup``); on a failure put it back. Returns True."""
     if not out_dir.exists():
-        os.chmod(stage, 0o777 & ~_umask())
         os.rename(stage, out_dir)  # one step: the folder appears complete
-        return
-    for name in names:
-        if (out_dir / name).is_dir():
-            raise InputFileError(f"{out_dir / name}: is a folder, expected a file name")
-    backup = Path(tempfile.mkdtemp(prefix=".old.", dir=stage))
-    moved: list[tuple[str, bool]] = []
+        return True
+    os.rename(out_dir, backup)
     try:
-        for name in names:
-            target = out_dir / name
-            had_old = target.exists()
-            if had_old:
-                os.replace(target, backup / name)
-            moved.append((name, had_old))
-            os.replace(stage / name, target)
+        os.rename(stage, out_dir)
     except BaseException:
-        for name, had_old in reversed(moved):
-            with contextlib.suppress(OSError):
-                if had_old and (backup / name).exists():
-                    os.replace(backup / name, out_dir / name)
-                elif not had_old:
-                    (out_dir / name).unlink(missing_ok=True)
+        os.rename(backup, out_dir)
         raise
+    return True
 
 
 def json_safe(value):

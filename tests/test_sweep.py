@@ -105,14 +105,14 @@ def small_config(**overrides) -> SweepConfig:
 @pytest.mark.slow
 def test_run_sweep_writes_every_output(tmp_path, capsys):
     config = small_config()
-    result = run_sweep(config, tmp_path, progress=True)
+    result = run_sweep(config, tmp_path / "out", progress=True)
     assert "sweep" in capsys.readouterr().err  # the progress bar
     names = sorted(p.name for p in result.paths)
     for stem in ("fig1_force_curves", "fig2_slack_window", "fig3_best_ratio", "fig4_crossover", "fig5_strength"):
         assert f"{stem}.png" in names and f"{stem}.svg" in names
-        assert (tmp_path / f"{stem}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-        assert b"<svg" in (tmp_path / f"{stem}.svg").read_bytes()[:500]
-    with (tmp_path / "grid.csv").open() as handle:
+        assert (tmp_path / "out" / f"{stem}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert b"<svg" in (tmp_path / "out" / f"{stem}.svg").read_bytes()[:500]
+    with (tmp_path / "out" / "grid.csv").open() as handle:
         rows = list(csv.reader(handle))
     assert tuple(rows[0]) == GRID_HEADER
     strokes = sweep.inclusive_range(10.0, config.strokes.max_mm, 10.0)  # 10 mm steps up to the design's max stroke
@@ -120,7 +120,7 @@ def test_run_sweep_writes_every_output(tmp_path, capsys):
     assert float(rows[-1][2]) == strokes[-1]
     modes = {row[4] for row in rows[1:]}
     assert modes == {"tight", "slack", "release"}
-    report = json.loads((tmp_path / "recommendation.json").read_text())
+    report = json.loads((tmp_path / "out" / "recommendation.json").read_text())
     assert report["recommendation"]["found"] is True
     assert report["recommendation"]["recommendation"]["inner_radius_mm"] == result.recommendation.best.inner_radius_mm
     assert report == json.loads(json.dumps(json_safe(result.report)))
@@ -129,8 +129,8 @@ def test_run_sweep_writes_every_output(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_grid_csv_rows_match_the_model(tmp_path):
-    run_sweep(small_config(), tmp_path)
-    with (tmp_path / "grid.csv").open() as handle:
+    run_sweep(small_config(), tmp_path / "out")
+    with (tmp_path / "out" / "grid.csv").open() as handle:
         for row in csv.DictReader(handle):
             if row["mode"] == "slack" and row["theta_deg"]:
                 state = grasp_state(float(row["stroke_mm"]), float(row["inner_radius_mm"]),

@@ -8,25 +8,70 @@ from pathlib import Path
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from nailkit.flags import default_text, positive
+    from nailkit.geometry.printability import PrintLimits as S
+
     parser.add_argument("file", type=Path, help="mesh to check (.stl or .3mf, mm)")
-    parser.add_argument("--nozzle", type=float, default=0.4, metavar="MM", help="nozzle diameter, mm (default 0.4)")
+    parser.add_argument("--nozzle", type=positive, metavar="MM", help=f"nozzle diameter, mm (default {S.nozzle_mm:g})")
     parser.add_argument(
-        "--printer-volume", type=float, nargs=3, default=(220.0, 220.0, 250.0), metavar=("X", "Y", "Z"),
-        help="build volume, mm (default 220 220 250)",
+        "--printer-volume", type=positive, nargs=3, metavar=("X", "Y", "Z"),
+        help=f"build volume, mm (default {default_text(S.printer_volume_mm)})",
     )
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
+    from nailkit.flags import apply
     from nailkit.geometry.printability import PrintLimits, check_mesh, load_mesh
 
-    limits = PrintLimits(nozzle_mm=args.nozzle, printer_volume_mm=tuple(args.printer_volume)).validate()
+    limits = apply(PrintLimits(), args, {"nozzle": "nozzle_mm", "printer_volume": "printer_volume_mm"}).validate()
+    check_mesh_file(args.file)
     report = check_mesh(load_mesh(args.file), limits)
     if args.json:
         print(json.dumps({"file": str(args.file), **report.to_dict()}, indent=2))
     else:
         print("\n".join(report_lines(args.file, report)))
     return 0 if report.passed else 1
+
+
+def check_mesh_file(path: Path) -> None:
+    """Refuse what is not a mesh file, naming the problem (a folder, a FIFO, a corrupt STL) before the mesh reader guesses."""
+    import stat
+
+    from nailkit.errors import InputFileError
+
+    try:
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        raise InputFileError(f"{path}: file not found") from None
+    except OSError as exc:
+        raise InputFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    if stat.S_ISDIR(mode):
+        raise InputFileError(f"{path}: is a directory, expected an .stl or .3mf file")
+    if not stat.S_ISREG(mode):
+        raise InputFileError(f"{path}: is not a regular file, expected an .stl or .3mf file")
+    if path.suffix.lower() == ".stl":
+        problem = stl_problem(path.read_bytes())
+        if problem:
+            raise InputFileError(f"{path}: not a readable STL file: {problem}")
+
+
+def stl_problem(data: bytes) -> str | None:
+    """Why ``data`` is neither a binary STL (84-byte header, 50 bytes per triangle) nor an ASCII one; None if it is one."""
+    count = int.from_bytes(data[80:84], "little") if len(data) >= 84 else None
+    if count is not None and len(data) == 84 + 50 * count:
+        return None  # binary, whatever its header says
+    binary = (f"{len(data)} bytes is too short for a binary STL" if count is None else
+              f"as binary, its header announces {count} triangles ({84 + 50 * count} bytes) but it has {len(data)} bytes")
+    if not data.lstrip().startswith(b"solid"):
+        return f"{binary}, and it is not ASCII STL (which starts with 'solid')"
+    try:
+        text = data.decode("ascii")
+    except UnicodeDecodeError as exc:
+        return f"{binary}, and as ASCII STL byte {exc.start} is not text"
+    if text.count("vertex") % 3 or "endsolid" not in text:
+        return "ASCII STL cut short (no 'endsolid', or a facet without its three vertices)"
+    return None
 
 
 def report_lines(path: Path, report) -> list[str]:

@@ -104,7 +104,9 @@ SECTIONS: tuple[Callable[[DemoContext], list[str]], ...] = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", type=Path, default=Path("out/demo"), help="output folder (default ./out/demo)")
+    from nailkit.flags import out_path
+
+    parser.add_argument("--out", type=out_path, default=Path("out/demo"), help="output folder (default ./out/demo)")
 
 
 def run(args: argparse.Namespace) -> int:

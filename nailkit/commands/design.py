@@ -10,21 +10,24 @@ from nailkit.errors import NailkitError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from nailkit.flags import names, out_path, positive
+    from nailkit.geometry.export import ExportOptions
+
     parser.add_argument("design", nargs="?", help="design TOML file, or the name of a shipped design")
-    parser.add_argument("--out", type=Path, help="output folder (with --all-shipped: default the repository's exports/)")
-    parser.add_argument("--format", default="stl,step,3mf", help="comma-separated part formats (default stl,step,3mf)")
-    parser.add_argument("--stroke", type=float, metavar="MM", help="stroke of the assembly preview, mm (default: smallest cable diameter)")
+    parser.add_argument("--out", type=out_path, help="output folder (with --all-shipped: default the repository's exports/)")
+    parser.add_argument("--format", type=lambda text: names(text.lower()), help=f"comma-separated part formats (default {','.join(ExportOptions.formats)})")
+    parser.add_argument("--stroke", type=positive, metavar="MM", help="stroke of the assembly preview, mm (default: smallest cable diameter)")
     parser.add_argument("--json", action="store_true", help="print the manifest as JSON")
     parser.add_argument("--all-shipped", action="store_true", help="regenerate every shipped design, one subfolder each")
 
 
 def run(args: argparse.Namespace) -> int:
+    from nailkit.flags import apply
     from nailkit.geometry.export import ExportOptions, summary_lines
 
     if args.all_shipped == (args.design is not None):
         raise NailkitError("give either a DESIGN (TOML file or shipped name) or --all-shipped")
-    options = ExportOptions(formats=tuple(f.strip().lower() for f in args.format.split(",") if f.strip()), stroke_mm=args.stroke)
-    options.validate()
+    options = apply(ExportOptions(), args, {"format": "formats", "stroke": "stroke_mm"}).validate()
     manifests = _export_all_shipped(args.out, options) if args.all_shipped else _export_one(args.design, args.out, options)
     if args.json:
         print(json.dumps(manifests if args.all_shipped else manifests[next(iter(manifests))], indent=2))

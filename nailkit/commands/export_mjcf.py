@@ -9,10 +9,14 @@ from __future__ import annotations
 
 
 def add_arguments(parser) -> None:
+    from nailkit.flags import facet_angle, out_path, positive
+    from nailkit.limits import MIN_FACET_ANGLE_DEG
+
     parser.add_argument("--design", required=True, metavar="D.toml", help="design TOML file or shipped design name")
-    parser.add_argument("--stroke", type=float, required=True, metavar="MM", help="stroke d: separation of the jaw planes")
-    parser.add_argument("--out", required=True, metavar="scene.xml", help="MJCF file to write")
-    parser.add_argument("--facet-angle", type=float, metavar="DEG", help="facet angle of the collision boxes (default: the design's)")
+    parser.add_argument("--stroke", type=positive, required=True, metavar="MM", help="stroke d: separation of the jaw planes")
+    parser.add_argument("--out", type=out_path, required=True, metavar="scene.xml", help="MJCF file to write")
+    parser.add_argument("--facet-angle", type=facet_angle, metavar="DEG",
+                        help=f"facet angle of the collision boxes, at least {MIN_FACET_ANGLE_DEG:g} (default: the design's)")
 
 
 def run(args) -> int:

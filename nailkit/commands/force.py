@@ -17,22 +17,25 @@ from nailkit.model.grasp import DEFAULT_MU
 
 
 def add_arguments(parser) -> None:
+    from nailkit.flags import non_negative, positive
+
+    # every value is checked as parsed: a bad one is refused even where this run would not use it
     nail = parser.add_mutually_exclusive_group(required=True)
     nail.add_argument("--design", metavar="D.toml", help="design TOML file or shipped design name")
-    nail.add_argument("--inner-radius", type=float, metavar="MM", help="inner arc radius R_i")
+    nail.add_argument("--inner-radius", type=positive, metavar="MM", help="inner arc radius R_i")
     cable = parser.add_mutually_exclusive_group(required=True)
-    cable.add_argument("--cable-diameter", type=float, metavar="MM", help="cable diameter D_c")
+    cable.add_argument("--cable-diameter", type=positive, metavar="MM", help="cable diameter D_c")
     cable.add_argument("--cable", metavar="NAME", help="catalogue cable (sim/cables.toml): diameter, density, modulus")
-    parser.add_argument("--stroke", type=float, required=True, metavar="MM", help="stroke d: separation of the two jaw planes")
-    parser.add_argument("--lifted-length", type=float, metavar="MM", help=f"lifted cable length L (with a linear density; default {DEFAULT_LIFTED_LENGTH_MM:g})")
+    parser.add_argument("--stroke", type=positive, required=True, metavar="MM", help="stroke d: separation of the two jaw planes")
+    parser.add_argument("--lifted-length", type=positive, metavar="MM", help=f"lifted cable length L (with a linear density; default {DEFAULT_LIFTED_LENGTH_MM:g})")
     weight = parser.add_mutually_exclusive_group()
-    weight.add_argument("--linear-density", type=float, metavar="G_PER_M", help="cable mass per length rho_l")
-    weight.add_argument("--mass", type=float, metavar="G", help="lifted cable mass m")
-    parser.add_argument("--mu", type=float, default=DEFAULT_MU, metavar="X", help=f"friction of the flat gripper compared (default {DEFAULT_MU})")
+    weight.add_argument("--linear-density", type=positive, metavar="G_PER_M", help="cable mass per length rho_l")
+    weight.add_argument("--mass", type=positive, metavar="G", help="lifted cable mass m")
+    parser.add_argument("--mu", type=positive, default=DEFAULT_MU, metavar="X", help=f"friction of the flat gripper compared (default {DEFAULT_MU})")
     parser.add_argument("--gripper", metavar="NAME", help="gripper profile (force limit); default: the design's")
-    parser.add_argument("--gripped-length", type=float, metavar="MM", help="cable length squeezed in tight mode; default: the design's nail-set span")
-    parser.add_argument("--cable-modulus", type=float, metavar="MPA", help="cable Young's modulus (tight mode); default: the catalogue's")
-    parser.add_argument("--cable-poisson", type=float, metavar="X", help="cable Poisson's ratio (default: the catalogue's, else 0.4)")
+    parser.add_argument("--gripped-length", type=positive, metavar="MM", help="cable length squeezed in tight mode; default: the design's nail-set span")
+    parser.add_argument("--cable-modulus", type=positive, metavar="MPA", help="cable Young's modulus (tight mode); default: the catalogue's")
+    parser.add_argument("--cable-poisson", type=non_negative, metavar="X", help="cable Poisson's ratio (default: the catalogue's, else 0.4)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 

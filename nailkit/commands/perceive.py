@@ -8,20 +8,28 @@ from pathlib import Path
 from nailkit.errors import InputFileError
 
 
+SCENARIO = {"cable": "cable", "slots": "n_slots", "noise": "noise"}
+"""Flag dest -> Scenario field."""
+
+
 def add_arguments(parser) -> None:
+    from nailkit.flags import count, out_path
+    from nailkit.perception.cable import CableSettings
+    from nailkit.sim.scenario import Scenario
+
     parser.add_argument("--seed", type=int, required=True, help="scenario seed (same seed, same world)")
-    parser.add_argument("--cable", default="usb-6mm", help="cable catalogue name (default: usb-6mm)")
-    parser.add_argument("--slots", type=int, default=3, help="number of slots K, 1-4 (default: 3)")
-    parser.add_argument("--noise", default="none", help="depth noise model: none or l515 (default: none)")
-    parser.add_argument("--nodes", type=int, default=20, help="number of cable nodes Q (default: 20)")
+    parser.add_argument("--cable", help=f"cable catalogue name (default: {Scenario.cable})")
+    parser.add_argument("--slots", type=count(), help=f"number of slots K, 1-4 (default: {Scenario.n_slots})")
+    parser.add_argument("--noise", help=f"depth noise model: none or l515 (default: {Scenario.noise})")
+    parser.add_argument("--nodes", type=count(), help=f"number of cable nodes Q (default: {CableSettings.n_nodes})")
     parser.add_argument("--json", action="store_true", help="print one JSON object: scenario, camera, truth, estimate, score, timing_ms")
-    parser.add_argument("--overlay", metavar="FILE.png", help="write the detections drawn over the RGB image")
+    parser.add_argument("--overlay", type=out_path, metavar="FILE.png", help="write the detections drawn over the RGB image")
 
 
-def _check_overlay_path(text: str | None) -> Path | None:
-    if text is None:
+def _check_overlay_path(path: Path | None) -> Path | None:
+    if path is None:
         return None
-    path = Path(text)
+    text = str(path)
     if path.suffix.lower() != ".png":
         raise InputFileError(f"--overlay {text}: the overlay is a PNG file, name it *.png")
     if not path.parent.resolve().is_dir():
@@ -30,14 +38,17 @@ def _check_overlay_path(text: str | None) -> Path | None:
 
 
 def run(args) -> int:
-    from nailkit.perception.cable import CableSettings
+    import dataclasses
+
+    from nailkit.flags import apply
     from nailkit.perception.pipeline import PerceptionSettings
     from nailkit.routing.observe import perceive_scene, report_dict, report_lines
     from nailkit.sim.scenario import Scenario
 
     overlay = _check_overlay_path(args.overlay)
-    scenario = Scenario(seed=args.seed, cable=args.cable, n_slots=args.slots, noise=args.noise).validate()
-    settings = PerceptionSettings(cable=CableSettings(n_nodes=args.nodes))
+    scenario = apply(Scenario(seed=args.seed), args, SCENARIO).validate()
+    settings = PerceptionSettings()
+    settings = dataclasses.replace(settings, cable=apply(settings.cable, args, {"nodes": "n_nodes"}))
     settings.cable.validate()
     observed = perceive_scene(scenario, settings)
     if overlay is not None:

@@ -9,14 +9,15 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import sys
 
 from nailkit.errors import DesignError
-from nailkit.model.force import DEFAULT_LIFTED_LENGTH_MM
 
 
 def axis(text: str, flag: str) -> tuple[float, ...]:
-    """Parse START:STOP:STEP (inclusive), a comma list, or one number."""
+    """Parse START:STOP:STEP (inclusive), a comma list, or one number; an axis beyond the grid cap is refused."""
+    from nailkit.limits import MAX_SWEEP_GRID_ROWS, check_count
     from nailkit.model.sweep import inclusive_range
 
     try:
@@ -26,54 +27,66 @@ def axis(text: str, flag: str) -> tuple[float, ...]:
     if ":" in text:
         if len(parts) != 3:
             raise DesignError(flag, text, "expected START:STOP:STEP")
-        return tuple(float(v) for v in inclusive_range(*parts, flag))
+        start, stop, step = parts
+        if step > 0 and stop >= start and math.isfinite(stop - start):  # else inclusive_range says why
+            check_count(flag, math.floor((stop - start) / step) + 1, MAX_SWEEP_GRID_ROWS, "MAX_SWEEP_GRID_ROWS", "points")
+        return tuple(float(v) for v in inclusive_range(start, stop, step, flag))
     return tuple(parts)
 
 
+SETTINGS = {"stroke_step": "stroke_step_mm", "mu": "mus", "lifted_length": "lifted_length_mm",
+            "set_point_margin": "set_point_margin_mm"}
+"""Flag dest -> SweepConfig field (the axes are parsed apart)."""
+
+
 def add_arguments(parser) -> None:
-    parser.add_argument("--design", metavar="D.toml", default="robotiq-2f140-default",
-                        help="base design (gripper, stroke range, figure-1 nail, strength shape); default: %(default)s")
+    from nailkit.flags import default_text, names, non_negative, out_path, positive
+    from nailkit.model.recommend import RecommendSettings as R
+    from nailkit.model.study import SweepConfig as S
+
+    parser.add_argument("--design", metavar="D.toml",
+                        help="base design (gripper, stroke range, figure-1 nail, strength shape); default: the shipped default design")
     parser.add_argument("--gripper", metavar="NAME", help="use this gripper profile instead of the design's")
-    parser.add_argument("--inner-radius", default="4:60:1", metavar="START:STOP:STEP", help="R_i axis, mm (default %(default)s)")
-    parser.add_argument("--cable-diameter", default="2:30:1", metavar="START:STOP:STEP", help="D_c axis, mm (default %(default)s)")
-    parser.add_argument("--stroke-step", type=float, default=2.0, metavar="MM", help="stroke spacing of grid.csv (default %(default)s)")
-    parser.add_argument("--mu", type=float, nargs="+", default=[0.3, 0.5, 0.7], metavar="X",
-                        help="friction values (default 0.3 0.5 0.7; the recommendation takes the largest)")
-    parser.add_argument("--cables", metavar="NAME,...",
+    parser.add_argument("--inner-radius", metavar="START:STOP:STEP", help=f"R_i axis, mm (default {default_text(S.inner_radii_mm, axis=True)})")
+    parser.add_argument("--cable-diameter", metavar="START:STOP:STEP",
+                        help=f"D_c axis, mm (default {default_text(S.cable_diameters_mm, axis=True)})")
+    parser.add_argument("--stroke-step", type=positive, metavar="MM", help=f"stroke spacing of grid.csv (default {default_text(S.stroke_step_mm)})")
+    parser.add_argument("--mu", type=positive, nargs="+", metavar="X",
+                        help=f"friction values (default {default_text(S.mus)}; the recommendation takes the largest)")
+    parser.add_argument("--cables", type=names, metavar="NAME,...",
                         help="catalogue cables of the set (default: those within the design's cable diameter range)")
-    parser.add_argument("--lifted-length", type=float, default=DEFAULT_LIFTED_LENGTH_MM, metavar="MM", help="lifted cable length L (default %(default)s)")
-    parser.add_argument("--set-point-margin", type=float, default=1.0, metavar="MM",
-                        help="keep stroke set points this far inside 2 R_i (default %(default)s)")
-    parser.add_argument("--min-safety-factor", type=float, metavar="X",
-                        help="smallest envelope safety factor of the recommended nail (default 2)")
-    parser.add_argument("--out", default="out/sweep", metavar="DIR", help="output folder (default %(default)s)")
+    parser.add_argument("--lifted-length", type=positive, metavar="MM", help=f"lifted cable length L (default {default_text(S.lifted_length_mm)})")
+    parser.add_argument("--set-point-margin", type=non_negative, metavar="MM",
+                        help=f"keep stroke set points this far inside 2 R_i (default {default_text(S.set_point_margin_mm)})")
+    parser.add_argument("--min-safety-factor", type=positive, metavar="X",
+                        help=f"smallest envelope safety factor of the recommended nail (default {default_text(R.min_safety_factor)})")
+    parser.add_argument("--out", type=out_path, default=DEFAULT_OUT, metavar="DIR", help="output folder (default %(default)s)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--json", action="store_true", help="print the recommendation as one JSON object")
 
 
-def _config(args):
-    from nailkit.geometry.design import load_design, load_gripper
-    from nailkit.model.study import SweepConfig, design_cables
-    from nailkit.cables import cable_catalogue, load_cable
+DEFAULT_OUT = "out/sweep"
+"""Output folder of a sweep run from the command line."""
 
-    design = load_design(args.design)
+
+def _config(args):
+    from nailkit.cables import cable_catalogue, load_cable
+    from nailkit.flags import apply
+    from nailkit.geometry.design import default_design, load_design, load_gripper
+    from nailkit.model.study import SweepConfig, design_cables
+
+    design = load_design(args.design) if args.design else default_design()
     if args.gripper:
         design = dataclasses.replace(design, gripper=load_gripper(args.gripper)).validate()
     if args.cables:
-        cables = tuple(load_cable(name.strip()) for name in args.cables.split(",") if name.strip())
+        cables = tuple(load_cable(name) for name in args.cables)
     else:
         cables = design_cables(design, cable_catalogue().values())
-    return SweepConfig(
-        design=design,
-        cables=cables,
-        inner_radii_mm=axis(args.inner_radius, "--inner-radius"),
-        cable_diameters_mm=axis(args.cable_diameter, "--cable-diameter"),
-        stroke_step_mm=args.stroke_step,
-        mus=tuple(args.mu),
-        lifted_length_mm=args.lifted_length,
-        set_point_margin_mm=args.set_point_margin,
-        **_criterion(args),
-    ).validate()
+    config = SweepConfig(design=design, cables=cables)
+    axes = {field: axis(getattr(args, dest), f"--{dest.replace('_', '-')}")
+            for dest, field in (("inner_radius", "inner_radii_mm"), ("cable_diameter", "cable_diameters_mm"))
+            if getattr(args, dest) is not None}
+    return dataclasses.replace(apply(config, args, SETTINGS), **axes, **_criterion(args)).validate()
 
 
 def _criterion(args) -> dict:

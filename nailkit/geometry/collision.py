@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nailkit.errors import DesignError
+from nailkit.limits import check_facet_angle
 from nailkit.geometry.profile import Profile
 
 
@@ -66,8 +66,7 @@ def collision_boxes(
     ``facet_angle_deg`` and ``mount_thickness_mm`` are the design's (``NailDesign.facet_angle_deg``,
     ``NailDesign.mount_thickness_mm``).
     """
-    if not 0 < facet_angle_deg <= 10:
-        raise DesignError("facet_angle_deg", facet_angle_deg, "must lie in (0, 10]")
+    check_facet_angle("facet_angle_deg", facet_angle_deg)
     angles = profile.inner_angles(facet_angle_deg)
     points = profile.inner_arc(angles)
     start, end = points[:-1], points[1:]

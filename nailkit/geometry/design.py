@@ -15,6 +15,7 @@ from nailkit.catalogue import (
     build_entries,
     catalogue_entry_path,
     catalogue_names,
+    check_keys,
     lookup,
     read_toml,
     shipped_dir,
@@ -349,13 +350,26 @@ def _numbers(name: str, value: Any, count: int, shape: str) -> tuple[Any, ...]:
     return tuple(value)
 
 
+DESIGN_KEYS: dict[str, Any] = {
+    "description": str, "gripper": str, "material": str,
+    "nail": {"inner_radius_mm": float, "outer_radius_mm": float, "tip_thickness_mm": float, "width_mm": float,
+             "clearance_mm": float},
+    "mount": {"thickness_mm": float},
+    "print": {"nozzle_mm": float, "printer_volume_mm": list},
+    "cables": {"diameter_range_mm": list},
+    "simulation": {"facet_angle_deg": float},
+}
+"""The keys a design TOML may hold (tables as nested dicts); any other key is refused."""
+
+
 def design_from_dict(name: str, data: dict[str, Any]) -> NailDesign:
     """Build and validate a design from its TOML table.
 
-    A missing or malformed field raises :class:`InputFileError`, an out-of-range value
-    :class:`DesignError`, an unknown gripper or material :class:`UnknownNameError`.
+    A missing, malformed or unknown field raises :class:`InputFileError`, an out-of-range
+    value :class:`DesignError`, an unknown gripper or material :class:`UnknownNameError`.
     """
     where = f"design {name!r}"
+    check_keys(where, data, DESIGN_KEYS)
     try:
         nail = data["nail"]
         if not isinstance(nail, dict):

@@ -106,13 +106,15 @@ class NailSet:
 # --- writing the set --------------------------------------------------------------------------------
 
 
-def write_files(out_dir: Path, files: dict[str, bytes]) -> list[Path]:
-    """Write the whole set into ``out_dir``: every file, or on a failure none (``out_dir`` stays as it was).
+def write_files(out_dir: Path, files: dict[str, bytes], replaces: set[str] = frozenset()) -> list[Path]:
+    """Write the whole set into ``out_dir``: every file, or on a failure or interrupt none (``out_dir`` stays as it was).
 
-    The files are written into a temporary folder first and moved in only once all succeeded.
+    The files are written into a staging folder that takes the place of ``out_dir`` once all
+    succeeded (:func:`nailkit.files.staged_folder`); files named in ``replaces`` are dropped,
+    other files already there are kept.
     """
     out_dir = Path(out_dir)
-    with staged_folder(out_dir) as stage:
+    with staged_folder(out_dir, replaces=replaces) as stage:
         for name, data in files.items():
             atomic_write(stage / name, data)
     return [out_dir / name for name in files]
@@ -412,12 +414,7 @@ def summary_lines(manifest: dict) -> list[str]:
 
 def write_nail_set(out_dir: str | Path, nail_set: NailSet) -> None:
     """Write a built set into ``out_dir``; files an earlier manifest there listed but this set lacks are removed."""
-    out_dir = Path(out_dir)
-    stale = previous_files(out_dir) - set(nail_set.files)
-    write_files(out_dir, nail_set.files)
-    for name in stale:
-        with contextlib.suppress(FileNotFoundError):
-            (out_dir / name).unlink()
+    write_files(Path(out_dir), nail_set.files, replaces=previous_files(Path(out_dir)))
 
 
 def export_design(

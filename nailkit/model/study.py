@@ -31,6 +31,7 @@ import numpy as np
 from nailkit.checks import require_positive_array
 from nailkit.errors import DesignError
 from nailkit.files import atomic_path, json_safe, staged_folder
+from nailkit.limits import MAX_SWEEP_GRID_ROWS, check_count
 from nailkit.model import figures, sweep
 from nailkit.model.domain import check_mu
 from nailkit.model.force import DEFAULT_LIFTED_LENGTH_MM, cable_weight_n
@@ -96,6 +97,9 @@ class SweepConfig:
         self.criterion.validate()
         if not self.set_point_margin_mm >= 0:
             raise DesignError("set_point_margin_mm", self.set_point_margin_mm, "must be >= 0")
+        strokes = math.floor(self.strokes.max_mm / self.stroke_step_mm + 1e-9)
+        rows = len(self.inner_radii_mm) * len(self.cable_diameters_mm) * strokes * len(self.mus)
+        check_count("grid rows", rows, MAX_SWEEP_GRID_ROWS, "MAX_SWEEP_GRID_ROWS", "R_i x D_c x strokes x mu")
         return self
 
     @property

@@ -1,0 +1,89 @@
+"""SIGINT and SIGTERM as one clean stop: :class:`Interrupted`, held back while an output is committed.
+
+:func:`handle_signals` (the CLI's first step) makes both signals raise :class:`Interrupted`
+in the main thread, once: later signals are only noted, so the clean-up after the first runs
+undisturbed. Inside :func:`deferred` (the renames that commit an output folder) a signal is
+noted and raised when the block ends, so a commit is never cut in half. Where the handler is
+not installed (library use), both do nothing and Ctrl-C is Python's KeyboardInterrupt.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+from collections.abc import Iterator
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+"""The signals handled as an interrupt."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """The run was stopped by SIGINT or SIGTERM; ``outcomes`` say what became of its outputs."""
+
+    def __init__(self, signum: int):
+        self.signum = signum
+        self.outcomes: list[str] = []
+        super().__init__(signal.Signals(signum).name)
+
+    @property
+    def exit_code(self) -> int:
+        """128 + the signal number, as a shell reports a process stopped by it (130, 143)."""
+        return 128 + self.signum
+
+    def message(self) -> str:
+        """One line: the signal and the outcomes."""
+        return "; ".join([f"interrupted ({signal.Signals(self.signum).name})", *self.outcomes])
+
+
+class _Handler:
+    """The installed handler; it holds the state of this process's interrupt."""
+
+    def __init__(self) -> None:
+        self.raised: int | None = None
+        self.pending: int | None = None
+        self.deferring = 0
+
+    def __call__(self, signum: int, frame) -> None:
+        if self.raised is not None:
+            return  # the run is already stopping: let its clean-up finish
+        if self.deferring:
+            self.pending = self.pending or signum
+            return
+        self.raised = signum
+        raise Interrupted(signum)
+
+
+@contextlib.contextmanager
+def handle_signals() -> Iterator[_Handler]:
+    """SIGINT and SIGTERM raise :class:`Interrupted` inside the block; the previous handlers return after it.
+
+    Yields the handler: its ``raised`` is the number of the signal raised, None before one came.
+    """
+    handler = _Handler()
+    if threading.current_thread() is not threading.main_thread():
+        yield handler
+        return
+    previous = {s: signal.signal(s, handler) for s in SIGNALS}
+    try:
+        yield handler
+    finally:
+        for s, old in previous.items():
+            signal.signal(s, old)
+
+
+@contextlib.contextmanager
+def deferred() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM back during the block; one that came meanwhile is raised when it ends."""
+    handler = signal.getsignal(signal.SIGINT)
+    if not isinstance(handler, _Handler):
+        yield
+        return
+    handler.deferring += 1
+    try:
+        yield
+    finally:
+        handler.deferring -= 1
+    if not handler.deferring and handler.pending is not None and handler.raised is None:
+        handler.raised, handler.pending = handler.pending, None
+        raise Interrupted(handler.raised)
