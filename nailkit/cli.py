@@ -81,7 +81,9 @@ def main(argv: list[str] | None = None) -> int:
         argv = sys.argv[1:] if argv is None else list(argv)
         command = f"nailkit {argv[0]}" if argv and not argv[0].startswith("-") else "nailkit"
         try:
-            return _run(argv)
+            code = _run(argv)
+            signals.closed = True  # done: a signal from now on changes nothing
+            return code
         except Interrupted as exc:
             print(f"{command}: {exc.message()}", file=sys.stderr)
             return exc.exit_code

@@ -20,7 +20,7 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from nailkit.errors import InputFileError
-from nailkit.interrupts import Interrupted, deferred
+from nailkit.interrupts import Interrupted, deferred, note_written
 
 
 def check_folder(path: str | Path) -> Path:
@@ -199,12 +199,13 @@ def staged_folder(out_dir: str | Path, *, replaces: Iterable[str] = ()) -> Itera
         try:
             with deferred():
                 committed = _swap(stage, out_dir, backup)
+                note_written(str(out_dir))
         finally:
             if committed:  # also when a signal that waited for the swap is now raised
                 shutil.rmtree(backup, ignore_errors=True)
     except BaseException as exc:
-        if isinstance(exc, Interrupted):
-            exc.outcomes.append(f"{out_dir} written completely" if committed else f"{out_dir} left as it was")
+        if isinstance(exc, Interrupted) and not committed:
+            exc.outcomes.append(f"{out_dir} left as it was")
         if not committed:
             if stage is not None:
                 shutil.rmtree(stage, ignore_errors=True)

@@ -21,9 +21,9 @@ SIGNALS = (signal.SIGINT, signal.SIGTERM)
 class Interrupted(KeyboardInterrupt):
     """The run was stopped by SIGINT or SIGTERM; ``outcomes`` say what became of its outputs."""
 
-    def __init__(self, signum: int):
+    def __init__(self, signum: int, outcomes: list[str] = ()):
         self.signum = signum
-        self.outcomes: list[str] = []
+        self.outcomes: list[str] = list(outcomes)
         super().__init__(signal.Signals(signum).name)
 
     @property
@@ -43,22 +43,25 @@ class _Handler:
         self.raised: int | None = None
         self.pending: int | None = None
         self.deferring = 0
+        self.closed = False
+        self.written: list[str] = []
 
     def __call__(self, signum: int, frame) -> None:
-        if self.raised is not None:
-            return  # the run is already stopping: let its clean-up finish
+        if self.raised is not None or self.closed:
+            return  # the run is already stopping (let its clean-up finish) or done
         if self.deferring:
             self.pending = self.pending or signum
             return
         self.raised = signum
-        raise Interrupted(signum)
+        raise Interrupted(signum, self.written)
 
 
 @contextlib.contextmanager
 def handle_signals() -> Iterator[_Handler]:
     """SIGINT and SIGTERM raise :class:`Interrupted` inside the block; the previous handlers return after it.
 
-    Yields the handler: its ``raised`` is the number of the signal raised, None before one came.
+    Yields the handler: its ``raised`` is the number of the signal raised, None before one came;
+    setting its ``closed`` ignores later signals (the run is done).
     """
     handler = _Handler()
     if threading.current_thread() is not threading.main_thread():
@@ -86,4 +89,11 @@ def deferred() -> Iterator[None]:
         handler.deferring -= 1
     if not handler.deferring and handler.pending is not None and handler.raised is None:
         handler.raised, handler.pending = handler.pending, None
-        raise Interrupted(handler.raised)
+        raise Interrupted(handler.raised, handler.written)
+
+
+def note_written(what: str) -> None:
+    """Record that an output was committed, so that a later interrupt says so ("WHAT written completely")."""
+    handler = signal.getsignal(signal.SIGINT)
+    if isinstance(handler, _Handler):
+        handler.written.append(f"{what} written completely")
