@@ -120,7 +120,8 @@ def _run_trials(tmp_path: Path, args: list[str], count: int, seed: int) -> list[
     work, run_s = _reference(tmp_path, args)
     rng = random.Random(seed)
     signals = (signal.SIGTERM, signal.SIGINT)
-    return [_trial(work, args, signals[k % 2], rng.uniform(0.0, 1.1 * run_s)) for k in range(count)]
+    late = (0.0, 0.75)  # every other trial aims at the end of the run, where the files are written and swapped in
+    return [_trial(work, args, signals[k % 2], rng.uniform(late[k % 2] * run_s, 1.05 * run_s)) for k in range(count)]
 
 
 def test_sweep_interrupted_leaves_the_earlier_set_or_the_new_one(tmp_path):
