@@ -29,7 +29,7 @@ COMMANDS: dict[str, str] = {
 }
 
 
-MUJOCO_COMMANDS = frozenset({"demo", "export-mjcf", "validate-force", "pickup", "perceive"})
+MUJOCO_COMMANDS = frozenset({"demo", "export-mjcf", "validate-force", "pickup", "perceive", "recommend"})
 """Commands that simulate or render with MuJoCo."""
 
 

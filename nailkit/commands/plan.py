@@ -11,6 +11,7 @@ from nailkit.units import m_to_mm, mm_to_m
 
 def add_arguments(parser) -> None:
     from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP
+    from nailkit.flags import out_path
     from nailkit.planning.settings import PlannerSettings
 
     parser.add_argument("--task", required=True, metavar="TASK.json",
@@ -26,8 +27,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--adjust-round", type=int, default=0, metavar="N",
                         help="single-grasp: adjust rounds already executed before this task was perceived (default 0)")
     parser.add_argument("--json", action="store_true", help="print the plan as one JSON object")
-    parser.add_argument("--urscript", metavar="FILE.script", help="write the plan as URScript (untested on hardware)")
-    parser.add_argument("--plot", metavar="FILE.png",
+    parser.add_argument("--urscript", type=out_path, metavar="FILE.script", help="write the plan as URScript (untested on hardware)")
+    parser.add_argument("--plot", type=out_path, metavar="FILE.png",
                         help="write the top view: slots, circles, votes, G_j, paths (pick-and-place: grasp, place, heights)")
 
 

@@ -24,18 +24,20 @@ SETTING_FLAGS = {  # flag -> RecommendSettings field
 
 
 def add_arguments(parser) -> None:
+    from nailkit.flags import out_path, positive
+
     parser.add_argument("--gripper", required=True, metavar="NAME", help="gripper profile (designs/grippers/)")
     parser.add_argument("--cables", required=True, metavar="NAME,...", help="catalogue cables the nail must serve (sim/cables.toml)")
     parser.add_argument("--material", metavar="M", help="print material (designs/materials/materials.toml; default the design default)")
     parser.add_argument("--name", metavar="NAME", help="design name, the TOML's stem (default GRIPPER-recommended)")
-    parser.add_argument("--out", default="out/recommend", metavar="DIR", help="output folder (default %(default)s)")
-    parser.add_argument("--diameter-tolerance", type=float, metavar="X", help="relative cable diameter tolerance +- (default 0.05)")
-    parser.add_argument("--stroke-steps", type=float, metavar="N", help="set-point error to absorb, position steps each way (default 1)")
-    parser.add_argument("--positioning-error", type=float, metavar="MM", help="lateral approach error (default 5)")
-    parser.add_argument("--min-safety-factor", type=float, metavar="X", help="least envelope safety factor (default 2)")
-    parser.add_argument("--mu", type=float, metavar="X", help="flat-pad friction the nail must beat (default 0.7)")
+    parser.add_argument("--out", type=out_path, default="out/recommend", metavar="DIR", help="output folder (default %(default)s)")
+    parser.add_argument("--diameter-tolerance", type=positive, metavar="X", help="relative cable diameter tolerance +- (default 0.05)")
+    parser.add_argument("--stroke-steps", type=positive, metavar="N", help="set-point error to absorb, position steps each way (default 1)")
+    parser.add_argument("--positioning-error", type=positive, metavar="MM", help="lateral approach error (default 5)")
+    parser.add_argument("--min-safety-factor", type=positive, metavar="X", help="least envelope safety factor (default 2)")
+    parser.add_argument("--mu", type=positive, metavar="X", help="flat-pad friction the nail must beat (default 0.7)")
     parser.add_argument("--verify", action="store_true", help="pick every cable up in simulation at its set point (slow)")
-    parser.add_argument("--verify-length", type=float, metavar="MM", help="cable length of the --verify pickups, >= 600 (default 1000)")
+    parser.add_argument("--verify-length", type=positive, metavar="MM", help="cable length of the --verify pickups, >= 600 (default 1000)")
     parser.add_argument("--json", action="store_true", help="print recommendation.json instead of the report")
 
 
