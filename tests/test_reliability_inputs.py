@@ -135,7 +135,8 @@ def test_a_facet_angle_below_the_cap_is_refused_up_front(capsys):
     from nailkit.geometry.profile import Profile
 
     with pytest.raises(DesignError, match="MIN_FACET_ANGLE_DEG"):  # the library refuses it too
-        collision_boxes(Profile.from_design(default_design()), 8.0, facet_angle_deg=1e-6)
+        design = default_design()
+        collision_boxes(Profile.from_design(design), design.width_mm, 1e-6, design.mount_thickness_mm)
 
 
 def test_a_sweep_grid_beyond_the_cap_is_refused_up_front(capsys):
@@ -187,5 +188,5 @@ def test_sweep_flags_not_given_give_the_sweep_config_defaults():
     design = default_design()
     expected = SweepConfig(design=design, cables=design_cables(design, cable_catalogue().values()))
     assert sweep._config(parser.parse_args([])) == expected
-    assert sweep._config(parser.parse_args(["--mu", "0.4", "--top", "2"])) == \
-        SweepConfig(design=design, cables=expected.cables, mus=(0.4,), top=2)
+    assert sweep._config(parser.parse_args(["--mu", "0.4", "--lifted-length", "250"])) == \
+        SweepConfig(design=design, cables=expected.cables, mus=(0.4,), lifted_length_mm=250.0)

@@ -63,7 +63,7 @@ def test_sweep_recommends_what_nailkit_recommend_gives(tmp_path):
     from nailkit.model.recommend import recommend
 
     config = small_config()
-    result = run_sweep(config, tmp_path)
+    result = run_sweep(config, tmp_path / "out")
     direct = recommend(config.design.gripper, config.cables, config.criterion, config.design.material.name)
     assert result.recommendation.best.inner_radius_mm == direct.best.inner_radius_mm
     assert config.criterion.mu == max(config.mus)
