@@ -17,6 +17,14 @@ from nailkit.geometry.formats import stl_bytes
 DEFAULT_TOML = shipped_design_path("robotiq-2f140-default").read_text()
 
 
+def _without_table(toml: str, table: str, first_line: str) -> str:
+    """``toml`` with the ``[table]`` section removed and ``first_line`` put on top."""
+    lines = toml.split("\n")
+    start = lines.index(f"[{table}]")
+    end = next((i for i in range(start + 1, len(lines)) if lines[i].startswith("[")), len(lines))
+    return "\n".join([first_line, *lines[:start], *lines[end:]])
+
+
 def _nailkit(*args: str, cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "nailkit", *args], cwd=cwd, capture_output=True, text=True, timeout=300)
 
@@ -38,10 +46,10 @@ def _one_line_error(result: subprocess.CompletedProcess, fragment: str) -> str:
         (DEFAULT_TOML.replace('gripper = "robotiq-2f140"', 'gripper = "robotiq-3f"'), "unknown gripper 'robotiq-3f'"),
         (DEFAULT_TOML.replace("outer_radius_mm = 20.7", "outer_radius_mm = 10.0"), "outer_radius_mm = 10.0"),
         (DEFAULT_TOML.replace("tip_thickness_mm = 1.2", "tip_thickness_mm = 0.5"), "two nozzle widths"),
-        (DEFAULT_TOML.replace("[nail]\n", "[nails]\n"), "missing or malformed field 'nail'"),
+        (DEFAULT_TOML.replace("[nail]\n", "[nails]\n"), "unknown key 'nails'; did you mean 'nail'?"),
         (DEFAULT_TOML.replace("diameter_range_mm = [4.0, 24.0]", "diameter_range_mm = 4"), "cable_diameter_range_mm = 4: needs"),
         (DEFAULT_TOML.replace("printer_volume_mm = [220.0, 220.0, 250.0]", "printer_volume_mm = 5"), "printer_volume_mm = 5: needs"),
-        (DEFAULT_TOML.replace("[nail]\n", "nail = 5\n[nails]\n"), "[nail] must be a table, got 5"),
+        (_without_table(DEFAULT_TOML, "nail", "nail = 5"), "[nail] must be a table, got 5"),
         (DEFAULT_TOML.replace("inner_radius_mm = 14.5", 'inner_radius_mm = "13"'), "inner_radius_mm = '13': must be a finite number"),
     ],
 )
@@ -62,7 +70,7 @@ def test_bad_design_files_give_one_line_and_write_nothing(tmp_path, toml, fragme
         (["no-such-design"], "unknown design 'no-such-design'"),
         (["robotiq-2f140-default", "--format", "stl,obj"], "format"),
         (["robotiq-2f140-default", "--stroke", "500"], "stroke_mm = 500.0"),
-        (["robotiq-2f140-default", "--stroke", "wide"], "invalid float value"),
+        (["robotiq-2f140-default", "--stroke", "wide"], "--stroke: 'wide': not a number"),
         ([], "either a DESIGN"),
     ],
 )
@@ -83,7 +91,7 @@ def test_check_bad_input_is_one_line_exit_2(tmp_path):
     (tmp_path / "flat.stl").write_bytes(flat)
     _one_line_error(_nailkit("check", str(tmp_path / "flat.stl"), cwd=tmp_path), "flat.stl")
     (tmp_path / "cube.stl").write_bytes(b"")
-    _one_line_error(_nailkit("check", str(tmp_path / "cube.stl"), "--nozzle", "-1", cwd=tmp_path), "nozzle_mm")
+    _one_line_error(_nailkit("check", str(tmp_path / "cube.stl"), "--nozzle", "-1", cwd=tmp_path), "--nozzle: '-1'")
 
 
 @pytest.mark.slow

@@ -54,7 +54,7 @@ def test_export_mjcf_bad_stroke_is_one_line_and_writes_nothing(tmp_path):
         capture_output=True, text=True,
     )
     assert result.returncode == 2
-    assert result.stderr.count("\n") == 1 and "stroke_mm" in result.stderr and "Traceback" not in result.stderr
+    assert result.stderr.count("\n") == 1 and "--stroke: '-3'" in result.stderr and "Traceback" not in result.stderr
     assert not out.exists() and list(tmp_path.iterdir()) == []
 
 
