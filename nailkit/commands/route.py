@@ -1,4 +1,4 @@
-"""``nailkit route``: one end-to-end single-grasp routing trial in MuJoCo, scored from simulator truth."""
+"""``nailkit route``: one end-to-end routing trial in MuJoCo (single-grasp or pick-and-place), scored from simulator truth."""
 
 from __future__ import annotations
 
@@ -14,6 +14,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--slots", type=int, default=3, help="number of slots K, 1-4 (default: 3)")
     parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
     parser.add_argument("--robot", default="ur10", choices=("ur10", "floating"), help="robot (default: ur10, the UR10-like arm)")
+    parser.add_argument("--strategy", default="single-grasp", choices=("single-grasp", "pick-and-place"),
+                        help="single-grasp (the nails) or pick-and-place (the flat-pad baseline; default single-grasp)")
     parser.add_argument("--noise", default="l515", help="depth noise model: none or l515 (default: l515)")
     parser.add_argument("--json", action="store_true", help="print the trial record as one JSON object")
     parser.add_argument("--video", metavar="FILE.mp4|FILE.gif", help="render the trial from the overview camera")
@@ -49,7 +51,7 @@ def run(args) -> int:
     if args.out is not None and not Path(args.out).is_dir():
         raise InputFileError(f"--out {args.out}: folder does not exist")
     config = TrialConfig(seed=args.seed, cable=args.cable, n_slots=args.slots, design=args.design, noise=args.noise,
-                         robot=args.robot, video=args.video, out_dir=args.out).validate()
+                         robot=args.robot, strategy=args.strategy, video=args.video, out_dir=args.out).validate()
     record = run_trial(config)
     if args.json:
         print(record.to_json())

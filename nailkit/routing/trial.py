@@ -1,4 +1,4 @@
-"""One end-to-end single-grasp routing trial: observe, perceive, plan, execute, score.
+"""One end-to-end routing trial (single-grasp or the pick-and-place baseline): observe, perceive, plan, execute, score.
 
 :func:`run_trial` is a pure function of its :class:`TrialConfig` (JSON-able, picklable) that
 returns a :class:`~nailkit.routing.record.TrialRecord`, so a benchmark can map it over tasks.
@@ -8,6 +8,10 @@ index per observation); the camera model from the arm's own kinematics at the me
 angles; perceive (never the simulator's truth); plan. While the plan has adjust steps: execute
 them, re-observe, re-plan (the planner caps the rounds). Then the routing sequence (grasp,
 offset / guide / insert per slot, release), a retreat to the home pose, and the cable settles.
+Pick-and-place (the same arm and gripper with flat pads instead of the nails): for slot j = 1..K
+observe, perceive, plan slot j, pinch (the jaws' force limit set to the plan's squeeze, at least
+the gripper's smallest settable force, and commanded below the cable so they squeeze with it),
+place, release; the next observation pose is the retreat; one grasp per slot.
 The score reads the truth only: the settled flex vertices and the slots. An error of
 perception or planning, or an executor event, ends the trial as reason C with its evidence.
 Same config, same record apart from the wall time.
@@ -20,10 +24,12 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 from nailkit.errors import DesignError, PerceptionError, PlanningError
+from nailkit.planning.plan import PICK_AND_PLACE, Sequence
 from nailkit.routing.record import ROBOTS, SINGLE_GRASP, DesignRef, TrialMetrics, TrialRecord, make_record
 from nailkit.routing.score import TrialEvent
+from nailkit.units import m_to_mm
 
-STRATEGIES = (SINGLE_GRASP,)
+STRATEGIES = (SINGLE_GRASP, PICK_AND_PLACE)
 SETTLE_AFTER_S = 1.0
 """Time the cable settles after the retreat, before scoring, s."""
 
@@ -150,26 +156,75 @@ class _Observer:
         self.renderer.close()
 
 
-def _execute(config: TrialConfig, scene, executor, design, cable, out: Path | None) -> None:
-    """Observe, plan, adjust, route, release, retreat (raises TrialStopped, PerceptionError, PlanningError)."""
+def _write_plan(out: Path | None, suffix: str, plan, observer: _Observer) -> None:
+    """Keep ``plan{suffix}.json`` and the overlay of the perception it was made from, ``perception{suffix}.png``, in ``out``."""
+    if out is None:
+        return
+    from nailkit.files import atomic_write
+    from nailkit.perception.overlay import write_overlay
+
+    atomic_write(out / f"plan{suffix}.json", plan.to_json(indent=1) + "\n")
+    write_overlay(out / f"perception{suffix}.png", *observer.last)
+
+
+def _route_single_grasp(config: TrialConfig, observer: _Observer, executor, design, cable, out: Path | None) -> None:
+    """Plan, adjust while the plan asks for it (re-observing), then the one routing sequence."""
     from nailkit.planning.single_grasp import plan_single_grasp
 
+    round_ = 0
+    plan = plan_single_grasp(observer.observe().config, design, cable, adjust_round=round_)
+    while plan.preprocessing.adjustments:
+        for steps in plan.adjust_steps:
+            executor.run_sequence(steps)
+        round_ += 1
+        plan = plan_single_grasp(observer.observe().config, design, cable, adjust_round=round_)
+    _write_plan(out, "", plan, observer)
+    executor.run_sequence(plan.routing)
+
+
+def pinch_sequence(sequence: Sequence, pinch_stroke_mm: float, command_stroke_mm: float) -> Sequence:
+    """``sequence`` with its pinch strokes (the waypoints at ``pinch_stroke_mm``) commanded at ``command_stroke_mm``.
+
+    The jaws are position servos with a force limit: commanded below the cable, they stop on it and
+    squeeze with the limit's force (the gripper's set force), not with whatever their gain gives."""
+    w = sequence.waypoints
+    strokes = tuple(command_stroke_mm if abs(s - pinch_stroke_mm) < 1e-9 else s for s in w.stroke_mm)
+    return replace(sequence, waypoints=replace(w, stroke_mm=strokes))
+
+
+SQUEEZE_MARGIN_MM = 1.0
+"""Commanded pinch stroke this far beyond the servo's deflection at the force limit, mm."""
+
+
+def squeeze_command_mm(scene, pinch_stroke_mm: float, force_n: float) -> float:
+    """The stroke to command for a pinch at ``force_n``: below ``pinch_stroke_mm`` by the servos' deflection at the
+    force limit (``force_n / kp`` per jaw, both jaws) and :data:`SQUEEZE_MARGIN_MM`, never below the gripper's
+    stroke resolution (a cable thinner than that deflection is squeezed with less than ``force_n``)."""
+    deflection_mm = 2 * m_to_mm(force_n / scene.hand.settings.jaw_kp_n_per_m)
+    return max(pinch_stroke_mm - deflection_mm - SQUEEZE_MARGIN_MM, scene.hand.design.gripper.stroke_resolution_mm)
+
+
+def _route_pick_and_place(config: TrialConfig, observer: _Observer, executor, design, cable, out: Path | None) -> None:
+    """Per slot j = 1..K: observe, perceive, plan slot j, pinch at the plan's squeeze, place, release."""
+    from nailkit.planning.pick_and_place import plan_pick_and_place
+
+    for j in range(1, config.n_slots + 1):
+        plan = plan_pick_and_place(observer.observe().config, design, cable, j)
+        _write_plan(out, f"_slot{j}", plan, observer)
+        executor.scene.set_jaw_force_limit(plan.hand.tight_force_n)
+        command = squeeze_command_mm(executor.scene, plan.hand.tight_stroke_mm, plan.hand.tight_force_n)
+        executor.run_sequence(pinch_sequence(plan.routing, plan.hand.tight_stroke_mm, command))
+
+
+_ROUTES = {SINGLE_GRASP: _route_single_grasp, PICK_AND_PLACE: _route_pick_and_place}
+_PADS = {SINGLE_GRASP: "nails", PICK_AND_PLACE: "flat"}
+
+
+def _execute(config: TrialConfig, scene, executor, design, cable, out: Path | None) -> None:
+    """Route with the config's strategy, retreat home, settle (raises TrialStopped, PerceptionError, PlanningError)."""
     observer = _Observer(scene, executor, cable, config.n_slots)
     try:
-        round_ = 0
-        plan = plan_single_grasp(observer.observe().config, design, cable, adjust_round=round_)
-        while plan.preprocessing.adjustments:
-            for steps in plan.adjust_steps:
-                executor.run_sequence(steps)
-            round_ += 1
-            plan = plan_single_grasp(observer.observe().config, design, cable, adjust_round=round_)
-        if out is not None:
-            from nailkit.files import atomic_write
-            from nailkit.perception.overlay import write_overlay
-
-            atomic_write(out / "plan.json", plan.to_json(indent=1) + "\n")
-            write_overlay(out / "perception.png", *observer.last)
-        executor.run_sequence(plan.routing)
+        _ROUTES[config.strategy](config, observer, executor, design, cable, out)
     finally:
         observer.close()
     executor.move_joints(scene.q_home, "retreat")
@@ -181,7 +236,7 @@ def run_trial(config: TrialConfig) -> TrialRecord:
     from nailkit.cables import load_cable
     from nailkit.routing.executor import Executor, TrialStopped
     from nailkit.sim.cable import flex_vertices
-    from nailkit.sim.routing_scene import build_routing_scene
+    from nailkit.sim.routing_scene import SceneSettings, build_routing_scene
     from nailkit.sim.world import CABLE_NAME
 
     started = time.perf_counter()
@@ -193,7 +248,7 @@ def run_trial(config: TrialConfig) -> TrialRecord:
         from nailkit.files import check_folder
 
         out = check_folder(Path(config.out_dir) / "record.json").parent
-    scene = build_routing_scene(scenario, design)
+    scene = build_routing_scene(scenario, design, SceneSettings(pads=_PADS[config.strategy]))
     recorder = None
     if config.video is not None:
         from nailkit.sim.video import VideoRecorder

@@ -4,7 +4,7 @@ the wrist camera on the arm's ``camera_mount`` and the fixed overview camera.
 :func:`build_routing_scene` composes the parts into :func:`~nailkit.sim.world.build_world`:
 the arm (with a ``home`` keyframe, so that it starts above the table, not stretched over it
 at q = 0), the hand (:func:`~nailkit.sim.gripper.hand_spec`, the design's nails at the
-``facet_angle_deg`` of :class:`SceneSettings`) attached at the flange, a camera ``wrist`` with
+``facet_angle_deg`` of :class:`SceneSettings`, or flat pads for the pick-and-place baseline) attached at the flange, a camera ``wrist`` with
 the L515 intrinsics whose frame is the mount's optical frame, and the overview camera. The
 world starts at the home keyframe with the jaws open and only then lets the cable settle, so
 the settled cable never met a moving arm. The IK model (:class:`~nailkit.sim.ik.ArmKinematics`)
@@ -13,7 +13,7 @@ gets the hand's TCP offset from the compiled model (:func:`~nailkit.sim.ik.site_
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -54,6 +54,9 @@ class SceneSettings:
     as fast as the plan's timing assumes, and gently)."""
     jaw_force_limit_n: float | None = None
     """Jaw actuator force limit, N, inside the gripper's force range (None: its maximum)."""
+    pads: str = "nails"
+    """The jaws' pads: "nails" (the design's 2+1 nails) or "flat" (flat pads over the span: the
+    pick-and-place baseline's hand)."""
     placement: BasePlacement = BasePlacement()
     """Base of the arm in the world."""
 
@@ -83,12 +86,19 @@ class RoutingScene:
     def data(self) -> mujoco.MjData:
         return self.world.data
 
+    def set_jaw_force_limit(self, force_n: float) -> None:
+        """Set both jaw actuators' force limit, N, inside the gripper's settable range (as on the real gripper)."""
+        design = self.hand.design
+        replace(self.hand.settings, jaw_force_limit_n=force_n).validate(design)
+        for actuator in self.hand.actuators:
+            self.model.actuator_forcerange[actuator] = (-force_n, force_n)
 
-def _robot_part(design: NailDesign, hand: HandSettings, facet_angle_deg: float, placement: BasePlacement,
-                q_home: np.ndarray, intrinsics: Intrinsics):
+
+def _robot_part(design: NailDesign, hand: HandSettings, settings: SceneSettings, q_home: np.ndarray, intrinsics: Intrinsics):
     def part(spec: mujoco.MjSpec) -> None:
-        add_arm(spec, placement=placement, q_home=q_home)
-        spec.attach(hand_spec(design, contact=ContactSettings(), settings=hand, facet_angle_deg=facet_angle_deg),
+        add_arm(spec, placement=settings.placement, q_home=q_home)
+        spec.attach(hand_spec(design, pads=settings.pads, contact=ContactSettings(), settings=hand,
+                              facet_angle_deg=settings.facet_angle_deg),
                     frame=flange_frame(spec), prefix=HAND)
         # the hand's mounting face lies on the flange face: no contacts between them
         for jaw in JAW_PREFIX.values():
@@ -109,8 +119,7 @@ def build_routing_scene(scenario: Scenario, design: NailDesign, settings: SceneS
     rough = ArmKinematics(placement=settings.placement)
     q_home = home_pose(rough)
     intrinsics = l515_intrinsics()
-    part = _robot_part(design, hand_settings, settings.facet_angle_deg, settings.placement, q_home, intrinsics)
-    
+    part = _robot_part(design, hand_settings, settings, q_home, intrinsics)
 
     def start(model: mujoco.MjModel, data: mujoco.MjData) -> None:
         mujoco.mj_resetDataKeyframe(model, data, model.key(HOME_KEY).id)
