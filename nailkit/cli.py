@@ -26,7 +26,8 @@ COMMANDS: dict[str, str] = {
     "pickup": "simulate picking a cable off the table with nails or flat pads",
     "perceive": "render a seeded routing scene and estimate slots and cable from RGB-D",
     "plan": "routing plan of a perceived task (single-grasp, or the pick-and-place baseline one slot at a time): JSON, URScript, plot",
-    "route": "end-to-end single-grasp routing trial in MuJoCo (UR10-like arm), scored from truth",
+    "route": "end-to-end routing trial in MuJoCo (UR10-like arm; single-grasp or pick-and-place), scored from truth",
+    "bench": "routing benchmark over cables, seeds and strategies (resumable, parallel): tables, figures, HTML report",
 }
 
 

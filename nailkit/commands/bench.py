@@ -1,0 +1,124 @@
+"""``nailkit bench``: the routing benchmark (cables x seeds x strategies), its tables, figures and HTML report.
+
+Thin over :mod:`nailkit.routing.bench` (tasks, resumable run, local pool or Ray),
+:mod:`nailkit.routing.tables` and :mod:`nailkit.routing.report`: the design is exported into
+``OUT/design`` for the report's render, and one success and one failure per strategy are run
+again with a video into ``OUT/media/<task stem>.mp4`` (kept across re-runs).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from nailkit.errors import DesignError
+
+MAX_TRIALS = 2000
+"""Most trials (cables x trials x strategies) one ``nailkit bench`` call runs."""
+DEFAULT_STRATEGIES = "single-grasp,pick-and-place"
+NOISE = "l515"
+"""Depth-noise model of every benchmark scene (the L515 of the paper)."""
+DESIGN_FOLDER = "design"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
+    parser.add_argument("--cables", default="all", help="all, or catalogue names separated by commas (default: all)")
+    parser.add_argument("--trials", type=int, default=5, help="trials (seeds) per cable and strategy (default: 5)")
+    parser.add_argument("--seed-base", type=int, default=1, help="first seed; trial n uses seed S + n (default: 1)")
+    parser.add_argument("--slots", type=int, default=3, help="slots K of every scene, 1-4 (default: 3)")
+    parser.add_argument("--strategies", default=DEFAULT_STRATEGIES, help=f"comma-separated (default: {DEFAULT_STRATEGIES})")
+    parser.add_argument("--robot", default="ur10", choices=("ur10", "floating"), help="robot (default: ur10, the UR10-like arm)")
+    parser.add_argument("--workers", type=int, default=1, help="parallel trials (default: 1)")
+    parser.add_argument("--executor", default="local", choices=("local", "ray"),
+                        help="local process pool or a Ray cluster (RAY_ADDRESS, else a local instance; extra nailkit[ray])")
+    parser.add_argument("--out", metavar="DIR", default="bench", help="benchmark folder (default: ./bench); re-runs skip finished trials")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def parse_names(flag: str, text: str, known) -> list[str]:
+    """Comma-separated names, each one of ``known``, in order, without repeats."""
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in known]
+    if not names or unknown or len(set(names)) != len(names):
+        raise DesignError(flag, text, f"must be distinct names separated by commas, of: {', '.join(known)}")
+    return names
+
+
+def bench_cables(text: str) -> list[str]:
+    from nailkit.cables import cable_catalogue
+
+    known = sorted(cable_catalogue())
+    return known if text == "all" else parse_names("--cables", text, known)
+
+
+def check_counts(args, n_cables: int, n_strategies: int) -> None:
+    for flag, value, low in (("--trials", args.trials, 1), ("--seed-base", args.seed_base, 0), ("--workers", args.workers, 1)):
+        if value < low:
+            raise DesignError(flag, value, f"must be >= {low}")
+    total = args.trials * n_cables * n_strategies
+    if total > MAX_TRIALS:
+        raise DesignError("trials x cables x strategies", total, f"must be at most {MAX_TRIALS} per run")
+
+
+def export_for_report(design, design_arg: str | None, out: Path) -> Path:
+    """The design's STL export in ``OUT/design`` (made once; the report renders it)."""
+    from nailkit.geometry.design import design_path
+    from nailkit.geometry.export import ExportOptions, export_design, read_manifest
+
+    folder = out / DESIGN_FOLDER
+    if read_manifest(folder) is None:
+        export_design(design, folder, ExportOptions(formats=("stl",)), design_toml=design_path(design_arg or design.name))
+    return folder
+
+
+def example_videos(records, strategies, settings, media: Path) -> list[Path]:
+    """Run one success and one failure per strategy again with a video (``media/<task stem>.mp4``, kept if there)."""
+    from nailkit.routing.report import pick_examples, task_stem
+    from nailkit.routing.trial import TrialConfig, run_trial
+
+    videos = []
+    for strategy in strategies:
+        for record in filter(None, pick_examples(records, strategy)):
+            path = media / f"{task_stem(record)}.mp4"
+            if not path.is_file():
+                media.mkdir(parents=True, exist_ok=True)
+                run_trial(TrialConfig(seed=int(record.seed), cable=record.cable, n_slots=settings.n_slots,
+                                      design=settings.design, noise=record.noise, robot=record.robot,
+                                      strategy=strategy, video=str(path)))
+            videos.append(path)
+    return videos
+
+
+def run(args) -> int:
+    import functools
+
+    from nailkit.routing.bench import make_tasks, pin_settings, run_benchmark
+    from nailkit.routing.report import MEDIA_FOLDER, write_report
+    from nailkit.routing.tables import TABLE_MD, write_tables
+    from nailkit.sim.scenario import Scenario
+    from nailkit.routing.trial import STRATEGIES, BenchSettings, TrialConfig, bench_trial, trial_design
+
+    cables = bench_cables(args.cables)
+    strategies = parse_names("--strategies", args.strategies, STRATEGIES)
+    check_counts(args, len(cables), len(strategies))
+    for strategy in strategies:
+        TrialConfig(seed=args.seed_base, n_slots=args.slots, robot=args.robot, strategy=strategy).validate()
+    Scenario(seed=args.seed_base, cable=cables[0], n_slots=args.slots, noise=NOISE).validate()
+    design, ref = trial_design(args.design)
+    settings = BenchSettings(n_slots=args.slots, design=args.design)
+    out = Path(args.out)
+    pin_settings(out, {"n_slots": args.slots, "design": args.design, "noise": NOISE})
+    seeds = range(args.seed_base, args.seed_base + args.trials)
+    tasks = make_tasks(ref, cables, seeds, strategies, args.robot, NOISE)
+    result = run_benchmark(tasks, functools.partial(bench_trial, settings), out, executor=args.executor,
+                           workers=args.workers, progress=not args.no_progress)
+    records = list(result.records)
+    written = write_tables(out, records)
+    design_dir = export_for_report(design, args.design, out)
+    example_videos(records, strategies, settings, out / MEDIA_FOLDER)
+    report = write_report(out, records, design_dir=design_dir)
+    print(f"bench {ref.name}: {len(tasks)} trials ({result.ran} run, {result.skipped} kept), "
+          f"{result.successes} successes; {args.slots} slots, robot {args.robot}")
+    print((out / TABLE_MD).read_text().rstrip())
+    print(f"wrote {', '.join(str(p) for p in [*written, report])}")
+    return 0
