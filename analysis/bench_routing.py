@@ -1,4 +1,4 @@
-"""End-to-end routing benchmark: seeds 1..N x K slots x catalogue cables, UR10-like arm, L515 noise.
+"""End-to-end routing benchmark: seeds 1..N x K slots x catalogue cables x strategies, UR10-like arm, L515 noise.
 
 Maps :func:`nailkit.routing.trial.bench_trial` over the tasks with
 :func:`nailkit.routing.bench.run_benchmark` (spawned worker processes, ``--workers``; resumable:
@@ -24,7 +24,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from nailkit.cables import cable_catalogue  # noqa: E402
 from nailkit.routing.bench import make_tasks, run_benchmark  # noqa: E402
 from nailkit.routing.record import SINGLE_GRASP  # noqa: E402
-from nailkit.routing.trial import BenchSettings, bench_trial, trial_design  # noqa: E402
+from nailkit.routing.trial import STRATEGIES, BenchSettings, bench_trial, trial_design  # noqa: E402
 
 REASON_LETTER = {"folded": "A", "misaligned": "B", "other": "C"}
 
@@ -41,24 +41,26 @@ def main() -> None:
     parser.add_argument("--all", action="store_true", help="add the low-rigidity cables")
     parser.add_argument("--noise", default="l515", help="depth noise model (default l515)")
     parser.add_argument("--design", help="design TOML or shipped name (default: the shipped default)")
+    parser.add_argument("--strategies", nargs="*", default=[SINGLE_GRASP], choices=STRATEGIES,
+                        help="strategies (default: single-grasp)")
     parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--out", type=Path, required=True, help="benchmark folder (records in OUT/trials)")
     args = parser.parse_args()
     cables = args.cables or default_cables(args.all)
     _, design = trial_design(args.design)
-    tasks = make_tasks(design, cables, range(1, args.seeds + 1), [SINGLE_GRASP], "ur10", args.noise)
+    tasks = make_tasks(design, cables, range(1, args.seeds + 1), args.strategies, "ur10", args.noise)
     started = time.perf_counter()
     result = run_benchmark(tasks, functools.partial(bench_trial, BenchSettings(args.slots, args.design)), args.out,
                            workers=args.workers)
     by_cable = defaultdict(list)
     for task, record in zip(tasks, result.records):
-        by_cable[task.cable].append(record)
+        by_cable[(task.cable, task.strategy)].append(record)
         reason = "ok" if record.success else f"{REASON_LETTER[record.failure_reason]} {record.failure_detail.get('text', '')}"
-        print(f"{task.cable:16s} seed {task.seed:3d}: {record.slots_routed}/{args.slots} slots, "
+        print(f"{task.cable:16s} {task.strategy:14s} seed {task.seed:3d}: {record.slots_routed}/{args.slots} slots, "
               f"{record.wall_time_s:6.1f} s wall, RTF {record.real_time_factor:.2f} | {reason}")
-    print(f"\n{'cable':16s} {'success':>8s} {'A':>3s} {'B':>3s} {'C':>3s} {'wall s':>7s} {'RTF':>5s}")
+    print(f"\n{'cable':16s} {'strategy':14s} {'success':>8s} {'A':>3s} {'B':>3s} {'C':>3s} {'wall s':>7s} {'RTF':>5s}")
     total = Counter()
-    for cable, records in by_cable.items():
+    for (cable, strategy), records in by_cable.items():
         reasons = Counter(REASON_LETTER[r.failure_reason] for r in records if not r.success)
         ok = sum(r.success for r in records)
         total.update(reasons)
@@ -66,8 +68,8 @@ def main() -> None:
         total["n"] += len(records)
         wall = sum(r.wall_time_s for r in records) / len(records)
         rtf = sum(r.sim_time_s for r in records) / sum(r.wall_time_s for r in records)
-        print(f"{cable:16s} {ok:>3d}/{len(records):<4d} {reasons['A']:3d} {reasons['B']:3d} {reasons['C']:3d} {wall:7.1f} {rtf:5.2f}")
-    print(f"{'all':16s} {total['ok']:>3d}/{total['n']:<4d} {total['A']:3d} {total['B']:3d} {total['C']:3d}"
+        print(f"{cable:16s} {strategy:14s} {ok:>3d}/{len(records):<4d} {reasons['A']:3d} {reasons['B']:3d} {reasons['C']:3d} {wall:7.1f} {rtf:5.2f}")
+    print(f"{'all':16s} {'':14s} {total['ok']:>3d}/{total['n']:<4d} {total['A']:3d} {total['B']:3d} {total['C']:3d}"
           f"   ({result.ran} run, {result.skipped} kept, {time.perf_counter() - started:.0f} s in all)")
 
 

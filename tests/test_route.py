@@ -6,6 +6,7 @@ import functools
 import json
 import math
 import pickle
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -65,6 +66,19 @@ def test_record_is_the_benchmark_task_of_its_config(trial):
     assert pickle.loads(pickle.dumps(functools.partial(bench_trial, BenchSettings(n_slots=2)))).args[0].n_slots == 2
 
 
+def test_pick_and_place_trial_pinches_with_the_set_force_one_grasp_per_slot():
+    config = replace(TrialConfig.from_scenario_set("routing-smoke", 0), strategy="pick-and-place")
+    record = run_trial(config)
+    gripper = default_design().gripper
+    assert record.strategy == "pick-and-place" and len(record.slots_truth) == 2
+    # one grasp per slot tried: every slot unless an event stopped the trial early
+    assert 1 <= record.n_grasps <= 2 and (record.event is not None or record.n_grasps == 2)
+    # the pinch is real and bounded: the jaws' force limit (the plan's squeeze, >= force_min_n) caps it
+    assert 0.9 * gripper.force_min_n <= record.peak_squeeze_N <= 1.5 * gripper.force_min_n
+    result = rescore(record)
+    assert (result.success, result.failure_reason) == (record.success, record.failure_reason)
+
+
 @pytest.mark.parametrize("argv, text", [
     (["--seed", "1", "--cable", "no-such-cable"], "unknown cable"),
     (["--seed", "1", "--slots", "9"], "n_slots"),
@@ -72,6 +86,7 @@ def test_record_is_the_benchmark_task_of_its_config(trial):
     (["--seed", "1", "--noise", "foggy"], "noise"),
     (["--seed", "1", "--video", "trial.avi"], "video"),
     (["--seed", "1", "--robot", "floating"], "robot"),
+    (["--seed", "1", "--strategy", "pick-and-place", "--slots", "0"], "n_slots"),
     (["--seed", "1", "--out", "/no/such/folder"], "--out"),
     (["--seed", "1", "--design", "no-such-design"], "design"),
 ])
