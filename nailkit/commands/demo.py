@@ -86,12 +86,39 @@ def perception_section(ctx: DemoContext) -> list[str]:
     return ["== routing world and RGB-D perception", *report_lines(observed), f"overlay: {folder / 'overlay.png'}"]
 
 
+def routing_section(ctx: DemoContext) -> list[str]:
+    """One single-grasp and one pick-and-place trial (UR10-like arm) with videos, their tables and report, in ``routing/``."""
+    from nailkit.routing.bench import TRIALS_FOLDER, make_tasks
+    from nailkit.routing.report import MEDIA_FOLDER, write_report
+    from nailkit.routing.tables import write_tables
+    from nailkit.routing.trial import STRATEGIES, TrialConfig, run_trial, trial_design
+    from nailkit.commands.route import summary_text
+
+    folder = ctx.out_dir / "routing"
+    for sub in (TRIALS_FOLDER, MEDIA_FOLDER):
+        (folder / sub).mkdir(parents=True, exist_ok=True)
+    _, ref = trial_design(None)
+    lines, records = ["== routing trials (UR10-like arm, wrist-camera perception, MuJoCo)"], []
+    for task in make_tasks(ref, [DEMO_CABLE], [DEMO_SEED], STRATEGIES, "ur10", "l515"):
+        stem = Path(task.file_name).stem
+        record = run_trial(TrialConfig(seed=DEMO_SEED, cable=DEMO_CABLE, n_slots=DEMO_SLOTS, strategy=task.strategy,
+                                       video=str(folder / MEDIA_FOLDER / f"{stem}.mp4")))
+        record.write(folder / TRIALS_FOLDER / task.file_name)
+        records.append(record)
+        lines.append(summary_text(record))
+    write_tables(folder, records)
+    report = write_report(folder, records, design_dir=ctx.out_dir / "nails")
+    return [*lines, f"report: {report}; videos: {folder / MEDIA_FOLDER}/"]
+
+
 DEMO_CABLE = "usb-6mm"
 """Catalogue cable of the simulation sections."""
 DEMO_CABLE_DIAMETER_MM = 6.0
 """Its diameter, for the force validation."""
 DEMO_SEED = 1
-"""Seed of the perception scene."""
+"""Seed of the perception scene and of the routing trials."""
+DEMO_SLOTS = 3
+"""Slots K of the routing trials."""
 
 SECTIONS: tuple[Callable[[DemoContext], list[str]], ...] = (
     nail_set_section,
@@ -99,6 +126,7 @@ SECTIONS: tuple[Callable[[DemoContext], list[str]], ...] = (
     force_validation_section,
     pickup_section,
     perception_section,
+    routing_section,
 )
 """Demo sections, run in order."""
 
