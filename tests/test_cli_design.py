@@ -159,3 +159,7 @@ def test_demo_runs_every_section_on_the_default_design(tmp_path, capsys):
     assert "theta>=20: 10 rows" in text and "pass" in text and (out / "sim" / "validate_force.png").stat().st_size > 0
     assert "nails (stroke" in text and "SUCCESS" in text and "the nails hold with" in text
     assert "ordered from the fixed end: yes" in text and (out / "perception" / "overlay.png").stat().st_size > 0
+    routing = out / "routing"
+    assert "strategy single-grasp" in text and "strategy pick-and-place" in text
+    assert len(list((routing / "trials").glob("*.json"))) == 2 and len(list((routing / "media").glob("*.mp4"))) == 2
+    assert (routing / "report.html").is_file() and (routing / "table.md").is_file()
