@@ -31,7 +31,7 @@ COMMANDS: dict[str, str] = {
 }
 
 
-MUJOCO_COMMANDS = frozenset({"demo", "export-mjcf", "validate-force", "pickup", "perceive", "recommend"})
+MUJOCO_COMMANDS = frozenset({"demo", "export-mjcf", "validate-force", "pickup", "perceive", "recommend", "route", "bench"})
 """Commands that simulate or render with MuJoCo."""
 
 

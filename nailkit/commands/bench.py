@@ -91,8 +91,10 @@ def example_videos(records, strategies, settings, media: Path) -> list[Path]:
 
 def run(args) -> int:
     import functools
+    import signal
 
-    from nailkit.routing.bench import make_tasks, pin_settings, run_benchmark
+    from nailkit.interrupts import Interrupted
+    from nailkit.routing.bench import TRIALS_FOLDER, make_tasks, pin_settings, run_benchmark
     from nailkit.routing.report import MEDIA_FOLDER, write_report
     from nailkit.routing.tables import TABLE_MD, write_tables
     from nailkit.sim.scenario import Scenario
@@ -110,8 +112,15 @@ def run(args) -> int:
     pin_settings(out, {"n_slots": args.slots, "design": args.design, "noise": NOISE})
     seeds = range(args.seed_base, args.seed_base + args.trials)
     tasks = make_tasks(ref, cables, seeds, strategies, args.robot, NOISE)
-    result = run_benchmark(tasks, functools.partial(bench_trial, settings), out, executor=args.executor,
-                           workers=args.workers, progress=not args.no_progress)
+    try:
+        result = run_benchmark(tasks, functools.partial(bench_trial, settings), out, executor=args.executor,
+                               workers=args.workers, progress=not args.no_progress)
+    except KeyboardInterrupt as exc:  # run_benchmark's own handler: the trials in flight are lost, the rest kept
+        if isinstance(exc, Interrupted):
+            raise
+        signum = signal.SIGTERM if "SIGTERM" in str(exc) else signal.SIGINT
+        kept = len(list((out / TRIALS_FOLDER).glob("*.json")))
+        raise Interrupted(signum, [f"{kept} finished trials kept in {out / TRIALS_FOLDER}; a re-run resumes"]) from None
     records = list(result.records)
     written = write_tables(out, records)
     design_dir = export_for_report(design, args.design, out)
