@@ -3,6 +3,12 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 
@@ -34,6 +40,30 @@ def test_tiny_benchmark_writes_its_outputs_and_a_rerun_skips_finished_trials(tmp
     assert main(argv) == 0
     assert "2 trials (0 run, 2 kept)" in capsys.readouterr().out
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
+
+
+@pytest.mark.slow
+def test_sigint_keeps_the_finished_trials_stops_the_workers_and_a_rerun_resumes(tmp_path, capsys):
+    out = tmp_path / "bench"
+    argv = ["bench", "--cables", "usb-6mm,pvc-hose-14mm", "--trials", "1", "--slots", "2", "--strategies", "pick-and-place",
+            "--out", str(out), "--no-progress"]
+    root = Path(__file__).resolve().parents[1]
+    # stderr is a pipe the workers inherit: communicate() returns only once every worker is gone
+    proc = subprocess.Popen([sys.executable, "-m", "nailkit", *argv], cwd=root, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "PYTHONPATH": str(root)})
+    try:
+        deadline = time.monotonic() + 240
+        while not list((out / "trials").glob("*.json")) and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.2)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130 and "interrupted (SIGINT); 1 finished trials kept" in err, err
+    assert len(list((out / "trials").glob("*.json"))) == 1
+    assert main(argv) == 0
+    assert "2 trials (1 run, 1 kept)" in capsys.readouterr().out
 
 
 def test_a_folder_of_another_benchmark_is_refused(tmp_path, capsys):

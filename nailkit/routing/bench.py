@@ -361,12 +361,14 @@ def _pool_run(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Iterat
 
 def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
     """Cancel what has not started and end the workers (their trials in flight are lost)."""
-    pool.shutdown(wait=False, cancel_futures=True)
     terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
     if terminate is not None:
+        pool.shutdown(wait=False, cancel_futures=True)
         terminate()
         return
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # before shutdown, which forgets them
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
         with contextlib.suppress(Exception):
             process.terminate()
 
