@@ -10,12 +10,18 @@ not installed (library use), both do nothing and Ctrl-C is Python's KeyboardInte
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 """The signals handled as an interrupt."""
+
+
+REDELIVERY_DELAY_S = 0.02
+"""Delay before a swallowed interrupt is sent again, s (the hook must have returned by then)."""
 
 
 class Interrupted(KeyboardInterrupt):
@@ -68,11 +74,37 @@ def handle_signals() -> Iterator[_Handler]:
         yield handler
         return
     previous = {s: signal.signal(s, handler) for s in SIGNALS}
+    previous_hook = sys.unraisablehook
+    sys.unraisablehook = _redeliver(handler, previous_hook)
     try:
         yield handler
     finally:
+        sys.unraisablehook = previous_hook
         for s, old in previous.items():
             signal.signal(s, old)
+
+
+def _redeliver(handler: _Handler, previous_hook):
+    """An unraisable hook that sends a swallowed :class:`Interrupted` again.
+
+    The handler raises wherever the main thread happens to be; inside a weakref callback or a
+    ``__del__`` Python can only print the exception and go on ("Exception ignored in ..."). The
+    hook re-arms the handler and re-sends the signal, so the interrupt surfaces at the next
+    ordinary line instead (sent from a timer thread after :data:`REDELIVERY_DELAY_S`: a handler
+    run inside the hook itself would be swallowed again).
+    """
+
+    def hook(unraisable) -> None:
+        exc = unraisable.exc_value
+        if isinstance(exc, Interrupted) and handler.raised == exc.signum:
+            handler.raised = None
+            resend = threading.Timer(REDELIVERY_DELAY_S, os.kill, args=(os.getpid(), exc.signum))
+            resend.daemon = True
+            resend.start()
+            return
+        previous_hook(unraisable)
+
+    return hook
 
 
 @contextlib.contextmanager

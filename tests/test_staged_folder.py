@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -171,3 +172,22 @@ def test_a_signal_during_the_swap_waits_for_it_and_says_the_set_was_written(tmp_
     assert caught.value.exit_code == 130
     assert caught.value.message() == f"interrupted (SIGINT); {out} written completely"
     assert _tree(out) == {"x.txt": b"new"} and _hidden(tmp_path) == []
+
+
+def test_an_interrupt_inside_a_weakref_callback_still_stops_the_run():
+    """A signal handled while a weakref callback runs would be printed as "Exception ignored" and lost."""
+    import gc
+    import weakref
+
+    class Thing:
+        pass
+
+    with pytest.raises(Interrupted) as caught:
+        with handle_signals():
+            thing = Thing()
+            weakref.finalize(thing, signal.raise_signal, signal.SIGTERM)  # the signal lands inside the callback
+            del thing
+            gc.collect()
+            for _ in range(200):  # ordinary lines after the callback: the interrupt surfaces here
+                time.sleep(0.005)
+    assert caught.value.signum == signal.SIGTERM
