@@ -20,6 +20,10 @@ class PlannerSettings:
 
     delta_m: float = 0.010
     """Redundancy tolerance delta of the offsets d^h, d^v, m (the paper's delta)."""
+    aim: float = 0.0
+    """Blend, in [0, 1], of the direction the offsets d^h are laid along: 0 the slot axis O_j (the paper),
+    1 the line from the arc centre C_j through the slot centre S_j (see ``single_grasp.approach_axes``);
+    measured: 1 routed 13 of 45 slots against 16 at 0 on the README's routing benchmark, so the default is the paper's."""
     insert_speed_m_s: float = 0.02
     """v_insert: constant TCP speed along the insert arc, m/s."""
     travel_speed_m_s: float = 0.10
@@ -59,6 +63,9 @@ class PlannerSettings:
             if field.name == "max_adjust_rounds":
                 if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                     raise DesignError(field.name, value, "must be an integer >= 0")
+            elif field.name == "aim":
+                if not (isinstance(value, (int, float)) and 0 <= value <= 1):
+                    raise DesignError(field.name, value, "must be a number in [0, 1]")
             elif field.name in ("delta_m", "insert_tip_clearance_m", "slack_angle_margin_deg"):
                 if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                     raise DesignError(field.name, value, "must be a finite number >= 0")

@@ -13,8 +13,11 @@ Sequence: **grasp** N_final (slack); per slot j: **offset** (slack; for j = 1 up
 of G_j; from j = 2 on, from C_j where the previous insert ended, a climb to the height of G_j
 while moving d^h_(j-1) on along O_(j-1): a vertical rise at C_j would lift the cable out of
 slot j-1), **guide** (slack, straight to G_j, turning the yaw onto O_j), **insert** (tight, the arc about C_j of radius |G_j - C_j|
-down to where the held cable reaches the channel: the middle of the nails at S_j's height, or
-the tips ``insert_tip_clearance_m`` above the table if that is higher); finally **release**
+down to the tips ``insert_tip_clearance_m`` above the table: the gripper stands d^h past the
+slot's end, so the nails clear its walls, and the held cable goes as deep into the channel as
+the tips allow; deviation: the paper stops with the middle of the nails at S_j's height, which
+left the cable higher in the channel (16 against 17 of 45 slots routed, benchmark in README));
+finally **release**
 to the gripper's full usable stroke: the taut cable pulls sideways against one jaw as the jaws
 open, and at the open stroke that jaw's nail still carries it up on the lift.
 The planner reads only the TaskConfig, the design and the catalogue cable.
@@ -46,12 +49,37 @@ def table_axes(task) -> np.ndarray:
     return axes / np.linalg.norm(axes, axis=1, keepdims=True)
 
 
-def slot_offsets(task, w_g_m: float, h_g_m: float, delta_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """(d^h, d^v), each (K, 3), m."""
+def approach_axes(task, d_h_length_m: np.ndarray, aim: float) -> np.ndarray:
+    """The horizontal unit directions u_j (K, 3) the offsets d^h are laid along, m.
+
+    ``aim`` = 0 gives the paper's slot axes O_j. With ``aim`` = 1 u_j points from the arc centre
+    C_j (the fixed end, then where the gripper left slot j-1) through the slot centre S_j: the
+    tight cable, straight from C_j to the gripper, then crosses slot j at its centre instead of
+    passing beside its entrance (the paper's C_j -> S_j + d^h line is off the slot by the
+    lateral offset of C_j scaled by (d^h + w_s / 2) / |C_j S_j|). In between, the normalised
+    blend (1 - aim) O_j + aim (S_j - C_j) / |S_j - C_j|.
+    """
+    axes = table_axes(task)
+    centre = np.asarray(task.fixed_end_m, dtype=float)
+    out = np.empty_like(axes)
+    for j, (slot_centre, axis) in enumerate(zip(task.slot_centres, axes)):
+        line = (slot_centre - centre) * (1.0, 1.0, 0.0)
+        norm = float(np.linalg.norm(line))
+        line = axis if norm == 0.0 else line / norm
+        if float(np.dot(line, axis)) < 0.0:
+            line = axis  # the centre lies past the slot: aim along the slot
+        blend = (1.0 - aim) * axis + aim * line
+        out[j] = blend / np.linalg.norm(blend)
+        centre = slot_centre + d_h_length_m[j] * out[j]
+    return out
+
+
+def slot_offsets(task, w_g_m: float, h_g_m: float, delta_m: float, aim: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(d^h, d^v), each (K, 3), m; d^h along :func:`approach_axes` (``aim`` = 0: the slot axes O_j)."""
     w_s = np.array([s.length_m for s in task.slots])
     h_s = np.array([s.height_m for s in task.slots])
-    axes = table_axes(task)
-    d_h = (w_g_m / 2 + w_s / 2 + delta_m)[:, None] * axes
+    length = w_g_m / 2 + w_s / 2 + delta_m
+    d_h = length[:, None] * approach_axes(task, length, aim)
     d_v = (h_g_m / 2 + h_s / 2 + delta_m)[:, None] * E_Z
     return d_h, d_v
 
@@ -85,14 +113,14 @@ def _insert(j: int, centre: np.ndarray, start: np.ndarray, end_z: float, hand, s
                   end_height_m=end_z, arc_step_deg=settings.arc_step_deg)
 
 
-def routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g: float, table_z: float, settings,
+def routing_primitives(task, vote, hand, g, arc_centres, d_h, tcp_above_g: float, table_z: float, settings,
                        release_stroke_mm: float) -> list:
     """Grasp, offset / guide / insert per slot, release to ``release_stroke_mm`` (module docstring)."""
     grasp_z = table_z + hand.h_g_m
     grasp = _grasp(vote.node_index, None, task, hand, grasp_z, settings)
     primitives = [grasp]
     position, yaw = np.asarray(grasp.position_m) + settings.lift_m * E_Z, grasp.yaw_rad
-    for j, (slot, axis) in enumerate(zip(task.slots, table_axes(task)), start=1):
+    for j, (slot, axis) in enumerate(zip(task.slots, d_h / np.linalg.norm(d_h, axis=1, keepdims=True)), start=1):
         target = g[j] + tcp_above_g * E_Z
         if j == 1:
             via = [(position[0], position[1], target[2])]
@@ -104,7 +132,7 @@ def routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g: float, tab
         primitives.append(Offset(slot=j, stroke_mm=hand.slack_stroke_mm, via_m=tuple(tuple(map(float, v)) for v in via)))
         yaw = nearest_line_yaw(line_yaw(axis), yaw)
         primitives.append(Guide(slot=j, stroke_mm=hand.slack_stroke_mm, end_m=tuple(target.tolist()), yaw_rad=yaw))
-        end_z = max(slot.centre_m[2] + tcp_above_g, grasp_z + settings.insert_tip_clearance_m)
+        end_z = grasp_z + settings.insert_tip_clearance_m
         insert = _insert(j, arc_centres[j - 1] + tcp_above_g * E_Z, target, end_z, hand, settings)
         primitives.append(insert)
         position = insert.arc_points()[-1]
@@ -146,10 +174,10 @@ def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = No
     hand = hand_parameters(design, cable, lifted, settings)
     pre = preprocess(task, hand.r_g_m, adjust_round, settings.max_adjust_rounds)
     table_z = table_height_m(task)
-    d_h, d_v = slot_offsets(task, hand.w_g_m, hand.h_g_m, settings.delta_m)
+    d_h, d_v = slot_offsets(task, hand.w_g_m, hand.h_g_m, settings.delta_m, settings.aim)
     g, arc_centres = guide_points(task, d_h, d_v)
     tcp_above_g = hand.h_g_m / 2
-    routing = routing_primitives(task, vote, hand, g, arc_centres, tcp_above_g, table_z, settings, design.max_stroke_mm)
+    routing = routing_primitives(task, vote, hand, g, arc_centres, d_h, tcp_above_g, table_z, settings, design.max_stroke_mm)
     adjust_steps = tuple(
         Sequence(tuple(p), timed_waypoints(p, settings))
         for p in (adjust_primitives(a, task, hand, table_z, settings) for a in pre.adjustments)
