@@ -92,7 +92,7 @@ def routing_section(ctx: DemoContext) -> list[str]:
     from nailkit.routing.report import MEDIA_FOLDER, write_report
     from nailkit.routing.tables import write_tables
     from nailkit.routing.trial import STRATEGIES, TrialConfig, run_trial, trial_design
-    from nailkit.commands.route import summary_text
+    from nailkit.routing.record import summary_text
 
     folder = ctx.out_dir / "routing"
     for sub in (TRIALS_FOLDER, MEDIA_FOLDER):

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from nailkit.errors import InputFileError
-from nailkit.units import m_to_mm
 
 
 def add_arguments(parser) -> None:
@@ -22,26 +21,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", metavar="DIR", help="keep plan.json, perception.png, top_view.png and record.json in DIR")
 
 
-def summary_text(record) -> str:
-    outcome = "success" if record.success else f"FAILED ({record.failure_reason})"
-    lines = [f"route seed {record.seed}: cable {record.cable}, {len(record.slots_truth)} slots, design {record.design.name}, "
-             f"robot {record.robot}, strategy {record.strategy}, noise {record.noise}",
-             f"  {outcome}: {record.slots_routed}/{len(record.slots_truth)} slots routed, {record.n_grasps} grasp(s)"]
-    if record.failure_detail is not None:
-        where = f" during {record.failure_primitive}" if record.failure_primitive else ""
-        lines.append(f"  reason{where}: {record.failure_detail.get('text', '')}")
-    for j, slot in enumerate(record.per_slot, start=1):
-        lines.append(f"  slot {j}: {100 * slot['inside_fraction']:.0f} % of its length inside, "
-                     f"lateral offset {slot['lateral_offset_mm']:.1f} mm")
-    lines.append(f"  peak squeeze {record.peak_squeeze_N:.1f} N per jaw, peak cable tension {record.peak_tension_N:.2f} N")
-    lines.append(f"  simulated {record.sim_time_s:.1f} s in {record.wall_time_s:.1f} s wall "
-                 f"(real-time factor {record.real_time_factor:.2f}); final cable {len(record.final_centreline_m)} vertices, "
-                 f"{m_to_mm(record.cable_diameter_m):.0f} mm")
-    return "\n".join(lines)
-
-
 def run(args) -> int:
     from nailkit.files import check_folder
+    from nailkit.routing.record import summary_text
     from nailkit.routing.trial import TrialConfig, run_trial
     from nailkit.sim.video import video_format
 
