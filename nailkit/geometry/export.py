@@ -29,6 +29,7 @@ from nailkit.catalogue import catalogue_entry_path, shipped_dir
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError, UnknownNameError
 from nailkit.files import atomic_write, staged_folder
+from nailkit.interrupts import deferred
 from nailkit.geometry.cad import (
     GENERATOR_VERSION,
     CadSettings,
@@ -423,8 +424,13 @@ def export_design(
     options: ExportOptions = ExportOptions(),
     design_toml: Path | None = None,
 ) -> dict:
-    """Build the nail set and write it into ``out_dir``; returns the manifest (nothing written on error)."""
-    nail_set = build_nail_set(design, options, design_toml)
+    """Build the nail set and write it into ``out_dir``; returns the manifest (nothing written on error).
+
+    SIGINT / SIGTERM during the build are held until it ends (then nothing is written): an
+    exception raised inside OCCT or manifold3d calls can crash the process.
+    """
+    with deferred():
+        nail_set = build_nail_set(design, options, design_toml)
     write_nail_set(out_dir, nail_set)
     return nail_set.manifest
 
