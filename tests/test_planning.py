@@ -248,8 +248,9 @@ def test_plan_json_has_the_documented_keys(design):
 
 
 def test_delta_moves_the_guide_points(design):
-    near = plan_single_grasp(line_task(), design, USB6, PlannerSettings(delta_m=0.0))
-    far = plan_single_grasp(line_task(), design, USB6, PlannerSettings(delta_m=0.02))
+    paper = PlannerSettings(insert_max_shift_m=0.0, insert_max_turn_rad=0.0)
+    near = plan_single_grasp(line_task(), design, USB6, replace(paper, delta_m=0.0))
+    far = plan_single_grasp(line_task(), design, USB6, replace(paper, delta_m=0.02))
     np.testing.assert_allclose(np.subtract(far.g_m[1], near.g_m[1]), (0.02, 0.0, 0.02), atol=1e-15)
 
 
@@ -296,3 +297,14 @@ def test_waypoints_interpolate_linearly_between_their_times(design):
     middle, primitive = w.at(0.5 * (w.t_s[n] + w.t_s[n + 1]))
     np.testing.assert_allclose(middle.position, 0.5 * (np.add(w.position_m[n], w.position_m[n + 1])), atol=1e-12)
     assert middle.stroke == pytest.approx(0.5 * (w.stroke_mm[n] + w.stroke_mm[n + 1])) and primitive == w.primitive[n + 1]
+
+
+def test_the_climb_after_an_insert_stops_short_of_the_next_slot():
+    from nailkit.planning.single_grasp import climb_length_m
+
+    x = np.array([1.0, 0.0, 0.0])
+    assert climb_length_m((0, 0, 0), x, (0.3, 0.0, 0.0), 0.1, 0.1) == pytest.approx(0.1)  # far enough
+    assert climb_length_m((0, 0, 0), x, (0.15, 0.0, 0.0), 0.1, 0.1) == pytest.approx(0.05)  # stops 0.1 before it
+    assert climb_length_m((0, 0, 0), x, (0.1, 0.06, 0.0), 0.1, 0.1) == pytest.approx(0.1 - 0.08)  # passes beside it
+    assert climb_length_m((0, 0, 0), x, (0.05, 0.0, 0.0), 0.1, 0.1) == 0.0  # already too near: straight up
+    assert climb_length_m((0, 0, 0), x, (-0.15, 0.0, 0.0), 0.1, 0.1) == pytest.approx(0.1)  # behind the start

@@ -20,10 +20,11 @@ class PlannerSettings:
 
     delta_m: float = 0.010
     """Redundancy tolerance delta of the offsets d^h, d^v, m (the paper's delta)."""
-    aim: float = 0.0
-    """Blend, in [0, 1], of the direction the offsets d^h are laid along: 0 the slot axis O_j (the paper),
-    1 the line from the arc centre C_j through the slot centre S_j (see ``single_grasp.approach_axes``);
-    measured: 1 routed 13 of 45 slots against 16 at 0 on the README's routing benchmark, so the default is the paper's."""
+    insert_max_shift_m: float = 0.015
+    """Largest shift of an insert's end across the slot axis that puts the predicted cable along the channel
+    (``cable_shape.insert_pose``), m; 0 with ``insert_max_turn_rad`` 0: the paper's pose S_j + d^h_Sj."""
+    insert_max_turn_rad: float = 0.25
+    """Largest turn of the held cable's direction from the slot axis at an insert's end, rad."""
     insert_speed_m_s: float = 0.02
     """v_insert: constant TCP speed along the insert arc, m/s."""
     travel_speed_m_s: float = 0.10
@@ -63,10 +64,8 @@ class PlannerSettings:
             if field.name == "max_adjust_rounds":
                 if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                     raise DesignError(field.name, value, "must be an integer >= 0")
-            elif field.name == "aim":
-                if not (isinstance(value, (int, float)) and 0 <= value <= 1):
-                    raise DesignError(field.name, value, "must be a number in [0, 1]")
-            elif field.name in ("delta_m", "insert_tip_clearance_m", "slack_angle_margin_deg"):
+            elif field.name in ("delta_m", "insert_tip_clearance_m", "slack_angle_margin_deg", "insert_max_shift_m",
+                                "insert_max_turn_rad"):
                 if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                     raise DesignError(field.name, value, "must be a finite number >= 0")
             else:

@@ -9,10 +9,19 @@ C_1 = the fixed end, C_j = S_(j-1) + d^h_S(j-1) for j >= 2 (where the gripper le
 along O_(j-1)). The paper places the gripper's centre at these points: the middle of the
 nails, so the TCP (the points O, at the top of the nails) stands h_g / 2 above each of them.
 
+Deviation (:func:`shaped_guide_points`): the held cable is a stiff beam clamped by the tight
+nails and by its anchor (the fixed end's clamp, then the channel of the slot before), so at the
+paper's pose it bends across slot j whenever the anchor lies off slot j's axis. Each insert
+instead ends where the predicted cable shape runs along the channel
+(:func:`nailkit.planning.cable_shape.insert_pose`: shift across the axis and turn, bounded by
+``insert_max_shift_m`` / ``insert_max_turn_rad``; both 0 give the paper's points), G_j lies on
+the ray from C_j through that end and C_(j+1) is that end.
+
 Sequence: **grasp** N_final (slack); per slot j: **offset** (slack; for j = 1 up to the height
 of G_j; from j = 2 on, from C_j where the previous insert ended, a climb to the height of G_j
-while moving d^h_(j-1) on along O_(j-1): a vertical rise at C_j would lift the cable out of
-slot j-1), **guide** (slack, straight to G_j, turning the yaw onto O_j), **insert** (tight, the arc about C_j of radius |G_j - C_j|
+while moving 2 |C_j - S_(j-1)| on along the held cable's direction there: a vertical rise at C_j
+would lift the cable out of slot j-1), **guide** (slack, straight to G_j, turning the yaw onto
+the insert's direction), **insert** (tight, the arc about C_j of radius |G_j - C_j|
 down to the tips ``insert_tip_clearance_m`` above the table: the gripper stands d^h past the
 slot's end, so the nails clear its walls, and the held cable goes as deep into the channel as
 the tips allow; deviation: the paper stops with the middle of the nails at S_j's height, which
@@ -31,10 +40,11 @@ import numpy as np
 
 from nailkit.errors import DesignError, PlanningError
 from nailkit.planning.frames import line_yaw, nearest_line_yaw
+from nailkit.planning.cable_shape import insert_pose
 from nailkit.planning.hand import hand_parameters
 from nailkit.planning.inputs import check_cable_fits, check_task
 from nailkit.planning.plan import Plan, Sequence
-from nailkit.planning.preprocess import preprocess
+from nailkit.planning.preprocess import preprocess, slot_radius_m
 from nailkit.planning.primitives import Adjust, Grasp, Guide, Insert, Offset, Release, timed_waypoints
 from nailkit.planning.settings import PlannerSettings
 from nailkit.planning.voting import vote_grasp_node
@@ -49,37 +59,12 @@ def table_axes(task) -> np.ndarray:
     return axes / np.linalg.norm(axes, axis=1, keepdims=True)
 
 
-def approach_axes(task, d_h_length_m: np.ndarray, aim: float) -> np.ndarray:
-    """The horizontal unit directions u_j (K, 3) the offsets d^h are laid along, m.
-
-    ``aim`` = 0 gives the paper's slot axes O_j. With ``aim`` = 1 u_j points from the arc centre
-    C_j (the fixed end, then where the gripper left slot j-1) through the slot centre S_j: the
-    tight cable, straight from C_j to the gripper, then crosses slot j at its centre instead of
-    passing beside its entrance (the paper's C_j -> S_j + d^h line is off the slot by the
-    lateral offset of C_j scaled by (d^h + w_s / 2) / |C_j S_j|). In between, the normalised
-    blend (1 - aim) O_j + aim (S_j - C_j) / |S_j - C_j|.
-    """
-    axes = table_axes(task)
-    centre = np.asarray(task.fixed_end_m, dtype=float)
-    out = np.empty_like(axes)
-    for j, (slot_centre, axis) in enumerate(zip(task.slot_centres, axes)):
-        line = (slot_centre - centre) * (1.0, 1.0, 0.0)
-        norm = float(np.linalg.norm(line))
-        line = axis if norm == 0.0 else line / norm
-        if float(np.dot(line, axis)) < 0.0:
-            line = axis  # the centre lies past the slot: aim along the slot
-        blend = (1.0 - aim) * axis + aim * line
-        out[j] = blend / np.linalg.norm(blend)
-        centre = slot_centre + d_h_length_m[j] * out[j]
-    return out
-
-
-def slot_offsets(task, w_g_m: float, h_g_m: float, delta_m: float, aim: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """(d^h, d^v), each (K, 3), m; d^h along :func:`approach_axes` (``aim`` = 0: the slot axes O_j)."""
+def slot_offsets(task, w_g_m: float, h_g_m: float, delta_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """(d^h, d^v), each (K, 3), m; d^h along the slot axes O_j."""
     w_s = np.array([s.length_m for s in task.slots])
     h_s = np.array([s.height_m for s in task.slots])
     length = w_g_m / 2 + w_s / 2 + delta_m
-    d_h = length[:, None] * approach_axes(task, length, aim)
+    d_h = length[:, None] * table_axes(task)
     d_v = (h_g_m / 2 + h_s / 2 + delta_m)[:, None] * E_Z
     return d_h, d_v
 
@@ -91,6 +76,40 @@ def guide_points(task, d_h: np.ndarray, d_v: np.ndarray) -> tuple[np.ndarray, np
     g = np.vstack([fixed, centres + d_v + d_h])
     arc_centres = np.vstack([fixed, (centres + d_h)[:-1]])
     return g, arc_centres
+
+
+def shaped_guide_points(task, d_h: np.ndarray, d_v: np.ndarray, footprint_radius_m: float, tcp_above_g: float,
+                        end_z: float, settings) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(G (K + 1, 3), arc centres C (K, 3), held-cable directions (K, 3)) with each insert ending where the
+    predicted cable lies along its slot (:func:`nailkit.planning.cable_shape.insert_pose`), m.
+
+    The anchor of slot 1 is the fixed end (the cable's perceived direction there), of slot j >= 2 the
+    exit of slot j-1 (its axis); C_j is where the insert before ended (C_1 the fixed end); G_j lies at
+    the paper's height on the ray from C_j through the insert's end, so that the arc about C_j ends there.
+    With both bounds of the fit 0 these are the paper's points (:func:`guide_points`).
+    """
+    axes = table_axes(task)
+    g, arc_centres = guide_points(task, d_h, d_v)
+    directions = axes.copy()
+    if settings.insert_max_shift_m == 0 and settings.insert_max_turn_rad == 0:
+        return g, arc_centres, directions  # the paper's G_j = S_j + d^v + d^h
+    anchor, anchor_dir = np.asarray(task.fixed_end_m, dtype=float), task.direction_array[0] * (1.0, 1.0, 0.0)
+    for j, (slot, centre, axis) in enumerate(zip(task.slots, task.slot_centres, axes)):
+        pose = insert_pose(anchor[:2], anchor_dir[:2], centre[:2], axis[:2], slot.length_m, float(np.linalg.norm(d_h[j])),
+                           footprint_radius_m, settings.insert_max_shift_m, settings.insert_max_turn_rad)
+        directions[j] = (*pose.direction, 0.0)
+        c = arc_centres[j] + tcp_above_g * E_Z
+        end = np.array([*pose.position_xy_m, end_z])
+        g_z = g[j + 1][2] + tcp_above_g
+        ray = end[:2] - c[:2]
+        reach = float(np.linalg.norm(ray))
+        horizontal_sq = reach**2 + (end_z - c[2]) ** 2 - (g_z - c[2]) ** 2
+        horizontal = math.sqrt(horizontal_sq) if horizontal_sq > 0 else 0.0
+        g[j + 1, :2] = c[:2] + ray / reach * horizontal if reach > 0 else end[:2]
+        if j + 1 < len(task.slots):
+            arc_centres[j + 1, :2] = end[:2]
+        anchor, anchor_dir = centre + slot.length_m / 2 * axis, axis
+    return g, arc_centres, directions
 
 
 def _grasp(node: int, slot, task, hand, grasp_z: float, settings) -> Grasp:
@@ -113,21 +132,38 @@ def _insert(j: int, centre: np.ndarray, start: np.ndarray, end_z: float, hand, s
                   end_height_m=end_z, arc_step_deg=settings.arc_step_deg)
 
 
-def routing_primitives(task, vote, hand, g, arc_centres, d_h, tcp_above_g: float, table_z: float, settings,
+def climb_length_m(start, direction, slot_centre, wanted_m: float, keep_out_m: float) -> float:
+    """Longest run, at most ``wanted_m``, from ``start`` along the unit ``direction`` (table plane) whose points all stay
+    ``keep_out_m`` or farther from ``slot_centre``; 0 when even the start is nearer, m."""
+    rel = (np.asarray(slot_centre, dtype=float) - np.asarray(start, dtype=float))[:2]
+    u = np.asarray(direction, dtype=float)[:2]
+    along = float(rel @ u)
+    lateral_sq = float(rel @ rel) - along**2
+    if float(rel @ rel) < keep_out_m**2:
+        return 0.0
+    if along <= 0 or lateral_sq >= keep_out_m**2:
+        return wanted_m  # the run moves away from the slot, or passes it wide enough
+    return float(min(wanted_m, max(0.0, along - math.sqrt(keep_out_m**2 - lateral_sq))))
+
+
+def routing_primitives(task, vote, hand, g, arc_centres, directions, tcp_above_g: float, table_z: float, settings,
                        release_stroke_mm: float) -> list:
     """Grasp, offset / guide / insert per slot, release to ``release_stroke_mm`` (module docstring)."""
     grasp_z = table_z + hand.h_g_m
     grasp = _grasp(vote.node_index, None, task, hand, grasp_z, settings)
     primitives = [grasp]
     position, yaw = np.asarray(grasp.position_m) + settings.lift_m * E_Z, grasp.yaw_rad
-    for j, (slot, axis) in enumerate(zip(task.slots, d_h / np.linalg.norm(d_h, axis=1, keepdims=True)), start=1):
+    for j, (slot, axis) in enumerate(zip(task.slots, directions), start=1):
         target = g[j] + tcp_above_g * E_Z
         if j == 1:
             via = [(position[0], position[1], target[2])]
         else:
-            # the gripper stands at C_j = S_(j-1) + d^h_(j-1), just past slot j-1 with the cable in its
-            # channel: a vertical rise there lifts the cable out, so it climbs on a slope, d^h_(j-1) on along O_(j-1)
-            ahead = 3 * arc_centres[j - 1] - 2 * task.slot_centres[j - 2]
+            # the gripper stands at C_j, just past slot j-1 with the cable in its channel: a vertical rise
+            # there lifts the cable out, so it climbs on a slope, on along the held cable's direction there
+            # (2 |C_j - S_(j-1)|, shortened so that its footprint keeps clear of slot j's)
+            wanted = 2 * float(np.linalg.norm(arc_centres[j - 1][:2] - task.slot_centres[j - 2][:2]))
+            keep_out = slot_radius_m(slot.length_m, slot.width_m) + hand.r_g_m
+            ahead = position + climb_length_m(position, directions[j - 2], task.slot_centres[j - 1], wanted, keep_out) * directions[j - 2]
             via = [(ahead[0], ahead[1], target[2])]
         primitives.append(Offset(slot=j, stroke_mm=hand.slack_stroke_mm, via_m=tuple(tuple(map(float, v)) for v in via)))
         yaw = nearest_line_yaw(line_yaw(axis), yaw)
@@ -174,10 +210,12 @@ def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = No
     hand = hand_parameters(design, cable, lifted, settings)
     pre = preprocess(task, hand.r_g_m, adjust_round, settings.max_adjust_rounds)
     table_z = table_height_m(task)
-    d_h, d_v = slot_offsets(task, hand.w_g_m, hand.h_g_m, settings.delta_m, settings.aim)
-    g, arc_centres = guide_points(task, d_h, d_v)
+    d_h, d_v = slot_offsets(task, hand.w_g_m, hand.h_g_m, settings.delta_m)
     tcp_above_g = hand.h_g_m / 2
-    routing = routing_primitives(task, vote, hand, g, arc_centres, d_h, tcp_above_g, table_z, settings, design.max_stroke_mm)
+    end_z = table_z + hand.h_g_m + settings.insert_tip_clearance_m
+    g, arc_centres, directions = shaped_guide_points(task, d_h, d_v, hand.r_g_m, tcp_above_g, end_z, settings)
+    routing = routing_primitives(task, vote, hand, g, arc_centres, directions, tcp_above_g, table_z, settings,
+                                 design.max_stroke_mm)
     adjust_steps = tuple(
         Sequence(tuple(p), timed_waypoints(p, settings))
         for p in (adjust_primitives(a, task, hand, table_z, settings) for a in pre.adjustments)
