@@ -319,7 +319,7 @@ def success_figure(table: CableTable):
     if papers:
         ax.scatter([i for i, _ in papers], [v for _, v in papers], marker="_", s=400, color="black", zorder=3,
                    label="paper, real robot (single grasp)")
-    ax.set_xticks(x, [f"{r.cable}\n{r.rigidity}" for r in rows], fontsize=7)
+    ax.set_xticks(x, [f"{r.cable}\n{r.rigidity}" for r in rows], fontsize=7, rotation=20, ha="right")  # long names overlapped
     ax.set_ylim(0, 1.15)
     ax.set_ylabel("success rate")
     ax.set_title("Routing success per cable", fontsize=10)
@@ -357,7 +357,7 @@ def squeeze_grasps_figure(records: Sequence[TrialRecord], table: CableTable):
     ax_grasps.yaxis.get_major_locator().set_params(integer=True)
     ax_force.set_title("Squeeze force and grasps per trial (filled: success, hollow: failure)", fontsize=10)
     ax_force.legend(fontsize=7)
-    ax_grasps.set_xticks(np.arange(len(cables)), cables, fontsize=7)
+    ax_grasps.set_xticks(np.arange(len(cables)), cables, fontsize=7, rotation=20, ha="right")
     fig.tight_layout()
     return fig
 
