@@ -116,14 +116,13 @@ def insert_pose(anchor_xy, anchor_direction, slot_centre_xy, slot_axis_xy, slot_
         p, direction = pose(x)
         return lateral_offsets(hermite_curve(anchor, anchor_direction, p, direction), centre, axis, stations)
 
-    if max_shift_m == 0 and max_turn_rad == 0:
-        best = np.zeros(2)
-    else:
+    best, worst = np.zeros(2), float(np.max(np.abs(residuals(np.zeros(2)))))  # the paper's pose
+    if max_shift_m > 0 or max_turn_rad > 0:
         bound = np.array([max_shift_m, max_turn_rad]) + 1e-12
-        fit = least_squares(residuals, np.zeros(2), bounds=(-bound, bound), x_scale=np.array([0.01, 0.1]))
-        worst = lambda x: float(np.max(np.abs(residuals(x))))  # noqa: E731
-        best = fit.x if worst(fit.x) < worst(np.zeros(2)) else np.zeros(2)
+        fit = least_squares(residuals, best, bounds=(-bound, bound), x_scale=np.array([0.01, 0.1]))
+        fitted = float(np.max(np.abs(residuals(fit.x))))
+        if fitted < worst:
+            best, worst = fit.x, fitted
     p, direction = pose(best)
     return InsertPose(position_xy_m=(float(p[0]), float(p[1])), direction=(float(direction[0]), float(direction[1])),
-                      shift_m=float(best[0]), turn_rad=float(best[1]),
-                      residual_m=float(np.max(np.abs(residuals(best)))))
+                      shift_m=float(best[0]), turn_rad=float(best[1]), residual_m=worst)

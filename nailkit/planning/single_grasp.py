@@ -112,6 +112,11 @@ def shaped_guide_points(task, d_h: np.ndarray, d_v: np.ndarray, footprint_radius
     return g, arc_centres, directions
 
 
+def insert_end_height_m(table_z: float, hand, settings) -> float:
+    """TCP height where every insert ends: the nail tips ``insert_tip_clearance_m`` above the table, m."""
+    return table_z + hand.h_g_m + settings.insert_tip_clearance_m
+
+
 def _grasp(node: int, slot, task, hand, grasp_z: float, settings) -> Grasp:
     point = task.node_array[node - 1]
     yaw = line_yaw(task.direction_array[node - 1])
@@ -163,13 +168,14 @@ def routing_primitives(task, vote, hand, g, arc_centres, directions, tcp_above_g
             # (2 |C_j - S_(j-1)|, shortened so that its footprint keeps clear of slot j's)
             wanted = 2 * float(np.linalg.norm(arc_centres[j - 1][:2] - task.slot_centres[j - 2][:2]))
             keep_out = slot_radius_m(slot.length_m, slot.width_m) + hand.r_g_m
-            ahead = position + climb_length_m(position, directions[j - 2], task.slot_centres[j - 1], wanted, keep_out) * directions[j - 2]
+            run = climb_length_m(position, directions[j - 2], task.slot_centres[j - 1], wanted, keep_out)
+            ahead = position + run * directions[j - 2]
             via = [(ahead[0], ahead[1], target[2])]
         primitives.append(Offset(slot=j, stroke_mm=hand.slack_stroke_mm, via_m=tuple(tuple(map(float, v)) for v in via)))
         yaw = nearest_line_yaw(line_yaw(axis), yaw)
         primitives.append(Guide(slot=j, stroke_mm=hand.slack_stroke_mm, end_m=tuple(target.tolist()), yaw_rad=yaw))
-        end_z = grasp_z + settings.insert_tip_clearance_m
-        insert = _insert(j, arc_centres[j - 1] + tcp_above_g * E_Z, target, end_z, hand, settings)
+        insert = _insert(j, arc_centres[j - 1] + tcp_above_g * E_Z, target, insert_end_height_m(table_z, hand, settings),
+                         hand, settings)
         primitives.append(insert)
         position = insert.arc_points()[-1]
     primitives.append(Release(slot=len(task.slots), stroke_mm=release_stroke_mm, lift_to_m=grasp_z + settings.approach_height_m))
@@ -212,8 +218,8 @@ def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = No
     table_z = table_height_m(task)
     d_h, d_v = slot_offsets(task, hand.w_g_m, hand.h_g_m, settings.delta_m)
     tcp_above_g = hand.h_g_m / 2
-    end_z = table_z + hand.h_g_m + settings.insert_tip_clearance_m
-    g, arc_centres, directions = shaped_guide_points(task, d_h, d_v, hand.r_g_m, tcp_above_g, end_z, settings)
+    g, arc_centres, directions = shaped_guide_points(task, d_h, d_v, hand.r_g_m, tcp_above_g,
+                                                     insert_end_height_m(table_z, hand, settings), settings)
     routing = routing_primitives(task, vote, hand, g, arc_centres, directions, tcp_above_g, table_z, settings,
                                  design.max_stroke_mm)
     adjust_steps = tuple(
