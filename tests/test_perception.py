@@ -203,3 +203,27 @@ def test_camera_model_projects_its_back_projection():
     image = camera.to_world(camera.back_project(depth))
     assert np.allclose(image[rows, cols], camera.world_points(depth[rows, cols], rows, cols))
     assert np.allclose(camera.heights(depth, (0, 0, 1), 0.0), image[..., 2])
+
+
+def test_known_slots_are_reported_as_given_and_the_cable_is_still_perceived(scenes):
+    scenario, _, frame, perception, _ = scenes[0]
+    moved = tuple(dataclasses.replace(s, centre_m=tuple(np.add(s.centre_m, (0.01, 0.0, 0.0)))) for s in perception.config.slots)
+    again = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb,
+                     n_slots=scenario.n_slots, known_slots=moved)
+    np.testing.assert_allclose([s.centre_m for s in again.config.slots], [s.centre_m for s in moved])
+    np.testing.assert_allclose(again.config.nodes, perception.config.nodes)
+
+
+def test_known_slots_survive_a_frame_where_a_slot_is_hidden(scenes):
+    scenario, world, frame, perception, _ = scenes[0]
+    slot = world.truth.slots[-1]
+    corners = np.array(slot.centre_m) + np.array([[dx, dy, 0.0] for dx in (-0.05, 0.05) for dy in (-0.05, 0.05)])
+    uv = frame.camera.project(corners)
+    (u0, v0), (u1, v1) = np.floor(uv.min(axis=0)).astype(int), np.ceil(uv.max(axis=0)).astype(int)
+    depth = frame.depth_m.copy()
+    depth[max(v0, 0):v1, max(u0, 0):u1] = 0.0  # no depth where the last slot stands (e.g. occluded)
+    with pytest.raises(PerceptionError, match="slots visible"):
+        perceive(frame.rgb, depth, frame.camera, _segmenter(scenario), scenario.clamp_rgb, n_slots=scenario.n_slots)
+    again = perceive(frame.rgb, depth, frame.camera, _segmenter(scenario), scenario.clamp_rgb, n_slots=scenario.n_slots,
+                     known_slots=perception.config.slots)
+    assert len(again.config.slots) == scenario.n_slots

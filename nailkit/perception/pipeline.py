@@ -107,12 +107,17 @@ def order_slots(slots: list[SlotEstimate], fixed_end_m: np.ndarray) -> tuple[Slo
 
 def perceive(rgb: np.ndarray, depth_m: np.ndarray, camera: CameraModel, cable_segmenter: Segmenter,
              clamp_rgb: tuple[float, float, float], n_slots: int | None = None,
-             settings: PerceptionSettings = PerceptionSettings()) -> Perception:
+             settings: PerceptionSettings = PerceptionSettings(),
+             known_slots: tuple[SlotEstimate, ...] | None = None) -> Perception:
     """Task configuration of one RGB-D frame (depth: metric z-depth, 0 = missing).
 
     ``clamp_rgb``: colour of the work cell's fixed-end clamp (the marker), RGB in [0, 1].
 
     ``n_slots``: when given, a different number of detected slots raises :class:`PerceptionError`.
+
+    ``known_slots``: the slots of an earlier frame of the same work cell (slots are fixtures: they
+    do not move). When given, only the table and the cable are estimated from this frame, so a
+    cable lying over a slot or a gripper in the view cannot hide one.
     """
     _check_frame(rgb, depth_m, camera)
     timing = {}
@@ -142,10 +147,14 @@ def perceive(rgb: np.ndarray, depth_m: np.ndarray, camera: CameraModel, cable_se
     cable = estimate_cable(cable_mask & ~marker, depth, camera, plane, footprint, settings.cable)
     lap("cable")
 
-    exclude = np.zeros(valid.shape, dtype=bool)
-    exclude[cable.pixels] = True
-    exclude = ndimage.binary_dilation(exclude | marker, iterations=settings.exclude_px)
-    slots = order_slots(detect_slots(depth, heights, exclude, camera, plane, settings.slots), cable.fixed_end_m)
+    if known_slots is None:
+        exclude = np.zeros(valid.shape, dtype=bool)
+        exclude[cable.pixels] = True
+        exclude = ndimage.binary_dilation(exclude | marker, iterations=settings.exclude_px)
+        detected = detect_slots(depth, heights, exclude, camera, plane, settings.slots)
+    else:
+        detected = list(known_slots)
+    slots = order_slots(detected, cable.fixed_end_m)
     if not slots:
         raise PerceptionError("slots", "no slot visible")
     if n_slots is not None and len(slots) != n_slots:

@@ -121,7 +121,10 @@ def bench_trial(settings: BenchSettings, task) -> TrialRecord:
 
 
 class _Observer:
-    """Renders the wrist camera at the observation pose and perceives; counts the frames for the noise."""
+    """Renders the wrist camera at the observation pose and perceives; counts the frames for the noise.
+
+    The slots are fixtures: the first observation detects them, later ones re-estimate only the cable.
+    """
 
     def __init__(self, scene, executor, cable, n_slots: int):
         from nailkit.perception.segmentation import ColourContrastSegmenter
@@ -147,8 +150,9 @@ class _Observer:
         frame = self.scene.world.degrade(self.renderer.render(data), self.frames)
         self.frames += 1
         camera = wrist_camera_model(self.scene.kinematics, self.executor.tracker.q_measured, self.scene.intrinsics)
+        known = self.last[2].slots if self.last is not None else None
         perception = perceive(frame.rgb, frame.depth_m, camera, self.segmenter, self.scene.world.clamp_rgb,
-                              n_slots=self.n_slots)
+                              n_slots=self.n_slots, known_slots=known)
         self.last = (frame.rgb, camera, perception.config)
         return perception
 
