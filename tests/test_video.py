@@ -12,7 +12,7 @@ from nailkit.errors import DesignError
 from nailkit.routing.score import score_truth
 from nailkit.sim.scenario import Scenario
 from nailkit.sim.video import (DEFAULT_SIZE_PX, OVERVIEW_CAMERA, VideoRecorder, add_overview_camera, draw_label,
-                               write_top_view)
+                               overview_camera, write_top_view)
 from nailkit.sim.world import build_world
 
 
@@ -95,3 +95,27 @@ def test_top_view_of_the_final_state(world, tmp_path):
     assert image.ndim == 3 and image.shape[0] > 300 and np.ptp(image) > 100
     with pytest.raises(DesignError, match="plot"):
         write_top_view(tmp_path / "final.jpg", truth.slots, truth.centreline_m)
+
+
+def test_the_overview_camera_sees_the_whole_workspace_past_the_arm():
+    from nailkit.routing.trial import trial_design
+    from nailkit.sim.routing_scene import build_routing_scene
+    from nailkit.sim.scenario import Workspace
+
+    scene = build_routing_scene(Scenario(seed=2, n_slots=2), trial_design(None)[0])
+    model, data = scene.model, scene.data
+    camera = model.camera(OVERVIEW_CAMERA).id
+    eye = data.cam_xpos[camera].copy()
+    arm_bodies = {model.body(i).id for i in range(model.nbody) if model.body(i).name.startswith("arm")}
+    assert arm_bodies
+    ws = Workspace()
+    hit = np.zeros(1, dtype=np.int32)
+    for x in np.linspace(*ws.x_range_m, 5):
+        for y in np.linspace(*ws.y_range_m, 5):
+            target = np.array([x, y, 0.0])
+            direction = target - eye
+            mujoco.mj_ray(model, data, eye, direction / np.linalg.norm(direction), None, 1, -1, hit)
+            assert hit[0] >= 0 and model.geom_bodyid[hit[0]] not in arm_bodies, f"the arm hides the table at ({x:.2f}, {y:.2f})"
+    corners = np.array([[x, y, 0.0] for x in ws.x_range_m for y in ws.y_range_m])
+    uv = overview_camera().project(corners)
+    assert np.all((uv >= 0) & (uv < DEFAULT_SIZE_PX)), "the workspace is not all in the frame"

@@ -52,9 +52,10 @@ OVERVIEW_FOV_DEG = (60.0, 47.0)
 """Horizontal and vertical field of view of the overview camera, deg."""
 
 
-def overview_camera(size_px: tuple[int, int] = DEFAULT_SIZE_PX, eye_m=(0.0, -0.85, 0.75),
-                    target_m=(0.0, 0.02, 0.05)) -> CameraModel:
-    """The overview camera: in front of the table (world -y), looking at the workspace obliquely."""
+def overview_camera(size_px: tuple[int, int] = DEFAULT_SIZE_PX, eye_m=(0.0, 0.8, 0.65),
+                    target_m=(0.0, -0.02, 0.02)) -> CameraModel:
+    """The overview camera: across the table from the arm's base (world +y; the base stands at -y), looking at
+    the workspace obliquely, so that the arm reaches in from behind the work rather than between it and the camera."""
     intrinsics = Intrinsics.from_fov(int(size_px[0]), int(size_px[1]), *OVERVIEW_FOV_DEG)
     return CameraModel.looking_at(intrinsics, eye_m, target_m, up_hint=(0.0, 0.0, 1.0))
 
