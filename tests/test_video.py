@@ -99,6 +99,7 @@ def test_top_view_of_the_final_state(world, tmp_path):
 
 def test_the_overview_camera_sees_the_whole_workspace_past_the_arm():
     from nailkit.routing.trial import trial_design
+    from nailkit.sim.arm import ARM_PREFIX
     from nailkit.sim.routing_scene import build_routing_scene
     from nailkit.sim.scenario import Workspace
 
@@ -106,7 +107,7 @@ def test_the_overview_camera_sees_the_whole_workspace_past_the_arm():
     model, data = scene.model, scene.data
     camera = model.camera(OVERVIEW_CAMERA).id
     eye = data.cam_xpos[camera].copy()
-    arm_bodies = {model.body(i).id for i in range(model.nbody) if model.body(i).name.startswith("arm")}
+    arm_bodies = {model.body(i).id for i in range(model.nbody) if model.body(i).name.startswith(ARM_PREFIX)}
     assert arm_bodies
     ws = Workspace()
     hit = np.zeros(1, dtype=np.int32)

@@ -123,7 +123,7 @@ def bench_trial(settings: BenchSettings, task) -> TrialRecord:
 class _Observer:
     """Renders the wrist camera at the observation pose and perceives; counts the frames for the noise.
 
-    The slots are fixtures: the first observation detects them, later ones re-estimate only the cable.
+    The slots are fixtures: the first observation detects them, later ones re-estimate only the table and the cable.
     """
 
     def __init__(self, scene, executor, cable, n_slots: int):
