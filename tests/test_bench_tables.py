@@ -66,6 +66,7 @@ def test_table_matches_hand_counts():
     sg, pnp = strategy_summaries(RECORDS, table.strategies)
     assert (sg.trials, sg.mean_squeeze_N, sg.max_squeeze_N, sg.mean_grasps) == (6, pytest.approx(10.8), 14.0, 1.0)
     assert (pnp.trials, pnp.mean_squeeze_N, pnp.max_squeeze_N, pnp.mean_grasps) == (6, pytest.approx(27.0), 34.0, 3.0)
+    assert (sg.mean_jaw_force_N, pnp.mean_jaw_force_N) == (pytest.approx(11.8), pytest.approx(28.0))  # squeeze + 1 N
 
 
 def test_written_tables_and_figures(tmp_path):
@@ -82,7 +83,7 @@ def test_written_tables_and_figures(tmp_path):
 
     md = (tmp_path / "out" / "table.md").read_text()
     assert "| Nylon rope | 4 | low | 1/3 | 1 | 0 | 1 | 1/3 | 0 | 2 | 0 | 0/5 (A:5 B:0) |" in md
-    assert "| single-grasp | 6 | 10.8 | 14.0 | 1.00 |" in md
+    assert "| single-grasp | 6 | 10.8 | 14.0 | 11.8 | 1.00 |" in md
 
     trials = list(csv.DictReader(io.StringIO((tmp_path / "out" / "trials.csv").read_text())))
     assert len(trials) == 12

@@ -37,6 +37,7 @@ def test_two_slot_trial_runs_to_the_end_and_is_scored_from_truth(trial):
     assert len(record.final_centreline_m) > 10 and np.all(np.isfinite(record.final_centreline_m))
     # the tight insert squeezes with a real, bounded force; the cable carries some tension
     assert 0 < record.peak_squeeze_N <= default_design().gripper.force_max_n
+    assert record.peak_jaw_force_N >= record.peak_squeeze_N  # the larger jaw, unaveraged, bounds the grip
     assert record.peak_tension_N > 0 and math.isfinite(record.peak_tension_N)
     assert record.sim_time_s > 5
 
@@ -75,6 +76,7 @@ def test_pick_and_place_trial_pinches_with_the_set_force_one_grasp_per_slot():
     assert 1 <= record.n_grasps <= 2 and (record.event is not None or record.n_grasps == 2)
     # the pinch is real and bounded: the jaws' force limit (the plan's squeeze, >= force_min_n) caps it
     assert 0.9 * gripper.force_min_n <= record.peak_squeeze_N <= 1.5 * gripper.force_min_n
+    assert record.peak_jaw_force_N >= record.peak_squeeze_N
     result = rescore(record)
     assert (result.success, result.failure_reason) == (record.success, record.failure_reason)
 

@@ -293,7 +293,7 @@ def hand_truth(cable) -> WorldTruth:
                       cable_length_m=polyline_length(cable), cable_diameter_m=D)
 
 
-METRICS = TrialMetrics(n_grasps=1, peak_squeeze_N=4.2, peak_tension_N=math.nan, sim_time_s=12.0, wall_time_s=8.0)
+METRICS = TrialMetrics(n_grasps=1, peak_squeeze_N=4.2, peak_jaw_force_N=6.5, peak_tension_N=math.nan, sim_time_s=12.0, wall_time_s=8.0)
 
 
 @pytest.mark.parametrize("case", ["routed", "hairpin", "missed", "event"])
@@ -306,7 +306,7 @@ def test_record_json_round_trip_rescores_to_the_same_result(case, tmp_path):
     record.write(path)
     values = json.loads(path.read_text())
     for key in ("seed", "cable", "design", "robot", "strategy", "success", "failure_reason", "failure_detail",
-                "failure_primitive", "slots_routed", "n_grasps", "peak_squeeze_N", "peak_tension_N", "sim_time_s",
+                "failure_primitive", "slots_routed", "n_grasps", "peak_squeeze_N", "peak_jaw_force_N", "peak_tension_N", "sim_time_s",
                 "wall_time_s", "real_time_factor", "per_slot", "final_centreline_m", "slots_truth", "schema_version"):
         assert key in values, key
     assert values["peak_tension_N"] is None and values["real_time_factor"] == 1.5  # NaN -> null

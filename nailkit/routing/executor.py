@@ -2,7 +2,8 @@
 
 The arm follows the plan's reference through :class:`~nailkit.sim.arm_control.ArmTracker`:
 a straight segment to the first waypoint of a sequence (where the arm settles), then the
-sequence's ``Waypoints.at(t)`` streamed once per control period; the stroke goes to the
+sequence's waypoints streamed once per control period, averaged over a short window
+(:class:`~nailkit.routing.reference.SmoothedReference`: the controller's ramps); the stroke goes to the
 jaws through :class:`~nailkit.sim.gripper.HandControl` every step (closing rate-limited by
 the hand's settings). All of it runs in the one health-checked loop,
 :func:`~nailkit.sim.control.step_until`.
@@ -14,23 +15,28 @@ its release), ``ik_unreachable`` (the tracker's ExecutionError: unreachable targ
 without solution, arm blocked), ``unstable`` (SimulationError: NaN or a MuJoCo warning),
 ``time_limit`` (more than ``time_limit_s`` of simulated time).
 
-Measured along the way (every control period): the peak squeeze, the largest per-jaw sum
-of contact normal forces on the cable (N, the model's N_c per side), and the peak cable
-tension, the largest force of the flex's edge-length equality constraints (N: the axial
-force an inextensible edge carries), plus the grasps used.
+Measured along the way (every control period), N: the peak squeeze, the grip force of the
+jaws -- the smaller of the two jaws' sums of contact normal forces on the cable, what they
+press it between them with (the model's N_c per side) -- averaged over ``squeeze_window_s``
+(single-step contact impulses of a faceted nail reach hundreds of N for one 4 ms step); the
+peak jaw force, the larger jaw's sum in any one period (a one-sided push or drag and those
+impulses included); the peak cable tension, the largest force of the flex's edge-length
+equality constraints (the axial force an inextensible edge carries); and the grasps used.
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
-from nailkit.errors import ExecutionError, SimulationError
+from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.planning.plan import Sequence
+from nailkit.routing.reference import SmoothedReference
 from nailkit.routing.score import TrialEvent
 from nailkit.sim.arm_control import ArmTracker, TrackerSettings, settled
 from nailkit.sim.control import step_until
@@ -55,6 +61,26 @@ class ExecutorSettings:
     """A segment move has arrived when the TCP is this close to its target, m ..."""
     stroke_tolerance_mm: float = 1.0
     """... and the jaws this close to their commanded stroke, mm."""
+    squeeze_window_s: float = 0.05
+    """The squeeze is the jaws' grip force averaged over this window (a force sensor's bandwidth), s."""
+    reference_window_s: float = 0.2
+    """The streamed reference is the plan's waypoints averaged over this window (velocity ramps instead of
+    jumps, :mod:`~nailkit.routing.reference`), s; 0: the waypoints as they are."""
+
+
+class WindowPeak:
+    """Peak of a sampled signal's running mean over its last ``samples`` values (0 until the window is full)."""
+
+    def __init__(self, samples: int):
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+            raise DesignError("samples", samples, "must be an integer >= 1")
+        self._window: deque[float] = deque(maxlen=samples)
+        self.peak = 0.0
+
+    def add(self, value: float) -> None:
+        self._window.append(float(value))
+        if len(self._window) == self._window.maxlen:
+            self.peak = max(self.peak, sum(self._window) / len(self._window))
 
 
 class TrialStopped(Exception):
@@ -95,8 +121,9 @@ class Executor:
         self._stream: Callable[[float], None] | None = None
         self._held: tuple[float, float] | None = None
         self._no_contact_since: float | None = None
-        self.peak_squeeze_n = 0.0
+        self.peak_jaw_force_n = 0.0
         self.peak_tension_n = 0.0
+        self._grip = WindowPeak(max(1, round(settings.squeeze_window_s / (self._spc * model.opt.timestep))))
         self.n_grasps = 0
         self._flex_eq = np.flatnonzero(model.eq_type == mujoco.mjtEq.mjEQ_FLEX)
 
@@ -124,8 +151,9 @@ class Executor:
 
     def _measure(self, data: mujoco.MjData) -> None:
         contacts = self.scene.contacts(data)
-        squeeze = max(c.normal_sum_n for c in contacts.values())
-        self.peak_squeeze_n = max(self.peak_squeeze_n, squeeze)
+        per_jaw = [c.normal_sum_n for c in contacts.values()]
+        self.peak_jaw_force_n = max(self.peak_jaw_force_n, max(per_jaw))
+        self._grip.add(min(per_jaw))
         n = data.nefc
         if len(self._flex_eq) and n:
             rows = (data.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & np.isin(data.efc_id[:n], self._flex_eq)
@@ -153,6 +181,11 @@ class Executor:
         except SimulationError as exc:
             raise TrialStopped(TrialEvent("unstable", self.label, str(exc), float(self.scene.data.time))) from None
         return stepped.met
+
+    @property
+    def peak_squeeze_n(self) -> float:
+        """Peak grip force so far (module docstring), N."""
+        return self._grip.peak
 
     # --------------------------------------------------------------- the moves
     def _settle_move(self, context: str) -> None:
@@ -195,16 +228,18 @@ class Executor:
         self.stroke_mm = first.stroke
         self.move_to(first.position, first.yaw, f"approach {primitive_label(sequence.primitives[0])}")
         t0 = float(self.scene.data.time)
+        reference = SmoothedReference(w, self.settings.reference_window_s)
         start, end = held_window_s(sequence)
-        self._held, self._no_contact_since = (t0 + start, t0 + end), None
+        # the window mean reaches the closed stroke one window late and starts opening when the plan does
+        self._held, self._no_contact_since = (t0 + start + reference.window_s, t0 + end), None
         self.n_grasps += sum(1 for p in sequence.primitives if p.name == "grasp")
 
         def stream(time_s: float) -> None:
-            state, index = w.at(time_s - t0)
+            state, index = reference.at(time_s - t0)
             self.label = primitive_label(sequence.primitives[index])
             self.tracker.follow(state.position, state.yaw)
             self.stroke_mm = state.stroke
 
         self._stream = stream
-        self._step(f"sequence {' '.join(p.name for p in sequence.primitives)}", duration_s=sequence.duration_s + self.settings.hold_s)
+        self._step(f"sequence {' '.join(p.name for p in sequence.primitives)}", duration_s=reference.end_s + self.settings.hold_s)
         self._stream, self._held = None, None

@@ -25,7 +25,7 @@ from nailkit.routing.score import FAILURE_REASONS, Score, ScoreSettings, TrialEv
 if TYPE_CHECKING:
     from nailkit.sim.world import SlotTruth, WorldTruth
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 """Version of the record's JSON layout; bump it when a key changes meaning."""
 SINGLE_GRASP = "single-grasp"
 ROBOTS = ("ur10", "floating")
@@ -48,7 +48,9 @@ class TrialMetrics:
     n_grasps: int
     """Number of grasps used."""
     peak_squeeze_N: float
-    """Largest total jaw contact force on the cable, N (NaN if not measured)."""
+    """Peak grip force of the jaws on the cable (the smaller jaw's contact normal sum, window-averaged), N (NaN if not measured)."""
+    peak_jaw_force_N: float
+    """Peak contact normal sum of either jaw on the cable in one control period, N (NaN if not measured)."""
     peak_tension_N: float
     """Largest cable tension, N (NaN if not measured)."""
     sim_time_s: float
@@ -88,7 +90,11 @@ class TrialRecord:
     n_grasps: int
     """Grasps used."""
     peak_squeeze_N: float
-    """Peak jaw contact force on the cable, N."""
+    """Peak grip force of the jaws on the cable (the smaller jaw's sum of contact normal forces, averaged over the
+    executor's squeeze window), N."""
+    peak_jaw_force_N: float
+    """Peak sum of contact normal forces of either jaw on the cable in one control period (one-sided pushes and
+    contact impulses included), N."""
     peak_tension_N: float
     """Peak cable tension, N."""
     sim_time_s: float
@@ -165,7 +171,7 @@ class TrialRecord:
                 event=None if values["event"] is None else TrialEvent.from_dict(values["event"]),
                 score_settings=ScoreSettings.from_dict(values["score_settings"]),
                 **{k: math.nan if values[k] is None else float(values[k])
-                   for k in ("peak_squeeze_N", "peak_tension_N", "sim_time_s", "wall_time_s")},
+                   for k in ("peak_squeeze_N", "peak_jaw_force_N", "peak_tension_N", "sim_time_s", "wall_time_s")},
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise InputFileError(f"trial record: missing or malformed entry {exc}") from None
@@ -237,7 +243,8 @@ def make_record(
         failure_detail=None if failure is None else failure.to_dict(),
         failure_primitive=None if failure is None else (failure.primitive or failure_primitive),
         slots_routed=result.slots_routed, n_grasps=int(metrics.n_grasps),
-        peak_squeeze_N=float(metrics.peak_squeeze_N), peak_tension_N=float(metrics.peak_tension_N),
+        peak_squeeze_N=float(metrics.peak_squeeze_N), peak_jaw_force_N=float(metrics.peak_jaw_force_N),
+        peak_tension_N=float(metrics.peak_tension_N),
         sim_time_s=float(metrics.sim_time_s), wall_time_s=float(metrics.wall_time_s),
         per_slot=tuple(_slot_entry(s) for s in result.slots),
         final_centreline_m=np.asarray(truth.centreline_m, dtype=float),
@@ -271,7 +278,8 @@ def summary_text(record: "TrialRecord") -> str:
     for j, slot in enumerate(record.per_slot, start=1):
         lines.append(f"  slot {j}: {100 * slot['inside_fraction']:.0f} % of its length inside, "
                      f"lateral offset {slot['lateral_offset_mm']:.1f} mm")
-    lines.append(f"  peak squeeze {record.peak_squeeze_N:.1f} N per jaw, peak cable tension {record.peak_tension_N:.2f} N")
+    lines.append(f"  peak squeeze {record.peak_squeeze_N:.1f} N (grip per jaw), peak jaw force {record.peak_jaw_force_N:.1f} N, "
+                 f"peak cable tension {record.peak_tension_N:.2f} N")
     lines.append(f"  simulated {record.sim_time_s:.1f} s in {record.wall_time_s:.1f} s wall "
                  f"(real-time factor {record.real_time_factor:.2f}); final cable {len(record.final_centreline_m)} vertices, "
                  f"{m_to_mm(record.cable_diameter_m):.0f} mm")

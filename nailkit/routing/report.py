@@ -30,13 +30,15 @@ from nailkit.routing.bench import task_of
 from nailkit.routing.record import TrialRecord, rescore
 from nailkit.routing.tables import (
     LEGEND,
-    crashed,
+    SQUEEZE_NOTE,
+    SUMMARY_HEADER,
     benchmark_title,
     cable_table,
     crashed,
     format_number,
     squeeze_grasps_figure,
     strategy_summaries,
+    summary_cells,
     success_figure,
     table_cells,
     table_header,
@@ -176,8 +178,7 @@ def table_html(records: Sequence[TrialRecord], catalogue: Mapping[str, CableType
         tds = "".join(f'<td class="paper">{_e(c)}</td>' if k == len(cells) - 1 else f"<td>{_e(c)}</td>"
                       for k, c in enumerate(cells))
         body.append(f"<tr>{tds}</tr>" if row.cable else f'<tr class="total">{tds}</tr>')
-    summary = "".join(f"<tr><td>{_e(s.strategy)}</td><td>{s.trials}</td><td>{format_number(s.mean_squeeze_N)}</td>"
-                      f"<td>{format_number(s.max_squeeze_N)}</td><td>{format_number(s.mean_grasps, 2)}</td></tr>"
+    summary = "".join("<tr>" + "".join(f"<td>{_e(c)}</td>" for c in summary_cells(s)) + "</tr>"
                       for s in strategy_summaries(records, table.strategies))
     figures = [_img(figure_png(success_figure(table)), "success per cable"),
                _img(figure_png(squeeze_grasps_figure(records, table)), "squeeze force and grasps per trial")]
@@ -185,9 +186,9 @@ def table_html(records: Sequence[TrialRecord], catalogue: Mapping[str, CableType
             f"<tbody>{''.join(body)}</tbody></table>"
             f'<p class="note">{_e(LEGEND)} The shaded column is the paper\'s real-robot result (Table I, single '
             "grasp with the nails), for reference; every other number is this simulation, as measured.</p>"
-            "<h2>Squeeze force and grasps</h2><table><thead><tr><th>Strategy</th><th>Trials</th>"
-            "<th>Mean peak squeeze / N</th><th>Max peak squeeze / N</th><th>Mean grasps</th></tr></thead>"
-            f"<tbody>{summary}</tbody></table><h2>Figures</h2>{''.join(figures)}")
+            "<h2>Squeeze force and grasps</h2><table><thead><tr>"
+            + "".join(f"<th>{_e(h)}</th>" for h in SUMMARY_HEADER) + "</tr></thead>"
+            f'<tbody>{summary}</tbody></table><p class="note">{_e(SQUEEZE_NOTE)}</p><h2>Figures</h2>{"".join(figures)}')
 
 
 # --- example trials ----------------------------------------------------------------------------

@@ -189,21 +189,42 @@ class StrategySummary:
     """Mean peak squeeze force over the trials that measured it, N (NaN if none)."""
     max_squeeze_N: float
     """Largest peak squeeze force, N (NaN if none)."""
+    mean_jaw_force_N: float
+    """Mean peak jaw force (either jaw, one control period) over the trials that measured it, N (NaN if none)."""
     mean_grasps: float
     """Mean grasps per trial (crashed trials excluded)."""
+
+
+SUMMARY_HEADER = ("Strategy", "Trials", "Mean peak squeeze / N", "Max peak squeeze / N", "Mean peak jaw force / N",
+                  "Mean grasps")
+SQUEEZE_NOTE = ("Squeeze: the jaws' grip force on the cable (the smaller jaw's sum of contact normal forces) "
+                "averaged over 50 ms; jaw force: the larger jaw's sum in any one 4 ms control period, one-sided "
+                "pushes, drags and single-step contact impulses included.")
+
+
+def summary_cells(summary: "StrategySummary") -> list[str]:
+    """One row of the squeeze and grasp summary, as :data:`SUMMARY_HEADER`."""
+    s = summary
+    return [s.strategy, str(s.trials), format_number(s.mean_squeeze_N), format_number(s.max_squeeze_N),
+            format_number(s.mean_jaw_force_N), format_number(s.mean_grasps, 2)]
 
 
 def strategy_summaries(records: Sequence[TrialRecord], strategies: Sequence[str]) -> list[StrategySummary]:
     out = []
     for s in strategies:
         mine = [r for r in records if r.strategy == s]
-        squeeze = np.array([r.peak_squeeze_N for r in mine], dtype=float)
-        squeeze = squeeze[np.isfinite(squeeze)]
+        squeeze, jaw = (_finite([getattr(r, key) for r in mine]) for key in ("peak_squeeze_N", "peak_jaw_force_N"))
         grasps = [r.n_grasps for r in mine if not crashed(r)]
         out.append(StrategySummary(s, len(mine), float(squeeze.mean()) if len(squeeze) else math.nan,
                                    float(squeeze.max()) if len(squeeze) else math.nan,
+                                   float(jaw.mean()) if len(jaw) else math.nan,
                                    float(np.mean(grasps)) if grasps else math.nan))
     return out
+
+
+def _finite(values) -> np.ndarray:
+    values = np.asarray(values, dtype=float)
+    return values[np.isfinite(values)]
 
 
 def crashed(record: TrialRecord) -> bool:
@@ -236,11 +257,9 @@ def table_markdown(records: Sequence[TrialRecord], table: CableTable) -> str:
     lines += ["", LEGEND + " The paper column is the paper's real-robot result (Table I, single grasp with the "
               "nails), for reference; the other columns are this simulation, as measured.", "",
               "## Squeeze force and grasps", "",
-              line(["Strategy", "Trials", "Mean peak squeeze / N", "Max peak squeeze / N", "Mean grasps"]),
-              line(["---"] * 5)]
-    for s in strategy_summaries(records, table.strategies):
-        lines.append(line([s.strategy, str(s.trials), format_number(s.mean_squeeze_N), format_number(s.max_squeeze_N),
-                           format_number(s.mean_grasps, 2)]))
+              line(list(SUMMARY_HEADER)), line(["---"] * len(SUMMARY_HEADER))]
+    lines += [line(summary_cells(s)) for s in strategy_summaries(records, table.strategies)]
+    lines += ["", SQUEEZE_NOTE]
     return "\n".join(lines) + "\n"
 
 
@@ -266,7 +285,7 @@ def trials_csv(records: Sequence[TrialRecord]) -> str:
     n_slots = max((len(r.per_slot) for r in records), default=0)
     head = ["cable", "seed", "strategy", "robot", "noise", "design", "design_sha256", "success", "failure_reason",
             "failure_kind", "failure_primitive", "failure_text", "slots_routed", "n_slots", "n_grasps",
-            "peak_squeeze_N", "peak_tension_N", "sim_time_s", "wall_time_s", "real_time_factor", "cable_diameter_m"]
+            "peak_squeeze_N", "peak_jaw_force_N", "peak_tension_N", "sim_time_s", "wall_time_s", "real_time_factor", "cable_diameter_m"]
     for k in range(1, n_slots + 1):
         head += [f"slot{k}_inside_fraction", f"slot{k}_lateral_offset_mm", f"slot{k}_routed"]
     rows = []
@@ -274,8 +293,8 @@ def trials_csv(records: Sequence[TrialRecord]) -> str:
         detail = r.failure_detail or {}
         cells = [r.cable, r.seed, r.strategy, r.robot, r.noise, r.design.name, r.design.sha256 or "", r.success,
                  r.failure_reason or "", detail.get("kind", ""), r.failure_primitive or "", detail.get("text", ""),
-                 r.slots_routed, len(r.slots_truth), r.n_grasps, r.peak_squeeze_N, r.peak_tension_N, r.sim_time_s,
-                 r.wall_time_s, r.real_time_factor, r.cable_diameter_m]
+                 r.slots_routed, len(r.slots_truth), r.n_grasps, r.peak_squeeze_N, r.peak_jaw_force_N, r.peak_tension_N,
+                 r.sim_time_s, r.wall_time_s, r.real_time_factor, r.cable_diameter_m]
         for k in range(n_slots):
             slot = r.per_slot[k] if k < len(r.per_slot) else {}
             cells += [slot.get("inside_fraction", ""), slot.get("lateral_offset_mm", ""), slot.get("routed", "")]

@@ -1,0 +1,62 @@
+"""The executor's streamed reference: a plan's waypoints averaged over a short sliding window.
+
+``Waypoints.at(t)`` is linear between waypoints, so its velocity jumps wherever a move starts or
+stops: a guide ends at 0.1 m/s and 1 rad/s of yaw where the insert's first waypoint holds still
+while the jaws close. The arm's differential IK, whose joint accelerations are bounded, follows
+such a jump only by overshooting and swinging back (9.7 mm past a guide's end, then -8.2 mm,
++6.6 mm, ... at 2.7 Hz, measured on usb-6mm seed 5): the held cable is pushed back into the span
+it was just pulled through. A real UR controller ramps every move (``movel``'s acceleration).
+
+Here the reference at time t is the mean of ``Waypoints.at`` over [t - window, t], computed
+exactly (the integral of a piecewise-linear signal): position, yaw and stroke alike. Its velocity
+is continuous, ramping over one window at each jump (acceleration |dv| / window), it runs
+window / 2 behind the plan on straight stretches, cuts a corner by at most |dv| window / 8, and
+reaches the last waypoint one window after the plan ends. Times in s, positions in m, yaw in rad,
+stroke in mm.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nailkit.checks import require_positive
+from nailkit.planning.primitives import ToolState, Waypoints
+
+
+class SmoothedReference:
+    """The window mean of ``waypoints`` (see the module docstring); ``window_s`` 0 gives the waypoints as they are."""
+
+    def __init__(self, waypoints: Waypoints, window_s: float):
+        if window_s != 0:
+            require_positive("window_s", window_s)
+        self.waypoints, self.window_s = waypoints, float(window_s)
+        self._t = np.asarray(waypoints.t_s, dtype=float)
+        self._values = np.column_stack([waypoints.positions(), waypoints.yaw_rad, waypoints.stroke_mm])
+        steps = np.diff(self._t)[:, None] * (self._values[1:] + self._values[:-1]) / 2
+        self._integral = np.vstack([np.zeros((1, self._values.shape[1])), np.cumsum(steps, axis=0)])
+
+    @property
+    def end_s(self) -> float:
+        """Time at which the reference reaches the last waypoint, s."""
+        return float(self._t[-1]) + self.window_s
+
+    def _value(self, t_s: float) -> np.ndarray:
+        return np.array([np.interp(t_s, self._t, column) for column in self._values.T])
+
+    def _integral_to(self, t_s: float) -> np.ndarray:
+        """Integral of the (end-clamped) waypoint signal from the first waypoint's time to ``t_s``."""
+        t, values = self._t, self._values
+        if t_s <= t[0]:
+            return (t_s - t[0]) * values[0]
+        if t_s >= t[-1]:
+            return self._integral[-1] + (t_s - t[-1]) * values[-1]
+        k = int(np.searchsorted(t, t_s, side="right")) - 1
+        return self._integral[k] + (t_s - t[k]) * (values[k] + self._value(t_s)) / 2
+
+    def at(self, t_s: float) -> tuple[ToolState, int]:
+        """(the reference tool state, the index of the primitive at t - window / 2) at time ``t_s``."""
+        if self.window_s == 0:
+            return self.waypoints.at(t_s)
+        mean = (self._integral_to(t_s) - self._integral_to(t_s - self.window_s)) / self.window_s
+        _, index = self.waypoints.at(t_s - self.window_s / 2)
+        return ToolState(mean[:3], float(mean[3]), float(mean[4])), index
