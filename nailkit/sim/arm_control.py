@@ -185,7 +185,10 @@ class ArmTracker:
 
         The IK steps straight towards it under the joint speed limits, without a segment of its
         own; a reference that stays more than ``follow_position_m`` / ``follow_orientation_rad``
-        ahead of the IK for ``stall_time_s`` raises :class:`ExecutionError` (unreachable).
+        ahead of the IK for ``stall_time_s`` raises :class:`ExecutionError` (unreachable). Stream a
+        reference without velocity jumps (e.g. :class:`nailkit.routing.reference.SmoothedReference`):
+        the IK does not plan its braking under the acceleration bound, so a reference that stops
+        dead at 0.1 m/s and 1 rad/s is overshot by about 11 mm and swung back.
         """
         pos, rot = _checked_pose(pos_m, rotation)
         if not self._following:
