@@ -40,9 +40,6 @@ class SmoothedReference:
         """Time at which the reference reaches the last waypoint, s."""
         return float(self._t[-1]) + self.window_s
 
-    def _value(self, t_s: float) -> np.ndarray:
-        return np.array([np.interp(t_s, self._t, column) for column in self._values.T])
-
     def _integral_to(self, t_s: float) -> np.ndarray:
         """Integral of the (end-clamped) waypoint signal from the first waypoint's time to ``t_s``."""
         t, values = self._t, self._values
@@ -51,7 +48,8 @@ class SmoothedReference:
         if t_s >= t[-1]:
             return self._integral[-1] + (t_s - t[-1]) * values[-1]
         k = int(np.searchsorted(t, t_s, side="right")) - 1
-        return self._integral[k] + (t_s - t[k]) * (values[k] + self._value(t_s)) / 2
+        value = values[k] + (t_s - t[k]) / (t[k + 1] - t[k]) * (values[k + 1] - values[k])
+        return self._integral[k] + (t_s - t[k]) * (values[k] + value) / 2
 
     def at(self, t_s: float) -> tuple[ToolState, int]:
         """(the reference tool state, the index of the primitive at t - window / 2) at time ``t_s``."""

@@ -30,13 +30,13 @@ from nailkit.routing.bench import task_of
 from nailkit.routing.record import TrialRecord, rescore
 from nailkit.routing.tables import (
     LEGEND,
-    SQUEEZE_NOTE,
     SUMMARY_HEADER,
     benchmark_title,
     cable_table,
     crashed,
     format_number,
     squeeze_grasps_figure,
+    squeeze_note,
     strategy_summaries,
     summary_cells,
     success_figure,
@@ -188,7 +188,7 @@ def table_html(records: Sequence[TrialRecord], catalogue: Mapping[str, CableType
             "grasp with the nails), for reference; every other number is this simulation, as measured.</p>"
             "<h2>Squeeze force and grasps</h2><table><thead><tr>"
             + "".join(f"<th>{_e(h)}</th>" for h in SUMMARY_HEADER) + "</tr></thead>"
-            f'<tbody>{summary}</tbody></table><p class="note">{_e(SQUEEZE_NOTE)}</p><h2>Figures</h2>{"".join(figures)}')
+            f'<tbody>{summary}</tbody></table><p class="note">{_e(squeeze_note())}</p><h2>Figures</h2>{"".join(figures)}')
 
 
 # --- example trials ----------------------------------------------------------------------------

@@ -197,9 +197,15 @@ class StrategySummary:
 
 SUMMARY_HEADER = ("Strategy", "Trials", "Mean peak squeeze / N", "Max peak squeeze / N", "Mean peak jaw force / N",
                   "Mean grasps")
-SQUEEZE_NOTE = ("Squeeze: the jaws' grip force on the cable (the smaller jaw's sum of contact normal forces) "
-                "averaged over 50 ms; jaw force: the larger jaw's sum in any one 4 ms control period, one-sided "
-                "pushes, drags and single-step contact impulses included.")
+def squeeze_note() -> str:
+    """One line defining the summary's squeeze and jaw force, with the executor's default window and control period."""
+    from nailkit.routing.executor import ExecutorSettings  # lazy: the executor pulls in MuJoCo
+
+    settings = ExecutorSettings()
+    return (f"Squeeze: the jaws' grip force on the cable (the smaller jaw's sum of contact normal forces) averaged over "
+            f"{1e3 * settings.squeeze_window_s:.0f} ms; jaw force: the larger jaw's sum in any one "
+            f"{1e3 / settings.tracker.control_rate_hz:.0f} ms control period, one-sided pushes, drags and single-step "
+            "contact impulses included.")
 
 
 def summary_cells(summary: "StrategySummary") -> list[str]:
@@ -259,7 +265,7 @@ def table_markdown(records: Sequence[TrialRecord], table: CableTable) -> str:
               "## Squeeze force and grasps", "",
               line(list(SUMMARY_HEADER)), line(["---"] * len(SUMMARY_HEADER))]
     lines += [line(summary_cells(s)) for s in strategy_summaries(records, table.strategies)]
-    lines += ["", SQUEEZE_NOTE]
+    lines += ["", squeeze_note()]
     return "\n".join(lines) + "\n"
 
 
