@@ -1,11 +1,12 @@
-"""End-to-end routing benchmark: seeds 1..N x K slots x catalogue cables x strategies, UR10-like arm, L515 noise.
+"""End-to-end routing benchmark: seeds 1..N x K slots x catalogue cables x strategies x robots, L515 noise.
 
 Maps :func:`nailkit.routing.trial.bench_trial` over the tasks with
 :func:`nailkit.routing.bench.run_benchmark` (spawned worker processes, ``--workers``; resumable:
 finished trials in ``OUT/trials`` are kept), then prints per trial and per cable the successes
 x/N, the failure reasons (A folded, B misaligned, C other), the mean wall time of a trial and the
 real-time factor. Default cables: the medium- and high-rigidity ones (the issue's acceptance
-set); ``--all`` adds the low-rigidity ropes.
+set); ``--all`` adds the low-rigidity ropes. Robots: the UR10-like arm by default; ``--robots ur10
+floating`` runs every trial on both and prints how often they agree and their wall-time ratio.
 
     MUJOCO_GL=egl python analysis/bench_routing.py --seeds 3 --cables usb-6mm pvc-hose-14mm --out /tmp/routing
 """
@@ -25,6 +26,7 @@ from nailkit.cables import cable_catalogue  # noqa: E402
 from nailkit.routing.bench import make_tasks, run_benchmark  # noqa: E402
 from nailkit.routing.record import SINGLE_GRASP  # noqa: E402
 from nailkit.routing.trial import STRATEGIES, BenchSettings, bench_trial, trial_design  # noqa: E402
+from nailkit.sim.robots import ROBOTS, UR10  # noqa: E402
 
 REASON_LETTER = {"folded": "A", "misaligned": "B", "other": "C"}
 
@@ -43,24 +45,26 @@ def main() -> None:
     parser.add_argument("--design", help="design TOML or shipped name (default: the shipped default)")
     parser.add_argument("--strategies", nargs="*", default=[SINGLE_GRASP], choices=STRATEGIES,
                         help="strategies (default: single-grasp)")
+    parser.add_argument("--robots", nargs="*", default=[UR10], choices=ROBOTS, help="robots (default: ur10)")
     parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--out", type=Path, required=True, help="benchmark folder (records in OUT/trials)")
     args = parser.parse_args()
     cables = args.cables or default_cables(args.all)
     _, design = trial_design(args.design)
-    tasks = make_tasks(design, cables, range(1, args.seeds + 1), args.strategies, "ur10", args.noise)
+    tasks = [task for robot in args.robots
+             for task in make_tasks(design, cables, range(1, args.seeds + 1), args.strategies, robot, args.noise)]
     started = time.perf_counter()
     result = run_benchmark(tasks, functools.partial(bench_trial, BenchSettings(args.slots, args.design)), args.out,
                            workers=args.workers)
     by_cable = defaultdict(list)
     for task, record in zip(tasks, result.records):
-        by_cable[(task.cable, task.strategy)].append(record)
+        by_cable[(task.cable, task.strategy, task.robot)].append(record)
         reason = "ok" if record.success else f"{REASON_LETTER[record.failure_reason]} {record.failure_detail.get('text', '')}"
-        print(f"{task.cable:16s} {task.strategy:14s} seed {task.seed:3d}: {record.slots_routed}/{args.slots} slots, "
+        print(f"{task.cable:16s} {task.strategy:14s} {task.robot:8s} seed {task.seed:3d}: {record.slots_routed}/{args.slots} slots, "
               f"{record.wall_time_s:6.1f} s wall, RTF {record.real_time_factor:.2f} | {reason}")
-    print(f"\n{'cable':16s} {'strategy':14s} {'success':>8s} {'A':>3s} {'B':>3s} {'C':>3s} {'wall s':>7s} {'RTF':>5s}")
+    print(f"\n{'cable':16s} {'strategy':14s} {'robot':8s} {'success':>8s} {'A':>3s} {'B':>3s} {'C':>3s} {'wall s':>7s} {'RTF':>5s}")
     total = Counter()
-    for (cable, strategy), records in by_cable.items():
+    for (cable, strategy, robot), records in by_cable.items():
         reasons = Counter(REASON_LETTER[r.failure_reason] for r in records if not r.success)
         ok = sum(r.success for r in records)
         total.update(reasons)
@@ -68,9 +72,25 @@ def main() -> None:
         total["n"] += len(records)
         wall = sum(r.wall_time_s for r in records) / len(records)
         rtf = sum(r.sim_time_s for r in records) / sum(r.wall_time_s for r in records)
-        print(f"{cable:16s} {strategy:14s} {ok:>3d}/{len(records):<4d} {reasons['A']:3d} {reasons['B']:3d} {reasons['C']:3d} {wall:7.1f} {rtf:5.2f}")
-    print(f"{'all':16s} {'':14s} {total['ok']:>3d}/{total['n']:<4d} {total['A']:3d} {total['B']:3d} {total['C']:3d}"
+        print(f"{cable:16s} {strategy:14s} {robot:8s} {ok:>3d}/{len(records):<4d} {reasons['A']:3d} {reasons['B']:3d} {reasons['C']:3d} "
+              f"{wall:7.1f} {rtf:5.2f}")
+    print(f"{'all':16s} {'':14s} {'':8s} {total['ok']:>3d}/{total['n']:<4d} {total['A']:3d} {total['B']:3d} {total['C']:3d}"
           f"   ({result.ran} run, {result.skipped} kept, {time.perf_counter() - started:.0f} s in all)")
+    if len(args.robots) > 1:
+        compare_robots(tasks, result.records, args.robots)
+
+
+def compare_robots(tasks, records, robots) -> None:
+    """Per pair of robots: trials with the same outcome (success and slots routed) and the wall-time ratio."""
+    outcome = {(t.cable, t.seed, t.strategy, t.robot): r for t, r in zip(tasks, records)}
+    first = robots[0]
+    for other in robots[1:]:
+        pairs = [(r, outcome[key[:3] + (other,)]) for key, r in outcome.items() if key[3] == first]
+        same = sum((a.success, a.slots_routed) == (b.success, b.slots_routed) for a, b in pairs)
+        ratio = sum(b.wall_time_s for _, b in pairs) / sum(a.wall_time_s for a, _ in pairs)
+        successes = (sum(a.success for a, _ in pairs), sum(b.success for _, b in pairs))
+        print(f"{other} against {first}: same outcome in {same}/{len(pairs)} trials, successes {successes[1]} against "
+              f"{successes[0]}, wall time x{ratio:.2f}")
 
 
 if __name__ == "__main__":

@@ -96,11 +96,15 @@ class CameraModel:
     """Optical centre in the world frame, m."""
 
     @classmethod
+    def at_pose(cls, intrinsics: Intrinsics, position_m, rotation) -> "CameraModel":
+        """A camera with its optical centre at ``position_m`` (m) and world-from-camera ``rotation`` (3 x 3)."""
+        return cls(intrinsics, tuple(tuple(float(v) for v in row) for row in np.asarray(rotation, dtype=float).reshape(3, 3)),
+                   tuple(float(v) for v in np.asarray(position_m, dtype=float).reshape(3)))
+
+    @classmethod
     def looking_at(cls, intrinsics: Intrinsics, eye_m, target_m, up_hint=(0.0, 1.0, 0.0)) -> "CameraModel":
         """A camera at ``eye_m`` whose optical axis passes through ``target_m``."""
-        rot = look_at_rotation(eye_m, target_m, up_hint)
-        return cls(intrinsics.validate(), tuple(tuple(float(v) for v in row) for row in rot),
-                   tuple(float(v) for v in eye_m))
+        return cls.at_pose(intrinsics.validate(), eye_m, look_at_rotation(eye_m, target_m, up_hint))
 
     @property
     def R(self) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""The UR10-like arm: kinematics against the DH table, reach of the workspace, and actuator-driven TCP tracking."""
+"""The UR10-like arm: kinematics against the DH table, reach of the workspace, and actuator-driven TCP tracking
+(the tracking and blocking tests also for the floating robot's mocap-welded flange)."""
 
 from __future__ import annotations
 
@@ -17,11 +18,13 @@ from nailkit.sim.arm import (
 )
 from nailkit.sim.arm_control import ArmTracker, TrackerSettings, arm_scene, run_until, track
 from nailkit.sim.camera import observation_camera
+from nailkit.sim.floating import FLOATING_PREFIX, FloatingTracker, floating_scene
 from nailkit.sim.health import problems
 from nailkit.sim.ik import (
     CAMERA_SITE, ArmKinematics, camera_pose_joints, check_reach, home_pose, place_base, rotation_angle, site_in_flange,
     workspace_targets, wrist_camera_model,
 )
+from nailkit.sim.robots import ROBOTS
 from nailkit.sim.scenario import Workspace
 from nailkit.sim.scene import PhysicsSettings
 
@@ -113,9 +116,18 @@ def _workspace_path() -> list[tuple[tuple[float, float, float], float]]:
     return [(target, float(yaws[k % len(yaws)])) for k, target in enumerate(workspace_targets(Workspace(), (0.03, 0.3)))]
 
 
-def test_tracks_a_workspace_path_through_the_actuators_with_a_payload():
-    model, data, kin = _arm_world(PAYLOAD_KG)
-    tracker = ArmTracker(model, kin)
+def _robot_world(robot: str, payload_kg: float):
+    """(model, data, tracker) of the arm, or of the floating flange, with a payload."""
+    if robot == "ur10":
+        model, data, kin = _arm_world(payload_kg)
+        return model, data, ArmTracker(model, kin)
+    model, data, kin = floating_scene(payload_kg)
+    return model, data, FloatingTracker(model, kin)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_tracks_a_workspace_path_through_the_actuators_with_a_payload(robot):
+    model, data, tracker = _robot_world(robot, PAYLOAD_KG)
     path = _workspace_path()
     errors = track(model, data, tracker, path)
     assert len(errors) == len(path) == 10
@@ -158,16 +170,20 @@ def test_joint_speed_limits_hold_during_a_long_fast_move():
     assert problems(model, data) == []
 
 
-def test_observation_pose_by_joint_move_puts_the_wrist_camera_there():
-    model, data, kin = _arm_world()
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_observation_pose_by_joint_move_puts_the_wrist_camera_there(robot):
+    model, data, tracker = _robot_world(robot, 0.0)
     camera = observation_camera()
-    tracker = ArmTracker(model, kin)
-    tracker.set_joint_target(camera_pose_joints(kin, camera))
+    tracker.set_joint_target(camera_pose_joints(tracker.kin, camera))
     run_until(model, data, tracker, lambda: tracker.segment_done and tracker.error().position_m < 1e-3, 10.0, "observe")
     run_until(model, data, tracker, lambda: np.abs(data.qvel).max() < 0.01, 5.0, "settle")
-    mount = model.body(ARM_PREFIX + CAMERA_MOUNT).id
+    mount = model.body((ARM_PREFIX if robot == "ur10" else FLOATING_PREFIX) + CAMERA_MOUNT).id
+    mount_rot = data.xmat[mount].reshape(3, 3)
     assert np.linalg.norm(data.xpos[mount] - camera.t) < 0.002
-    assert rotation_angle(data.xmat[mount].reshape(3, 3), camera.R) < math.radians(1.0)
+    assert rotation_angle(mount_rot, camera.R) < math.radians(1.0)
+    # what the trial builds its camera model from: the measured state (read at the last control step, at rest since)
+    pos, rot = tracker.measured_site_pose(CAMERA_SITE)
+    assert np.linalg.norm(pos - data.xpos[mount]) < 1e-5 and rotation_angle(rot, mount_rot) < 1e-4
 
 
 def test_unreachable_target_is_an_execution_error(kin):
@@ -178,9 +194,9 @@ def test_unreachable_target_is_an_execution_error(kin):
         run_until(model, data, tracker, lambda: False, 2.0, "unreachable target")
 
 
-def test_blocked_arm_is_an_execution_error():
-    model, data, kin = _arm_world(PAYLOAD_KG)
-    tracker = ArmTracker(model, kin)
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_blocked_arm_is_an_execution_error(robot):
+    model, data, tracker = _robot_world(robot, PAYLOAD_KG)
     # The IK model has no table: the payload (0.2 m long below the TCP's default offset) is pushed into it.
     tracker.set_target((0.0, 0.0, -0.15), 0.0)
     with pytest.raises(ExecutionError, match="blocked"):

@@ -84,7 +84,6 @@ def test_a_folder_of_another_benchmark_is_refused(tmp_path, capsys):
     (["--seed-base", "-1"], "--seed-base"),
     (["--workers", "0"], "--workers"),
     (["--slots", "9"], "n_slots"),
-    (["--robot", "floating"], "robot"),
     (["--trials", "1000"], "at most"),
     (["--design", "no-such-design"], "design"),
 ])

@@ -81,13 +81,22 @@ def test_pick_and_place_trial_pinches_with_the_set_force_one_grasp_per_slot():
     assert (result.success, result.failure_reason) == (record.success, record.failure_reason)
 
 
+def test_cli_floating_robot_runs_the_trial_and_says_so(capsys, tmp_path):
+    video = tmp_path / "floating.gif"
+    code = main(["route", "--seed", "1", "--slots", "2", "--robot", "floating", "--json", "--video", str(video)])
+    record = json.loads(capsys.readouterr().out)
+    assert code == 0
+    assert record["robot"] == "floating" and record["event"] is None, record["event"]
+    assert record["n_grasps"] >= 1 and record["sim_time_s"] > 5 and len(record["per_slot"]) == 2
+    assert video.stat().st_size > 0
+
+
 @pytest.mark.parametrize("argv, text", [
     (["--seed", "1", "--cable", "no-such-cable"], "unknown cable"),
     (["--seed", "1", "--slots", "9"], "n_slots"),
     (["--seed", "-1"], "seed"),
     (["--seed", "1", "--noise", "foggy"], "noise"),
     (["--seed", "1", "--video", "trial.avi"], "video"),
-    (["--seed", "1", "--robot", "floating"], "robot"),
     (["--seed", "1", "--strategy", "pick-and-place", "--slots", "0"], "n_slots"),
     (["--seed", "1", "--out", "/no/such/folder"], "--out"),
     (["--seed", "1", "--design", "no-such-design"], "design"),

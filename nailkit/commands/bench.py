@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from nailkit.errors import DesignError
+from nailkit.sim.robots import ROBOTS, UR10
 
 MAX_TRIALS = 2000
 """Most trials (cables x trials x strategies) one ``nailkit bench`` call runs."""
@@ -27,7 +28,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--seed-base", type=int, default=1, help="first seed; trial n uses seed S + n (default: 1)")
     parser.add_argument("--slots", type=int, default=3, help="slots K of every scene, 1-4 (default: 3)")
     parser.add_argument("--strategies", default=DEFAULT_STRATEGIES, help=f"comma-separated (default: {DEFAULT_STRATEGIES})")
-    parser.add_argument("--robot", default="ur10", choices=("ur10", "floating"), help="robot (default: ur10, the UR10-like arm)")
+    parser.add_argument("--robot", default=UR10, choices=ROBOTS,
+                        help="robot: ur10 (default, the UR10-like arm) or floating (the hand on a mocap weld, without the arm)")
     parser.add_argument("--workers", type=int, default=1, help="parallel trials (default: 1)")
     parser.add_argument("--executor", default="local", choices=("local", "ray"),
                         help="local process pool or a Ray cluster (RAY_ADDRESS, else a local instance; extra nailkit[ray])")

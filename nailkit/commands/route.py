@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from nailkit.errors import InputFileError
+from nailkit.sim.robots import ROBOTS, UR10
 
 
 def add_arguments(parser) -> None:
@@ -12,7 +13,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--cable", default="usb-6mm", help="cable catalogue name (default: usb-6mm)")
     parser.add_argument("--slots", type=int, default=3, help="number of slots K, 1-4 (default: 3)")
     parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
-    parser.add_argument("--robot", default="ur10", choices=("ur10", "floating"), help="robot (default: ur10, the UR10-like arm)")
+    parser.add_argument("--robot", default=UR10, choices=ROBOTS,
+                        help="robot: ur10 (default, the UR10-like arm) or floating (the hand on a mocap weld, without the arm)")
     parser.add_argument("--strategy", default="single-grasp", choices=("single-grasp", "pick-and-place"),
                         help="single-grasp (the nails) or pick-and-place (the flat-pad baseline; default single-grasp)")
     parser.add_argument("--noise", default="l515", help="depth noise model: none or l515 (default: l515)")

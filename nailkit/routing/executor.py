@@ -1,6 +1,8 @@
-"""Execute a Plan in the routing scene through the actuators only (never a ``qpos`` write, never a weld).
+"""Execute a Plan in the routing scene through the actuators only (never a ``qpos`` write; no weld but the
+floating robot's own mocap weld).
 
-The arm follows the plan's reference through :class:`~nailkit.sim.arm_control.ArmTracker`:
+The arm follows the plan's reference through :class:`~nailkit.sim.arm_control.ArmTracker`
+(the floating robot through :class:`~nailkit.sim.floating.FloatingTracker`, its mocap weld):
 a straight segment to the first waypoint of a sequence (where the arm settles), then the
 sequence's waypoints streamed once per control period, averaged over a short window
 (:class:`~nailkit.routing.reference.SmoothedReference`: the controller's ramps); the stroke goes to the
@@ -40,6 +42,8 @@ from nailkit.routing.reference import SmoothedReference
 from nailkit.routing.score import TrialEvent
 from nailkit.sim.arm_control import ArmTracker, TrackerSettings, settled
 from nailkit.sim.control import step_until
+from nailkit.sim.floating import FloatingTracker
+from nailkit.sim.robots import UR10
 from nailkit.sim.routing_scene import RoutingScene
 
 
@@ -112,7 +116,8 @@ class Executor:
     def __init__(self, scene: RoutingScene, settings: ExecutorSettings = ExecutorSettings(), recorder=None):
         self.scene, self.settings, self.recorder = scene, settings, recorder
         model = scene.model
-        self.tracker = ArmTracker(model, scene.kinematics, settings.tracker)
+        tracker = ArmTracker if scene.robot == UR10 else FloatingTracker
+        self.tracker = tracker(model, scene.kinematics, settings.tracker)
         self._spc = self.tracker.steps_per_control(model)
         self._steps = 0
         self.label = "start"

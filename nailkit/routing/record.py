@@ -20,6 +20,7 @@ import numpy as np
 
 from nailkit.errors import DesignError, InputFileError
 from nailkit.files import atomic_write, json_safe
+from nailkit.sim.robots import ROBOTS
 from nailkit.routing.score import FAILURE_REASONS, Score, ScoreSettings, TrialEvent, score, slot_floor_m
 
 if TYPE_CHECKING:
@@ -28,7 +29,6 @@ if TYPE_CHECKING:
 SCHEMA_VERSION = 2
 """Version of the record's JSON layout; bump it when a key changes meaning."""
 SINGLE_GRASP = "single-grasp"
-ROBOTS = ("ur10", "floating")
 
 
 @dataclass(frozen=True)

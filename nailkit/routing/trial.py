@@ -25,7 +25,8 @@ from pathlib import Path
 
 from nailkit.errors import DesignError, PerceptionError, PlanningError
 from nailkit.planning.plan import PICK_AND_PLACE, Sequence
-from nailkit.routing.record import ROBOTS, SINGLE_GRASP, DesignRef, TrialMetrics, TrialRecord, make_record
+from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialMetrics, TrialRecord, make_record
+from nailkit.sim.robots import ROBOTS, UR10
 from nailkit.routing.score import TrialEvent
 from nailkit.units import m_to_mm
 
@@ -48,8 +49,8 @@ class TrialConfig:
     """Nail design TOML path or shipped name (None: the shipped default design)."""
     noise: str = "l515"
     """Depth-noise model ("none" or a model of ``sim/scenarios.toml``)."""
-    robot: str = "ur10"
-    """"ur10" (the UR10-like arm); "floating" is not built yet."""
+    robot: str = UR10
+    """"ur10" (the UR10-like arm) or "floating" (the hand on a mocap weld, :mod:`nailkit.sim.floating`)."""
     strategy: str = SINGLE_GRASP
     """Planner strategy."""
     video: str | None = None
@@ -72,8 +73,6 @@ class TrialConfig:
     def validate(self) -> "TrialConfig":
         if self.robot not in ROBOTS:
             raise DesignError("robot", self.robot, f"must be one of {', '.join(ROBOTS)}")
-        if self.robot != "ur10":
-            raise DesignError("robot", self.robot, "only the UR10-like arm (ur10) is built so far")
         if self.strategy not in STRATEGIES:
             raise DesignError("strategy", self.strategy, f"must be one of {', '.join(STRATEGIES)}")
         return self
@@ -142,14 +141,15 @@ class _Observer:
 
     def observe(self):
         """Move to the observation pose, render, perceive; returns the Perception."""
+        from nailkit.camera_model import CameraModel
         from nailkit.perception.pipeline import perceive
-        from nailkit.sim.ik import wrist_camera_model
+        from nailkit.sim.ik import CAMERA_SITE
 
         self.executor.move_joints(self.q_observe, "observe")
         data = self.scene.data
         frame = self.scene.world.degrade(self.renderer.render(data), self.frames)
         self.frames += 1
-        camera = wrist_camera_model(self.scene.kinematics, self.executor.tracker.q_measured, self.scene.intrinsics)
+        camera = CameraModel.at_pose(self.scene.intrinsics, *self.executor.tracker.measured_site_pose(CAMERA_SITE))
         known = self.last[2].slots if self.last is not None else None
         perception = perceive(frame.rgb, frame.depth_m, camera, self.segmenter, self.scene.world.clamp_rgb,
                               n_slots=self.n_slots, known_slots=known)
@@ -252,12 +252,12 @@ def run_trial(config: TrialConfig) -> TrialRecord:
         from nailkit.files import check_folder
 
         out = check_folder(Path(config.out_dir) / "record.json").parent
-    scene = build_routing_scene(scenario, design, SceneSettings(pads=_PADS[config.strategy]))
+    scene = build_routing_scene(scenario, design, SceneSettings(pads=_PADS[config.strategy], robot=config.robot))
     recorder = None
     if config.video is not None:
         from nailkit.sim.video import VideoRecorder
 
-        recorder = VideoRecorder(config.video, scene.model)
+        recorder = VideoRecorder(config.video, scene.model, caption=config.robot)
     executor = Executor(scene, recorder=recorder)
     sim_start = float(scene.data.time)
     event = None

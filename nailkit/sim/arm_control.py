@@ -35,7 +35,7 @@ from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.sim.arm import ARM_PREFIX, FLANGE, JOINT_NAMES, BasePlacement, add_arm, flange_frame, payload_spec, set_joint_state
 from nailkit.sim.health import compile_spec, ensure_healthy
 from nailkit.planning.frames import tool_rotation
-from nailkit.sim.ik import ArmKinematics, PoseError, home_pose
+from nailkit.sim.ik import TCP_SITE, ArmKinematics, PoseError, home_pose
 from nailkit.sim.scene import PhysicsSettings, add_table, new_spec
 
 
@@ -84,11 +84,21 @@ def min_jerk(tau: float) -> float:
     return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
 
 
-def _checked_pose(pos_m, rotation) -> tuple[np.ndarray, np.ndarray]:
+def checked_pose(pos_m, rotation) -> tuple[np.ndarray, np.ndarray]:
+    """A target pose as (position (3,), rotation (3, 3)) arrays; ExecutionError if not finite."""
     pos, rot = np.asarray(pos_m, dtype=float).reshape(3), np.asarray(rotation, dtype=float).reshape(3, 3)
     if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rot))):
         raise ExecutionError(f"arm target {pos.tolist()} is not finite")
     return pos, rot
+
+
+def control_steps(settings: TrackerSettings, model: mujoco.MjModel) -> int:
+    """Physics steps per control period of ``settings``; the period must be a whole number of steps."""
+    steps = 1.0 / (settings.control_rate_hz * model.opt.timestep)
+    if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
+        raise DesignError("control_rate_hz", settings.control_rate_hz,
+                          f"its period must be a whole number of physics steps of {model.opt.timestep} s")
+    return int(round(steps))
 
 
 MIN_JERK_PEAK = 1.875
@@ -174,7 +184,7 @@ class ArmTracker:
         The segment starts from rest at the reference's pose: set the next target once the
         previous segment is done (:attr:`segment_done`), not while the arm is moving fast.
         """
-        self._goal, self._joint_goal, self._pending, self._following = _checked_pose(pos_m, rotation), None, True, False
+        self._goal, self._joint_goal, self._pending, self._following = checked_pose(pos_m, rotation), None, True, False
 
     def follow(self, pos_m, yaw_rad: float) -> None:
         """Stream a TCP reference, tool down at ``yaw_rad`` (see :meth:`follow_pose`)."""
@@ -190,7 +200,7 @@ class ArmTracker:
         the IK does not plan its braking under the acceleration bound, so a reference that stops
         dead at 0.1 m/s and 1 rad/s is overshot by about 11 mm and swung back.
         """
-        pos, rot = _checked_pose(pos_m, rotation)
+        pos, rot = checked_pose(pos_m, rotation)
         if not self._following:
             self._behind_since = None
         self._goal, self._joint_goal, self._pending, self._following = (pos, rot), None, False, True
@@ -206,11 +216,7 @@ class ArmTracker:
 
     def steps_per_control(self, model: mujoco.MjModel) -> int:
         """Physics steps per control period; the period must be a whole number of steps."""
-        steps = self.period_s / model.opt.timestep
-        if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
-            raise DesignError("control_rate_hz", self.settings.control_rate_hz,
-                              f"its period must be a whole number of physics steps of {model.opt.timestep} s")
-        return int(round(steps))
+        return control_steps(self.settings, model)
 
     # ------------------------------------------------------------------ control step
     def control(self, model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
@@ -348,6 +354,12 @@ class ArmTracker:
         if self._goal is None:
             raise ExecutionError("arm tracker: no target set")
         return self._goal
+
+    def measured_site_pose(self, site: str = TCP_SITE) -> tuple[np.ndarray, np.ndarray]:
+        """World pose of a kinematics site (``"tcp"``, ``"camera"``) at the last measured joint angles."""
+        if self.q_measured is None:
+            raise ExecutionError("arm tracker: measured_site_pose() before the first control()")
+        return self.kin.site_pose(self.q_measured, site)
 
     def error(self) -> PoseError:
         """Error of the simulated TCP (from the last measured joint angles) to the current target."""

@@ -93,8 +93,7 @@ def camera_in_world(model: mujoco.MjModel, data: mujoco.MjData, name: str, intri
     """The named camera's model at its current world pose (``data``'s kinematics; after ``mj_forward``)."""
     cam = model.camera(name).id
     rotation = data.cam_xmat[cam].reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
-    return CameraModel(intrinsics, tuple(tuple(float(v) for v in row) for row in rotation),
-                       tuple(float(v) for v in data.cam_xpos[cam]))
+    return CameraModel.at_pose(intrinsics, data.cam_xpos[cam], rotation)
 
 
 @dataclass(frozen=True)

@@ -142,6 +142,13 @@ class ArmKinematics:
         sid = self.model.site(site).id
         return self._data.site_xpos[sid].copy(), self._data.site_xmat[sid].reshape(3, 3).copy()
 
+    def flange_pose(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """World position (3,) and rotation (3, 3) of the flange at joint angles ``q``."""
+        self._data.qpos[:] = q
+        mujoco.mj_kinematics(self.model, self._data)
+        body = self.model.body(ARM_PREFIX + FLANGE).id
+        return self._data.xpos[body].copy(), self._data.xmat[body].reshape(3, 3).copy()
+
     def pose_error(self, q, pos_m, rotation, site: str = TCP_SITE) -> PoseError:
         """How far ``site`` at ``q`` is from the target pose."""
         pos, rot = self.site_pose(q, site)
@@ -236,7 +243,7 @@ def camera_pose_joints(kin: ArmKinematics, camera: CameraModel, q_seed=None) -> 
 def wrist_camera_model(kin: ArmKinematics, q, intrinsics: Intrinsics) -> CameraModel:
     """The wrist camera's :class:`CameraModel` (pose from the arm's kinematics) at joint angles ``q``."""
     pos, rot = kin.site_pose(q, CAMERA_SITE)
-    return CameraModel(intrinsics, tuple(tuple(float(v) for v in row) for row in rot), tuple(float(v) for v in pos))
+    return CameraModel.at_pose(intrinsics, pos, rot)
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,10 @@
-"""The routing world with a robot: the UR10-like arm on its base, the nailed hand on its flange,
-the wrist camera on the arm's ``camera_mount`` and the fixed overview camera.
+"""The routing world with a robot: the UR10-like arm on its base (or the floating flange of
+:mod:`nailkit.sim.floating`), the nailed hand on its flange, the wrist camera on the flange's
+``camera_mount`` and the fixed overview camera.
 
 :func:`build_routing_scene` composes the parts into :func:`~nailkit.sim.world.build_world`:
 the arm (with a ``home`` keyframe, so that it starts above the table, not stretched over it
-at q = 0), the hand (:func:`~nailkit.sim.gripper.hand_spec`, the design's nails at the
+at q = 0; the floating flange starts where the arm's flange is at home), the hand (:func:`~nailkit.sim.gripper.hand_spec`, the design's nails at the
 ``facet_angle_deg`` of :class:`SceneSettings`, or flat pads for the pick-and-place baseline) attached at the flange, a camera ``wrist`` with
 the L515 intrinsics whose frame is the mount's optical frame, and the overview camera. The
 world starts at the home keyframe with the jaws open and only then lets the cable settle, so
@@ -19,14 +20,17 @@ import mujoco
 import numpy as np
 
 from nailkit.camera_model import CameraModel, Intrinsics
+from nailkit.errors import DesignError
 from nailkit.geometry.design import NailDesign
 from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, BasePlacement, add_arm, flange_frame
 from nailkit.sim.camera import add_camera, l515_intrinsics
 from nailkit.planning.settings import PlannerSettings
 from nailkit.sim.cable import ContactSettings
 from nailkit.sim.contacts import CableContactReader
+from nailkit.sim.floating import FLOATING_PREFIX, add_floating_flange
 from nailkit.sim.gripper import JAW_PREFIX, TCP_SITE, HandControl, HandSettings, hand_spec
 from nailkit.sim.ik import ArmKinematics, home_pose, site_in_flange
+from nailkit.sim.robots import ROBOTS, UR10
 from nailkit.sim.scenario import Scenario
 from nailkit.sim.video import add_overview_camera
 from nailkit.sim.world import RoutingWorld, build_world
@@ -36,7 +40,7 @@ HAND = "hand/"
 WRIST_CAMERA = "wrist"
 """Name of the wrist camera (on the arm's camera mount)."""
 HOME_KEY = ARM_PREFIX + "home"
-"""Keyframe the scene starts from."""
+"""Keyframe the arm's scene starts from."""
 
 
 @dataclass(frozen=True)
@@ -58,7 +62,9 @@ class SceneSettings:
     """The jaws' pads: "nails" (the design's 2+1 nails) or "flat" (flat pads over the span: the
     pick-and-place baseline's hand)."""
     placement: BasePlacement = BasePlacement()
-    """Base of the arm in the world."""
+    """Base of the arm in the world (the floating flange's poses are the arm's flange poses)."""
+    robot: str = UR10
+    """One of :data:`~nailkit.sim.robots.ROBOTS`."""
 
 
 @dataclass
@@ -77,6 +83,9 @@ class RoutingScene:
     """The wrist camera's intrinsics (its pose comes from the arm)."""
     q_home: np.ndarray
     """The arm's home joint angles (its keyframe), rad."""
+    robot: str = UR10
+    """The robot in the scene, one of :data:`~nailkit.sim.robots.ROBOTS`."""
+
 
     @property
     def model(self) -> mujoco.MjModel:
@@ -94,18 +103,29 @@ class RoutingScene:
             self.model.actuator_forcerange[actuator] = (-force_n, force_n)
 
 
-def _robot_part(design: NailDesign, hand: HandSettings, settings: SceneSettings, q_home: np.ndarray, intrinsics: Intrinsics):
+def flange_prefix(robot: str) -> str:
+    """Name prefix of the bodies ``flange`` and ``camera_mount`` the hand and the wrist camera ride on."""
+    return ARM_PREFIX if robot == UR10 else FLOATING_PREFIX
+
+
+def _robot_part(design: NailDesign, hand: HandSettings, settings: SceneSettings, kinematics: ArmKinematics,
+                q_home: np.ndarray, intrinsics: Intrinsics):
     def part(spec: mujoco.MjSpec) -> None:
-        add_arm(spec, placement=settings.placement, q_home=q_home)
+        prefix = flange_prefix(settings.robot)
+        if settings.robot == UR10:
+            add_arm(spec, placement=settings.placement, q_home=q_home)
+        else:
+            add_floating_flange(spec, kinematics.flange_pose(q_home), kinematics.settings)
         spec.attach(hand_spec(design, pads=settings.pads, contact=ContactSettings(), settings=hand,
                               facet_angle_deg=settings.facet_angle_deg),
-                    frame=flange_frame(spec), prefix=HAND)
-        # the hand's mounting face lies on the flange face: no contacts between them
-        for jaw in JAW_PREFIX.values():
-            for body in (FLANGE, LINK_NAMES[-1]):
-                spec.add_exclude(bodyname1=ARM_PREFIX + body, bodyname2=HAND + jaw + "jaw")
+                    frame=flange_frame(spec, prefix), prefix=HAND)
+        if settings.robot == UR10:
+            # the hand's mounting face lies on the flange face: no contacts between them
+            for jaw in JAW_PREFIX.values():
+                for body in (FLANGE, LINK_NAMES[-1]):
+                    spec.add_exclude(bodyname1=ARM_PREFIX + body, bodyname2=HAND + jaw + "jaw")
         optical = CameraModel(intrinsics, ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)), (0.0, 0.0, 0.0))
-        add_camera(spec, optical, WRIST_CAMERA, body=spec.body(ARM_PREFIX + CAMERA_MOUNT))
+        add_camera(spec, optical, WRIST_CAMERA, body=spec.body(prefix + CAMERA_MOUNT))
         add_overview_camera(spec)
     return part
 
@@ -116,20 +136,25 @@ def build_routing_scene(scenario: Scenario, design: NailDesign, settings: SceneS
     hand_settings = HandSettings(palm_length_mm=settings.palm_length_mm,
                                  max_closing_speed_mm_s=PlannerSettings().gripper_speed_mm_s if closing is None else closing,
                                  jaw_force_limit_n=settings.jaw_force_limit_n).validate(design)
+    if settings.robot not in ROBOTS:
+        raise DesignError("robot", settings.robot, f"must be one of {', '.join(ROBOTS)}")
     rough = ArmKinematics(placement=settings.placement)
     q_home = home_pose(rough)
     intrinsics = l515_intrinsics()
-    part = _robot_part(design, hand_settings, settings, q_home, intrinsics)
+    part = _robot_part(design, hand_settings, settings, rough, q_home, intrinsics)
 
     def start(model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        mujoco.mj_resetDataKeyframe(model, data, model.key(HOME_KEY).id)
+        if settings.robot == UR10:
+            mujoco.mj_resetDataKeyframe(model, data, model.key(HOME_KEY).id)
+        else:
+            mujoco.mj_resetData(model, data)  # the floating flange and its target start at the home flange pose
         HandControl(model, design, HAND, hand_settings).place_open(data, design.max_stroke_mm)
         mujoco.mj_forward(model, data)
 
     world = build_world(scenario, parts=[part], initial_state=start)
     model, data = world.model, world.data
-    offset, quat = site_in_flange(model, data, HAND + TCP_SITE)
+    offset, quat = site_in_flange(model, data, HAND + TCP_SITE, flange_prefix(settings.robot))
     kinematics = ArmKinematics(placement=settings.placement, tcp_offset_m=offset, tcp_quat=quat)
     hand = HandControl(model, design, HAND, hand_settings)
     return RoutingScene(world=world, kinematics=kinematics, hand=hand, contacts=CableContactReader(model, hand.geoms),
-                        intrinsics=intrinsics, q_home=q_home)
+                        intrinsics=intrinsics, q_home=q_home, robot=settings.robot)

@@ -5,7 +5,7 @@ a fixed camera in front of the table looking down at it obliquely (about 40 deg 
 horizontal), seeing the whole workspace and the arm above it. :class:`VideoRecorder` is
 called from the stepping loop (``recorder.maybe_capture(model, data, label)`` every step or
 every control step): it renders a frame whenever ``1 / fps`` of simulated time has passed,
-draws ``label`` (the running primitive) and the simulated time on it, and writes:
+draws the caption (e.g. the robot), ``label`` (the running primitive) and the simulated time on it, and writes:
   ``.mp4``: H.264 through imageio-ffmpeg, streamed to disk (no frames kept in memory);
   ``.gif``: Pillow, looping; frames are kept as palette images until the file is closed
             (about 0.3 MB per 640 x 480 frame).
@@ -102,7 +102,8 @@ class VideoRecorder:
     """
 
     def __init__(self, path: str | Path, model: mujoco.MjModel, fps: float = DEFAULT_FPS,
-                 camera_name: str = OVERVIEW_CAMERA, max_frames: int = MAX_VIDEO_FRAMES, show_time: bool = True):
+                 camera_name: str = OVERVIEW_CAMERA, max_frames: int = MAX_VIDEO_FRAMES, show_time: bool = True,
+                 caption: str = ""):
         self.format = video_format(path)
         if not fps > 0:
             raise DesignError("fps", fps, "must be > 0 frames per second")
@@ -115,6 +116,8 @@ class VideoRecorder:
         if width % 2 or height % 2:
             raise DesignError("video size", (width, height), "must be even (H.264 needs it)")
         self.path, self.fps, self.max_frames, self.show_time = check_folder(path), float(fps), max_frames, show_time
+        self.caption = caption
+        """Text drawn before every frame's label (e.g. the robot), or empty."""
         self.camera_name, self.size_px, self._model = camera_name, (width, height), model
         self.frames = 0
         """Frames written so far."""
@@ -171,6 +174,7 @@ class VideoRecorder:
         """Render the current state now and append it (counts against the frame cap)."""
         self._renderer.update_scene(data, self.camera_name)
         text = f"{label}   t = {data.time:.2f} s" if self.show_time else label
+        text = f"{self.caption}: {text}" if self.caption else text
         frame = draw_label(self._renderer.render(), text.strip())
         if self._writer is not None:
             self._writer.append_data(frame)
