@@ -67,6 +67,17 @@ def test_record_is_the_benchmark_task_of_its_config(trial):
     assert pickle.loads(pickle.dumps(functools.partial(bench_trial, BenchSettings(n_slots=2)))).args[0].n_slots == 2
 
 
+@pytest.mark.slow
+def test_single_grasp_squeezes_near_the_plans_gripper_force_even_where_the_rope_wedges(tmp_path):
+    """nylon-rope-24mm seed 1 wedges the slack jaws apart (27 -> 33-40 mm): with the jaws' force limit at the
+    gripper's maximum it was squeezed with 58 N; the gripper is set to the plan's force, as on the real one."""
+    record = run_trial(TrialConfig(seed=1, cable="nylon-rope-24mm", out_dir=str(tmp_path)))
+    force = json.loads((tmp_path / "plan.json").read_text())["hand"]["tight_force_n"]
+    gripper = default_design().gripper
+    assert gripper.force_min_n <= force <= gripper.force_max_n
+    assert 0 < record.peak_squeeze_N <= 2 * force, (record.peak_squeeze_N, force)
+
+
 def test_pick_and_place_trial_pinches_with_the_set_force_one_grasp_per_slot():
     config = replace(TrialConfig.from_scenario_set("routing-smoke", 0), strategy="pick-and-place")
     record = run_trial(config)

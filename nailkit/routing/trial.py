@@ -8,9 +8,11 @@ index per observation); the camera model from the arm's own kinematics at the me
 angles; perceive (never the simulator's truth); plan. While the plan has adjust steps: execute
 them, re-observe, re-plan (the planner caps the rounds). Then the routing sequence (grasp,
 offset / guide / insert per slot, release), a retreat to the home pose, and the cable settles.
+The jaws' force limit is the plan's gripper force (its tight squeeze, within the gripper's settable
+range), set once per plan as a real gripper is: slack and tight mode differ in stroke only.
 Pick-and-place (the same arm and gripper with flat pads instead of the nails): for slot j = 1..K
 observe, perceive, plan slot j, pinch (the jaws' force limit set to the plan's squeeze, at least
-the gripper's smallest settable force, and commanded below the cable so they squeeze with it),
+the gripper's smallest settable force, as above, and commanded below the cable so they squeeze with it),
 place, release; the next observation pose is the retreat; one grasp per slot.
 The score reads the truth only: the settled flex vertices and the slots. An error of
 perception or planning, or an executor event, ends the trial as reason C with its evidence.
@@ -178,11 +180,13 @@ def _route_single_grasp(config: TrialConfig, observer: _Observer, executor, desi
     round_ = 0
     plan = plan_single_grasp(observer.observe().config, design, cable, adjust_round=round_)
     while plan.preprocessing.adjustments:
+        set_gripper_force(executor.scene, plan)
         for steps in plan.adjust_steps:
             executor.run_sequence(steps)
         round_ += 1
         plan = plan_single_grasp(observer.observe().config, design, cable, adjust_round=round_)
     _write_plan(out, "", plan, observer)
+    set_gripper_force(executor.scene, plan)
     executor.run_sequence(plan.routing)
 
 
@@ -208,6 +212,12 @@ def squeeze_command_mm(scene, pinch_stroke_mm: float, force_n: float) -> float:
     return max(pinch_stroke_mm - deflection_mm - SQUEEZE_MARGIN_MM, scene.hand.design.gripper.stroke_resolution_mm)
 
 
+def set_gripper_force(scene, plan) -> None:
+    """Set the jaws' force limit to the plan's gripper force, its tight squeeze (within the gripper's settable range),
+    for the whole plan: as a real gripper is set once per plan (the URScript export's ``rq_set_force_norm``)."""
+    scene.set_jaw_force_limit(plan.hand.tight_force_n)
+
+
 def _route_pick_and_place(config: TrialConfig, observer: _Observer, executor, design, cable, out: Path | None) -> None:
     """Per slot j = 1..K: observe, perceive, plan slot j, pinch at the plan's squeeze, place, release."""
     from nailkit.planning.pick_and_place import plan_pick_and_place
@@ -215,7 +225,7 @@ def _route_pick_and_place(config: TrialConfig, observer: _Observer, executor, de
     for j in range(1, config.n_slots + 1):
         plan = plan_pick_and_place(observer.observe().config, design, cable, j)
         _write_plan(out, f"_slot{j}", plan, observer)
-        executor.scene.set_jaw_force_limit(plan.hand.tight_force_n)
+        set_gripper_force(executor.scene, plan)
         command = squeeze_command_mm(executor.scene, plan.hand.tight_stroke_mm, plan.hand.tight_force_n)
         executor.run_sequence(pinch_sequence(plan.routing, plan.hand.tight_stroke_mm, command))
 
