@@ -7,6 +7,8 @@ x/N, the failure reasons (A folded, B misaligned, C other), the mean wall time o
 real-time factor. Default cables: the medium- and high-rigidity ones (the issue's acceptance
 set); ``--all`` adds the low-rigidity ropes. Robots: the UR10-like arm by default; ``--robots ur10
 floating`` runs every trial on both and prints how often they agree and their wall-time ratio.
+``--scenario-set NAME`` runs the scenes of a scenario set instead (e.g. ``routing-aligned``: the
+slots along a gently turning route).
 
     MUJOCO_GL=egl python analysis/bench_routing.py --seeds 3 --cables usb-6mm pvc-hose-14mm --out /tmp/routing
 """
@@ -23,10 +25,11 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from nailkit.cables import cable_catalogue  # noqa: E402
-from nailkit.routing.bench import make_tasks, run_benchmark  # noqa: E402
+from nailkit.routing.bench import TrialTask, make_tasks, run_benchmark  # noqa: E402
 from nailkit.routing.record import SINGLE_GRASP  # noqa: E402
 from nailkit.routing.trial import STRATEGIES, BenchSettings, bench_trial, trial_design  # noqa: E402
 from nailkit.sim.robots import ROBOTS, UR10  # noqa: E402
+from nailkit.sim.scenario import scenario_set  # noqa: E402
 
 REASON_LETTER = {"folded": "A", "misaligned": "B", "other": "C"}
 
@@ -46,16 +49,27 @@ def main() -> None:
     parser.add_argument("--strategies", nargs="*", default=[SINGLE_GRASP], choices=STRATEGIES,
                         help="strategies (default: single-grasp)")
     parser.add_argument("--robots", nargs="*", default=[UR10], choices=ROBOTS, help="robots (default: ur10)")
+    parser.add_argument("--scenario-set", help="run the scenes of this scenario set of sim/scenarios.toml (their seeds, "
+                        "cables, slots, noise and layout rules) instead of seeds x cables")
     parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--out", type=Path, required=True, help="benchmark folder (records in OUT/trials)")
     args = parser.parse_args()
-    cables = args.cables or default_cables(args.all)
     _, design = trial_design(args.design)
-    tasks = [task for robot in args.robots
-             for task in make_tasks(design, cables, range(1, args.seeds + 1), args.strategies, robot, args.noise)]
+    if args.scenario_set:
+        scenes = scenario_set(args.scenario_set)
+        slots = {scene.n_slots for scene in scenes}
+        if len(slots) != 1:
+            parser.error(f"--scenario-set {args.scenario_set}: its scenes have {sorted(slots)} slots; one count is needed")
+        args.slots = slots.pop()
+        tasks = [TrialTask(design, scene.cable, scene.seed, strategy, robot, scene.noise).validate()
+                 for robot in args.robots for strategy in args.strategies for scene in scenes]
+    else:
+        cables = args.cables or default_cables(args.all)
+        tasks = [task for robot in args.robots
+                 for task in make_tasks(design, cables, range(1, args.seeds + 1), args.strategies, robot, args.noise)]
     started = time.perf_counter()
-    result = run_benchmark(tasks, functools.partial(bench_trial, BenchSettings(args.slots, args.design)), args.out,
-                           workers=args.workers)
+    result = run_benchmark(tasks, functools.partial(bench_trial, BenchSettings(args.slots, args.design, args.scenario_set)),
+                           args.out, workers=args.workers)
     by_cable = defaultdict(list)
     for task, record in zip(tasks, result.records):
         by_cable[(task.cable, task.strategy, task.robot)].append(record)

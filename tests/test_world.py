@@ -239,6 +239,20 @@ def test_routing_paper_set_has_the_papers_cables_near_scenes_and_turning_slots()
     assert max(turns) > 90  # neighbouring slots whose orientations differ strongly
 
 
+def test_routing_aligned_set_turns_its_slots_gently():
+    scenes = scenario_set("routing-aligned")
+    assert {s.cable for s in scenes} == {"usb-6mm", "pvc-hose-14mm", "nylon-rope-8mm"} and {s.n_slots for s in scenes} == {3}
+    assert scenes[0].rules == dataclasses.replace(LayoutRules(), axis_spread_deg=0.0, route_turn_deg=20.0)
+    turns = []
+    for scenario in scenes:
+        layout = _assert_layout_promises(scenario)
+        yaws = [s.yaw_rad for s in layout.slots]
+        turns += [abs((math.degrees(b - a) + 180) % 360 - 180) for a, b in zip(yaws, yaws[1:])]
+    # each axis runs along its routing direction (the chord S_(j+1) - S_(j-1), between the headings into and out of
+    # slot j): neighbouring axes differ by at most two of the route's turns (13 deg at most in these scenes)
+    assert 5 < max(turns) <= 2 * 20 + 1e-9
+
+
 def test_routing_smoke_set_has_a_near_and_a_clear_scene_and_is_reproducible():
     scenes = scenario_set("routing-smoke")
     assert {s.cable for s in scenes} == {"usb-6mm"} and {s.n_slots for s in scenes} == {2}
@@ -255,6 +269,7 @@ def test_routing_smoke_set_has_a_near_and_a_clear_scene_and_is_reproducible():
     ("near_share = 1.5", "near_share"),
     ("[set.x.layout]\nslot_clearence_mm = 10.0", "slot_clearence_mm"),
     ("[set.x.layout]\naxis_spread_deg = 120.0", "axis_spread_deg"),
+    ("[set.x.layout]\nroute_turn_deg = 200.0", "route_turn_deg"),
     ("[set.x.layout]\nnear_gap_mm = 50.0", "near_gap_mm"),
     ("[set.x.layout]\nnear_circle_margin_mm = 150.0", "near_circle_margin_mm"),
 ])

@@ -82,7 +82,7 @@ class TrialTask:
     strategy: str
     """One of :data:`STRATEGIES`."""
     robot: str
-    """One of :data:`~nailkit.routing.record.ROBOTS`."""
+    """One of :data:`~nailkit.sim.robots.ROBOTS`."""
     noise: str
     """Depth-noise model ("none", "l515", ...)."""
 

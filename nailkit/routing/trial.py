@@ -113,12 +113,16 @@ class BenchSettings:
     """Slots K of every scene."""
     design: str | None = None
     """Design TOML path or shipped name (None: the shipped default); the tasks' design hash must be its."""
+    scenario_set: str | None = None
+    """Take each task's scene from this scenario set (its layout rules; the task's seed, cable and noise must be a
+    scene of it), or None: the sampler's defaults."""
 
 
 def bench_trial(settings: BenchSettings, task) -> TrialRecord:
     """One trial of a :class:`nailkit.routing.bench.TrialTask`; map ``functools.partial(bench_trial, settings)``."""
     return run_trial(TrialConfig(seed=int(task.seed), cable=task.cable, n_slots=settings.n_slots, design=settings.design,
-                                 noise=task.noise, robot=task.robot, strategy=task.strategy))
+                                 noise=task.noise, robot=task.robot, strategy=task.strategy,
+                                 scenario_set=settings.scenario_set))
 
 
 class _Observer:

@@ -55,6 +55,9 @@ class LayoutRules:
     axis_spread_deg: float = 30.0
     """Largest angle between a slot's channel axis and its routing direction (from the previous
     slot or the fixed end); neighbouring axes differ by up to twice this plus the route's turn."""
+    route_turn_deg: float = 60.0
+    """Largest turn of the route's heading from one slot to the next (the first slot's heading
+    from the clamp's direction turns by up to 50 deg)."""
     slot_clearance_mm: float = 30.0
     """Least gap between the cable's surface and a slot's footprint outline (not near-slot scenes)."""
     near_gap_mm: float = 3.0
@@ -75,6 +78,8 @@ class LayoutRules:
                 raise DesignError(f"layout.{f.name}", value, "must be a finite number >= 0")
         if not self.axis_spread_deg <= 90:
             raise DesignError("layout.axis_spread_deg", self.axis_spread_deg, "must lie in 0..90 deg")
+        if not self.route_turn_deg <= 180:
+            raise DesignError("layout.route_turn_deg", self.route_turn_deg, "must lie in 0..180 deg")
         if self.near_gap_mm > self.slot_clearance_mm:
             raise DesignError("layout.near_gap_mm", self.near_gap_mm, f"must be <= slot_clearance_mm ({self.slot_clearance_mm:g})")
         if self.near_circle_margin_mm > self.clear_circle_margin_mm:
@@ -319,7 +324,7 @@ def _sample_slots(ws: Workspace, rules: LayoutRules, fixed_xy: np.ndarray, clamp
     for j in range(len(types)):
         step = rng.uniform(0.14, 0.22) if j == 0 else rng.uniform(0.13, 0.20)
         if j > 0:
-            heading += rng.uniform(-np.radians(60), np.radians(60))
+            heading += rng.uniform(-np.radians(rules.route_turn_deg), np.radians(rules.route_turn_deg))
         centre = previous + step * np.array([math.cos(heading), math.sin(heading)])
         distance = float(np.linalg.norm(centre - fixed_xy))
         if (distance < previous_distance + mm_to_m(rules.slot_step_out_mm)
