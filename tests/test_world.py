@@ -239,18 +239,23 @@ def test_routing_paper_set_has_the_papers_cables_near_scenes_and_turning_slots()
     assert max(turns) > 90  # neighbouring slots whose orientations differ strongly
 
 
-def test_routing_aligned_set_turns_its_slots_gently():
-    scenes = scenario_set("routing-aligned")
+@pytest.mark.parametrize("name, scale, spacing_m", [("routing-aligned", 1.0, (0.13, 0.20)),
+                                                    ("routing-aligned-wide", 1.5, (0.19, 0.26))])
+def test_routing_aligned_sets_turn_their_slots_gently(name, scale, spacing_m):
+    scenes = scenario_set(name)
     assert {s.cable for s in scenes} == {"usb-6mm", "pvc-hose-14mm", "nylon-rope-8mm"} and {s.n_slots for s in scenes} == {3}
-    assert scenes[0].rules == dataclasses.replace(LayoutRules(), axis_spread_deg=0.0, route_turn_deg=20.0)
-    turns = []
+    assert scenes[0].rules == dataclasses.replace(LayoutRules(), axis_spread_deg=0.0, route_turn_deg=20.0, slot_step_scale=scale)
+    turns, gaps = [], []
     for scenario in scenes:
         layout = _assert_layout_promises(scenario)
         yaws = [s.yaw_rad for s in layout.slots]
         turns += [abs((math.degrees(b - a) + 180) % 360 - 180) for a, b in zip(yaws, yaws[1:])]
+        centres = np.array([s.centre_xy_m for s in layout.slots])
+        gaps += list(np.linalg.norm(np.diff(centres, axis=0), axis=1))
     # each axis runs along its routing direction (the chord S_(j+1) - S_(j-1), between the headings into and out of
     # slot j): neighbouring axes differ by at most two of the route's turns (13 deg at most in these scenes)
     assert 5 < max(turns) <= 2 * 20 + 1e-9
+    assert spacing_m[0] - 1e-9 <= min(gaps) and max(gaps) <= spacing_m[1]
 
 
 def test_routing_smoke_set_has_a_near_and_a_clear_scene_and_is_reproducible():
@@ -270,6 +275,7 @@ def test_routing_smoke_set_has_a_near_and_a_clear_scene_and_is_reproducible():
     ("[set.x.layout]\nslot_clearence_mm = 10.0", "slot_clearence_mm"),
     ("[set.x.layout]\naxis_spread_deg = 120.0", "axis_spread_deg"),
     ("[set.x.layout]\nroute_turn_deg = 200.0", "route_turn_deg"),
+    ("[set.x.layout]\nslot_step_scale = 0.0", "slot_step_scale"),
     ("[set.x.layout]\nnear_gap_mm = 50.0", "near_gap_mm"),
     ("[set.x.layout]\nnear_circle_margin_mm = 150.0", "near_circle_margin_mm"),
 ])

@@ -55,6 +55,8 @@ class LayoutRules:
     axis_spread_deg: float = 30.0
     """Largest angle between a slot's channel axis and its routing direction (from the previous
     slot or the fixed end); neighbouring axes differ by up to twice this plus the route's turn."""
+    slot_step_scale: float = 1.0
+    """Scale of the slot-to-slot steps (1: the fixed end to slot 1 0.14-0.22 m, then 0.13-0.20 m)."""
     route_turn_deg: float = 60.0
     """Largest turn of the route's heading from one slot to the next (the first slot's heading
     from the clamp's direction turns by up to 50 deg)."""
@@ -78,6 +80,8 @@ class LayoutRules:
                 raise DesignError(f"layout.{f.name}", value, "must be a finite number >= 0")
         if not self.axis_spread_deg <= 90:
             raise DesignError("layout.axis_spread_deg", self.axis_spread_deg, "must lie in 0..90 deg")
+        if not self.slot_step_scale > 0:
+            raise DesignError("layout.slot_step_scale", self.slot_step_scale, "must be > 0")
         if not self.route_turn_deg <= 180:
             raise DesignError("layout.route_turn_deg", self.route_turn_deg, "must lie in 0..180 deg")
         if self.near_gap_mm > self.slot_clearance_mm:
@@ -322,7 +326,8 @@ def _sample_slots(ws: Workspace, rules: LayoutRules, fixed_xy: np.ndarray, clamp
     heading = clamp_yaw + rng.uniform(-np.radians(50), np.radians(50))
     previous, previous_distance = fixed_xy, 0.0
     for j in range(len(types)):
-        step = rng.uniform(0.14, 0.22) if j == 0 else rng.uniform(0.13, 0.20)
+        k = rules.slot_step_scale
+        step = rng.uniform(0.14 * k, 0.22 * k) if j == 0 else rng.uniform(0.13 * k, 0.20 * k)
         if j > 0:
             heading += rng.uniform(-np.radians(rules.route_turn_deg), np.radians(rules.route_turn_deg))
         centre = previous + step * np.array([math.cos(heading), math.sin(heading)])
