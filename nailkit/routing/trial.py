@@ -5,7 +5,7 @@ returns a :class:`~nailkit.routing.record.TrialRecord`, so a benchmark can map i
 Flow: build the seeded routing scene (arm at home, cable settled); move the arm to the
 observation pose; render RGB-D from the wrist camera (the scenario's sensor noise, one frame
 index per observation); the camera model from the arm's own kinematics at the measured joint
-angles; perceive (never the simulator's truth); plan. While the plan has adjust steps: execute
+angles (the floating robot: from its flange's measured pose); perceive (never the simulator's truth); plan. While the plan has adjust steps: execute
 them, re-observe, re-plan (the planner caps the rounds). Then the routing sequence (grasp,
 offset / guide / insert per slot, release), a retreat to the home pose, and the cable settles.
 The jaws' force limit is the plan's gripper force (its tight squeeze, within the gripper's settable
@@ -28,8 +28,8 @@ from pathlib import Path
 from nailkit.errors import DesignError, PerceptionError, PlanningError
 from nailkit.planning.plan import PICK_AND_PLACE, Sequence
 from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialMetrics, TrialRecord, make_record
-from nailkit.sim.robots import ROBOTS, UR10
 from nailkit.routing.score import TrialEvent
+from nailkit.sim.robots import ROBOTS, UR10
 from nailkit.units import m_to_mm
 
 STRATEGIES = (SINGLE_GRASP, PICK_AND_PLACE)

@@ -4,8 +4,9 @@
 
 :func:`build_routing_scene` composes the parts into :func:`~nailkit.sim.world.build_world`:
 the arm (with a ``home`` keyframe, so that it starts above the table, not stretched over it
-at q = 0; the floating flange starts where the arm's flange is at home), the hand (:func:`~nailkit.sim.gripper.hand_spec`, the design's nails at the
-``facet_angle_deg`` of :class:`SceneSettings`, or flat pads for the pick-and-place baseline) attached at the flange, a camera ``wrist`` with
+at q = 0; the floating flange starts where the arm's flange is at home), the hand
+(:func:`~nailkit.sim.gripper.hand_spec`, the design's nails at the ``facet_angle_deg`` of
+:class:`SceneSettings`, or flat pads for the pick-and-place baseline) attached at the flange, a camera ``wrist`` with
 the L515 intrinsics whose frame is the mount's optical frame, and the overview camera. The
 world starts at the home keyframe with the jaws open and only then lets the cable settle, so
 the settled cable never met a moving arm. The IK model (:class:`~nailkit.sim.ik.ArmKinematics`)
@@ -85,7 +86,6 @@ class RoutingScene:
     """The arm's home joint angles (its keyframe), rad."""
     robot: str = UR10
     """The robot in the scene, one of :data:`~nailkit.sim.robots.ROBOTS`."""
-
 
     @property
     def model(self) -> mujoco.MjModel:
