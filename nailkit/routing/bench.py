@@ -51,8 +51,8 @@ import numpy as np
 from nailkit.errors import DesignError, InputFileError, MissingExtraError, NailkitError, SimulationError
 from nailkit.files import atomic_write, json_safe
 from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialRecord
-from nailkit.sim.robots import ROBOTS
 from nailkit.routing.score import OTHER, ScoreSettings
+from nailkit.sim.robots import ROBOTS
 
 PICK_AND_PLACE = "pick-and-place"
 STRATEGIES = (SINGLE_GRASP, PICK_AND_PLACE)

@@ -20,8 +20,8 @@ import numpy as np
 
 from nailkit.errors import DesignError, InputFileError
 from nailkit.files import atomic_write, json_safe
-from nailkit.sim.robots import ROBOTS
 from nailkit.routing.score import FAILURE_REASONS, Score, ScoreSettings, TrialEvent, score, slot_floor_m
+from nailkit.sim.robots import ROBOTS
 
 if TYPE_CHECKING:
     from nailkit.sim.world import SlotTruth, WorldTruth

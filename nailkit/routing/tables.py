@@ -197,6 +197,8 @@ class StrategySummary:
 
 SUMMARY_HEADER = ("Strategy", "Trials", "Mean peak squeeze / N", "Max peak squeeze / N", "Mean peak jaw force / N",
                   "Mean grasps")
+
+
 def squeeze_note() -> str:
     """One line defining the summary's squeeze and jaw force, with the executor's default window and control period."""
     from nailkit.routing.executor import ExecutorSettings  # lazy: the executor pulls in MuJoCo
@@ -221,16 +223,19 @@ def strategy_summaries(records: Sequence[TrialRecord], strategies: Sequence[str]
         mine = [r for r in records if r.strategy == s]
         squeeze, jaw = (_finite([getattr(r, key) for r in mine]) for key in ("peak_squeeze_N", "peak_jaw_force_N"))
         grasps = [r.n_grasps for r in mine if not crashed(r)]
-        out.append(StrategySummary(s, len(mine), float(squeeze.mean()) if len(squeeze) else math.nan,
-                                   float(squeeze.max()) if len(squeeze) else math.nan,
-                                   float(jaw.mean()) if len(jaw) else math.nan,
-                                   float(np.mean(grasps)) if grasps else math.nan))
+        out.append(StrategySummary(s, len(mine), _stat(np.mean, squeeze), _stat(np.max, squeeze), _stat(np.mean, jaw),
+                                   _stat(np.mean, grasps)))
     return out
 
 
 def _finite(values) -> np.ndarray:
     values = np.asarray(values, dtype=float)
     return values[np.isfinite(values)]
+
+
+def _stat(reduce, values) -> float:
+    """``reduce(values)`` as a float, NaN for no values."""
+    return float(reduce(values)) if len(values) else math.nan
 
 
 def crashed(record: TrialRecord) -> bool:

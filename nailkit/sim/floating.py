@@ -14,6 +14,7 @@ from the same pose. Nothing checks reachability: a floating hand reaches everyth
 
 from __future__ import annotations
 
+import mink
 import mujoco
 import numpy as np
 
@@ -152,20 +153,20 @@ class FloatingTracker:
         self._pending = False
         pos0, rot0 = self.reference
         pos1, rot1 = self._goal
-        turn = rotation_angle(rot0, rot1)
+        turn = mink.SO3.from_matrix(rot0.T @ rot1).log()  # rotation vector in the start frame, the shortest turn
         s = self.settings
-        self._start, self._start_time = (pos0, rot0), self._time
+        self._start, self._start_time = (pos0, rot0, turn), self._time
         self._duration = max(MIN_JERK_PEAK * float(np.linalg.norm(pos1 - pos0)) / s.max_tool_speed_m_s,
-                             MIN_JERK_PEAK * turn / s.max_tool_rotation_rad_s)
+                             MIN_JERK_PEAK * float(np.linalg.norm(turn)) / s.max_tool_rotation_rad_s)
 
     def _next_reference(self) -> tuple[np.ndarray, np.ndarray]:
         if self._goal is None:
             return self.reference
         if self._start is None:
             return self._goal
-        (pos0, rot0), (pos1, rot1) = self._start, self._goal
+        (pos0, rot0, turn), (pos1, _) = self._start, self._goal
         s = min_jerk((self._time - self._start_time) / self._duration) if self._duration > 0 else 1.0
-        return pos0 + s * (pos1 - pos0), _slerp(rot0, rot1, s)
+        return pos0 + s * (pos1 - pos0), rot0 @ mink.SO3.exp(s * turn).as_matrix()
 
     # ----------------------------------------------------------------------- status
     def measured_site_pose(self, site: str = TCP_SITE) -> tuple[np.ndarray, np.ndarray]:
@@ -200,15 +201,6 @@ def _quat_to_rot(quat) -> np.ndarray:
     rot = np.zeros(9)
     mujoco.mju_quat2Mat(rot, np.asarray(quat, dtype=float))
     return rot.reshape(3, 3)
-
-
-def _slerp(rot0: np.ndarray, rot1: np.ndarray, s: float) -> np.ndarray:
-    """Rotation a share ``s`` of the way from ``rot0`` to ``rot1`` (about the shortest axis)."""
-    import mink
-
-    turn = mink.SO3.from_matrix(rot0.T @ rot1).log()
-    return rot0 @ mink.SO3.exp(s * turn).as_matrix()
-
 
 
 def floating_scene(payload_kg: float = 0.0, physics: PhysicsSettings = PhysicsSettings(integrator="discrete"),

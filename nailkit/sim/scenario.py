@@ -325,8 +325,8 @@ def _sample_slots(ws: Workspace, rules: LayoutRules, fixed_xy: np.ndarray, clamp
     centres = []
     heading = clamp_yaw + rng.uniform(-np.radians(50), np.radians(50))
     previous, previous_distance = fixed_xy, 0.0
+    k = rules.slot_step_scale
     for j in range(len(types)):
-        k = rules.slot_step_scale
         step = rng.uniform(0.14 * k, 0.22 * k) if j == 0 else rng.uniform(0.13 * k, 0.20 * k)
         if j > 0:
             heading += rng.uniform(-np.radians(rules.route_turn_deg), np.radians(rules.route_turn_deg))
