@@ -5,12 +5,14 @@ Values are documented estimates in the TOML; users copy and edit it. Units: mm, 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 from nailkit.catalogue import build_entries, lookup, shipped_dir, table_catalogue
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError
+from nailkit.units import mm_to_m, mpa_to_pa
 
 RIGIDITY_CLASSES = ("low", "medium", "high")
 CONSTRUCTIONS = ("solid", "hollow", "braided")
@@ -76,6 +78,11 @@ class CableType:
     @property
     def radius_mm(self) -> float:
         return self.diameter_mm / 2
+
+    @property
+    def bending_stiffness_nm2(self) -> float:
+        """EI = E pi D^4 / 64, the solid section the effective modulus is defined on, N m^2."""
+        return mpa_to_pa(self.youngs_modulus_mpa) * math.pi * mm_to_m(self.diameter_mm) ** 4 / 64
 
     def validate(self) -> "CableType":
         for attr in ("diameter_mm", "linear_density_g_per_m", "youngs_modulus_mpa"):
