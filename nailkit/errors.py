@@ -10,8 +10,23 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 
+def _rebuilt(cls: type, args: tuple, state: dict) -> Exception:
+    """An unpickled error: its message and attributes, without calling its constructor."""
+    error = Exception.__new__(cls)
+    error.args = args
+    error.__dict__.update(state)
+    return error
+
+
 class NailkitError(Exception):
-    """Base class of all errors nailkit raises on purpose."""
+    """Base class of all errors nailkit raises on purpose.
+
+    Errors pickle (they cross worker processes): the message and attributes are kept, whatever
+    arguments a subclass's constructor takes.
+    """
+
+    def __reduce__(self):
+        return _rebuilt, (type(self), self.args, dict(self.__dict__))
 
 
 class DesignError(NailkitError, ValueError):

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import pickle
+
 import numpy as np
 import pytest
 
-from nailkit.errors import DesignError, GeometryError, PerceptionError, UnknownNameError
+from nailkit.errors import (DesignError, GeometryError, MissingExtraError, PerceptionError, SimulationError,
+                            UnknownNameError)
 from nailkit.geometry import cad
 from nailkit.geometry.clearance import to_manifold
 from nailkit.geometry.printability import check_mesh, orientation_of
@@ -84,3 +87,16 @@ def test_an_unknown_flex_lists_the_flexes():
         flex_vertices(model, mujoco.MjData(model))
     assert flex_vertices(model, mujoco.MjData(model), "rope_flex").shape == (3, 3)
 
+
+
+@pytest.mark.parametrize("error", [
+    DesignError("slots", 9, "must be 1-4"),
+    UnknownNameError("cable", "garden-hose", ["usb-4mm", "usb-6mm"]),
+    PerceptionError("slots", "2 slots visible, 3 expected"),
+    SimulationError("routing trial diverged", problems=["non-finite state"]),
+    MissingExtraError("the Ray executor", "ray", "ray"),
+])
+def test_errors_cross_processes_with_their_message_and_fields(error):
+    """A trial's error pickles back whole (a worker process returns it): no constructor re-run with the message."""
+    back = pickle.loads(pickle.dumps(error))
+    assert type(back) is type(error) and str(back) == str(error) and vars(back) == vars(error)
