@@ -19,6 +19,8 @@ import numpy as np
 
 from nailkit.routing.bench import PICK_AND_PLACE, TrialTask
 from nailkit.routing.record import TrialMetrics, TrialRecord, make_record
+from nailkit.routing.score import ScoreSettings
+from nailkit.routing.trace import phase_state
 from nailkit.sim.world import SlotTruth, WorldTruth
 from nailkit.slots import load_slot
 from nailkit.units import mm_to_m
@@ -63,8 +65,11 @@ def laid_record(task: TrialTask, offset_m: float = 0.0, folded: bool = False, sq
     grasps = 3 if task.strategy == PICK_AND_PLACE else 1
     metrics = TrialMetrics(n_grasps=grasps, peak_squeeze_N=squeeze_n, peak_jaw_force_N=squeeze_n + 1.0, peak_tension_N=1.0, sim_time_s=2.0,
                            wall_time_s=0.01)
+    floors = [floor] * len(truth.slots)
+    trace = [phase_state(phase, t, points, truth, floors, ScoreSettings())  # laid so from the first insert on
+             for t, phase in enumerate(("insert_1", "insert_2", "insert_3", "settle"))]
     return make_record(seed=task.seed, cable=task.cable, design=task.design, robot=task.robot, truth=truth,
-                       metrics=metrics, noise=task.noise, strategy=task.strategy)
+                       metrics=metrics, noise=task.noise, strategy=task.strategy, phase_trace=trace)
 
 
 def seeded_trial(task: TrialTask) -> TrialRecord:

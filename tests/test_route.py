@@ -42,6 +42,20 @@ def test_two_slot_trial_runs_to_the_end_and_is_scored_from_truth(trial):
     assert record.sim_time_s > 5
 
 
+def test_the_phase_trace_scores_every_phase_and_ends_as_the_record(trial):
+    _, record = trial
+    phases = [p.phase for p in record.phase_trace]
+    routing = ["grasp", "offset_1", "guide_1", "insert_1", "offset_2", "guide_2", "insert_2", "release_2"]
+    assert [p for p in phases if p in routing] == routing and phases[-2:] == ["retreat", "settle"]
+    times = [p.time_s for p in record.phase_trace]
+    assert times == sorted(times) and times[-1] == pytest.approx(record.sim_time_s, abs=0.1)
+    last = record.phase_trace[-1]
+    assert list(last.inside_fraction) == [p["inside_fraction"] for p in record.per_slot]
+    assert list(last.routed) == [p["routed"] for p in record.per_slot]
+    if record.failure_reason in ("misaligned", "folded"):
+        assert record.failure_primitive in phases
+
+
 def test_same_seed_same_record_apart_from_wall_time(trial):
     config, record = trial
     again = run_trial(config)

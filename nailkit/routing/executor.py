@@ -111,10 +111,17 @@ def held_window_s(sequence: Sequence) -> tuple[float, float]:
 
 
 class Executor:
-    """Drives one routing scene; ``recorder`` (a VideoRecorder) captures the overview camera if given."""
+    """Drives one routing scene; ``recorder`` (a VideoRecorder) captures the overview camera if given.
 
-    def __init__(self, scene: RoutingScene, settings: ExecutorSettings = ExecutorSettings(), recorder=None):
-        self.scene, self.settings, self.recorder = scene, settings, recorder
+    ``phase_end(label, data)``, if given, is called once a phase (the label: a primitive or a move)
+    has ended, with the state at its end, for scoring (:mod:`nailkit.routing.trace`); it returns nothing
+    the executor uses.
+    """
+
+    def __init__(self, scene: RoutingScene, settings: ExecutorSettings = ExecutorSettings(), recorder=None,
+                 phase_end: Callable[[str, mujoco.MjData], None] | None = None):
+        self.scene, self.settings, self.recorder, self.phase_end = scene, settings, recorder, phase_end
+        self._phase: str | None = None
         model = scene.model
         tracker = ArmTracker if scene.robot == UR10 else FloatingTracker
         self.tracker = tracker(model, scene.kinematics, settings.tracker)
@@ -148,11 +155,21 @@ class Executor:
             return
         model, data = self.scene.model, self.scene.data
         self._measure(data)
+        if self.label != self._phase:
+            if self.phase_end is not None and self._phase is not None:
+                self.phase_end(self._phase, data)
+            self._phase = self.label
         if self.recorder is not None:
             self.recorder.maybe_capture(model, data, self.label)
         if data.time > self.settings.time_limit_s:
             raise TrialStopped(TrialEvent("time_limit", self.label, f"simulated time passed {self.settings.time_limit_s} s",
                                           float(data.time)))
+
+    def end_phase(self) -> None:
+        """Report the running phase as ended (the trial is over: settled, or stopped by an event)."""
+        if self.phase_end is not None and self._phase is not None:
+            self.phase_end(self._phase, self.scene.data)
+        self._phase = None
 
     def _measure(self, data: mujoco.MjData) -> None:
         contacts = self.scene.contacts(data)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -21,12 +22,13 @@ import numpy as np
 from nailkit.errors import DesignError, InputFileError
 from nailkit.files import atomic_write, json_safe
 from nailkit.routing.score import FAILURE_REASONS, Score, ScoreSettings, TrialEvent, score, slot_floor_m
+from nailkit.routing.trace import PhaseState, blame, slot_story
 from nailkit.sim.robots import ROBOTS
 
 if TYPE_CHECKING:
     from nailkit.sim.world import SlotTruth, WorldTruth
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 """Version of the record's JSON layout; bump it when a key changes meaning."""
 SINGLE_GRASP = "single-grasp"
 
@@ -84,7 +86,8 @@ class TrialRecord:
     failure_detail: dict | None
     """The failure's kind, one-line text and evidence (see :class:`~nailkit.routing.score.Failure`)."""
     failure_primitive: str | None
-    """Primitive during which the failure happened, when known."""
+    """Phase during which the failure happened, when known: an event's primitive, else from ``phase_trace``
+    (:func:`~nailkit.routing.trace.blame`)."""
     slots_routed: int
     """Slots routed in slot order."""
     n_grasps: int
@@ -103,6 +106,8 @@ class TrialRecord:
     """Wall time, s."""
     per_slot: tuple[dict, ...]
     """Per slot: ``inside_fraction``, ``lateral_offset_mm``, ``arc_interval_m``, ``routed``."""
+    phase_trace: tuple[PhaseState, ...]
+    """The truth's score at the end of every phase, in order (:mod:`nailkit.routing.trace`)."""
     final_centreline_m: np.ndarray
     """Settled cable centreline (N, 3) from the fixed end, world frame, m."""
     fixed_end_m: tuple[float, float, float]
@@ -136,6 +141,8 @@ class TrialRecord:
                 value = [_slot_dict(s, floor) for s, floor in zip(value, self.slot_floors_m)]
             elif f.name == "slot_floors_m":
                 continue
+            elif f.name == "phase_trace":
+                value = [p.to_dict() for p in value]
             elif f.name in ("event", "score_settings"):
                 value = None if value is None else value.to_dict()
             out[f.name] = value
@@ -164,6 +171,7 @@ class TrialRecord:
             kwargs.update(
                 design=DesignRef(**values["design"]),
                 per_slot=tuple(dict(p) for p in values["per_slot"]),
+                phase_trace=tuple(PhaseState.from_dict(p) for p in values["phase_trace"]),
                 final_centreline_m=np.asarray(values["final_centreline_m"], dtype=float).reshape(-1, 3),
                 fixed_end_m=tuple(float(v) for v in values["fixed_end_m"]),
                 slots_truth=tuple(_slot_truth(SlotTruth, s) for s in slots),
@@ -220,15 +228,15 @@ def make_record(
     noise: str,
     strategy: str = SINGLE_GRASP,
     event: TrialEvent | None = None,
-    failure_primitive: str | None = None,
+    phase_trace: Sequence[PhaseState] = (),
     settings: ScoreSettings | None = None,
 ) -> TrialRecord:
     """Score a finished trial and record it.
 
     ``truth`` is the world's truth with the *final* centreline (e.g. ``dataclasses.replace(
     world.truth, centreline_m=final_vertices)``); the slot floors come from the slot catalogue.
-    ``failure_primitive`` names the primitive to blame when the score has none of its own (an
-    event's primitive wins).
+    ``phase_trace`` (the truth's score after every phase) names the phase to blame for an A or B
+    failure (an event's primitive names it for C).
     """
     if robot not in ROBOTS:
         raise DesignError("robot", robot, f"must be one of {', '.join(ROBOTS)}")
@@ -241,12 +249,12 @@ def make_record(
         strategy=strategy, noise=noise, success=result.success,
         failure_reason=result.failure_reason,
         failure_detail=None if failure is None else failure.to_dict(),
-        failure_primitive=None if failure is None else (failure.primitive or failure_primitive),
+        failure_primitive=blame(phase_trace, failure),
         slots_routed=result.slots_routed, n_grasps=int(metrics.n_grasps),
         peak_squeeze_N=float(metrics.peak_squeeze_N), peak_jaw_force_N=float(metrics.peak_jaw_force_N),
         peak_tension_N=float(metrics.peak_tension_N),
         sim_time_s=float(metrics.sim_time_s), wall_time_s=float(metrics.wall_time_s),
-        per_slot=tuple(_slot_entry(s) for s in result.slots),
+        per_slot=tuple(_slot_entry(s) for s in result.slots), phase_trace=tuple(phase_trace),
         final_centreline_m=np.asarray(truth.centreline_m, dtype=float),
         fixed_end_m=tuple(float(v) for v in truth.fixed_end_m),
         slots_truth=tuple(truth.slots), slot_floors_m=floors, event=event, score_settings=settings,
@@ -275,6 +283,9 @@ def summary_text(record: "TrialRecord") -> str:
     if record.failure_detail is not None:
         where = f" during {record.failure_primitive}" if record.failure_primitive else ""
         lines.append(f"  reason{where}: {record.failure_detail.get('text', '')}")
+        missed = (record.failure_detail.get("evidence") or {}).get("slot")
+        if record.failure_detail.get("kind") == "missed_slot" and record.phase_trace:
+            lines.append(f"  {slot_story(record.phase_trace, int(missed))}")
     for j, slot in enumerate(record.per_slot, start=1):
         lines.append(f"  slot {j}: {100 * slot['inside_fraction']:.0f} % of its length inside, "
                      f"lateral offset {slot['lateral_offset_mm']:.1f} mm")

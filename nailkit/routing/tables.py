@@ -256,6 +256,19 @@ def benchmark_title(records: Sequence[TrialRecord]) -> str:
     return f"design {r.design.name}{sha}, robot {r.robot}, noise {r.noise}"
 
 
+REASON_LETTERS = {FOLDED: "A", MISALIGNED: "B", OTHER: "C"}
+
+
+def failure_phases(records: Sequence[TrialRecord]) -> list[tuple[str, int]]:
+    """("B during offset_2", count), ... over the failed trials, most frequent first (ties by name)."""
+    counts: dict[str, int] = {}
+    for r in records:
+        if r.failure_reason is not None:
+            key = f"{REASON_LETTERS[r.failure_reason]} during {r.failure_primitive or 'an unknown phase'}"
+            counts[key] = counts.get(key, 0) + 1
+    return sorted(counts.items(), key=lambda item: (-item[1], item[0]))
+
+
 def table_markdown(records: Sequence[TrialRecord], table: CableTable) -> str:
     """``table.md``: the cable table, its legend and the squeeze/grasp summary."""
     def line(cells):
@@ -270,7 +283,12 @@ def table_markdown(records: Sequence[TrialRecord], table: CableTable) -> str:
               "## Squeeze force and grasps", "",
               line(list(SUMMARY_HEADER)), line(["---"] * len(SUMMARY_HEADER))]
     lines += [line(summary_cells(s)) for s in strategy_summaries(records, table.strategies)]
-    lines += ["", squeeze_note()]
+    lines += ["", squeeze_note(), "", "## Where the trials failed", "",
+              "The phase each failure happened in (`failure_primitive`: a C event's primitive; for A and B the phase "
+              "from the truth's score after every phase, `phase_trace`).", ""]
+    for strategy in table.strategies:
+        phases = failure_phases([r for r in records if r.strategy == strategy])
+        lines.append(f"- {strategy}: " + (", ".join(f"{key} x{n}" for key, n in phases) if phases else "no failures"))
     return "\n".join(lines) + "\n"
 
 

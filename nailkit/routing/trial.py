@@ -14,7 +14,9 @@ Pick-and-place (the same arm and gripper with flat pads instead of the nails): f
 observe, perceive, plan slot j, pinch (the jaws' force limit set to the plan's squeeze, at least
 the gripper's smallest settable force, as above, and commanded below the cable so they squeeze with it),
 place, release; the next observation pose is the retreat; one grasp per slot.
-The score reads the truth only: the settled flex vertices and the slots. An error of
+The score reads the truth only: the settled flex vertices and the slots; it is also taken at the end
+of every phase (the record's ``phase_trace``, :mod:`nailkit.routing.trace`), which names the phase
+an A or B failure happened in. An error of
 perception or planning, or an executor event, ends the trial as reason C with its evidence.
 Same config, same record apart from the wall time.
 """
@@ -28,7 +30,8 @@ from pathlib import Path
 from nailkit.errors import DesignError, PerceptionError, PlanningError
 from nailkit.planning.plan import PICK_AND_PLACE, Sequence
 from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialMetrics, TrialRecord, make_record
-from nailkit.routing.score import TrialEvent
+from nailkit.routing.score import ScoreSettings, TrialEvent, slot_floor_m
+from nailkit.routing.trace import phase_state
 from nailkit.sim.robots import ROBOTS, UR10
 from nailkit.units import m_to_mm
 
@@ -272,8 +275,15 @@ def run_trial(config: TrialConfig) -> TrialRecord:
         from nailkit.sim.video import VideoRecorder
 
         recorder = VideoRecorder(config.video, scene.model, caption=config.robot)
-    executor = Executor(scene, recorder=recorder)
+    trace, score_settings = [], ScoreSettings()
+    floors = tuple(slot_floor_m(s) for s in scene.world.truth.slots)
     sim_start = float(scene.data.time)
+
+    def phase_end(label: str, data) -> None:  # scoring only: the truth after each phase
+        vertices = flex_vertices(scene.model, data, f"{CABLE_NAME}_flex")
+        trace.append(phase_state(label, data.time - sim_start, vertices, scene.world.truth, floors, score_settings))
+
+    executor = Executor(scene, recorder=recorder, phase_end=phase_end)
     event = None
     try:
         _execute(config, scene, executor, design, cable, out)
@@ -286,6 +296,7 @@ def run_trial(config: TrialConfig) -> TrialRecord:
     finally:
         if recorder is not None:
             recorder.close()
+    executor.end_phase()
     world = scene.world
     centreline = flex_vertices(scene.model, scene.data, f"{CABLE_NAME}_flex")
     metrics = TrialMetrics(n_grasps=executor.n_grasps, peak_squeeze_N=executor.peak_squeeze_n,
@@ -293,7 +304,7 @@ def run_trial(config: TrialConfig) -> TrialRecord:
                            wall_time_s=time.perf_counter() - started)
     record = make_record(seed=config.seed, cable=cable.name, design=design_ref, robot=config.robot,
                          truth=replace(world.truth, centreline_m=centreline), metrics=metrics, noise=config.noise,
-                         strategy=config.strategy, event=event)
+                         strategy=config.strategy, event=event, phase_trace=trace, settings=score_settings)
     if out is not None:
         from nailkit.routing.record import rescore
         from nailkit.sim.video import write_top_view
