@@ -11,9 +11,10 @@ from collections.abc import Iterable
 
 
 def _rebuilt(cls: type, args: tuple, state: dict) -> Exception:
-    """An unpickled error: its message and attributes, without calling its constructor."""
+    """An unpickled error: its message and attributes, without calling its own constructor (its built-in
+    base's runs on the message, e.g. ImportError's ``msg``)."""
     error = Exception.__new__(cls)
-    error.args = args
+    next(base for base in cls.__mro__ if base.__module__ == "builtins").__init__(error, *args)
     error.__dict__.update(state)
     return error
 

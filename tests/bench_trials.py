@@ -66,8 +66,9 @@ def laid_record(task: TrialTask, offset_m: float = 0.0, folded: bool = False, sq
     metrics = TrialMetrics(n_grasps=grasps, peak_squeeze_N=squeeze_n, peak_jaw_force_N=squeeze_n + 1.0, peak_tension_N=1.0, sim_time_s=2.0,
                            wall_time_s=0.01)
     floors = [floor] * len(truth.slots)
+    putting_in = "place" if task.strategy == PICK_AND_PLACE else "insert"
     trace = [phase_state(phase, t, points, truth, floors, ScoreSettings())  # laid so from the first insert on
-             for t, phase in enumerate(("insert_1", "insert_2", "insert_3", "settle"))]
+             for t, phase in enumerate((f"{putting_in}_1", f"{putting_in}_2", f"{putting_in}_3", "settle"))]
     return make_record(seed=task.seed, cable=task.cable, design=task.design, robot=task.robot, truth=truth,
                        metrics=metrics, noise=task.noise, strategy=task.strategy, phase_trace=trace)
 

@@ -85,7 +85,7 @@ def test_written_tables_and_figures(tmp_path):
     assert "| Nylon rope | 4 | low | 1/3 | 1 | 0 | 1 | 1/3 | 0 | 2 | 0 | 0/5 (A:5 B:0) |" in md
     assert "| single-grasp | 6 | 10.8 | 14.0 | 11.8 | 1.00 |" in md
     assert ("- single-grasp: A during insert_1 x1, B during insert_1 x1, C during an unknown phase x1\n"
-            "- pick-and-place: A during insert_1 x2, B during insert_1 x2\n") in md
+            "- pick-and-place: A during place_1 x2, B during place_1 x2\n") in md
 
     trials = list(csv.DictReader(io.StringIO((tmp_path / "out" / "trials.csv").read_text())))
     assert len(trials) == 12

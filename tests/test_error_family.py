@@ -100,3 +100,4 @@ def test_errors_cross_processes_with_their_message_and_fields(error):
     """A trial's error pickles back whole (a worker process returns it): no constructor re-run with the message."""
     back = pickle.loads(pickle.dumps(error))
     assert type(back) is type(error) and str(back) == str(error) and vars(back) == vars(error)
+    assert getattr(back, "msg", None) == getattr(error, "msg", None)  # ImportError's message field

@@ -52,7 +52,7 @@ def test_the_phase_trace_scores_every_phase_and_ends_as_the_record(trial):
     last = record.phase_trace[-1]
     assert list(last.inside_fraction) == [p["inside_fraction"] for p in record.per_slot]
     assert list(last.routed) == [p["routed"] for p in record.per_slot]
-    if record.failure_reason in ("misaligned", "folded"):
+    if record.failure_reason == "folded" or (record.failure_detail or {}).get("kind") == "missed_slot":
         assert record.failure_primitive in phases
 
 

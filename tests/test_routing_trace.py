@@ -53,6 +53,22 @@ def test_a_trace_that_disagrees_with_the_final_score_blames_nothing():
 def test_phase_states_round_trip_and_tell_a_slots_story():
     for state in ROUTE:
         assert PhaseState.from_dict(state.to_dict()) == state
-    assert slot_story(ROUTE, 1) == "slot 1: at most 90 % inside, after insert_1"
+    assert slot_story(ROUTE, 1) == "at best 90 % of slot 1 inside, after insert_1"
     with pytest.raises(KeyError):
         PhaseState.from_dict({"phase": "x"})
+
+
+def test_a_record_round_trips_its_trace_and_refuses_one_that_does_not_fit_its_slots():
+    from bench_trials import laid_record
+    from nailkit.errors import InputFileError
+    from nailkit.routing.bench import make_tasks
+    from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialRecord
+
+    task = make_tasks(DesignRef("hand-made", "ab" * 32), ["usb-6mm"], [1], [SINGLE_GRASP], "ur10", "l515")[0]
+    record = laid_record(task, offset_m=0.003)  # misses every slot: blamed on the first insert
+    assert record.failure_primitive == "insert_1" and len(record.phase_trace) == 4
+    values = record.to_dict()
+    assert TrialRecord.from_dict(values).phase_trace == record.phase_trace
+    values["phase_trace"][0]["routed"] = [False]
+    with pytest.raises(InputFileError, match="one value per slot"):
+        TrialRecord.from_dict(values)

@@ -146,8 +146,8 @@ def failure_record(task: TrialTask, exc: BaseException, wall_time_s: float = mat
         robot=task.robot, strategy=task.strategy, noise=task.noise, success=False, failure_reason=OTHER,
         failure_detail={"kind": CRASH_KIND, "text": f"the trial function raised {type(exc).__name__}: {message}",
                         "evidence": {"exception": type(exc).__name__, "message": message, "traceback": tail}},
-        failure_primitive=None, phase_trace=(), slots_routed=0, n_grasps=0, peak_squeeze_N=math.nan, peak_jaw_force_N=math.nan,
-        peak_tension_N=math.nan,
+        failure_primitive=None, phase_trace=(), slots_routed=0, n_grasps=0,
+        peak_squeeze_N=math.nan, peak_jaw_force_N=math.nan, peak_tension_N=math.nan,
         sim_time_s=0.0, wall_time_s=float(wall_time_s), per_slot=(), final_centreline_m=np.zeros((0, 3)),
         fixed_end_m=(), slots_truth=(), slot_floors_m=(), event=None, score_settings=ScoreSettings(),
     )

@@ -113,15 +113,15 @@ def held_window_s(sequence: Sequence) -> tuple[float, float]:
 class Executor:
     """Drives one routing scene; ``recorder`` (a VideoRecorder) captures the overview camera if given.
 
-    ``phase_end(label, data)``, if given, is called once a phase (the label: a primitive or a move)
-    has ended, with the state at its end, for scoring (:mod:`nailkit.routing.trace`); it returns nothing
-    the executor uses.
+    ``phase_end(label, data)``, if given, is called when a phase (the label: a primitive or a move)
+    ends, with the state at that moment, for scoring (:mod:`nailkit.routing.trace`): when the next
+    phase starts, and for the last one at :meth:`end_phase`. The executor uses nothing it returns.
     """
 
     def __init__(self, scene: RoutingScene, settings: ExecutorSettings = ExecutorSettings(), recorder=None,
                  phase_end: Callable[[str, mujoco.MjData], None] | None = None):
         self.scene, self.settings, self.recorder, self.phase_end = scene, settings, recorder, phase_end
-        self._phase: str | None = None
+        self._phase_open = True
         model = scene.model
         tracker = ArmTracker if scene.robot == UR10 else FloatingTracker
         self.tracker = tracker(model, scene.kinematics, settings.tracker)
@@ -155,21 +155,23 @@ class Executor:
             return
         model, data = self.scene.model, self.scene.data
         self._measure(data)
-        if self.label != self._phase:
-            if self.phase_end is not None and self._phase is not None:
-                self.phase_end(self._phase, data)
-            self._phase = self.label
         if self.recorder is not None:
             self.recorder.maybe_capture(model, data, self.label)
         if data.time > self.settings.time_limit_s:
             raise TrialStopped(TrialEvent("time_limit", self.label, f"simulated time passed {self.settings.time_limit_s} s",
                                           float(data.time)))
 
+    def _start_phase(self, label: str) -> None:
+        """Run phase ``label`` from now on; the one running until now ends here."""
+        if label != self.label:
+            self.end_phase()
+            self.label, self._phase_open = label, True
+
     def end_phase(self) -> None:
-        """Report the running phase as ended (the trial is over: settled, or stopped by an event)."""
-        if self.phase_end is not None and self._phase is not None:
-            self.phase_end(self._phase, self.scene.data)
-        self._phase = None
+        """Report the running phase as ended, once (also the last one: the trial settled, or an event stopped it)."""
+        if self.phase_end is not None and self._phase_open:
+            self.phase_end(self.label, self.scene.data)
+        self._phase_open = False
 
     def _measure(self, data: mujoco.MjData) -> None:
         contacts = self.scene.contacts(data)
@@ -223,7 +225,8 @@ class Executor:
                                           f"({error.position_m * 1e3:.1f} mm from the target)", float(data.time)))
 
     def _segment(self, set_target: Callable[[], None], label: str) -> None:
-        self.label, self._stream, self._held = label, None, None
+        self._start_phase(label)
+        self._stream, self._held = None, None
         try:
             set_target()
         except ExecutionError as exc:
@@ -240,7 +243,8 @@ class Executor:
 
     def wait(self, duration_s: float, label: str) -> None:
         """Hold the arm where it is for ``duration_s``."""
-        self.label, self._stream, self._held = label, None, None
+        self._start_phase(label)
+        self._stream, self._held = None, None
         self._step(label, duration_s=duration_s)
 
     def run_sequence(self, sequence: Sequence) -> None:
@@ -258,7 +262,7 @@ class Executor:
 
         def stream(time_s: float) -> None:
             state, index = reference.at(time_s - t0)
-            self.label = primitive_label(sequence.primitives[index])
+            self._start_phase(primitive_label(sequence.primitives[index]))
             self.tracker.follow(state.position, state.yaw)
             self.stroke_mm = state.stroke
 

@@ -183,6 +183,8 @@ class TrialRecord:
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise InputFileError(f"trial record: missing or malformed entry {exc}") from None
+        if any(len(p.inside_fraction) != len(slots) or len(p.routed) != len(slots) for p in kwargs["phase_trace"]):
+            raise InputFileError(f"trial record: a phase_trace entry does not have one value per slot ({len(slots)})")
         if kwargs["failure_reason"] not in (None, *FAILURE_REASONS):
             raise InputFileError(f"trial record: failure_reason {kwargs['failure_reason']!r} is not null or one of "
                                  f"{', '.join(FAILURE_REASONS)}")
@@ -267,7 +269,9 @@ def _slot_entry(slot) -> dict:
 
 
 def rescore(record: TrialRecord, settings: ScoreSettings | None = None) -> Score:
-    """Score a record again from its own truth (its recorded settings unless ``settings`` is given)."""
+    """Score a record again from its own truth (its recorded settings unless ``settings`` is given).
+
+    The record's ``phase_trace`` and ``failure_primitive`` stay as recorded (scored with its own settings)."""
     return score(record.final_centreline_m, record.slots_truth, record.cable_diameter_m, record.fixed_end_m,
                  record.slot_floors_m, record.event, settings or record.score_settings)
 

@@ -9,7 +9,8 @@ planner or the executor's control.
 :func:`blame` names the phase during which an A or B failure happened (a C failure carries its
 event's): a slot without the cable inside was lost during the phase after the last one that
 left it routed, or, if no phase ever did, during the primitive meant to put it in (``insert_j``,
-or the baseline's ``place_j``); a fold, during the phase from which on the cable stayed folded.
+or the baseline's ``place_j``); a fold, during the phase from which on the cable stayed folded. A
+routing whose slots all hold the cable but in another order along it has no one phase to blame (None).
 """
 
 from __future__ import annotations
@@ -61,8 +62,10 @@ def phase_state(phase: str, time_s: float, centreline_m: np.ndarray, truth, floo
 
 def blame(states: Sequence[PhaseState], failure: Failure | None) -> str | None:
     """The phase during which ``failure`` happened (module docstring); None when the trace cannot tell."""
-    if failure is None or failure.primitive is not None:
-        return None if failure is None else failure.primitive
+    if failure is None:
+        return None
+    if failure.primitive is not None:
+        return failure.primitive
     if not states:
         return None
     if failure.reason == FOLDED:
@@ -91,4 +94,4 @@ def slot_story(states: Sequence[PhaseState], slot: int) -> str:
     if not states:
         return ""
     best = max(states, key=lambda s: s.inside_fraction[slot - 1])
-    return f"slot {slot}: at most {100 * best.inside_fraction[slot - 1]:.0f} % inside, after {best.phase}"
+    return f"at best {100 * best.inside_fraction[slot - 1]:.0f} % of slot {slot} inside, after {best.phase}"

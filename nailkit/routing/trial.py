@@ -27,6 +27,8 @@ import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
+import numpy as np
+
 from nailkit.errors import DesignError, PerceptionError, PlanningError
 from nailkit.planning.plan import PICK_AND_PLACE, Sequence
 from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialMetrics, TrialRecord, make_record
@@ -281,6 +283,8 @@ def run_trial(config: TrialConfig) -> TrialRecord:
 
     def phase_end(label: str, data) -> None:  # scoring only: the truth after each phase
         vertices = flex_vertices(scene.model, data, f"{CABLE_NAME}_flex")
+        if not np.isfinite(vertices).all():
+            return  # diverging: the health check stops the trial as unstable (reason C)
         trace.append(phase_state(label, data.time - sim_start, vertices, scene.world.truth, floors, score_settings))
 
     executor = Executor(scene, recorder=recorder, phase_end=phase_end)
