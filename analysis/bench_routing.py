@@ -27,11 +27,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from nailkit.cables import cable_catalogue  # noqa: E402
 from nailkit.routing.bench import TrialTask, make_tasks, run_benchmark  # noqa: E402
 from nailkit.routing.record import SINGLE_GRASP  # noqa: E402
+from nailkit.routing.tables import REASON_LETTERS  # noqa: E402
 from nailkit.routing.trial import STRATEGIES, BenchSettings, bench_trial, trial_design  # noqa: E402
 from nailkit.sim.robots import ROBOTS, UR10  # noqa: E402
 from nailkit.sim.scenario import scenario_set  # noqa: E402
 
-REASON_LETTER = {"folded": "A", "misaligned": "B", "other": "C"}
 
 
 def default_cables(include_low: bool) -> list[str]:
@@ -73,13 +73,13 @@ def main() -> None:
     by_cable = defaultdict(list)
     for task, record in zip(tasks, result.records):
         by_cable[(task.cable, task.strategy, task.robot)].append(record)
-        reason = "ok" if record.success else f"{REASON_LETTER[record.failure_reason]} {record.failure_detail.get('text', '')}"
+        reason = "ok" if record.success else f"{REASON_LETTERS[record.failure_reason]} {record.failure_detail.get('text', '')}"
         print(f"{task.cable:16s} {task.strategy:14s} {task.robot:8s} seed {task.seed:3d}: {record.slots_routed}/{args.slots} slots, "
               f"{record.wall_time_s:6.1f} s wall, RTF {record.real_time_factor:.2f} | {reason}")
     print(f"\n{'cable':16s} {'strategy':14s} {'robot':8s} {'success':>8s} {'A':>3s} {'B':>3s} {'C':>3s} {'wall s':>7s} {'RTF':>5s}")
     total = Counter()
     for (cable, strategy, robot), records in by_cable.items():
-        reasons = Counter(REASON_LETTER[r.failure_reason] for r in records if not r.success)
+        reasons = Counter(REASON_LETTERS[r.failure_reason] for r in records if not r.success)
         ok = sum(r.success for r in records)
         total.update(reasons)
         total["ok"] += ok

@@ -21,7 +21,7 @@ import numpy as np
 
 from nailkit.errors import DesignError, InputFileError
 from nailkit.files import atomic_write, json_safe
-from nailkit.routing.score import FAILURE_REASONS, Score, ScoreSettings, TrialEvent, score, slot_floor_m
+from nailkit.routing.score import FAILURE_REASONS, Score, ScoreSettings, TrialEvent, score, slot_floors_m
 from nailkit.routing.trace import PhaseState, blame, slot_story
 from nailkit.sim.robots import ROBOTS
 
@@ -243,7 +243,7 @@ def make_record(
     if robot not in ROBOTS:
         raise DesignError("robot", robot, f"must be one of {', '.join(ROBOTS)}")
     settings = (settings or ScoreSettings()).validate()
-    floors = tuple(slot_floor_m(s) for s in truth.slots)
+    floors = slot_floors_m(truth.slots)
     result = score(truth.centreline_m, truth.slots, truth.cable_diameter_m, truth.fixed_end_m, floors, event, settings)
     failure = result.failure
     return TrialRecord(
@@ -287,9 +287,8 @@ def summary_text(record: "TrialRecord") -> str:
     if record.failure_detail is not None:
         where = f" during {record.failure_primitive}" if record.failure_primitive else ""
         lines.append(f"  reason{where}: {record.failure_detail.get('text', '')}")
-        missed = (record.failure_detail.get("evidence") or {}).get("slot")
         if record.failure_detail.get("kind") == "missed_slot" and record.phase_trace:
-            lines.append(f"  {slot_story(record.phase_trace, int(missed))}")
+            lines.append(f"  {slot_story(record.phase_trace, int(record.failure_detail['evidence']['slot']))}")
     for j, slot in enumerate(record.per_slot, start=1):
         lines.append(f"  slot {j}: {100 * slot['inside_fraction']:.0f} % of its length inside, "
                      f"lateral offset {slot['lateral_offset_mm']:.1f} mm")

@@ -387,6 +387,11 @@ def slot_floor_m(slot: "SlotTruth") -> float:
     return float(mm_to_m(load_slot(slot.slot_type).base_thickness_mm))
 
 
+def slot_floors_m(slots: Sequence["SlotTruth"]) -> tuple[float, ...]:
+    """:func:`slot_floor_m` of each slot, m."""
+    return tuple(slot_floor_m(s) for s in slots)
+
+
 def score(
     centreline_m,
     slots: Sequence["SlotTruth"],
@@ -407,7 +412,7 @@ def score(
     if not cable_diameter_m > 0:
         raise DesignError("cable_diameter_m", cable_diameter_m, "must be > 0")
     if floors_m is None:
-        floors_m = [slot_floor_m(s) for s in slots]
+        floors_m = slot_floors_m(slots)
     if len(floors_m) != len(slots):
         raise DesignError("floors_m", list(floors_m), f"needs one value per slot ({len(slots)})")
     raw = oriented_centreline(centreline_m, fixed_end_m)

@@ -40,6 +40,8 @@ FIGURES = ("success_per_cable", "squeeze_and_grasps")
 FIGURE_FORMATS = ("png", "svg")
 STIFF_CLASSES = ("medium", "high")
 """Rigidity classes of the paper's headline total (31/35)."""
+REASON_LETTERS = {FOLDED: "A", MISALIGNED: "B", OTHER: "C"}
+"""The paper's table letters of the failure reasons."""
 LEGEND = ("A: the cable got folded. B: the cable is not aligned with a slot. C: other (grasp lost, IK unreachable, "
           "unstable simulation, time limit, trial error).")
 
@@ -254,9 +256,6 @@ def benchmark_title(records: Sequence[TrialRecord]) -> str:
     r = records[0]
     sha = f" ({r.design.sha256[:12]})" if r.design.sha256 else ""
     return f"design {r.design.name}{sha}, robot {r.robot}, noise {r.noise}"
-
-
-REASON_LETTERS = {FOLDED: "A", MISALIGNED: "B", OTHER: "C"}
 
 
 def failure_phases(records: Sequence[TrialRecord]) -> list[tuple[str, int]]:

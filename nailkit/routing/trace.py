@@ -90,8 +90,7 @@ def _first_of_last_run(states: Sequence[PhaseState], holds) -> str | None:
 
 
 def slot_story(states: Sequence[PhaseState], slot: int) -> str:
-    """One line on slot ``slot`` (1-based): its best inside fraction and the phase that left it so."""
-    if not states:
-        return ""
+    """One line on slot ``slot`` (1-based): its best inside fraction over the (non-empty) trace and the phase that
+    left it so."""
     best = max(states, key=lambda s: s.inside_fraction[slot - 1])
     return f"at best {100 * best.inside_fraction[slot - 1]:.0f} % of slot {slot} inside, after {best.phase}"

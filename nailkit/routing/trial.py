@@ -32,7 +32,7 @@ import numpy as np
 from nailkit.errors import DesignError, PerceptionError, PlanningError
 from nailkit.planning.plan import PICK_AND_PLACE, Sequence
 from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialMetrics, TrialRecord, make_record
-from nailkit.routing.score import ScoreSettings, TrialEvent, slot_floor_m
+from nailkit.routing.score import ScoreSettings, TrialEvent, slot_floors_m
 from nailkit.routing.trace import phase_state
 from nailkit.sim.robots import ROBOTS, UR10
 from nailkit.units import m_to_mm
@@ -278,7 +278,7 @@ def run_trial(config: TrialConfig) -> TrialRecord:
 
         recorder = VideoRecorder(config.video, scene.model, caption=config.robot)
     trace, score_settings = [], ScoreSettings()
-    floors = tuple(slot_floor_m(s) for s in scene.world.truth.slots)
+    floors = slot_floors_m(scene.world.truth.slots)
     sim_start = float(scene.data.time)
 
     def phase_end(label: str, data) -> None:  # scoring only: the truth after each phase
