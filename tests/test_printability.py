@@ -69,7 +69,7 @@ def test_grazing_hits_next_to_an_edge_are_not_walls():
     wall counted starts at x = R cos 30 deg, where the rod stands R sin 30 deg = 2.5 mm high."""
     import manifold3d
 
-    rod = manifold3d.Manifold.cylinder(40.0, 5.0, circular_segments=512).trim_by_plane((0.0, 1.0, 0.0), 0.0)
+    rod = manifold3d.Manifold.cylinder(40.0, 5.0, -1.0, 512).trim_by_plane((0.0, 1.0, 0.0), 0.0)
     out = rod.to_mesh64()
     half = trimesh.Trimesh(np.asarray(out.vert_properties)[:, :3], np.asarray(out.tri_verts))
     limits = PrintLimits(wall_samples=20000)

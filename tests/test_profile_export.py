@@ -97,7 +97,7 @@ def test_no_material_inside_the_inner_circle(exported):
     nail = to_manifold(mesh.vertices, mesh.faces)
 
     def cylinder(radius):
-        c = manifold3d.Manifold.cylinder(design.width_mm + 2, radius, circular_segments=720)
+        c = manifold3d.Manifold.cylinder(design.width_mm + 2, radius, -1.0, 720)
         return c.translate((r_i, 0.0, -1.0))
 
     assert (nail ^ cylinder(r_i - 2 * sagitta)).volume() < 1e-9

@@ -59,7 +59,10 @@ def to_manifold(vertices: np.ndarray, faces: np.ndarray):
         vert_properties=np.ascontiguousarray(vertices, dtype=np.float64),
         tri_verts=np.ascontiguousarray(faces, dtype=np.uint64),
     )
-    solid = manifold3d.Manifold(mesh)
+    try:
+        solid = manifold3d.Manifold(mesh)
+    except manifold3d.ManifoldError as exc:  # manifold3d >= 4 raises where 3.x set a status
+        raise GeometryError(f"mesh is not a closed 2-manifold: {exc}") from None
     if solid.status() != manifold3d.Error.NoError or solid.is_empty():
         raise GeometryError(f"mesh is not a closed 2-manifold: {solid.status()}")
     return solid
