@@ -100,6 +100,17 @@ def plot_force_curves(curves: list[ForceCurve], *, title: str, release_stroke_mm
     return save(fig, stem)
 
 
+def _radius_marks(radii) -> list[tuple[float, str, str]]:
+    """(R_i, label, side) per marked (R_i mm, name): names at one R_i joined ("design = recommended 14.5"), and
+    the largest radius labelled right of its line, the others left, so that two close labels never overlap."""
+    joined: dict[float, list[str]] = {}
+    for r_i, name in radii:
+        joined.setdefault(float(r_i), []).append(name)
+    marks = sorted(joined.items())
+    return [(r_i, " = ".join(words) + f" {r_i:g}", "left" if k == len(marks) - 1 and k else "right")
+            for k, (r_i, words) in enumerate(marks)]
+
+
 def _map_axes(ax, inner_radii, diameters, values, *, label: str, cmap: str, norm=None, marks=None):
     mesh = ax.pcolormesh(inner_radii, diameters, values.T, shading="nearest", cmap=cmap, norm=norm, rasterized=True)
     r = np.asarray(inner_radii)
@@ -109,10 +120,11 @@ def _map_axes(ax, inner_radii, diameters, values, *, label: str, cmap: str, norm
     ax.set_ylabel("cable diameter D_c (mm)")
     for d_c in (marks or {}).get("cables", ()):
         ax.axhline(d_c, color="0.55", lw=0.6, ls=":")
-    for r_i, text in (marks or {}).get("radii", ()):
+    for r_i, text, side in _radius_marks((marks or {}).get("radii", ())):
         ax.axvline(r_i, color="tab:red", lw=1.0)
-        ax.annotate(text, (r_i, 0.98), xycoords=("data", "axes fraction"), rotation=90, ha="right", va="top",
-                    fontsize=7, color="tab:red")
+        ax.annotate(text, (r_i, 0.02), xycoords=("data", "axes fraction"), rotation=90, ha=side, va="bottom",
+                    fontsize=7, color="tab:red", xytext=(-2 if side == "right" else 2, 0), textcoords="offset points",
+                    bbox=dict(boxstyle="square,pad=0.1", fc="white", ec="none", alpha=0.7))
     ax.figure.colorbar(mesh, ax=ax, label=label)
 
 
@@ -122,7 +134,8 @@ def plot_slack_window(inner_radii, diameters, width_mm, *, title: str, marks: di
     ax = fig.add_subplot()
     _map_axes(ax, inner_radii, diameters, np.where(width_mm > 0, width_mm, np.nan),
               label="slack-window width (mm)", cmap="viridis", marks=marks)
-    ax.set_title(title + "\nblank: no slack window (above the dashed line D_c = 2 R_i, or outside the stroke); dotted: the cable set", fontsize=9)
+    ax.set_title(title + "\nblank: no slack window (above the dashed line D_c = 2 R_i, or outside the stroke)"
+                 "\ndotted: the cable set", fontsize=9)
     return save(fig, stem)
 
 
@@ -130,7 +143,8 @@ def plot_per_mu(inner_radii, diameters, mus, values, *, label: str, title: str, 
                 log: bool = False, contour: float | None = None) -> list[Path]:
     """Figures 3 and 4: one (R_i, D_c) map per friction value (own colour scale); values (R_i, D_c, mu).
 
-    ``contour`` draws that level as a white line (e.g. ratio 1: nail and flat gripper equal).
+    ``contour`` draws that level as a cyan line where a panel crosses it (e.g. ratio 1: nail and flat gripper
+    equal); the panel's title says whether it is drawn, or that the whole panel lies below or above it.
     """
     from matplotlib.colors import LogNorm
 
@@ -141,9 +155,14 @@ def plot_per_mu(inner_radii, diameters, mus, values, *, label: str, title: str, 
         finite = panel[np.isfinite(panel)]
         norm = LogNorm(vmin=finite.min(), vmax=min(finite.max(), 3 * finite.min())) if log and finite.size else None
         _map_axes(ax, inner_radii, diameters, panel, label=label, cmap=cmap, norm=norm, marks=marks)
-        if contour is not None and finite.size and finite.min() < contour < finite.max():
-            ax.contour(inner_radii, diameters, panel.T, levels=[contour], colors="c", linewidths=1.2)
-        ax.set_title(f"mu = {mu:g}", fontsize=10)
+        note = ""
+        if contour is not None and finite.size:
+            if finite.min() < contour < finite.max():
+                ax.contour(inner_radii, diameters, panel.T, levels=[contour], colors="c", linewidths=1.2)
+                note = f"; cyan line: {label} = {contour:g}"
+            else:
+                note = f"; {label} {'below' if finite.max() <= contour else 'above'} {contour:g} everywhere"
+        ax.set_title(f"mu = {mu:g}{note}", fontsize=10)
     fig.suptitle(title, fontsize=10)
     return save(fig, stem)
 

@@ -297,8 +297,8 @@ def _write_sweep(config: SweepConfig, out: Path, progress: bool) -> SweepResult:
         tmp.write_text(json.dumps(json_safe(report), indent=2, allow_nan=False) + "\n")
     paths.append(out / "recommendation.json")
 
-    marks = {"cables": diameters, "radii": [(design.inner_radius_mm, f"design {design.inner_radius_mm:g}")]
-             + ([(rec.best.inner_radius_mm, f"recommended {rec.best.inner_radius_mm:g}")] if rec and rec.best else [])}
+    marks = {"cables": diameters, "radii": [(design.inner_radius_mm, "design")]
+             + ([(rec.best.inner_radius_mm, "recommended")] if rec and rec.best else [])}
     where = f"{design.gripper.display_name}, strokes {strokes.min_mm:g}-{strokes.max_mm:g} mm"
     paths += figures.plot_force_curves(
         curves, release_stroke_mm=2 * design.inner_radius_mm, force_max_n=design.gripper.force_max_n, stem=out / "fig1_force_curves",
@@ -307,7 +307,7 @@ def _write_sweep(config: SweepConfig, out: Path, progress: bool) -> SweepResult:
     r_axis, d_axis = np.asarray(config.inner_radii_mm), np.asarray(config.cable_diameters_mm)
     paths += figures.plot_slack_window(r_axis, d_axis, maps["slack_window_mm"][..., 0], title=f"Slack window, {where}",
                                        marks=marks, stem=out / "fig2_slack_window")
-    paths += figures.plot_per_mu(r_axis, d_axis, config.mus, maps["best_ratio"], label="best N_c / N_p (cyan line: 1)",
+    paths += figures.plot_per_mu(r_axis, d_axis, config.mus, maps["best_ratio"], label="best N_c / N_p",
                                  title=f"Least nail-to-flat-gripper force ratio in the slack window (set point >= "
                                        f"{config.set_point_margin_mm:g} mm inside 2 R_i), {where}",
                                  marks=marks, stem=out / "fig3_best_ratio", cmap="magma_r", log=True,

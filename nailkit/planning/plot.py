@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nailkit.figure_text import wrap_title
 from nailkit.planning.pick_and_place import chain
 from nailkit.planning.plan import PICK_AND_PLACE
 from nailkit.planning.preprocess import slot_radius_m
@@ -20,6 +21,8 @@ from nailkit.units import m_to_mm
 PATH_COLOURS = {"grasp": "tab:blue", "offset": "tab:olive", "guide": "tab:green", "insert": "tab:red",
                 "adjust": "tab:purple", "place": "tab:orange", "release": "tab:gray"}
 """Line colour of each primitive's path."""
+TITLE_CHARS = 85
+"""Title line width of the top views (10-11 in wide, legend beside, 10 pt), characters."""
 
 
 def _slot_outline(slot) -> np.ndarray:
@@ -81,7 +84,8 @@ def plan_figure(plan, task):
         ax.annotate("", (start[0] + dx, start[1] + dy), (start[0], start[1]),
                     arrowprops=dict(arrowstyle="->", color="tab:purple", lw=1.5))
     state = "clear" if plan.clear else f"{len(plan.preprocessing.inside)} node(s) inside circles"
-    ax.set_title(f"plan: {plan.design}, {plan.cable}; grasp N{plan.vote.node_index}; {state}", fontsize=10)
+    ax.set_title(wrap_title(f"plan: {plan.design}, {plan.cable}; grasp N{plan.vote.node_index}; {state}",
+                            TITLE_CHARS), fontsize=10)
     _finish_top_view(ax)
     return fig
 
@@ -142,9 +146,10 @@ def pick_and_place_figure(plan, task):
         [sl * half_along * axis + sw * half_across * np.array([-axis[1], axis[0]]) for sl, sw in ((1, 1), (-1, 1), (-1, -1), (1, -1), (1, 1))])
     top.plot(*m_to_mm(jaws).T, "-", color="tab:orange", lw=1.0, label="open jaws at the release")
     _draw_paths(top, plan.routing, "-", set())
-    top.set_title(f"pick-and-place plan: {plan.design} (flat pads), {plan.cable}; slot {plan.slot} of {plan.n_slots}: "
-                  f"grasp N{plan.node_index}{'' if plan.grasp_clear else ' (inside a circle)'}, "
-                  f"place {m_to_mm(plan.beyond_m):.1f} mm beyond S{plan.slot}", fontsize=10)
+    inside = "" if plan.grasp_clear else " (inside a circle)"
+    top.set_title(wrap_title(f"pick-and-place plan: {plan.design} (flat pads), {plan.cable}; slot {plan.slot} of "
+                             f"{plan.n_slots}: grasp N{plan.node_index}{inside}, "
+                             f"place {m_to_mm(plan.beyond_m):.1f} mm beyond S{plan.slot}", TITLE_CHARS), fontsize=10)
     _finish_top_view(top)
     w = plan.routing.waypoints
     t, z = np.array(w.t_s), m_to_mm(w.positions()[:, 2])

@@ -31,6 +31,7 @@ import numpy as np
 
 from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.errors import DesignError, SimulationError
+from nailkit.figure_text import wrap_title
 from nailkit.files import atomic_path, check_folder
 from nailkit.polyline import arc_lengths, oriented_centreline
 from nailkit.sim.camera import add_camera
@@ -50,6 +51,8 @@ MAX_VIDEO_FRAMES = 1800
 """Frame cap of one video: 2 min of simulated time at the default frame rate."""
 OVERVIEW_FOV_DEG = (60.0, 47.0)
 """Horizontal and vertical field of view of the overview camera, deg."""
+TOP_VIEW_TITLE_CHARS = 80
+"""Title line width of the 7 in wide top view at 9 pt, characters."""
 
 
 def overview_camera(size_px: tuple[int, int] = DEFAULT_SIZE_PX, eye_m=(0.0, 0.8, 0.65),
@@ -234,7 +237,7 @@ def write_top_view(path: str | Path, slots: Sequence["SlotTruth"], centreline_m,
 
     fmt = figure_format(path)
     points = oriented_centreline(centreline_m, fixed_end_m) * 1e3
-    fig = Figure(figsize=(7.0, 5.6))
+    fig = Figure(figsize=(7.0, 5.6), layout="constrained")
     ax = fig.subplots()
     for j, slot in enumerate(slots):
         _draw_slot(ax, slot, j + 1)
@@ -252,12 +255,11 @@ def write_top_view(path: str | Path, slots: Sequence["SlotTruth"], centreline_m,
             ax.plot(fold.point_m[0] * 1e3, fold.point_m[1] * 1e3, "x", color="tab:red", ms=10, mew=2)
         outcome = "success" if result.success else f"{result.failure_reason}: {result.failure.text}"
         title = f"{title}\n{outcome}" if title else outcome
-    ax.set_title(title, fontsize=9)
+    ax.set_title(wrap_title(title, TOP_VIEW_TITLE_CHARS), fontsize=9)
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=fmt, dpi=120)
 
