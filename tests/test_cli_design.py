@@ -150,7 +150,11 @@ def test_all_shipped_regenerates_every_design_and_drops_stale_ones(tmp_path, cap
 def test_demo_runs_every_section_on_the_default_design(tmp_path, capsys):
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out)]) == 0
-    text = capsys.readouterr().out
+    captured = capsys.readouterr()
+    text = captured.out
+    ends = [line for line in captured.err.splitlines() if " trial (usb-6mm, seed 1, 3 slots): " in line]
+    assert len(ends) == 2 and all(line.endswith(" s)") for line in ends), captured.err  # one timed line per trial
+    assert all(": success, " in line or "failed (" in line for line in ends), ends  # a failure names its reason
     assert "robotiq-2f140-default" in text and "jaw_a" in text and "printable" in text
     assert (out / "summary.txt").read_text().strip() == text.strip()
     manifest = json.loads((out / "nails" / "manifest.json").read_text())
@@ -163,3 +167,37 @@ def test_demo_runs_every_section_on_the_default_design(tmp_path, capsys):
     assert "strategy single-grasp" in text and "strategy pick-and-place" in text
     assert len(list((routing / "trials").glob("*.json"))) == 2 and len(list((routing / "media").glob("*.mp4"))) == 2
     assert (routing / "report.html").is_file() and (routing / "table.md").is_file()
+
+
+def test_demo_steps_print_a_start_and_a_timed_end_line():
+    import io
+
+    from nailkit.commands.demo import Steps
+
+    stream = io.StringIO()
+    steps = Steps(stream=stream)
+    with steps.step("routing: single-grasp trial") as done:
+        done.append("failed (misaligned: slot 2 is not routed), 1/3 slots routed")
+    with steps.step("tables"):
+        pass
+    lines = stream.getvalue().splitlines()
+    assert len(lines) == 4 and lines[0].endswith("routing: single-grasp trial ...")
+    assert lines[1].endswith("routing: single-grasp trial: failed (misaligned: slot 2 is not routed), 1/3 slots routed "
+                             f"({lines[1].rsplit('(', 1)[1]}") and lines[1].endswith(" s)")
+    assert lines[3].endswith("tables: done (0.0 s)") and all(line.startswith("[") for line in lines)
+
+
+def test_a_failed_demo_trial_names_its_reason():
+    from bench_trials import laid_record
+
+    from nailkit.commands.demo import trial_outcome
+    from nailkit.routing.bench import make_tasks
+    from nailkit.routing.trial import trial_design
+
+    _, ref = trial_design(None)
+    task = make_tasks(ref, ["usb-6mm"], [1], ["single-grasp"], "ur10", "l515")[0]
+    assert trial_outcome(laid_record(task)) == "success, 3/3 slots routed"
+    failed = laid_record(task, offset_m=0.01)
+    text = trial_outcome(failed)
+    assert text.startswith(f"failed ({failed.failure_reason}: ") and failed.failure_detail["text"] in text
+    assert text.endswith(f"{failed.slots_routed}/3 slots routed") and text != "FAILED"

@@ -2,15 +2,40 @@
 
 Each section takes the :class:`DemoContext`, writes its files under ``ctx.out_dir`` and
 returns its summary lines; :data:`SECTIONS` lists them in order. The summary of every
-section is printed and saved as ``summary.txt``.
+section is printed as the section ends and saved as ``summary.txt``; while it runs, every step
+(a section, each routing trial) prints a line on stderr when it starts and when it ends, with the
+time it took (a routing trial takes minutes).
 """
 
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
-from dataclasses import dataclass
+import contextlib
+import sys
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TextIO
+
+
+@dataclass
+class Steps:
+    """Progress lines of the running demo on ``stream``: ``[elapsed s] step ...`` and ``[...] step: outcome (s)``."""
+
+    stream: TextIO = field(default_factory=lambda: sys.stderr)
+    start_s: float = field(default_factory=time.perf_counter)
+
+    def say(self, text: str) -> None:
+        print(f"[{time.perf_counter() - self.start_s:6.1f} s] {text}", file=self.stream, flush=True)
+
+    @contextlib.contextmanager
+    def step(self, what: str) -> Iterator[list[str]]:
+        """Announce ``what``, run the block, then print what the block appended to the yielded list, and its time."""
+        began, outcome = time.perf_counter(), []
+        self.say(f"{what} ...")
+        yield outcome
+        self.say(f"{what}: {'; '.join(outcome) or 'done'} ({time.perf_counter() - began:.1f} s)")
 
 
 @dataclass(frozen=True)
@@ -23,6 +48,17 @@ class DemoContext:
     """The validated default NailDesign."""
     design_toml: Path
     """Its TOML file."""
+    steps: Steps = field(default_factory=Steps)
+    """Where a section reports its steps as they run."""
+
+
+def trial_outcome(record) -> str:
+    """One line for a routing trial's outcome: success, or failed with the score's reason and its text."""
+    routed = f"{record.slots_routed}/{len(record.slots_truth)} slots routed"
+    if record.success:
+        return f"success, {routed}"
+    text = (record.failure_detail or {}).get("text") or "no detail recorded"
+    return f"failed ({record.failure_reason}: {text}), {routed}"
 
 
 def nail_set_section(ctx: DemoContext) -> list[str]:
@@ -101,13 +137,17 @@ def routing_section(ctx: DemoContext) -> list[str]:
     lines, records = ["== routing trials (UR10-like arm, wrist-camera perception, MuJoCo)"], []
     for task in make_tasks(ref, [DEMO_CABLE], [DEMO_SEED], STRATEGIES, "ur10", "l515"):
         stem = Path(task.file_name).stem
-        record = run_trial(TrialConfig(seed=DEMO_SEED, cable=DEMO_CABLE, n_slots=DEMO_SLOTS, strategy=task.strategy,
-                                       video=str(folder / MEDIA_FOLDER / f"{stem}.mp4")))
-        record.write(folder / TRIALS_FOLDER / task.file_name)
+        what = f"routing: {task.strategy} trial ({DEMO_CABLE}, seed {DEMO_SEED}, {DEMO_SLOTS} slots)"
+        with ctx.steps.step(what) as done:
+            record = run_trial(TrialConfig(seed=DEMO_SEED, cable=DEMO_CABLE, n_slots=DEMO_SLOTS, strategy=task.strategy,
+                                           video=str(folder / MEDIA_FOLDER / f"{stem}.mp4")))
+            record.write(folder / TRIALS_FOLDER / task.file_name)
+            done.append(trial_outcome(record))
         records.append(record)
         lines.append(summary_text(record))
-    write_tables(folder, records)
-    report = write_report(folder, records, design_dir=ctx.out_dir / "nails")
+    with ctx.steps.step("routing: tables, figures and report"):
+        write_tables(folder, records)
+        report = write_report(folder, records, design_dir=ctx.out_dir / "nails")
     return [*lines, f"report: {report}; videos: {folder / MEDIA_FOLDER}/"]
 
 
@@ -144,9 +184,12 @@ def run(args: argparse.Namespace) -> int:
     design = default_design()
     ctx = DemoContext(out_dir=args.out, design=design, design_toml=shipped_design_path(design.name))
     lines: list[str] = [f"nailkit demo: default design {design.name} -> {args.out}/"]
+    print(lines[0], flush=True)
     for section in SECTIONS:
-        lines.extend(section(ctx))
+        with ctx.steps.step(section.__name__.removesuffix("_section").replace("_", " ")):
+            found = section(ctx)
+        print("\n".join(found), flush=True)
+        lines.extend(found)
     args.out.mkdir(parents=True, exist_ok=True)
     atomic_write(args.out / "summary.txt", ("\n".join(lines) + "\n").encode())
-    print("\n".join(lines))
     return 0
