@@ -1,5 +1,8 @@
 """The routing layer: the one package that joins the simulator (:mod:`nailkit.sim`) and perception.
 
-:mod:`nailkit.routing.observe` builds, observes, perceives and scores a seeded scene; the
-end-to-end pipeline and its benchmark follow in later issues.
+:mod:`~nailkit.routing.observe` builds, observes, perceives and scores a seeded scene; :mod:`~nailkit.routing.trial`
+runs one routing trial (observe, perceive, plan, execute through :mod:`~nailkit.routing.executor`, score from the
+truth only with :mod:`~nailkit.routing.score`) into a :class:`~nailkit.routing.record.TrialRecord`;
+:mod:`~nailkit.routing.bench` maps trials over a benchmark's tasks, and :mod:`~nailkit.routing.tables` and
+:mod:`~nailkit.routing.report` write its tables and report. See docs/routing.md.
 """

@@ -1,11 +1,11 @@
 """The executor's streamed reference: a plan's waypoints averaged over a short sliding window.
 
 ``Waypoints.at(t)`` is linear between waypoints, so its velocity jumps wherever a move starts or
-stops: a guide ends at 0.1 m/s and 1 rad/s of yaw where the insert's first waypoint holds still
-while the jaws close. The arm's differential IK, whose joint accelerations are bounded, follows
-such a jump only by overshooting and swinging back (9.7 mm past a guide's end, then -8.2 mm,
-+6.6 mm, ... at 2.7 Hz, measured on usb-6mm seed 5): the held cable is pushed back into the span
-it was just pulled through. A real UR controller ramps every move (``movel``'s acceleration).
+stops: a guide ends moving where the insert's first waypoint holds still while the jaws close.
+The arm's differential IK, whose joint accelerations are bounded, follows such a jump only by
+overshooting and swinging back, pushing the held cable back into the span it was just pulled
+through (measured: docs/experiments/averaged-reference.md). A real UR controller ramps every move
+(``movel``'s acceleration).
 
 Here the reference at time t is the mean of ``Waypoints.at`` over [t - window, t], computed
 exactly (the integral of a piecewise-linear signal): position, yaw and stroke alike. Its velocity
