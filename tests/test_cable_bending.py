@@ -49,7 +49,7 @@ def test_cantilever_sags_as_its_catalogue_stiffness_says(name):
 
 def test_cable_keeps_the_shape_it_was_built_in_as_its_rest_shape():
     """MuJoCo's flex takes its built shape as stress-free: the routing world's cable is relaxed as laid
-    on the table, and keeps that curvature when lifted (README, "The cable's shape memory")."""
+    on the table, and keeps that curvature when lifted (docs/experiments/cable-stiffness-shape-memory.md)."""
     angle = np.linspace(0, np.pi / 2, 31)
     radius = 0.2
     arc = np.stack([radius * np.sin(angle), radius * (1 - np.cos(angle)), np.full_like(angle, 0.5)], axis=1)

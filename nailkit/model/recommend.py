@@ -51,7 +51,7 @@ from nailkit.model.sweep import inclusive_range
 
 @dataclass(frozen=True)
 class RecommendSettings:
-    """The criterion's figures (mm, deg); each default is the one the README argues for."""
+    """The criterion's figures (mm, deg); each default is the one docs/model.md argues for."""
 
     mu: float = 0.7
     """Friction of the flat pads the nail must beat: the most demanding value of the sweep's default set."""

@@ -107,7 +107,7 @@ def write_recommendation(rec: Recommendation, out_dir: str | Path, name: str, *,
     )
     header = [f"Written by nailkit recommend for the {rec.gripper.display_name} and the cables "
               + ", ".join(c.name for c in rec.cables) + ".",
-              "Criterion: README section `nailkit recommend`; the search is in recommendation.json."]
+              "Criterion: docs/model.md, \"The recommender's criterion\"; the search is in recommendation.json."]
     document = {"design": name, **rec.as_dict(),
                 "verify": [row.as_dict() for row in verify_rows] if verify_rows is not None else None}
     out = Path(out_dir)

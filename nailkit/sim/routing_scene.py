@@ -53,7 +53,7 @@ class SceneSettings:
     that the TCP lies 0.23 m below the flange, as the wrist camera's mount assumes."""
     facet_angle_deg: float = 1.0
     """Nail collision facet angle, deg (coarser than the design's 0.4 deg for speed; its effect on
-    N_c is stated in the README's ``nailkit route`` section)."""
+    N_c: docs/experiments/facet-angle.md)."""
     max_closing_speed_mm_s: float | None = None
     """Rate limit of the jaws' closing, mm/s (None: the planner's ``gripper_speed_mm_s``, so the hand closes
     as fast as the plan's timing assumes, and gently)."""
