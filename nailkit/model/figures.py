@@ -74,8 +74,9 @@ def plot_force_curves(curves: list[ForceCurve], *, title: str, release_stroke_mm
         values = curve.slack_force_n[np.isfinite(curve.slack_force_n)]
         finite.extend([values.min() if values.size else np.nan, curve.parallel_force_n])
     ax.axvline(release_stroke_mm, color="0.3", lw=1.2)
-    ax.annotate("release (d = 2 R_i)", (release_stroke_mm, 0.02), xycoords=("data", "axes fraction"),
-                rotation=90, ha="right", va="bottom", fontsize=8, color="0.3")
+    ax.annotate("release (d = 2 R_i)", (release_stroke_mm, 0.98), xycoords=("data", "axes fraction"),
+                rotation=90, ha="right", va="top", fontsize=8, color="0.3", xytext=(-2, 0), textcoords="offset points",
+                bbox=dict(boxstyle="square,pad=0.1", fc="white", ec="none", alpha=0.7))
     if force_max_n is not None:
         ax.axhline(force_max_n, color="k", lw=1.0, ls="-.")
         ax.annotate(f"gripper limit {force_max_n:g} N", (0.01, force_max_n), xycoords=("axes fraction", "data"),
