@@ -8,7 +8,6 @@ copies under ``nailkit/_shipped/``. :func:`shipped_dir` finds whichever exists.
 from __future__ import annotations
 
 import difflib
-import stat
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -36,21 +35,11 @@ def shipped_dir(name: str) -> Path:
 
 def read_toml(path: str | Path) -> dict[str, Any]:
     """Parse a TOML file; a missing, unreadable or malformed file raises :class:`InputFileError`."""
-    path = Path(path)
+    from nailkit.input_files import read_input_text
+
+    text = read_input_text(path, "a TOML file")
     try:
-        mode = path.stat().st_mode  # follows links; a loop or a missing target raises here
-        if stat.S_ISDIR(mode):
-            raise InputFileError(f"{path}: is a directory, expected a TOML file")
-        if not stat.S_ISREG(mode):  # a FIFO or device would block or never end
-            raise InputFileError(f"{path}: is not a regular file, expected a TOML file")
-        with path.open("rb") as handle:
-            return tomllib.load(handle)
-    except FileNotFoundError:
-        raise InputFileError(f"{path}: file not found") from None
-    except OSError as exc:  # permission denied, a symlink loop, an I/O error
-        raise InputFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise InputFileError(f"{path}: not a TOML file: byte {exc.start} is not UTF-8 text") from None
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputFileError(f"{path}: malformed TOML: {exc}") from None
 

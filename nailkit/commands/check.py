@@ -35,23 +35,15 @@ def run(args: argparse.Namespace) -> int:
 
 
 def check_mesh_file(path: Path) -> None:
-    """Refuse what is not a mesh file, naming the problem (a folder, a FIFO, a corrupt STL) before the mesh reader guesses."""
-    import stat
-
+    """Refuse what is not a mesh file, naming the problem (a folder, a FIFO, an unreadable or corrupt STL) before the
+    mesh reader guesses."""
     from nailkit.errors import InputFileError
+    from nailkit.input_files import check_input_file, read_input_bytes
 
-    try:
-        mode = path.stat().st_mode
-    except FileNotFoundError:
-        raise InputFileError(f"{path}: file not found") from None
-    except OSError as exc:
-        raise InputFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    if stat.S_ISDIR(mode):
-        raise InputFileError(f"{path}: is a directory, expected an .stl or .3mf file")
-    if not stat.S_ISREG(mode):
-        raise InputFileError(f"{path}: is not a regular file, expected an .stl or .3mf file")
+    expected = "an .stl or .3mf file"
+    check_input_file(path, expected)
     if path.suffix.lower() == ".stl":
-        problem = stl_problem(path.read_bytes())
+        problem = stl_problem(read_input_bytes(path, expected))
         if problem:
             raise InputFileError(f"{path}: not a readable STL file: {problem}")
 

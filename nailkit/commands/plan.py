@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 from nailkit.errors import InputFileError
 from nailkit.units import m_to_mm, mm_to_m
@@ -34,12 +33,10 @@ def add_arguments(parser) -> None:
 
 def read_task_file(path: str):
     """(TaskConfig, cable name or None) of a task file; unreadable or malformed raises InputFileError."""
+    from nailkit.input_files import read_input_text
     from nailkit.planning.inputs import task_from_document
 
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise InputFileError(f"--task {path}: cannot read: {exc.strerror or exc}") from None
+    text = read_input_text(path, "a JSON file", label=f"--task {path}")
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
