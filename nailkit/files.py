@@ -15,6 +15,7 @@ import glob
 import math
 import os
 import shutil
+import stat
 import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
@@ -23,14 +24,34 @@ from nailkit.errors import InputFileError
 from nailkit.interrupts import Interrupted, deferred, note_written
 
 
+_KINDS = ((stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"), (stat.S_ISFIFO, "a FIFO"),
+          (stat.S_ISSOCK, "a socket"))
+
+
+def _kind(mode: int) -> str:
+    """What a file of ``mode`` is that is neither a regular file nor a folder ("a character device")."""
+    return next((name for test, name in _KINDS if test(mode)), "a special file")
+
+
 def check_folder(path: str | Path) -> Path:
     """``path`` as a Path for a file to write; raises :class:`InputFileError` if its folder does not
-    exist or the path is itself a folder (call it before long computations)."""
+    exist, or the path exists and is not a regular file (a folder, a device, a FIFO, a socket: writing
+    would replace it by a file), or the OS refuses to look (call it before long computations)."""
     path = Path(path)
-    if not path.parent.is_dir():
-        raise InputFileError(f"{path}: folder {path.parent} does not exist")
-    if path.is_dir():
+    try:
+        if not stat.S_ISDIR(path.parent.stat().st_mode):
+            raise InputFileError(f"{path}: folder {path.parent} is not a folder")
+        mode = path.stat().st_mode  # follows links: a link to /dev/null names the device
+    except FileNotFoundError:
+        if not path.parent.is_dir():
+            raise InputFileError(f"{path}: folder {path.parent} does not exist") from None
+        return path
+    except OSError as exc:  # permission denied on the way, a symlink loop
+        raise InputFileError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    if stat.S_ISDIR(mode):
         raise InputFileError(f"{path}: is a folder, expected a file name")
+    if not stat.S_ISREG(mode):
+        raise InputFileError(f"{path}: exists and is {_kind(mode)}, not a regular file; name a file to write")
     return path
 
 
@@ -132,16 +153,29 @@ def _target(out_dir: str | Path) -> Path:
     if str(out_dir).strip() == "":
         raise InputFileError("output folder: empty name (it would be the current folder)")
     out_dir = Path(os.path.abspath(out_dir))
+    try:
+        return _swappable(out_dir)
+    except OSError as exc:  # permission denied on the way (Path.exists lets EACCES out), a symlink loop
+        raise InputFileError(f"{out_dir}: cannot write: {exc.strerror or exc}") from None
+
+
+def _swappable(out_dir: Path) -> Path:
     if out_dir.is_symlink():
         out_dir = out_dir.resolve()  # swap the folder the link points to; the link stays
     if out_dir.exists() and not out_dir.is_dir():
         raise InputFileError(f"{out_dir}: exists and is not a folder")
+    if not out_dir.exists():
+        return out_dir
     cwd = Path.cwd().resolve()
-    if out_dir.exists() and (out_dir.resolve() == cwd or out_dir.resolve() in cwd.parents):
+    if out_dir.resolve() == cwd or out_dir.resolve() in cwd.parents:
         raise InputFileError(f"{out_dir}: is the current folder or holds it; an output folder is replaced as a whole, "
                              "name a folder of its own")
-    if out_dir.exists() and os.path.ismount(out_dir):
+    if os.path.ismount(out_dir):
         raise InputFileError(f"{out_dir}: is a mount point; an output folder is replaced as a whole, name a folder inside it")
+    mode = out_dir.stat().st_mode
+    if not (mode & stat.S_IWUSR and os.access(out_dir, os.W_OK)):  # root may write anyway: the mode says no
+        raise InputFileError(f"{out_dir}: is read-only (mode {stat.S_IMODE(mode):04o}); make it writable or name "
+                             "another output folder")
     return out_dir
 
 
@@ -152,8 +186,11 @@ def _carry_over(out_dir: Path, stage: Path, replaces: Iterable[str]) -> None:
         if entry.name in dropped:
             continue
         if entry.name in new:
-            if entry.is_dir() and not entry.is_symlink():
+            mode = entry.lstat().st_mode
+            if stat.S_ISDIR(mode):
                 raise InputFileError(f"{entry}: is a folder, expected a file name")
+            if not (stat.S_ISREG(mode) or stat.S_ISLNK(mode)):
+                raise InputFileError(f"{entry}: exists and is {_kind(mode)}, not a regular file; name a file to write")
             continue
         if entry.is_symlink():
             os.symlink(os.readlink(entry), stage / entry.name)

@@ -61,3 +61,108 @@ def test_a_fifo_as_task_file_is_refused_without_blocking(tmp_path, capsys):
     assert "is not a regular file, expected a JSON file" in _refused(capsys, *_plan(str(tmp_path / "f.json")))
     (tmp_path / "d.json").mkdir()
     assert "is a directory, expected a JSON file" in _refused(capsys, *_plan(str(tmp_path / "d.json")))
+
+
+# --- output paths that are not regular files ------------------------------------------------------------------------
+
+def _specials(tmp_path: Path) -> dict[str, Path]:
+    """A link to the device /dev/full, a FIFO and a socket, by kind."""
+    (tmp_path / "full.script").symlink_to("/dev/full")
+    os.mkfifo(tmp_path / "fifo.png")
+    sock = socket.socket(socket.AF_UNIX)
+    sock.bind(str(tmp_path / "sock.xml"))
+    sock.close()  # the socket file stays
+    return {"character device": tmp_path / "full.script", "FIFO": tmp_path / "fifo.png", "socket": tmp_path / "sock.xml"}
+
+
+def _still_special(path: Path) -> bool:
+    mode = os.stat(path).st_mode
+    return stat.S_ISCHR(mode) or stat.S_ISFIFO(mode) or stat.S_ISSOCK(mode)
+
+
+@pytest.mark.parametrize("kind, argv", [
+    ("character device", lambda task, p: _plan(task, "--urscript", str(p))),
+    ("FIFO", lambda task, p: _plan(task, "--plot", str(p))),
+    ("socket", lambda task, p: ["export-mjcf", "--design", "robotiq-2f140-default", "--stroke", "20", "--out", str(p)]),
+    ("FIFO", lambda task, p: ["validate-force", "--design", "robotiq-2f140-default", "--cable-diameter", "6",
+                              "--plot", str(p)]),
+    ("FIFO", lambda task, p: ["perceive", "--seed", "3", "--overlay", str(p)]),
+    ("FIFO", lambda task, p: ["route", "--seed", "3", "--video", str(p.with_name("fifo.gif"))]),
+])
+def test_an_output_file_that_is_a_device_fifo_or_socket_is_refused_and_kept(tmp_path, capsys, kind, argv):
+    specials = _specials(tmp_path)
+    os.mkfifo(tmp_path / "fifo.gif")
+    target = specials[kind]
+    err = _refused(capsys, *argv(_task(tmp_path), target))
+    assert f"exists and is a {kind}, not a regular file" in err
+    assert _still_special(target) and os.readlink(specials["character device"]) == "/dev/full"
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary left
+
+
+def test_a_design_export_over_a_fifo_of_the_same_name_is_refused(tmp_path, capsys):
+    out = tmp_path / "set"
+    out.mkdir()
+    os.mkfifo(out / "jaw_a.stl")
+    err = _refused(capsys, "design", "robotiq-2f140-default", "--out", str(out), "--format", "stl")
+    assert "jaw_a.stl: exists and is a FIFO, not a regular file" in err
+    assert stat.S_ISFIFO(os.stat(out / "jaw_a.stl").st_mode) and sorted(os.listdir(out)) == ["jaw_a.stl"]
+
+
+# --- output folders the OS or their mode refuse --------------------------------------------------------------------
+
+@pytest.fixture
+def immutable(tmp_path):
+    """A folder no one may write into: ``chattr +i`` as root (who ignores the mode), mode 0555 otherwise."""
+    folder = tmp_path / "immutable"
+    folder.mkdir()
+    as_root = os.geteuid() == 0
+    subprocess.run(["chattr", "+i", str(folder)], check=True) if as_root else folder.chmod(0o555)
+    yield folder
+    subprocess.run(["chattr", "-i", str(folder)], check=True) if as_root else folder.chmod(0o755)
+
+
+@pytest.mark.parametrize("argv", [
+    lambda task, d: ["sweep", "--out", str(d / "sweep")],
+    lambda task, d: ["design", "robotiq-2f140-default", "--out", str(d / "set"), "--format", "stl"],
+    lambda task, d: ["export-mjcf", "--design", "robotiq-2f140-default", "--stroke", "20", "--out", str(d / "s.xml")],
+    lambda task, d: _plan(task, "--urscript", str(d / "p.script")),
+])
+def test_an_output_inside_an_immutable_folder_is_one_line(tmp_path, capsys, immutable, argv):
+    err = _refused(capsys, *argv(_task(tmp_path), immutable))
+    assert "cannot write: Operation not permitted" in err or "Permission denied" in err
+    assert os.listdir(immutable) == []
+
+
+@pytest.mark.parametrize("argv", [
+    lambda task, d: ["sweep", "--out", str(d / "sweep")],
+    lambda task, d: ["export-mjcf", "--design", "robotiq-2f140-default", "--stroke", "20", "--out", str(d / "s.xml")],
+    lambda task, d: _plan(task, "--urscript", str(d / "p.script")),
+])
+def test_an_output_below_a_folder_the_os_will_not_search_is_one_line(tmp_path, capsys, monkeypatch, argv):
+    """Path.exists and Path.is_dir let EACCES out (a user without x permission on a folder on the way)."""
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    real_stat = Path.stat
+
+    def refusing_stat(self, *args, **kwargs):
+        if "locked" in self.parts[:-1]:
+            raise PermissionError(13, "Permission denied", str(self))
+        return real_stat(self, *args, **kwargs)
+
+    task = _task(tmp_path)
+    monkeypatch.setattr(Path, "stat", refusing_stat)
+    assert "cannot write: Permission denied" in _refused(capsys, *argv(task, locked))
+
+
+def test_a_read_only_output_folder_is_refused_not_replaced(tmp_path, capsys):
+    """The earlier in-place writes failed in a read-only folder; the whole-folder swap needs the check."""
+    out = tmp_path / "ro"
+    out.mkdir()
+    (out / "keep.txt").write_text("mine")
+    out.chmod(0o555)
+    try:
+        err = _refused(capsys, "design", "robotiq-2f140-default", "--out", str(out), "--format", "stl")
+        assert f"{out}: is read-only (mode 0555)" in err
+        assert os.listdir(out) == ["keep.txt"] and stat.S_IMODE(out.stat().st_mode) == 0o555
+    finally:
+        out.chmod(0o755)

@@ -32,9 +32,9 @@ def _check_overlay_path(path: Path | None) -> Path | None:
     text = str(path)
     if path.suffix.lower() != ".png":
         raise InputFileError(f"--overlay {text}: the overlay is a PNG file, name it *.png")
-    if not path.parent.resolve().is_dir():
-        raise InputFileError(f"--overlay {text}: folder {path.parent} does not exist")
-    return path
+    from nailkit.files import check_folder
+
+    return check_folder(path)
 
 
 def run(args) -> int:
