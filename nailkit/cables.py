@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from nailkit.catalogue import build_entries, lookup, shipped_dir, table_catalogue
-from nailkit.checks import require_positive
+from nailkit.checks import require_poisson, require_positive
 from nailkit.errors import DesignError
 from nailkit.units import mm_to_m, mpa_to_pa
 
@@ -87,8 +87,7 @@ class CableType:
     def validate(self) -> "CableType":
         for attr in ("diameter_mm", "linear_density_g_per_m", "youngs_modulus_mpa"):
             require_positive(f"cable {self.name}.{attr}", getattr(self, attr))
-        if not 0 <= self.poisson < 0.5:
-            raise DesignError(f"cable {self.name}.poisson", self.poisson, "must lie in [0, 0.5)")
+        require_poisson(f"cable {self.name}.poisson", self.poisson)
         if self.rigidity not in RIGIDITY_CLASSES:
             raise DesignError(f"cable {self.name}.rigidity", self.rigidity, f"must be one of {RIGIDITY_CLASSES}")
         if self.paper is not None:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import re
 
 import numpy as np
 
@@ -42,3 +43,24 @@ def require_positive_array(name: str, value) -> np.ndarray:
         bad = array[~(np.isfinite(array) & (array > 0))].flat[0]
         raise DesignError(name, bad.item() if isinstance(bad, np.generic) else bad, POSITIVE)
     return array
+
+
+FILE_STEM = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+"""A plain file stem: letters, digits, '.', '_', '-', starting with a letter or digit (no folder, not '.' or '..')."""
+
+
+def require_file_stem(name: str, value: str) -> str:
+    """``value`` if it is a plain file stem (:data:`FILE_STEM`), else :class:`DesignError`: a name that becomes a file
+    inside an output folder must not lead out of it."""
+    if not (isinstance(value, str) and FILE_STEM.fullmatch(value)):
+        raise DesignError(name, value, "must be a plain file stem (letters, digits, '.', '_', '-', starting with a "
+                                       "letter or digit; no folder)")
+    return value
+
+
+def require_poisson(name: str, value) -> float:
+    """``value`` if it is a Poisson's ratio of an isotropic solid in [0, 0.5) (0.5 is incompressible, where the
+    squeeze model divides by zero), else :class:`DesignError`."""
+    if not (isinstance(value, numbers.Real) and 0 <= value < 0.5):
+        raise DesignError(name, value, "must lie in [0, 0.5)")
+    return float(value)

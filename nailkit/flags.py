@@ -14,7 +14,7 @@ import math
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
-from nailkit.checks import require_positive
+from nailkit.checks import require_file_stem, require_poisson, require_positive
 from nailkit.errors import DesignError
 
 
@@ -73,6 +73,23 @@ def count(cap: int | None = None, cap_name: str = "") -> Callable[[str], int]:
 
 
 @_check
+def poisson_ratio(text: str) -> float:
+    """A Poisson's ratio in [0, 0.5)."""
+    return require_poisson("value", float(text))
+
+
+@_check
+def seed(text: str) -> int:
+    """A scenario seed: an integer in [0, MAX_SEED] of :mod:`nailkit.limits`."""
+    from nailkit.limits import MAX_SEED
+
+    value = int(text)
+    if not 0 <= value <= MAX_SEED:
+        raise DesignError("value", text, f"must lie in 0..{MAX_SEED} (MAX_SEED)")
+    return value
+
+
+@_check
 def facet_angle(text: str) -> float:
     """A facet angle of the collision boxes, degrees, within the cap of :mod:`nailkit.limits`."""
     from nailkit.limits import check_facet_angle
@@ -85,6 +102,12 @@ def out_path(text: str) -> Path:
     if not text.strip():
         raise argparse.ArgumentTypeError("empty name; give a file or folder name")
     return Path(text)
+
+
+@_check
+def file_stem(text: str) -> str:
+    """A name that becomes a file name inside an output folder; a path, '.', '..' or an empty name is refused."""
+    return require_file_stem("value", text)
 
 
 def names(text: str) -> tuple[str, ...]:

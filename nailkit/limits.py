@@ -19,6 +19,15 @@ MAX_SWEEP_GRID_ROWS = 2_000_000
 MAX_VALIDATION_STROKES = 200
 """Most strokes one force validation simulates (a few seconds each with the flexible cable)."""
 
+MAX_SEED = 2**32 - 1
+"""Largest scenario seed: a seed any RNG and JSON reader takes as it is (numpy's legacy seed range)."""
+MAX_TASK_NODES = 1000
+"""Most cable nodes of a task (perceive --nodes, a plan's task file); the default chain has 20."""
+MAX_TASK_SLOTS = 8
+"""Most slots of a task file (a scene has at most 4)."""
+MAX_ADJUST_ROUND = 100
+"""Largest adjust round a plan may be asked for (the planner's own cap on rounds is a few)."""
+
 
 def check_facet_angle(name: str, value: float) -> float:
     """``value`` if it lies in [MIN_FACET_ANGLE_DEG, MAX_FACET_ANGLE_DEG], else :class:`DesignError`."""

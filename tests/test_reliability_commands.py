@@ -166,3 +166,48 @@ def test_a_read_only_output_folder_is_refused_not_replaced(tmp_path, capsys):
         assert os.listdir(out) == ["keep.txt"] and stat.S_IMODE(out.stat().st_mode) == 0o555
     finally:
         out.chmod(0o755)
+
+
+# --- names that would lead out of the output folder ----------------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["../../evil", ".", "", "sub/x", ".hidden"])
+def test_a_recommend_name_is_a_plain_file_stem(tmp_path, capsys, monkeypatch, name):
+    work = tmp_path / "a" / "b"
+    work.mkdir(parents=True)
+    monkeypatch.chdir(work)
+    err = _refused(capsys, "recommend", "--gripper", "robotiq-2f140", "--cables", "usb-6mm", "--out", "r", "--name", name)
+    assert "--name" in err and "must be a plain file stem" in err
+    assert sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*")) == ["a", "a/b"]
+
+
+# --- values accepted before ----------------------------------------------------------------------------------------
+
+def test_route_out_empty_is_refused_not_the_current_folder(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert "--out: empty name" in _refused(capsys, "route", "--seed", "3", "--out", "")
+    assert "--video: empty name" in _refused(capsys, "route", "--seed", "3", "--video", " ")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("argv", [
+    ["route", "--seed", "3", "--design", "robotiq-2f85-small", "--cable", "nylon-rope-24mm"],
+    ["bench", "--design", "robotiq-2f85-small", "--cables", "usb-6mm,nylon-rope-24mm", "--trials", "1",
+     "--workers", "1", "--out", "b"],
+])
+def test_a_cable_the_nails_cannot_cradle_is_refused_before_simulating(tmp_path, capsys, monkeypatch, argv):
+    """Before, route simulated and recorded a planning failure (bench: a C failure)."""
+    monkeypatch.chdir(tmp_path)
+    err = _refused(capsys, *argv)
+    assert "must be below 2*inner_radius_mm = 16 of design 'robotiq-2f85-small'" in err and "'nylon-rope-24mm'" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_force_checks_a_poisson_ratio_it_does_not_use(capsys):
+    err = _refused(capsys, "force", "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "5", "--cable-poisson", "0.7")
+    assert "--cable-poisson: '0.7': must lie in [0, 0.5)" in err
+
+
+def test_perceive_bounds_the_seed_and_the_nodes(capsys):
+    assert "--seed" in _refused(capsys, "perceive", "--seed", "99999999999999999999999")
+    assert "(MAX_SEED)" in _refused(capsys, "perceive", "--seed", str(2**32))
+    assert "must be at most 1000 (MAX_TASK_NODES)" in _refused(capsys, "perceive", "--seed", "3", "--nodes", "100000")

@@ -96,6 +96,7 @@ def run(args) -> int:
     import signal
 
     from nailkit.interrupts import Interrupted
+    from nailkit.routing.pairs import check_routable
     from nailkit.routing.bench import TRIALS_FOLDER, make_tasks, pin_settings, run_benchmark
     from nailkit.routing.report import MEDIA_FOLDER, write_report
     from nailkit.routing.tables import TABLE_MD, write_tables
@@ -109,6 +110,7 @@ def run(args) -> int:
         TrialConfig(seed=args.seed_base, n_slots=args.slots, robot=args.robot, strategy=strategy).validate()
     Scenario(seed=args.seed_base, cable=cables[0], n_slots=args.slots, noise=NOISE).validate()
     design, ref = trial_design(args.design)
+    check_routable(design, cables, strategies)  # a pair the nails cannot hold is a bad input, not a C failure
     settings = BenchSettings(n_slots=args.slots, design=args.design)
     out = Path(args.out)
     pin_settings(out, {"n_slots": args.slots, "design": args.design, "noise": NOISE})

@@ -17,7 +17,7 @@ from nailkit.model.grasp import DEFAULT_MU
 
 
 def add_arguments(parser) -> None:
-    from nailkit.flags import non_negative, positive
+    from nailkit.flags import poisson_ratio, positive
 
     # every value is checked as parsed: a bad one is refused even where this run would not use it
     nail = parser.add_mutually_exclusive_group(required=True)
@@ -35,7 +35,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--gripper", metavar="NAME", help="gripper profile (force limit); default: the design's")
     parser.add_argument("--gripped-length", type=positive, metavar="MM", help="cable length squeezed in tight mode; default: the design's nail-set span")
     parser.add_argument("--cable-modulus", type=positive, metavar="MPA", help="cable Young's modulus (tight mode); default: the catalogue's")
-    parser.add_argument("--cable-poisson", type=non_negative, metavar="X", help="cable Poisson's ratio (default: the catalogue's, else 0.4)")
+    parser.add_argument("--cable-poisson", type=poisson_ratio, metavar="X", help="cable Poisson's ratio (default: the catalogue's, else 0.4)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 

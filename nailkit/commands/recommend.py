@@ -24,12 +24,12 @@ SETTING_FLAGS = {  # flag -> RecommendSettings field
 
 
 def add_arguments(parser) -> None:
-    from nailkit.flags import out_path, positive
+    from nailkit.flags import file_stem, out_path, positive
 
     parser.add_argument("--gripper", required=True, metavar="NAME", help="gripper profile (designs/grippers/)")
     parser.add_argument("--cables", required=True, metavar="NAME,...", help="catalogue cables the nail must serve (sim/cables.toml)")
     parser.add_argument("--material", metavar="M", help="print material (designs/materials/materials.toml; default the design default)")
-    parser.add_argument("--name", metavar="NAME", help="design name, the TOML's stem (default GRIPPER-recommended)")
+    parser.add_argument("--name", type=file_stem, metavar="NAME", help="design name, the TOML's stem (default GRIPPER-recommended)")
     parser.add_argument("--out", type=out_path, default="out/recommend", metavar="DIR", help="output folder (default %(default)s)")
     parser.add_argument("--diameter-tolerance", type=positive, metavar="X", help="relative cable diameter tolerance +- (default 0.05)")
     parser.add_argument("--stroke-steps", type=positive, metavar="N", help="set-point error to absorb, position steps each way (default 1)")
@@ -72,7 +72,7 @@ def run(args) -> int:
     if args.material is not None:
         load_material(args.material)
     rec = recommend(gripper, cables, settings_from(args), args.material)
-    name = args.name or f"{gripper.name}-recommended"
+    name = f"{gripper.name}-recommended" if args.name is None else args.name
     rows = lines = None
     if args.verify and rec.best is not None:
         from nailkit.sim.verify import verify_design, verify_lines

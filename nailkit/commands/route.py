@@ -9,7 +9,9 @@ from nailkit.sim.robots import ROBOTS, UR10
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--seed", type=int, required=True, help="scenario seed (same seed, same trial)")
+    from nailkit.flags import out_path, seed
+
+    parser.add_argument("--seed", type=seed, required=True, help="scenario seed (same seed, same trial)")
     parser.add_argument("--cable", default="usb-6mm", help="cable catalogue name (default: usb-6mm)")
     parser.add_argument("--slots", type=int, default=3, help="number of slots K, 1-4 (default: 3)")
     parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
@@ -19,14 +21,15 @@ def add_arguments(parser) -> None:
                         help="single-grasp (the nails) or pick-and-place (the flat-pad baseline; default single-grasp)")
     parser.add_argument("--noise", default="l515", help="depth noise model: none or l515 (default: l515)")
     parser.add_argument("--json", action="store_true", help="print the trial record as one JSON object")
-    parser.add_argument("--video", metavar="FILE.mp4|FILE.gif", help="render the trial from the overview camera")
-    parser.add_argument("--out", metavar="DIR", help="keep plan.json, perception.png, top_view.png and record.json in DIR")
+    parser.add_argument("--video", type=out_path, metavar="FILE.mp4|FILE.gif", help="render the trial from the overview camera")
+    parser.add_argument("--out", type=out_path, metavar="DIR", help="keep plan.json, perception.png, top_view.png and record.json in DIR")
 
 
 def run(args) -> int:
     from nailkit.files import check_folder
     from nailkit.routing.record import summary_text
-    from nailkit.routing.trial import TrialConfig, run_trial
+    from nailkit.routing.pairs import check_routable
+    from nailkit.routing.trial import TrialConfig, run_trial, trial_design
     from nailkit.sim.video import video_format
 
     if args.video is not None:
@@ -34,14 +37,17 @@ def run(args) -> int:
         check_folder(args.video)
     if args.out is not None and not Path(args.out).is_dir():
         raise InputFileError(f"--out {args.out}: folder does not exist")
+    video = None if args.video is None else str(args.video)
+    out = None if args.out is None else str(args.out)
     config = TrialConfig(seed=args.seed, cable=args.cable, n_slots=args.slots, design=args.design, noise=args.noise,
-                         robot=args.robot, strategy=args.strategy, video=args.video, out_dir=args.out).validate()
+                         robot=args.robot, strategy=args.strategy, video=video, out_dir=out).validate()
+    check_routable(trial_design(args.design)[0], [args.cable], [args.strategy])
     record = run_trial(config)
     if args.json:
         print(record.to_json())
     else:
         print(summary_text(record))
-        for flag, path in (("video", args.video), ("out", args.out)):
+        for flag, path in (("video", video), ("out", out)):
             if path is not None:
                 print(f"  {flag}: {path}")
     return 0

@@ -48,6 +48,18 @@ DEFAULT_MU = 0.5
 """Default cable/jaw friction coefficient (a typical rubber pad on a PVC jacket; measure yours)."""
 
 
+def check_nails_hold(design, cable) -> None:
+    """Raise :class:`DesignError` unless the nails of ``design`` can cradle the catalogue ``cable``: D_c < 2 R_i.
+
+    The one check of a design and cable pair, up front, wherever the nails grasp (pickup, force
+    validation, single-grasp routing and its benchmark).
+    """
+    if not cable.diameter_mm < 2 * design.inner_radius_mm:
+        raise DesignError("cable_diameter_mm", cable.diameter_mm,
+                          f"must be below 2*inner_radius_mm = {2 * design.inner_radius_mm:g} of design {design.name!r} "
+                          f"for the nails to cradle the cable {cable.name!r}")
+
+
 def check_cradle(inner_radius_mm: np.ndarray, cable_diameter_mm: np.ndarray) -> None:
     """Scalar pair only: raise unless D_c < 2 R_i (the cable fits the nail's cradle)."""
     if inner_radius_mm.ndim == 0 and cable_diameter_mm.ndim == 0 and not cable_diameter_mm < 2 * inner_radius_mm:

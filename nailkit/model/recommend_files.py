@@ -90,6 +90,9 @@ def write_recommendation(rec: Recommendation, out_dir: str | Path, name: str, *,
     from nailkit.geometry.export import ExportOptions, build_nail_set
     from nailkit.model.sweep import inclusive_range, strength_map
 
+    from nailkit.checks import require_file_stem
+
+    require_file_stem("name", name)  # the TOML's stem: it must stay inside out_dir
     best = rec.best
     if best is None:
         from nailkit.errors import DesignError

@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nailkit.cables import CONSTRUCTIONS, DEFAULT_CONSTRUCTION
-from nailkit.checks import require_positive_array
+from nailkit.checks import require_poisson, require_positive_array
 from nailkit.errors import DesignError
 
 MAX_RELATIVE_COMPRESSION = 4.0 / math.e**2
@@ -159,8 +159,7 @@ class TightModel:
     def __post_init__(self) -> None:
         for name in ("youngs_modulus_mpa", "gripped_length_mm", "force_max_n"):
             require_positive_array(name, getattr(self, name))
-        if not (isinstance(self.poisson, (int, float)) and 0 <= self.poisson < 0.5):
-            raise DesignError("poisson", self.poisson, "must lie in [0, 0.5)")
+        require_poisson("poisson", self.poisson)
         if self.construction not in CONSTRUCTIONS:
             raise DesignError("construction", self.construction, f"must be one of {CONSTRUCTIONS}")
         if self.construction == "hollow":

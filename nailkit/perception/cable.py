@@ -28,6 +28,7 @@ from scipy.spatial import cKDTree
 
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError
+from nailkit.limits import MAX_TASK_NODES, check_count
 from nailkit.camera_model import CameraModel
 from nailkit.errors import PerceptionError
 from nailkit.perception.plane import Plane
@@ -62,6 +63,7 @@ class CableSettings:
     def validate(self) -> "CableSettings":
         if self.n_nodes < 3:
             raise DesignError("n_nodes", self.n_nodes, "the node chain needs at least 3 nodes")
+        check_count("n_nodes", self.n_nodes, MAX_TASK_NODES, "MAX_TASK_NODES", "the node chain")
         if not (isinstance(self.border_margin_px, (int, np.integer)) and self.border_margin_px >= 0):
             raise DesignError("border_margin_px", self.border_margin_px, "must be an integer >= 0")
         for attr in ("filter_sigma_px", "cluster_tolerance_m", "bridge_gap_m", "level_spacing_m", "max_height_m"):

@@ -38,6 +38,7 @@ from nailkit.errors import DesignError, SimulationError
 from nailkit.geometry.design import NailDesign
 from nailkit.model.contact import cable_center, contact_angle
 from nailkit.model.force import slack_force_n
+from nailkit.model.grasp import check_nails_hold
 from nailkit.sim.cable import (
     CABLE_MODELS,
     ContactSettings,
@@ -257,14 +258,6 @@ def slack_strokes_mm(inner_radius_mm: float, cable_diameter_mm: float, count: in
     return low + (high - low) * np.arange(1, count + 1) / (count + 1)
 
 
-def _check_fits(design: NailDesign, cable: CableType) -> None:
-    if not cable.diameter_mm < 2 * design.inner_radius_mm:
-        raise DesignError(
-            "cable_diameter_mm", cable.diameter_mm,
-            f"must be below 2*inner_radius_mm = {2 * design.inner_radius_mm:g} of design {design.name!r}",
-        )
-
-
 def validation_fixture(design: NailDesign, stroke_mm: float, settings: ValidationSettings = ValidationSettings()) -> mujoco.MjSpec:
     """The fixture (both jaws fixed, planes at x = 0 and x = d) with the validation's contact and solver settings."""
     physics = PhysicsSettings(
@@ -400,7 +393,7 @@ def validate_force(
     settings.validate()
     if settings.facet_angle_deg is None:
         settings = replace(settings, facet_angle_deg=design.facet_angle_deg)
-    _check_fits(design, cable)
+    check_nails_hold(design, cable)
     strokes = slack_strokes_mm(design.inner_radius_mm, cable.diameter_mm, count) if strokes_mm is None else np.asarray(strokes_mm, float)
     rows = [simulate_stroke(design, cable, float(d), settings) for d in strokes]
     mass_g = kg_to_g(cable_mass_kg(cable, mm_to_m(settings.cable_length_mm)))

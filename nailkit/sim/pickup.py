@@ -29,6 +29,7 @@ from nailkit.errors import DesignError, SimulationError
 from nailkit.geometry.design import NailDesign
 from nailkit.geometry.profile import Profile
 from nailkit.model.contact import stroke_for_angle_mm
+from nailkit.model.grasp import check_nails_hold
 from nailkit.model.force import parallel_force_n, slack_force_n
 from nailkit.sim.cable import (
     CABLE_MODELS,
@@ -321,8 +322,7 @@ def run_pickup(
         raise DesignError("closing_force_n", closing_force_n, "applies to flat pads only (nails close to a stroke)")
     grasp_stroke = math.nan
     if pads == "nails":
-        if not cable.diameter_mm < 2 * design.inner_radius_mm:
-            raise DesignError("cable_diameter_mm", cable.diameter_mm, f"must be below 2*inner_radius_mm = {2 * design.inner_radius_mm:g}")
+        check_nails_hold(design, cable)
         grasp_stroke = float(stroke_for_angle_mm(design.inner_radius_mm, cable.diameter_mm, settings.grasp_theta_deg))
         hand = HandSettings(jaw_control="position", max_closing_speed_mm_s=settings.max_closing_speed_mm_s)
     else:

@@ -31,6 +31,7 @@ import numpy as np
 
 from nailkit.catalogue import build_entries, lookup, read_toml, shipped_dir
 from nailkit.errors import DesignError, SimulationError
+from nailkit.limits import MAX_SEED
 from nailkit.polyline import polyline_length, routing_directions
 from nailkit.cables import CableType, load_cable
 from nailkit.sim.camera import DepthNoise
@@ -199,8 +200,8 @@ class Scenario:
     circle; None: circles ignored (see the module docstring and :class:`LayoutRules`)."""
 
     def validate(self) -> "Scenario":
-        if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
-            raise DesignError("seed", self.seed, "must be an integer >= 0")
+        if not isinstance(self.seed, (int, np.integer)) or not 0 <= self.seed <= MAX_SEED:
+            raise DesignError("seed", self.seed, f"must be an integer in 0..{MAX_SEED} (MAX_SEED)")
         if not 1 <= self.n_slots <= MAX_SLOTS:
             raise DesignError("n_slots", self.n_slots, f"must lie in 1..{MAX_SLOTS}")
         cable = self.cable_type()
