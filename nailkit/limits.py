@@ -25,8 +25,15 @@ MAX_TASK_NODES = 1000
 """Most cable nodes of a task (perceive --nodes, a plan's task file); the default chain has 20."""
 MAX_TASK_SLOTS = 8
 """Most slots of a task file (a scene has at most 4)."""
-MAX_ADJUST_ROUND = 100
-"""Largest adjust round a plan may be asked for (the planner's own cap on rounds is a few)."""
+MAX_TASK_RADIUS_M = 1.3
+"""Farthest a task's node or slot centre may lie from the world origin horizontally, m (a UR10's reach; the
+routing table is 1.2 x 1.0 m around the origin)."""
+MAX_TASK_HEIGHT_M = 0.3
+"""Farthest a task's node or slot centre may lie from the perceived table plane, m."""
+MAX_TASK_CABLE_DIAMETER_M = 0.05
+"""Largest perceived cable diameter of a task, m (the catalogue's thickest cable is 24 mm)."""
+MIN_TASK_CHAIN_M = 0.001
+"""Shortest node chain of a task, m (nodes at one point are no cable)."""
 
 
 def check_facet_angle(name: str, value: float) -> float:

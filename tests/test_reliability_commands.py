@@ -211,3 +211,44 @@ def test_perceive_bounds_the_seed_and_the_nodes(capsys):
     assert "--seed" in _refused(capsys, "perceive", "--seed", "99999999999999999999999")
     assert "(MAX_SEED)" in _refused(capsys, "perceive", "--seed", str(2**32))
     assert "must be at most 1000 (MAX_TASK_NODES)" in _refused(capsys, "perceive", "--seed", "3", "--nodes", "100000")
+
+
+# --- plan inputs beyond the caps -----------------------------------------------------------------------------------
+
+def _bad_tasks() -> dict[str, tuple[dict, str]]:
+    good = line_task().to_dict()
+    far = json.loads(json.dumps(good))
+    far["slots"][1]["centre_m"][0] = 100.0
+    high = json.loads(json.dumps(good))
+    high["nodes"][5][2] = 2.0
+    count = 100_000
+    many = {**good, "nodes": [[-0.3 + 0.6 * i / count, -0.1, 0.003] for i in range(count)],
+            "directions": [[1.0, 0.0, 0.0]] * count}
+    return {
+        "nodes at one point": ({**good, "nodes": [good["nodes"][0]] * len(good["nodes"])}, "nodes at one point"),
+        "slot 100 m away": (far, "slot 2 lies 100 m from the world origin, beyond MAX_TASK_RADIUS_M = 1.3 m"),
+        "node 2 m above the table": (high, "node 6 lies 2 m from the table plane, beyond MAX_TASK_HEIGHT_M"),
+        "diameter 0": ({**good, "cable_diameter_m": 0.0}, "cable_diameter_m = 0 must lie in (0, 0.05]"),
+        "diameter 1 m": ({**good, "cable_diameter_m": 1.0}, "cable_diameter_m = 1 must lie in (0, 0.05]"),
+        "50 slots": ({**good, "slots": good["slots"] * 17},
+                     "task slots = 51: the slot count exceeds the cap MAX_TASK_SLOTS"),
+        "100 000 nodes": (many, "task nodes = 100000: the node count exceeds the cap MAX_TASK_NODES = 1,000"),
+    }
+
+
+@pytest.mark.parametrize("case", list(_bad_tasks()))
+def test_a_task_beyond_the_caps_is_refused(tmp_path, capsys, case):
+    document, message = _bad_tasks()[case]
+    assert message in _refused(capsys, *_plan(_task(tmp_path, document)))
+
+
+@pytest.mark.parametrize("value", ["99", "4", "-1"])
+def test_an_adjust_round_beyond_the_planners_rounds_is_refused(tmp_path, capsys, value):
+    err = _refused(capsys, *_plan(_task(tmp_path), "--adjust-round", value))
+    assert "must be an integer in 0..3 (max_adjust_rounds)" in err
+
+
+def test_the_plan_summary_stays_short_at_the_node_cap(tmp_path, capsys):
+    assert main(_plan(_task(tmp_path, line_task(n_nodes=1000).to_dict()))) == 0
+    out = capsys.readouterr().out
+    assert len(out) < 2000 and len(out.splitlines()) < 20, out

@@ -44,10 +44,23 @@ def read_task_file(path: str):
     return task_from_document(data)
 
 
+SUMMARY_CANDIDATES = 8
+"""Most grasp candidates the text summary lists with their votes (the JSON has all)."""
+
+
+def _votes_text(vote) -> str:
+    """The candidates and their votes, the most voted first, at most SUMMARY_CANDIDATES of them."""
+    pairs = sorted(zip(vote.candidates, vote.votes), key=lambda p: (-p[1], p[0]))
+    shown = ", ".join(f"N{node} {votes}" for node, votes in pairs[:SUMMARY_CANDIDATES])
+    hidden = len(pairs) - SUMMARY_CANDIDATES
+    more = f", ... {hidden} more (--json lists them)" if hidden > 0 else ""
+    return f"{len(pairs)} candidates (votes: {shown}{more})"
+
+
 def summary_text(plan) -> str:
     pre, vote, hand = plan.preprocessing, plan.vote, plan.hand
     lines = [f"plan {plan.schema}: design {plan.design}, cable {plan.cable}, {len(plan.g_m) - 1} slots",
-             f"  grasp N{vote.node_index} of candidates {list(vote.candidates)}, votes {dict(zip(vote.candidates, vote.votes))}",
+             f"  grasp N{vote.node_index} of {_votes_text(vote)}",
              f"  strokes: open {hand.open_stroke_mm:.2f} mm, slack {hand.slack_stroke_mm:.2f} mm "
              f"(theta {hand.slack_theta_deg:.1f} deg), tight {hand.tight_stroke_mm:.3f} mm ({hand.tight_force_n:.1f} N)",
              f"  R_g {m_to_mm(pre.r_g_m):.1f} mm, R_c " + ", ".join(f"{m_to_mm(r):.1f}" for r in pre.collision_radius_m) + " mm"]

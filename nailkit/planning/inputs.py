@@ -8,8 +8,13 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from nailkit.errors import InputFileError, PlanningError
+from nailkit.limits import (MAX_TASK_CABLE_DIAMETER_M, MAX_TASK_HEIGHT_M, MAX_TASK_NODES, MAX_TASK_RADIUS_M,
+                            MAX_TASK_SLOTS, MIN_TASK_CHAIN_M, check_count)
 from nailkit.perception.task_config import TaskConfig
+from nailkit.polyline import polyline_length
 from nailkit.units import m_to_mm
 
 
@@ -32,7 +37,10 @@ def _finite(name: str, values) -> None:
 
 
 def check_task(task: TaskConfig) -> TaskConfig:
-    """Raise on a task no plan can be made from (non-finite numbers, < 2 nodes, no slot); return it."""
+    """Raise on a task no plan can be made from (non-finite numbers, < 2 nodes, no slot, beyond the caps of
+    :mod:`nailkit.limits`); return it."""
+    check_count("task nodes", len(task.nodes), MAX_TASK_NODES, "MAX_TASK_NODES", "the node count")
+    check_count("task slots", len(task.slots), MAX_TASK_SLOTS, "MAX_TASK_SLOTS", "the slot count")
     if not task.slots:
         raise PlanningError("task configuration has zero slots: nothing to route")
     if len(task.nodes) < 2:
@@ -52,7 +60,33 @@ def check_task(task: TaskConfig) -> TaskConfig:
             raise InputFileError(f"task configuration: slot {j} axis {slot.axis} has no horizontal direction")
     if not task.cable_length_m > 0:
         raise InputFileError(f"task configuration: cable_length_m = {task.cable_length_m} must be > 0")
+    _bounded(task)
     return task
+
+
+def _bounded(task: TaskConfig) -> None:
+    """Refuse a task beyond the caps of :mod:`nailkit.limits`: a chain at one point, a cable diameter of nothing or
+    of a pipe, nodes or slots out of reach or off the table."""
+    nodes = task.node_array
+    chain = polyline_length(nodes)
+    if not chain >= MIN_TASK_CHAIN_M:
+        raise PlanningError(f"task configuration: the {len(task.nodes)} nodes span {m_to_mm(chain):.3g} mm of chain, "
+                             f"less than MIN_TASK_CHAIN_M = {m_to_mm(MIN_TASK_CHAIN_M):g} mm (nodes at one point)")
+    if not 0 < task.cable_diameter_m <= MAX_TASK_CABLE_DIAMETER_M:
+        raise PlanningError(f"task configuration: cable_diameter_m = {task.cable_diameter_m:g} must lie in "
+                             f"(0, {MAX_TASK_CABLE_DIAMETER_M:g}] (MAX_TASK_CABLE_DIAMETER_M)")
+    normal = np.asarray(task.table_normal, dtype=float)
+    scale = np.linalg.norm(normal)
+    points = {"node": nodes, "slot": np.array([s.centre_m for s in task.slots], dtype=float)}
+    for kind, xyz in points.items():
+        radius = np.hypot(xyz[:, 0], xyz[:, 1])
+        height = np.abs(xyz @ normal - task.table_offset_m) / scale if scale > 0 else np.zeros(len(xyz))
+        for values, cap, name, what in ((radius, MAX_TASK_RADIUS_M, "MAX_TASK_RADIUS_M", "from the world origin"),
+                                        (height, MAX_TASK_HEIGHT_M, "MAX_TASK_HEIGHT_M", "from the table plane")):
+            worst = int(np.argmax(values))
+            if values[worst] > cap:
+                raise PlanningError(f"task configuration: {kind} {worst + 1} lies {values[worst]:.3g} m {what}, beyond "
+                                     f"{name} = {cap:g} m (out of the arm's reach or off the table)")
 
 
 def check_cable_fits(task: TaskConfig, cable_diameter_m: float) -> None:

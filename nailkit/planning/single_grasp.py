@@ -204,8 +204,9 @@ def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = No
     on the plan carries no adjust step and reports the nodes still inside a circle.
     """
     settings = (settings or PlannerSettings()).validate()
-    if isinstance(adjust_round, bool) or not isinstance(adjust_round, int) or adjust_round < 0:
-        raise DesignError("adjust_round", adjust_round, "must be an integer >= 0")
+    rounds = settings.max_adjust_rounds
+    if isinstance(adjust_round, bool) or not isinstance(adjust_round, int) or not 0 <= adjust_round <= rounds:
+        raise DesignError("adjust_round", adjust_round, f"must be an integer in 0..{rounds} (max_adjust_rounds)")
     check_task(task)
     check_cable_fits(task, mm_to_m(cable.diameter_mm))
     if not math.isfinite(task.table_normal[2]) or task.table_normal[2] <= 0.5:
