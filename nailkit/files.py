@@ -215,7 +215,8 @@ def staged_folder(out_dir: str | Path, *, replaces: Iterable[str] = ()) -> Itera
     needed) in one swap of renames: the new set replaces same-named files and the names in
     ``replaces`` (an earlier set's files), other entries are kept (hard-linked across). When
     it raises, ``out_dir`` is left as it was and the folders this call created are removed.
-    SIGINT and SIGTERM wait for the swap (:func:`nailkit.interrupts.deferred`); after a run
+    SIGINT and SIGTERM wait for the swap and the deletion of the set it replaced
+    (:func:`nailkit.interrupts.deferred`); after a run
     killed outright, the next call puts the earlier set back or deletes the stale staging
     folder (:func:`sweep_stale`). Write failures raise :class:`InputFileError`.
     """
@@ -233,13 +234,10 @@ def staged_folder(out_dir: str | Path, *, replaces: Iterable[str] = ()) -> Itera
         else:
             os.chmod(stage, 0o777 & ~_umask())
         backup = stage.with_name(stage.name.replace(STAGE_TAG, BACKUP_TAG, 1))
-        try:
-            with deferred():
-                committed = _swap(stage, out_dir, backup)
-                note_written(str(out_dir))
-        finally:
-            if committed:  # also when a signal that waited for the swap is now raised
-                shutil.rmtree(backup, ignore_errors=True)
+        with deferred():  # a signal waits for the swap and for the replaced set's deletion (no half-deleted backup)
+            committed = _swap(stage, out_dir, backup)
+            note_written(str(out_dir))
+            shutil.rmtree(backup, ignore_errors=True)
     except BaseException as exc:
         if isinstance(exc, Interrupted) and not committed:
             exc.outcomes.append(f"{out_dir} left as it was")

@@ -252,3 +252,32 @@ def test_the_plan_summary_stays_short_at_the_node_cap(tmp_path, capsys):
     assert main(_plan(_task(tmp_path, line_task(n_nodes=1000).to_dict()))) == 0
     out = capsys.readouterr().out
     assert len(out) < 2000 and len(out.splitlines()) < 20, out
+
+
+# --- interrupts ----------------------------------------------------------------------------------------------------
+
+def test_a_signal_during_the_clean_up_of_the_swap_finishes_it_first(tmp_path, monkeypatch):
+    """Ctrl-C while the replaced set was deleted left a partly deleted ``.OUT.nailkit-old-*`` until the next run."""
+    import signal
+
+    from nailkit.files import staged_folder, atomic_write
+    from nailkit.interrupts import Interrupted, handle_signals
+
+    out = tmp_path / "out"
+    out.mkdir()
+    for i in range(5):
+        (out / f"old{i}.txt").write_text("old")
+    real_unlink, sent = os.unlink, []
+
+    def unlink(path, *args, **kwargs):  # Ctrl-C as the first file of the replaced set is deleted
+        real_unlink(path, *args, **kwargs)
+        if not sent:
+            sent.append(path)
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with handle_signals(), pytest.raises(Interrupted) as caught:
+        with staged_folder(out, replaces=[f"old{i}.txt" for i in range(5)]) as stage:
+            atomic_write(stage / "new.txt", "new")
+            monkeypatch.setattr(os, "unlink", unlink)
+    assert sent and caught.value.message() == f"interrupted (SIGINT); {out} written completely"
+    assert os.listdir(out) == ["new.txt"] and os.listdir(tmp_path) == ["out"]
