@@ -108,6 +108,16 @@ def test_a_design_export_over_a_fifo_of_the_same_name_is_refused(tmp_path, capsy
     assert stat.S_ISFIFO(os.stat(out / "jaw_a.stl").st_mode) and sorted(os.listdir(out)) == ["jaw_a.stl"]
 
 
+def test_a_design_export_over_a_fifo_manifest_is_refused_without_blocking(tmp_path, capsys):
+    """The earlier export's manifest is read to drop its files: a FIFO there blocked forever."""
+    out = tmp_path / "set"
+    out.mkdir()
+    os.mkfifo(out / "manifest.json")
+    err = _refused(capsys, "design", "robotiq-2f140-default", "--out", str(out), "--format", "stl")
+    assert "manifest.json: exists and is a FIFO, not a regular file" in err
+    assert sorted(os.listdir(out)) == ["manifest.json"]
+
+
 # --- output folders the OS or their mode refuse --------------------------------------------------------------------
 
 @pytest.fixture

@@ -127,6 +127,10 @@ def test_cli_floating_robot_runs_the_trial_and_says_so(capsys, tmp_path):
     (["--seed", "1", "--design", "no-such-design"], "design"),
 ])
 def test_cli_bad_input_is_one_line_exit_2(argv, text, capsys):
-    assert main(["route", *argv]) == 2
+    try:
+        code = main(["route", *argv])
+    except SystemExit as exit_:  # a flag's value is refused as parsed
+        code = exit_.code
+    assert code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and text in err

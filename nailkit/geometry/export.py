@@ -27,7 +27,7 @@ import numpy as np
 from nailkit import __version__
 from nailkit.catalogue import catalogue_entry_path, shipped_dir
 from nailkit.checks import require_positive
-from nailkit.errors import DesignError, UnknownNameError
+from nailkit.errors import DesignError, InputFileError, UnknownNameError
 from nailkit.files import atomic_write, staged_folder
 from nailkit.interrupts import deferred
 from nailkit.geometry.cad import (
@@ -452,10 +452,13 @@ def remove_export(out_dir: Path) -> bool:
 
 
 def read_manifest(out_dir: str | Path) -> dict | None:
-    """The manifest in ``out_dir``, or None if there is none or it is unreadable."""
+    """The manifest in ``out_dir``, or None if there is none, it is unreadable or not a regular file (a FIFO would
+    block)."""
+    from nailkit.input_files import read_input_text
+
     try:
-        return json.loads((Path(out_dir) / MANIFEST).read_text())
-    except (OSError, ValueError):
+        return json.loads(read_input_text(Path(out_dir) / MANIFEST, "a JSON file"))
+    except (InputFileError, ValueError):
         return None
 
 
