@@ -40,7 +40,7 @@ def check_folder(path: str | Path) -> Path:
     path = Path(path)
     try:
         if not stat.S_ISDIR(path.parent.stat().st_mode):
-            raise InputFileError(f"{path}: folder {path.parent} is not a folder")
+            raise InputFileError(f"{path}: {path.parent} is not a folder")
         mode = path.stat().st_mode  # follows links: a link to /dev/null names the device
     except FileNotFoundError:
         if not path.parent.is_dir():
