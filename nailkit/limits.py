@@ -19,6 +19,22 @@ MAX_SWEEP_GRID_ROWS = 2_000_000
 MAX_VALIDATION_STROKES = 200
 """Most strokes one force validation simulates (a few seconds each with the flexible cable)."""
 
+MAX_SEED = 2**32 - 1
+"""Largest scenario seed: a seed any RNG and JSON reader takes as it is (numpy's legacy seed range)."""
+MAX_TASK_NODES = 1000
+"""Most cable nodes of a task (perceive --nodes, a plan's task file); the default chain has 20."""
+MAX_TASK_SLOTS = 8
+"""Most slots of a task file (a scene has at most 4)."""
+MAX_TASK_RADIUS_M = 1.3
+"""Farthest a task's node or slot centre may lie from the world origin horizontally, m (a UR10's reach; the
+routing table is 1.2 x 1.0 m around the origin)."""
+MAX_TASK_HEIGHT_M = 0.3
+"""Farthest a task's node or slot centre may lie from the perceived table plane, m."""
+MAX_TASK_CABLE_DIAMETER_M = 0.05
+"""Largest perceived cable diameter of a task, m (the catalogue's thickest cable is 24 mm)."""
+MIN_TASK_CHAIN_M = 0.001
+"""Shortest node chain of a task, m (nodes at one point are no cable)."""
+
 
 def check_facet_angle(name: str, value: float) -> float:
     """``value`` if it lies in [MIN_FACET_ANGLE_DEG, MAX_FACET_ANGLE_DEG], else :class:`DesignError`."""
