@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from nailkit.errors import DesignError, SimulationError, UnknownNameError
+from nailkit.errors import DesignError, InputFileError, SimulationError, UnknownNameError
 from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.polyline import polyline_length, project_on_polyline, routing_directions
 from nailkit.cables import cable_catalogue
@@ -272,7 +272,6 @@ def test_routing_smoke_set_has_a_near_and_a_clear_scene_and_is_reproducible():
 
 @pytest.mark.parametrize("text, field", [
     ("near_share = 1.5", "near_share"),
-    ("[set.x.layout]\nslot_clearence_mm = 10.0", "slot_clearence_mm"),
     ("[set.x.layout]\naxis_spread_deg = 120.0", "axis_spread_deg"),
     ("[set.x.layout]\nroute_turn_deg = 200.0", "route_turn_deg"),
     ("[set.x.layout]\nslot_step_scale = 0.0", "slot_step_scale"),
@@ -283,6 +282,14 @@ def test_bad_routing_set_rules_name_the_key(tmp_path, text, field):
     path = tmp_path / "scenarios.toml"
     path.write_text('[set.x]\nseed0 = 1\nscenes = 2\ncables = ["usb-6mm"]\nslots = [2]\nnoise = ["none"]\n' + text + "\n")
     with pytest.raises(DesignError, match=field):
+        scenario_sets(path)
+
+
+def test_unknown_routing_set_rule_names_the_closest_key(tmp_path):
+    path = tmp_path / "scenarios.toml"
+    path.write_text('[set.x]\nseed0 = 1\nscenes = 2\ncables = ["usb-6mm"]\nslots = [2]\nnoise = ["none"]\n'
+                    "[set.x.layout]\nslot_clearence_mm = 10.0\n")
+    with pytest.raises(InputFileError, match="set.x.layout: unknown key 'slot_clearence_mm'; did you mean 'slot_clearance_mm'"):
         scenario_sets(path)
 
 

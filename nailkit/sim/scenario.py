@@ -44,22 +44,53 @@ SELF_ARC_FACTOR = 2.5
 """Cable points at least this many self-clearances apart along the cable keep the self-clearance."""
 
 
+ROUTE_MODELS = ("centres", "anchors")
+"""How a layout's slots are placed: see :attr:`LayoutRules.route_model`."""
+OPEN_KIND = "open"
+"""The slot kind of a catalogue entry that names none (an open U channel)."""
+
+
 @dataclass(frozen=True)
 class LayoutRules:
-    """How slots and the cable are placed relative to each other (mm, deg)."""
+    """How slots and the cable are placed relative to each other (mm, deg).
+
+    Two route models. ``"centres"`` (the default, the ``wide-turns`` layout): the route's heading is a
+    random walk from the fixed end through the slot centres (slot 1's heading within
+    +-``first_turn_deg`` of the clamp's direction, each next one turned by up to +-``route_turn_deg``
+    from the last), each axis within +-``axis_spread_deg`` of its routing direction (the line from the
+    slot before to the slot after). ``"anchors"`` (the ``paper`` layout and the anchor-angle sweep): each
+    slot's *anchor* is the fixed end for slot 1 and the previous slot's exit (its centre + half its
+    length along its axis) after; the slot's centre lies at a step from its anchor along a heading
+    within +-``first_turn_deg`` of the clamp's direction (slot 1) or +-``route_turn_deg`` of the
+    previous slot's axis; its axis lies within +-``axis_spread_deg`` of the line from the anchor to its
+    centre, or, with ``anchor_angle_deg`` set, exactly that angle from the line (the side drawn at
+    random). The spacing, the step out, the table limits and the clearances hold in both.
+    """
 
     slot_spacing_mm: float = 120.0
     """Least distance between two slot centres."""
     slot_step_out_mm: float = 60.0
     """Each slot centre lies at least this much farther from the fixed end than the one before."""
     axis_spread_deg: float = 30.0
-    """Largest angle between a slot's channel axis and its routing direction (from the previous
-    slot or the fixed end); neighbouring axes differ by up to twice this plus the route's turn."""
+    """Largest angle between a slot's channel axis and its routing direction ("centres": the line from the
+    previous slot or the fixed end to the next slot; neighbouring axes differ by up to twice this plus the
+    route's turn) or the line from its anchor to its centre ("anchors")."""
     slot_step_scale: float = 1.0
-    """Scale of the slot-to-slot steps (1: the fixed end to slot 1 0.14-0.22 m, then 0.13-0.20 m)."""
+    """Scale of the slot-to-slot steps (1: the fixed end to slot 1 0.14-0.22 m, then 0.13-0.20 m; "anchors":
+    measured from the anchor)."""
     route_turn_deg: float = 60.0
-    """Largest turn of the route's heading from one slot to the next (the first slot's heading
-    from the clamp's direction turns by up to 50 deg)."""
+    """Largest turn of the route's heading from one slot to the next ("centres": from the previous heading;
+    "anchors": from the previous slot's axis)."""
+    first_turn_deg: float = 50.0
+    """Largest angle between slot 1's heading from the fixed end and the clamp's direction."""
+    route_model: str = "centres"
+    """"centres" or "anchors" (see the class docstring)."""
+    anchor_angle_deg: float | None = None
+    """"anchors" only: every slot's axis at exactly this angle from the line from its anchor (the sign drawn
+    at random), instead of within +-``axis_spread_deg``; None: within the spread."""
+    slot_kind: str = OPEN_KIND
+    """Kind of the catalogue slots a scene draws from (a slot type without a ``kind`` is "open"); slot types
+    named in the scenario are taken as they are."""
     slot_clearance_mm: float = 30.0
     """Least gap between the cable's surface and a slot's footprint outline (not near-slot scenes)."""
     near_gap_mm: float = 3.0
@@ -76,14 +107,27 @@ class LayoutRules:
     def validate(self) -> "LayoutRules":
         for f in fields(self):
             value = getattr(self, f.name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            if f.name in ("route_model", "slot_kind") or (f.name == "anchor_angle_deg" and value is None):
+                continue
+            if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+                    and value >= 0):
                 raise DesignError(f"layout.{f.name}", value, "must be a finite number >= 0")
+        if self.route_model not in ROUTE_MODELS:
+            raise DesignError("layout.route_model", self.route_model, f"must be one of {', '.join(ROUTE_MODELS)}")
+        if not (isinstance(self.slot_kind, str) and self.slot_kind):
+            raise DesignError("layout.slot_kind", self.slot_kind, "must be a slot kind name, e.g. \"open\"")
+        if self.anchor_angle_deg is not None:
+            if self.route_model != "anchors":
+                raise DesignError("layout.anchor_angle_deg", self.anchor_angle_deg, 'needs route_model = "anchors"')
+            if not self.anchor_angle_deg <= 90:
+                raise DesignError("layout.anchor_angle_deg", self.anchor_angle_deg, "must lie in 0..90 deg")
         if not self.axis_spread_deg <= 90:
             raise DesignError("layout.axis_spread_deg", self.axis_spread_deg, "must lie in 0..90 deg")
         if not self.slot_step_scale > 0:
             raise DesignError("layout.slot_step_scale", self.slot_step_scale, "must be > 0")
-        if not self.route_turn_deg <= 180:
-            raise DesignError("layout.route_turn_deg", self.route_turn_deg, "must lie in 0..180 deg")
+        for name in ("route_turn_deg", "first_turn_deg"):
+            if not getattr(self, name) <= 180:
+                raise DesignError(f"layout.{name}", getattr(self, name), "must lie in 0..180 deg")
         if self.near_gap_mm > self.slot_clearance_mm:
             raise DesignError("layout.near_gap_mm", self.near_gap_mm, f"must be <= slot_clearance_mm ({self.slot_clearance_mm:g})")
         if self.near_circle_margin_mm > self.clear_circle_margin_mm:
@@ -269,12 +313,10 @@ def _scenario_set_from_row(name: str, row: dict) -> list[Scenario]:
     ]
 
 
-def _layout_rules_from_row(name: str, row: dict) -> LayoutRules:
-    known = {f.name for f in fields(LayoutRules)}
-    unknown = sorted(set(row) - known)
-    if unknown:
-        raise DesignError(f"set.{name}.layout.{unknown[0]}", row[unknown[0]], f"unknown key; known: {', '.join(sorted(known))}")
-    return replace(LayoutRules(), **{k: float(v) for k, v in row.items()}).validate()
+def _layout_rules_from_row(name: str, row: dict, kind: str = "set", table: str = "layout") -> LayoutRules:
+    from nailkit.overrides import override
+
+    return override(LayoutRules(), row, f"{kind}.{name}.{table}").validate()
 
 
 def _is_near(index: int, share: float) -> bool:
@@ -285,6 +327,65 @@ def _is_near(index: int, share: float) -> bool:
 def scenario_set(name: str) -> list[Scenario]:
     """One named scenario set (unknown names list the known ones)."""
     return lookup("scenario set", scenario_sets(), name)
+
+
+@dataclass(frozen=True)
+class DeclaredLayout:
+    """A ``[layout.NAME]`` of ``sim/scenarios.toml``: the rules every scene of a routing variant is sampled under."""
+
+    name: str
+    """The layout's name (``paper``, ``wide-turns``, ``anchor-30``, ...)."""
+    description: str
+    """What it is and why."""
+    rules: LayoutRules = field(default_factory=LayoutRules)
+    """The sampler's rules."""
+    near_share: float | None = None
+    """Share of near-slot seeds (see :meth:`near_slot`), or None: collision circles ignored."""
+    cables: tuple[str, ...] = ()
+    """The declared run's cables (empty: none declared)."""
+    seeds: int | None = None
+    """The declared run's seeds per cable (1..seeds), or None."""
+
+    def near_slot(self, seed: int) -> bool | None:
+        """The near-slot choice of the scene of ``seed``: spread evenly over the seeds (:func:`_is_near`)."""
+        return None if self.near_share is None else _is_near(int(seed), self.near_share)
+
+    def scenario(self, seed: int, cable: str, n_slots: int, noise: str) -> Scenario:
+        """The scene of ``seed`` under this layout."""
+        return Scenario(seed=seed, cable=cable, n_slots=n_slots, noise=noise, rules=self.rules,
+                        near_slot=self.near_slot(seed)).validate()
+
+
+DEFAULT_LAYOUT = "paper"
+"""The declared layout of ``nailkit route`` and ``nailkit bench`` unless a settings file names another."""
+_LAYOUT_KEYS = ("description", "near_share", "cables", "seeds", "rules")
+
+
+def declared_layouts(path: str | Path | None = None) -> dict[str, DeclaredLayout]:
+    """The ``[layout.NAME]`` entries of ``sim/scenarios.toml``."""
+    path = Path(path) if path is not None else shipped_dir("sim") / "scenarios.toml"
+    return build_entries("layout", path, read_toml(path).get("layout", {}), _layout_from_row)
+
+
+def _layout_from_row(name: str, row: dict) -> DeclaredLayout:
+    from nailkit.catalogue import check_keys
+
+    check_keys(f"layout.{name}", row, {k: None for k in _LAYOUT_KEYS})
+    share, seeds, cables = row.get("near_share"), row.get("seeds"), tuple(row.get("cables", ()))
+    if share is not None and not (isinstance(share, (int, float)) and 0 <= share <= 1):
+        raise DesignError(f"layout.{name}.near_share", share, "must be a number in 0..1")
+    if seeds is not None and not (isinstance(seeds, int) and not isinstance(seeds, bool) and seeds >= 1):
+        raise DesignError(f"layout.{name}.seeds", seeds, "must be an integer >= 1")
+    for cable in cables:
+        load_cable(cable)
+    return DeclaredLayout(name=name, description=str(row["description"]),
+                          rules=_layout_rules_from_row(name, row.get("rules", {}), "layout", "rules"),
+                          near_share=None if share is None else float(share), cables=cables, seeds=seeds)
+
+
+def declared_layout(name: str) -> DeclaredLayout:
+    """One declared layout (unknown names list the known ones)."""
+    return lookup("layout", declared_layouts(), name)
 
 
 # --- sampling -------------------------------------------------------------------------------
@@ -304,26 +405,33 @@ def _distance_to_rectangle(points_xy: np.ndarray, centre_xy, yaw: float, half_al
     return np.linalg.norm(np.maximum(local - [half_along, half_across], 0.0), axis=1)
 
 
+def slot_kind(slot: SlotType) -> str:
+    """The kind of a catalogue slot type ("open" when it names none)."""
+    return str(getattr(slot, "kind", None) or OPEN_KIND)
+
+
 def _slot_types_for(scenario: Scenario, cable: CableType, rng: np.random.Generator) -> list[SlotType]:
     if scenario.slot_types:
         names = list(scenario.slot_types) * (scenario.n_slots if len(scenario.slot_types) == 1 else 1)
         return [load_slot(n) for n in names]
-    # fitting clips that are not absurdly wide for the cable
-    fitting = [s for s in slot_catalogue().values()
-               if s.fits(cable.diameter_mm) and s.inner_width_mm <= cable.diameter_mm + 14.0]
+    # fitting clips of the layout's kind that are not absurdly wide for the cable
+    kind = scenario.rules.slot_kind
+    of_kind = [s for s in slot_catalogue().values() if slot_kind(s) == kind]
+    fitting = [s for s in of_kind if s.fits(cable.diameter_mm) and s.inner_width_mm <= cable.diameter_mm + 14.0]
     if not fitting:
-        fitting = [min((s for s in slot_catalogue().values() if s.fits(cable.diameter_mm)),
-                       key=lambda s: s.inner_width_mm, default=None)]
+        fitting = [min((s for s in of_kind if s.fits(cable.diameter_mm)), key=lambda s: s.inner_width_mm, default=None)]
         if fitting[0] is None:
-            raise DesignError("cable", cable.name, "no catalogue slot fits this cable")
+            raise DesignError("cable", cable.name, f"no catalogue slot of kind {kind!r} fits this cable")
     return [fitting[i] for i in rng.integers(0, len(fitting), scenario.n_slots)]
 
 
 def _sample_slots(ws: Workspace, rules: LayoutRules, fixed_xy: np.ndarray, clamp_yaw: float, clamp_half: np.ndarray,
                   types: list[SlotType], rng: np.random.Generator) -> list[SlotPlacement] | None:
     """One attempt at a slot route; None if it breaks a constraint."""
+    if rules.route_model == "anchors":
+        return _sample_anchored_slots(ws, rules, fixed_xy, clamp_yaw, clamp_half, types, rng)
     centres = []
-    heading = clamp_yaw + rng.uniform(-np.radians(50), np.radians(50))
+    heading = clamp_yaw + rng.uniform(-np.radians(rules.first_turn_deg), np.radians(rules.first_turn_deg))
     previous, previous_distance = fixed_xy, 0.0
     k = rules.slot_step_scale
     for j in range(len(types)):
@@ -349,6 +457,60 @@ def _sample_slots(ws: Workspace, rules: LayoutRules, fixed_xy: np.ndarray, clamp
         if _distance_to_rectangle(clamp_centre[None], centre, yaw, *half)[0] < 0.08:
             return None
         placements.append(SlotPlacement(slot.name, (float(centre[0]), float(centre[1])), float(yaw)))
+    return placements
+
+
+def _slot_fits(ws: Workspace, centre: np.ndarray, yaw: float, slot: SlotType, clamp_centre: np.ndarray) -> bool:
+    """The slot's footprint lies 20 mm inside the table area and 80 mm from the clamp block's centre."""
+    half = (mm_to_m(slot.length_mm) / 2, mm_to_m(slot.outer_width_mm) / 2)
+    return (ws.inside(_rectangle(centre, yaw, *half), 0.02)
+            and _distance_to_rectangle(clamp_centre[None], centre, yaw, *half)[0] >= 0.08)
+
+
+def slot_exit_m(placement: SlotPlacement) -> np.ndarray:
+    """Where the cable leaves a slot: its centre + half its length along its axis, (x, y) m."""
+    length = mm_to_m(load_slot(placement.slot_type).length_mm)
+    return np.asarray(placement.centre_xy_m) + 0.5 * length * placement.axis[:2]
+
+
+def anchor_angles_deg(layout: Layout) -> np.ndarray:
+    """Per slot, the signed angle from the line from its anchor (the fixed end for slot 1, the previous slot's
+    exit after) to its centre, to its channel axis, deg (the quantity the ``anchors`` route model bounds)."""
+    anchor, out = np.asarray(layout.fixed_end_m[:2]), []
+    for slot in layout.slots:
+        line = np.asarray(slot.centre_xy_m) - anchor
+        turn = slot.yaw_rad - math.atan2(line[1], line[0])
+        out.append(math.degrees(math.atan2(math.sin(turn), math.cos(turn))))
+        anchor = slot_exit_m(slot)
+    return np.array(out)
+
+
+def _sample_anchored_slots(ws: Workspace, rules: LayoutRules, fixed_xy: np.ndarray, clamp_yaw: float,
+                           clamp_half: np.ndarray, types: list[SlotType],
+                           rng: np.random.Generator) -> list[SlotPlacement] | None:
+    """One attempt at a slot route of the ``anchors`` model (:class:`LayoutRules`); None if it breaks a constraint."""
+    clamp_centre = fixed_xy - clamp_half[0] * np.array([math.cos(clamp_yaw), math.sin(clamp_yaw)])
+    anchor, reference, previous_distance, k = fixed_xy, clamp_yaw, 0.0, rules.slot_step_scale
+    placements: list[SlotPlacement] = []
+    for j, slot in enumerate(types):
+        turn = np.radians(rules.first_turn_deg if j == 0 else rules.route_turn_deg)
+        heading = reference + rng.uniform(-turn, turn)
+        step = rng.uniform(0.14 * k, 0.22 * k) if j == 0 else rng.uniform(0.13 * k, 0.20 * k)
+        centre = anchor + step * np.array([math.cos(heading), math.sin(heading)])
+        if rules.anchor_angle_deg is None:
+            spread = np.radians(rules.axis_spread_deg)
+            yaw = heading + rng.uniform(-spread, spread)
+        else:
+            yaw = heading + (1.0 if rng.random() < 0.5 else -1.0) * np.radians(rules.anchor_angle_deg)
+        distance = float(np.linalg.norm(centre - fixed_xy))
+        if (distance < previous_distance + mm_to_m(rules.slot_step_out_mm)
+                or any(np.linalg.norm(centre - np.asarray(p.centre_xy_m)) < mm_to_m(rules.slot_spacing_mm)
+                       for p in placements)
+                or not _slot_fits(ws, centre, yaw, slot, clamp_centre)):
+            return None
+        placement = SlotPlacement(slot.name, (float(centre[0]), float(centre[1])), float(yaw))
+        placements.append(placement)
+        anchor, reference, previous_distance = slot_exit_m(placement), float(yaw), distance
     return placements
 
 
