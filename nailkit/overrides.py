@@ -58,7 +58,7 @@ def _options(hint: Any) -> list:
 
 def _convert(option: Any, value: Any) -> Any:
     if option is type(None):
-        return _NO  # TOML has no null: a None field is set by giving a value of its other type
+        return None if value is None else _NO  # JSON null (TOML has none: there a field keeps its default)
     if option is bool:
         return value if isinstance(value, bool) else _NO
     if option is int:

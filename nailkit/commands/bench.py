@@ -35,6 +35,9 @@ def add_arguments(parser) -> None:
                         help="local process pool or a Ray cluster (RAY_ADDRESS, else a local instance; extra nailkit[ray])")
     parser.add_argument("--out", metavar="DIR", default="bench", help="benchmark folder (default: ./bench); re-runs skip finished trials")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--settings", metavar="FILE.toml",
+                        help="the variant every trial runs: a routing settings TOML or a shipped variant's name "
+                             "(sim/variants; default: the built-in settings, layout paper)")
 
 
 def parse_names(flag: str, text: str, known) -> list[str]:
@@ -86,7 +89,7 @@ def example_videos(records, strategies, settings, media: Path) -> list[Path]:
                 media.mkdir(parents=True, exist_ok=True)
                 run_trial(TrialConfig(seed=int(record.seed), cable=record.cable, n_slots=settings.n_slots,
                                       design=settings.design, noise=record.noise, robot=record.robot,
-                                      strategy=strategy, video=str(path)))
+                                      strategy=strategy, video=str(path), settings=settings.routing))
             videos.append(path)
     return videos
 
@@ -102,16 +105,20 @@ def run(args) -> int:
     from nailkit.sim.scenario import Scenario
     from nailkit.routing.trial import STRATEGIES, BenchSettings, TrialConfig, bench_trial, trial_design
 
+    from nailkit.routing.settings import RoutingSettings, load_routing_settings
+
+    routing = RoutingSettings() if args.settings is None else load_routing_settings(args.settings)
     cables = bench_cables(args.cables)
     strategies = parse_names("--strategies", args.strategies, STRATEGIES)
     check_counts(args, len(cables), len(strategies))
     for strategy in strategies:
-        TrialConfig(seed=args.seed_base, n_slots=args.slots, robot=args.robot, strategy=strategy).validate()
+        TrialConfig(seed=args.seed_base, n_slots=args.slots, robot=args.robot, strategy=strategy,
+                    settings=routing).validate()
     Scenario(seed=args.seed_base, cable=cables[0], n_slots=args.slots, noise=NOISE).validate()
     design, ref = trial_design(args.design)
-    settings = BenchSettings(n_slots=args.slots, design=args.design)
+    settings = BenchSettings(n_slots=args.slots, design=args.design, routing=routing)
     out = Path(args.out)
-    pin_settings(out, {"n_slots": args.slots, "design": args.design, "noise": NOISE})
+    pin_settings(out, {"n_slots": args.slots, "design": args.design, "noise": NOISE, "settings": routing.to_dict()})
     seeds = range(args.seed_base, args.seed_base + args.trials)
     tasks = make_tasks(ref, cables, seeds, strategies, args.robot, NOISE)
     try:
@@ -129,7 +136,8 @@ def run(args) -> int:
     example_videos(records, strategies, settings, out / MEDIA_FOLDER)
     report = write_report(out, records, design_dir=design_dir)
     print(f"bench {ref.name}: {len(tasks)} trials ({result.ran} run, {result.skipped} kept), "
-          f"{result.successes} successes; {args.slots} slots, robot {args.robot}")
+          f"{result.successes} successes; {args.slots} slots, robot {args.robot}; variant {routing.variant} "
+          f"(layout {routing.layout})")
     print((out / TABLE_MD).read_text().rstrip())
     print(f"wrote {', '.join(str(p) for p in [*written, report])}")
     return 0

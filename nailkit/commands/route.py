@@ -21,11 +21,15 @@ def add_arguments(parser) -> None:
     parser.add_argument("--json", action="store_true", help="print the trial record as one JSON object")
     parser.add_argument("--video", metavar="FILE.mp4|FILE.gif", help="render the trial from the overview camera")
     parser.add_argument("--out", metavar="DIR", help="keep plan.json, perception.png, top_view.png and record.json in DIR")
+    parser.add_argument("--settings", metavar="FILE.toml",
+                        help="the variant: a routing settings TOML or a shipped variant's name (sim/variants; "
+                             "default: the built-in settings, layout paper)")
 
 
 def run(args) -> int:
     from nailkit.files import check_folder
     from nailkit.routing.record import summary_text
+    from nailkit.routing.settings import RoutingSettings, load_routing_settings
     from nailkit.routing.trial import TrialConfig, run_trial
     from nailkit.sim.video import video_format
 
@@ -34,8 +38,10 @@ def run(args) -> int:
         check_folder(args.video)
     if args.out is not None and not Path(args.out).is_dir():
         raise InputFileError(f"--out {args.out}: folder does not exist")
+    settings = RoutingSettings() if args.settings is None else load_routing_settings(args.settings)
     config = TrialConfig(seed=args.seed, cable=args.cable, n_slots=args.slots, design=args.design, noise=args.noise,
-                         robot=args.robot, strategy=args.strategy, video=args.video, out_dir=args.out).validate()
+                         robot=args.robot, strategy=args.strategy, video=args.video, out_dir=args.out,
+                         settings=settings).validate()
     record = run_trial(config)
     if args.json:
         print(record.to_json())

@@ -120,6 +120,9 @@ class TrialRecord:
     """The executor's reason-C event, if any."""
     score_settings: ScoreSettings
     """Thresholds the trial was scored with."""
+    routing_settings: dict | None = None
+    """The trial's whole :class:`~nailkit.routing.settings.RoutingSettings` (variant, layout, planner, executor,
+    scene, score), as plain data; None in records made without one (e.g. a crashed trial's)."""
     schema_version: int = SCHEMA_VERSION
     """Layout version of the JSON."""
 
@@ -167,7 +170,8 @@ class TrialRecord:
             raise InputFileError(f"trial record schema_version {version!r}: this nailkit reads version {SCHEMA_VERSION}")
         try:
             slots = [dict(s) for s in values["slots_truth"]]
-            kwargs = {f.name: values[f.name] for f in fields(cls) if f.name not in ("slot_floors_m",)}
+            kwargs = {f.name: values[f.name] for f in fields(cls) if f.name not in ("slot_floors_m", "routing_settings")}
+            kwargs["routing_settings"] = values.get("routing_settings")
             kwargs.update(
                 design=DesignRef(**values["design"]),
                 per_slot=tuple(dict(p) for p in values["per_slot"]),
@@ -232,6 +236,7 @@ def make_record(
     event: TrialEvent | None = None,
     phase_trace: Sequence[PhaseState] = (),
     settings: ScoreSettings | None = None,
+    routing_settings: dict | None = None,
 ) -> TrialRecord:
     """Score a finished trial and record it.
 
@@ -260,6 +265,7 @@ def make_record(
         final_centreline_m=np.asarray(truth.centreline_m, dtype=float),
         fixed_end_m=tuple(float(v) for v in truth.fixed_end_m),
         slots_truth=tuple(truth.slots), slot_floors_m=floors, event=event, score_settings=settings,
+        routing_settings=routing_settings,
     )
 
 
@@ -282,7 +288,7 @@ def summary_text(record: "TrialRecord") -> str:
 
     outcome = "success" if record.success else f"FAILED ({record.failure_reason})"
     lines = [f"route seed {record.seed}: cable {record.cable}, {len(record.slots_truth)} slots, design {record.design.name}, "
-             f"robot {record.robot}, strategy {record.strategy}, noise {record.noise}",
+             f"robot {record.robot}, strategy {record.strategy}, noise {record.noise}{_variant_text(record)}",
              f"  {outcome}: {record.slots_routed}/{len(record.slots_truth)} slots routed, {record.n_grasps} grasp(s)"]
     if record.failure_detail is not None:
         where = f" during {record.failure_primitive}" if record.failure_primitive else ""
@@ -298,3 +304,11 @@ def summary_text(record: "TrialRecord") -> str:
                  f"(real-time factor {record.real_time_factor:.2f}); final cable {len(record.final_centreline_m)} vertices, "
                  f"{m_to_mm(record.cable_diameter_m):.0f} mm")
     return "\n".join(lines)
+
+
+def _variant_text(record: "TrialRecord") -> str:
+    """``, variant V (layout L)`` of a record with routing settings, else empty."""
+    settings = record.routing_settings
+    if not settings:
+        return ""
+    return f", variant {settings.get('variant')} (layout {settings.get('layout')})"

@@ -18,13 +18,15 @@ The score reads the truth only: the settled flex vertices and the slots; it is a
 of every phase (the record's ``phase_trace``, :mod:`nailkit.routing.trace`), which names the phase
 an A or B failure happened in. An error of
 perception or planning, or an executor event, ends the trial as reason C with its evidence.
+Every knob of the layout, the planners, the executor, the scene and the scorer comes from the config's
+:class:`~nailkit.routing.settings.RoutingSettings` (the variant), which the record carries whole.
 Same config, same record apart from the wall time.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +34,8 @@ import numpy as np
 from nailkit.errors import DesignError, PerceptionError, PlanningError
 from nailkit.planning.plan import PICK_AND_PLACE, Sequence
 from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialMetrics, TrialRecord, make_record
-from nailkit.routing.score import ScoreSettings, TrialEvent, slot_floors_m
+from nailkit.routing.score import TrialEvent, slot_floors_m
+from nailkit.routing.settings import RoutingSettings
 from nailkit.routing.trace import phase_state
 from nailkit.sim.robots import ROBOTS, UR10
 from nailkit.units import m_to_mm
@@ -66,7 +69,10 @@ class TrialConfig:
     """Keep the plan JSON, the perception overlay and the final top view in this folder, or None."""
     scenario_set: str | None = None
     """Take the scene of this seed from a scenario set of ``sim/scenarios.toml`` (its layout rules and
-    near-slot choice; cable, slots and noise must match), or None: the sampler's defaults."""
+    near-slot choice, instead of the settings' layout; cable, slots and noise must match), or None: the scene of
+    this seed under the settings' declared layout."""
+    settings: RoutingSettings = field(default_factory=RoutingSettings)
+    """The variant: layout, planner, executor, scene and score settings (:mod:`nailkit.routing.settings`)."""
 
     @classmethod
     def from_scenario_set(cls, name: str, index: int, **choices) -> "TrialConfig":
@@ -82,17 +88,27 @@ class TrialConfig:
             raise DesignError("robot", self.robot, f"must be one of {', '.join(ROBOTS)}")
         if self.strategy not in STRATEGIES:
             raise DesignError("strategy", self.strategy, f"must be one of {', '.join(STRATEGIES)}")
+        self.settings.validate()
         return self
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        """Plain JSON-able data; ``settings`` whole (:meth:`RoutingSettings.to_dict`)."""
+        out = {k: v for k, v in asdict(self).items() if k != "settings"}
+        return {**out, "settings": self.settings.to_dict()}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "TrialConfig":
+        """The config of :meth:`to_dict`'s output."""
+        values = dict(data)
+        settings = RoutingSettings.from_dict(values.pop("settings", {}))
+        return cls(**values, settings=settings).validate()
 
 
 def _scenario(config: TrialConfig):
-    from nailkit.sim.scenario import Scenario, scenario_set
+    from nailkit.sim.scenario import scenario_set
 
     if config.scenario_set is None:
-        return Scenario(seed=config.seed, cable=config.cable, n_slots=config.n_slots, noise=config.noise).validate()
+        return config.settings.declared_layout().scenario(config.seed, config.cable, config.n_slots, config.noise)
     wanted = (config.seed, config.cable, config.n_slots, config.noise)
     for scene in scenario_set(config.scenario_set):
         if (scene.seed, scene.cable, scene.n_slots, scene.noise) == wanted:
@@ -120,14 +136,16 @@ class BenchSettings:
     """Design TOML path or shipped name (None: the shipped default); the tasks' design hash must be its."""
     scenario_set: str | None = None
     """Take each task's scene from this scenario set (its layout rules; the task's seed, cable and noise must be a
-    scene of it), or None: the sampler's defaults."""
+    scene of it), or None: the scene under the routing settings' declared layout."""
+    routing: RoutingSettings = field(default_factory=RoutingSettings)
+    """The variant every trial runs (:mod:`nailkit.routing.settings`)."""
 
 
 def bench_trial(settings: BenchSettings, task) -> TrialRecord:
     """One trial of a :class:`nailkit.routing.bench.TrialTask`; map ``functools.partial(bench_trial, settings)``."""
     return run_trial(TrialConfig(seed=int(task.seed), cable=task.cable, n_slots=settings.n_slots, design=settings.design,
                                  noise=task.noise, robot=task.robot, strategy=task.strategy,
-                                 scenario_set=settings.scenario_set))
+                                 scenario_set=settings.scenario_set, settings=settings.routing))
 
 
 class _Observer:
@@ -186,14 +204,14 @@ def _route_single_grasp(config: TrialConfig, observer: _Observer, executor, desi
     """Plan, adjust while the plan asks for it (re-observing), then the one routing sequence."""
     from nailkit.planning.single_grasp import plan_single_grasp
 
-    round_ = 0
-    plan = plan_single_grasp(observer.observe().config, design, cable, adjust_round=round_)
+    round_, planner = 0, config.settings.planner
+    plan = plan_single_grasp(observer.observe().config, design, cable, planner, adjust_round=round_)
     while plan.preprocessing.adjustments:
         set_gripper_force(executor.scene, plan)
         for steps in plan.adjust_steps:
             executor.run_sequence(steps)
         round_ += 1
-        plan = plan_single_grasp(observer.observe().config, design, cable, adjust_round=round_)
+        plan = plan_single_grasp(observer.observe().config, design, cable, planner, adjust_round=round_)
     _write_plan(out, "", plan, observer)
     set_gripper_force(executor.scene, plan)
     executor.run_sequence(plan.routing)
@@ -232,7 +250,7 @@ def _route_pick_and_place(config: TrialConfig, observer: _Observer, executor, de
     from nailkit.planning.pick_and_place import plan_pick_and_place
 
     for j in range(1, config.n_slots + 1):
-        plan = plan_pick_and_place(observer.observe().config, design, cable, j)
+        plan = plan_pick_and_place(observer.observe().config, design, cable, j, config.settings.pick_and_place)
         _write_plan(out, f"_slot{j}", plan, observer)
         set_gripper_force(executor.scene, plan)
         command = squeeze_command_mm(executor.scene, plan.hand.tight_stroke_mm, plan.hand.tight_force_n)
@@ -254,12 +272,23 @@ def _execute(config: TrialConfig, scene, executor, design, cable, out: Path | No
     executor.wait(SETTLE_AFTER_S, "settle")
 
 
+def scene_settings(config: TrialConfig):
+    """The settings' scene with the strategy's pads and the trial's robot; the jaws close at the strategy's planned
+    gripper speed unless the scene sets a rate."""
+    settings = config.settings
+    planner = settings.planner if config.strategy == SINGLE_GRASP else settings.pick_and_place
+    scene = replace(settings.scene, pads=_PADS[config.strategy], robot=config.robot)
+    if scene.max_closing_speed_mm_s is None:
+        scene = replace(scene, max_closing_speed_mm_s=planner.gripper_speed_mm_s)
+    return scene
+
+
 def run_trial(config: TrialConfig) -> TrialRecord:
     """Run one trial (module docstring) and return its record."""
     from nailkit.cables import load_cable
     from nailkit.routing.executor import Executor, TrialStopped
     from nailkit.sim.cable import flex_vertices
-    from nailkit.sim.routing_scene import SceneSettings, build_routing_scene
+    from nailkit.sim.routing_scene import build_routing_scene
     from nailkit.sim.world import CABLE_NAME
 
     started = time.perf_counter()
@@ -271,13 +300,13 @@ def run_trial(config: TrialConfig) -> TrialRecord:
         from nailkit.files import check_folder
 
         out = check_folder(Path(config.out_dir) / "record.json").parent
-    scene = build_routing_scene(scenario, design, SceneSettings(pads=_PADS[config.strategy], robot=config.robot))
+    scene = build_routing_scene(scenario, design, scene_settings(config))
     recorder = None
     if config.video is not None:
         from nailkit.sim.video import VideoRecorder
 
         recorder = VideoRecorder(config.video, scene.model, caption=config.robot)
-    trace, score_settings = [], ScoreSettings()
+    trace, score_settings = [], config.settings.score
     floors = slot_floors_m(scene.world.truth.slots)
     sim_start = float(scene.data.time)
 
@@ -287,7 +316,7 @@ def run_trial(config: TrialConfig) -> TrialRecord:
             return  # diverging: the health check stops the trial as unstable (reason C)
         trace.append(phase_state(label, data.time - sim_start, vertices, scene.world.truth, floors, score_settings))
 
-    executor = Executor(scene, recorder=recorder, phase_end=phase_end)
+    executor = Executor(scene, config.settings.executor, recorder=recorder, phase_end=phase_end)
     event = None
     try:
         _execute(config, scene, executor, design, cable, out)
@@ -308,7 +337,8 @@ def run_trial(config: TrialConfig) -> TrialRecord:
                            wall_time_s=time.perf_counter() - started)
     record = make_record(seed=config.seed, cable=cable.name, design=design_ref, robot=config.robot,
                          truth=replace(world.truth, centreline_m=centreline), metrics=metrics, noise=config.noise,
-                         strategy=config.strategy, event=event, phase_trace=trace, settings=score_settings)
+                         strategy=config.strategy, event=event, phase_trace=trace, settings=score_settings,
+                         routing_settings=config.settings.to_dict())
     if out is not None:
         from nailkit.routing.record import rescore
         from nailkit.sim.video import write_top_view

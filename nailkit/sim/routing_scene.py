@@ -15,12 +15,14 @@ gets the hand's TCP offset from the compiled model (:func:`~nailkit.sim.ik.site_
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 
 from nailkit.camera_model import CameraModel, Intrinsics
+from nailkit.checks import require_positive
 from nailkit.errors import DesignError
 from nailkit.geometry.design import NailDesign
 from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, BasePlacement, add_arm, flange_frame
@@ -66,6 +68,22 @@ class SceneSettings:
     """Base of the arm in the world (the floating flange's poses are the arm's flange poses)."""
     robot: str = UR10
     """One of :data:`~nailkit.sim.robots.ROBOTS`."""
+    contact: ContactSettings = ContactSettings()
+    """Contact parameters of the hand's nails or pads (friction, solref, solimp)."""
+
+    def validate(self) -> "SceneSettings":
+        require_positive("palm_length_mm", self.palm_length_mm)
+        require_positive("facet_angle_deg", self.facet_angle_deg)
+        for name in ("max_closing_speed_mm_s", "jaw_force_limit_n"):
+            if getattr(self, name) is not None:
+                require_positive(name, getattr(self, name))
+        if self.robot not in ROBOTS:
+            raise DesignError("robot", self.robot, f"must be one of {', '.join(ROBOTS)}")
+        if self.contact.condim not in (1, 3, 4, 6):
+            raise DesignError("contact.condim", self.contact.condim, "must be 1, 3, 4 or 6")
+        if not (math.isfinite(self.contact.friction) and self.contact.friction >= 0):
+            raise DesignError("contact.friction", self.contact.friction, "must be a finite number >= 0")
+        return self
 
 
 @dataclass
@@ -116,7 +134,7 @@ def _robot_part(design: NailDesign, hand: HandSettings, settings: SceneSettings,
             add_arm(spec, placement=settings.placement, q_home=q_home)
         else:
             add_floating_flange(spec, kinematics.flange_pose(q_home), kinematics.settings)
-        spec.attach(hand_spec(design, pads=settings.pads, contact=ContactSettings(), settings=hand,
+        spec.attach(hand_spec(design, pads=settings.pads, contact=settings.contact, settings=hand,
                               facet_angle_deg=settings.facet_angle_deg),
                     frame=flange_frame(spec, prefix), prefix=HAND)
         if settings.robot == UR10:

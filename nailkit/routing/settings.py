@@ -1,0 +1,129 @@
+"""A routing variant as configuration: every knob a trial's layout, planner, executor, scene and scorer take.
+
+:class:`RoutingSettings` nests the modules' own settings dataclasses (their fields and defaults
+stay where they are defined) and names the declared layout (``[layout.NAME]`` of
+``sim/scenarios.toml``). It is JSON-able (:meth:`RoutingSettings.to_dict`, written whole into every
+trial record) and loads from a TOML file (:func:`load_routing_settings`, ``nailkit route/bench
+--settings FILE.toml``) whose tables override only what they name::
+
+    variant = "paper-mu02"        # the variant's name (default: the file's stem)
+    layout = "paper"              # a [layout.NAME] of sim/scenarios.toml
+    [planner]                     # nailkit.planning.settings.PlannerSettings (single grasp)
+    [pick_and_place]              # nailkit.planning.settings.PickAndPlaceSettings (the baseline)
+    [executor]                    # nailkit.routing.executor.ExecutorSettings
+    [executor.tracker]            #   its nailkit.sim.arm_control.TrackerSettings
+    [scene]                       # nailkit.sim.routing_scene.SceneSettings (not pads / robot: the
+    [scene.placement]             #   strategy and --robot set those), its BasePlacement
+    [scene.contact]               #   and the hand's ContactSettings
+    [score]                       # nailkit.routing.score.ScoreSettings
+
+Unknown keys are refused naming the closest known one, values of the wrong type naming the field,
+and each dataclass's own range checks run. Shipped variants live in ``sim/variants/*.toml``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+from nailkit.catalogue import read_toml, shipped_dir
+from nailkit.errors import DesignError, InputFileError
+from nailkit.overrides import override, to_plain
+from nailkit.planning.settings import PickAndPlaceSettings, PlannerSettings
+from nailkit.routing.executor import ExecutorSettings
+from nailkit.routing.score import ScoreSettings
+from nailkit.sim.routing_scene import SceneSettings
+from nailkit.sim.scenario import DEFAULT_LAYOUT, DeclaredLayout, declared_layout
+
+DEFAULT_VARIANT = "default"
+VARIANTS_FOLDER = "variants"
+"""Shipped variant files: ``sim/variants/NAME.toml``."""
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
+
+
+@dataclass(frozen=True)
+class RoutingSettings:
+    """Everything a routing variant changes (see the module docstring); the defaults are the modules' own."""
+
+    variant: str = DEFAULT_VARIANT
+    """The variant's name, as the run's outputs show it (letters, digits, '.', '_', '-')."""
+    layout: str = DEFAULT_LAYOUT
+    """A declared layout of ``sim/scenarios.toml`` (``paper``, ``wide-turns``, ``anchor-30``, ...)."""
+    planner: PlannerSettings = field(default_factory=PlannerSettings)
+    """The single-grasp planner's settings."""
+    pick_and_place: PickAndPlaceSettings = field(default_factory=PickAndPlaceSettings)
+    """The pick-and-place baseline planner's settings (its own copy of the inherited fields)."""
+    executor: ExecutorSettings = field(default_factory=ExecutorSettings)
+    """The executor's time limits and thresholds, and the arm tracker's."""
+    scene: SceneSettings = field(default_factory=SceneSettings)
+    """How the robot and hand are put into the world (its ``pads`` and ``robot`` come from the trial)."""
+    score: ScoreSettings = field(default_factory=ScoreSettings)
+    """The scorer's thresholds."""
+
+    def validate(self) -> "RoutingSettings":
+        if not (isinstance(self.variant, str) and _NAME.match(self.variant)):
+            raise DesignError("variant", self.variant, "must be letters, digits, '.', '_' or '-'")
+        self.declared_layout()
+        _within("planner", self.planner.validate)
+        _within("pick_and_place", self.pick_and_place.validate)
+        _within("executor", lambda: _validate_executor(self.executor))
+        defaults = SceneSettings()
+        for name, source in (("pads", "the strategy"), ("robot", "the trial's robot (--robot)")):
+            if getattr(self.scene, name) != getattr(defaults, name):
+                raise DesignError(f"scene.{name}", getattr(self.scene, name), f"is set by {source}, not by the settings")
+        _within("scene", self.scene.validate)
+        _within("score", self.score.validate)
+        return self
+
+    def declared_layout(self) -> DeclaredLayout:
+        """The ``[layout.NAME]`` this variant's scenes are sampled under."""
+        return declared_layout(self.layout)
+
+    def to_dict(self) -> dict:
+        """Plain JSON-able data (tuples as lists), every field."""
+        return to_plain(self)
+
+    @classmethod
+    def from_dict(cls, data: dict, where: str = "settings") -> "RoutingSettings":
+        """The defaults overridden by ``data`` (a partial dict changes only what it names), validated."""
+        return override(cls(), data, where).validate()
+
+
+def _within(section: str, check) -> None:
+    """Run ``check``; a :class:`DesignError` it raises names its parameter under ``section``."""
+    try:
+        check()
+    except DesignError as exc:
+        if exc.parameter.startswith(f"{section}."):
+            raise
+        raise DesignError(f"{section}.{exc.parameter}", exc.value, exc.constraint) from None
+
+
+def _validate_executor(settings: ExecutorSettings) -> None:
+    settings.tracker.validate()
+    for f in fields(settings):
+        value = getattr(settings, f.name)
+        if isinstance(value, (int, float)) and not (math.isfinite(value) and value >= 0):
+            raise DesignError(f.name, value, "must be a finite number >= 0")
+
+
+def load_routing_settings(path: str | Path) -> RoutingSettings:
+    """The settings of a TOML file (or a shipped variant's name); ``variant`` defaults to the file's stem."""
+    path = Path(path)
+    if not path.suffix and not path.exists():
+        path = shipped_dir("sim") / VARIANTS_FOLDER / f"{path.name}.toml"
+        if not path.is_file():
+            raise InputFileError(f"--settings {path.stem}: no such file and no shipped variant of that name "
+                                 f"(known: {', '.join(variant_names())})")
+    if not path.is_file():
+        raise InputFileError(f"--settings {path}: no such file")
+    data = dict(read_toml(path))
+    data.setdefault("variant", path.stem)
+    return RoutingSettings.from_dict(data, where=str(path))
+
+
+def variant_names() -> list[str]:
+    """The shipped variants (``sim/variants/*.toml``), by name."""
+    return sorted(p.stem for p in (shipped_dir("sim") / VARIANTS_FOLDER).glob("*.toml"))
