@@ -126,9 +126,90 @@ def test_lateral_offset_and_the_wall_clearance():
     shifted = lambda j: through(SLOTS[j], lateral=mm_to_m(0.8 * inner_gap_mm)) if j == 0 else None
     result = score(routed_cable(modify=shifted), SLOTS, D, FIXED)
     assert result.success and result.slots[0].lateral_offset_mm == pytest.approx(0.8 * inner_gap_mm, abs=1e-6)
-    into_wall = lambda j: through(SLOTS[j], lateral=mm_to_m(-inner_gap_mm - 1.0)) if j == 0 else None
+    beyond_mm = 1000 * ScoreSettings().tolerance_m(R) + 0.5  # into the wall beyond the penetration allowance
+    into_wall = lambda j: through(SLOTS[j], lateral=mm_to_m(-inner_gap_mm - beyond_mm)) if j == 0 else None
     result = score(routed_cable(modify=into_wall), SLOTS, D, FIXED)
     assert not result.slots[0].routed and result.failure.evidence["slot"] == 1
+
+
+HOSE = "pvc-hose-20mm"
+HOSE_SLOT = load_slot("clip-28mm")
+
+
+def _hose_slot() -> SlotTruth:
+    height = mm_to_m(HOSE_SLOT.wall_height_mm)
+    return SlotTruth(slot_type=HOSE_SLOT.name, centre_m=(0.0, 0.0, height / 2), axis=(1.0, 0.0, 0.0),
+                     length_m=mm_to_m(HOSE_SLOT.length_mm), width_m=mm_to_m(HOSE_SLOT.outer_width_mm),
+                     inner_width_m=mm_to_m(HOSE_SLOT.inner_width_mm), height_m=height)
+
+
+def _hose_line(sink_mm: float = 0.0, into_wall_mm: float = 0.0) -> np.ndarray:
+    """A straight 20 mm hose centreline along the hose slot's axis, sunk into its floor and pushed into its wall."""
+    r = mm_to_m(10.0)
+    z = mm_to_m(HOSE_SLOT.base_thickness_mm) + r - mm_to_m(sink_mm)
+    y = mm_to_m(HOSE_SLOT.inner_width_mm) / 2 - r + mm_to_m(into_wall_mm)
+    x = np.linspace(-0.2, 0.2, 161)
+    return np.column_stack([x, np.full_like(x, y), np.full_like(x, z)])
+
+
+@pytest.mark.parametrize("sink_mm, into_wall_mm, routed", [
+    (0.0, 0.0, True), (3.5, 0.0, True), (0.0, 3.5, True), (4.9, 4.9, True),  # penetration within half a radius
+    (5.5, 0.0, False), (0.0, 5.5, False),  # deeper than half the 10 mm radius: through the floor / the wall
+])
+def test_the_penetration_allowance_scales_with_the_cable_radius(sink_mm, into_wall_mm, routed):
+    slot_ = _hose_slot()
+    result = score(_hose_line(sink_mm, into_wall_mm), [slot_], 0.020, (-0.2, 0.0, 0.0))
+    assert result.slots[0].routed is routed
+    # the allowance before it scaled (0.5 mm) scored every stretch sunk by more than 0.5 mm as outside
+    before = ScoreSettings(penetration_radii=0.0)
+    assert score(_hose_line(sink_mm, into_wall_mm), [slot_], 0.020, (-0.2, 0.0, 0.0), settings=before).slots[0].routed \
+        is (sink_mm <= 0.5 and into_wall_mm <= 0.5)
+
+
+def test_penetration_allowance_settings():
+    assert ScoreSettings().tolerance_m(0.010) == pytest.approx(0.005)
+    assert ScoreSettings().tolerance_m(0.0005) == pytest.approx(mm_to_m(0.5))  # never below tolerance_mm
+    with pytest.raises(DesignError, match="penetration_radii"):
+        ScoreSettings(penetration_radii=1.5).validate()
+    legacy = {k: v for k, v in ScoreSettings().to_dict().items() if k != "penetration_radii"}
+    assert ScoreSettings.from_dict(legacy).penetration_radii == 0.0  # a record from before: scored without it
+
+
+def test_a_heavy_hose_pressed_into_an_open_slot_in_mujoco_is_routed():
+    """A pvc-hose-20mm lying along an open clip-28mm, pressed down into its floor and sideways into a wall by 20 N
+    (as a clip's lips press it), sinks by more than the old 0.5 mm allowance; the scorer still counts it inside."""
+    import mujoco
+
+    from nailkit.sim.cable import flex_vertices
+    from nailkit.sim.health import compile_spec
+    from nailkit.sim.scenario import Layout, SlotPlacement
+    from nailkit.sim.world import CABLE_NAME, settle, slot_truth, world_spec
+
+    scenario = Scenario(seed=0, cable=HOSE, n_slots=1, slot_types=(HOSE_SLOT.name,))
+    r, floor = mm_to_m(10.0), mm_to_m(HOSE_SLOT.base_thickness_mm)
+    x = np.linspace(-0.25, 0.20, 31)
+    points = np.column_stack([x, np.zeros_like(x), np.full_like(x, floor + r + 0.0005)])
+    layout = Layout(fixed_end_m=tuple(points[0]), clamp_yaw_rad=0.0, slots=(SlotPlacement(HOSE_SLOT.name, (0.0, 0.0), 0.0),),
+                    cable_points_m=tuple(map(tuple, points)), cable_length_m=0.45)
+    model = compile_spec(world_spec(scenario, layout), "pressed hose")
+    data = mujoco.MjData(model)
+    settle(model, data, 1.0, "settling the hose")
+    flex = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_FLEX, f"{CABLE_NAME}_flex")
+    bodies = model.flex_vertbodyid[model.flex_vertadr[flex]:model.flex_vertadr[flex] + model.flex_vertnum[flex]]
+    vertices = flex_vertices(model, data, f"{CABLE_NAME}_flex")
+    pressed = np.flatnonzero(np.abs(vertices[:, 0]) <= 0.03)
+    truth = slot_truth(layout)
+    for push in ((0.0, 0.0, -20.0), (0.0, 12.0, -12.0)):  # N over the pressed stretch: into the floor, into a wall
+        data.xfrc_applied[:] = 0.0
+        data.xfrc_applied[bodies[pressed], :3] = np.array(push) / len(pressed)
+        settle(model, data, 1.5, "pressing the hose")
+        vertices = flex_vertices(model, data, f"{CABLE_NAME}_flex")
+        inside = vertices[np.abs(vertices[:, 0]) <= 0.03]
+        sink = floor + r - inside[:, 2].min()
+        into_wall = np.abs(inside[:, 1]).max() - (mm_to_m(HOSE_SLOT.inner_width_mm) / 2 - r)
+        assert max(sink, into_wall) > mm_to_m(1.0), (sink, into_wall)  # soft contacts: well past the old 0.5 mm
+        assert score(vertices, truth, 2 * r, points[0]).slots[0].routed
+        assert not score(vertices, truth, 2 * r, points[0], settings=ScoreSettings(penetration_radii=0.0)).slots[0].routed
 
 
 def test_partial_stretch_fraction_and_the_settable_threshold():

@@ -12,7 +12,11 @@ z up) a centreline point is inside when
   |v| <= inner_width / 2 - D_c / 2 + tolerance   (the cable's *body* between the walls),
   z   <= wall height                             (the cable's *centre* below the wall tops),
   z   >= floor + D_c / 2 - tolerance             (the cable's body above the base plate),
-with ``tolerance_mm`` allowing for soft-contact penetration. The inside set is computed
+with the tolerance allowing for soft-contact penetration: the larger of ``penetration_radii`` x the
+cable radius and ``tolerance_mm``. MuJoCo's soft contacts let a heavy cable pressed into a channel
+sink into its floor or a wall by millimetres (a 20 mm hose pressed by its clip: 0.7-3.5 mm), so the
+allowance scales with the cable: at 0.5 radii the centreline must stay within the channel volume
+shrunk by half a radius (5 mm for the 20 mm hose, 1.5 mm for a 6 mm USB cable). The inside set is computed
 exactly per segment (the conditions cut each straight segment in one interval). A *stretch*
 is a connected piece of cable inside one channel; its inside fraction is the length of the
 slot's axis it spans (max u - min u over the stretch) over the slot's length.
@@ -81,7 +85,10 @@ class ScoreSettings:
     resample_step_dc: float = 0.25
     """Uniform resampling step of the centreline, D_c."""
     tolerance_mm: float = 0.5
-    """Allowance for contact penetration in the wall and floor tests, mm."""
+    """Least allowance for contact penetration in the wall and floor tests, mm."""
+    penetration_radii: float = 0.5
+    """Allowance for contact penetration in the wall and floor tests, in cable radii (0-1; the larger of this and
+    ``tolerance_mm`` applies; 1: the centreline anywhere within the channel volume)."""
 
     def validate(self) -> "ScoreSettings":
         if not 0 < self.min_inside_fraction <= 1:
@@ -93,6 +100,8 @@ class ScoreSettings:
                 raise DesignError(name, getattr(self, name), "must be > 0 (cable diameters)")
         if not self.tolerance_mm >= 0:
             raise DesignError("tolerance_mm", self.tolerance_mm, "must be >= 0 mm")
+        if not 0 <= self.penetration_radii <= 1:
+            raise DesignError("penetration_radii", self.penetration_radii, "must lie in 0..1 (cable radii)")
         if self.resample_step_dc > self.fold_window_dc / 2:
             raise DesignError("resample_step_dc", self.resample_step_dc,
                               f"must be at most half the fold window ({self.fold_window_dc / 2:g} D_c)")
@@ -101,8 +110,14 @@ class ScoreSettings:
     def to_dict(self) -> dict:
         return asdict(self)
 
+    def tolerance_m(self, radius_m: float) -> float:
+        """The penetration allowance for a cable of radius ``radius_m``, m."""
+        return max(mm_to_m(self.tolerance_mm), self.penetration_radii * radius_m)
+
     @classmethod
     def from_dict(cls, values: dict) -> "ScoreSettings":
+        """Settings of :meth:`to_dict`; a record from before ``penetration_radii`` was scored without it (0)."""
+        values = {"penetration_radii": 0.0, **values}
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(values) - known)
         if unknown:
@@ -419,7 +434,8 @@ def score(
     points = resample_uniform(raw, settings.resample_step_dc * cable_diameter_m)
     arc = arc_lengths(points)
     step = float(arc[-1] / (len(points) - 1))
-    radius, tolerance = cable_diameter_m / 2, mm_to_m(settings.tolerance_mm)
+    radius = cable_diameter_m / 2
+    tolerance = settings.tolerance_m(radius)
 
     per_slot = [_stretches(points, arc, s, j + 1, f, radius, tolerance) for j, (s, f) in enumerate(zip(slots, floors_m))]
     qualifying = [s for found in per_slot for s in found if s.inside_fraction >= settings.min_inside_fraction]
