@@ -172,7 +172,7 @@ def test_a_layout_that_cannot_be_placed_is_reported_not_redrawn_at_another_angle
 
     monkeypatch.setattr(scenario_module, "MAX_TRIES", 20)
     rules = dataclasses.replace(declared_layout("anchor-60").rules, slot_spacing_mm=400.0)  # no room on the table
-    with pytest.raises(SimulationError, match="no valid layout"):
+    with pytest.raises(SimulationError, match="no valid layout .*anchor angle 60 deg"):
         Scenario(seed=1, cable="usb-6mm", n_slots=3, rules=rules).layout()
 
 

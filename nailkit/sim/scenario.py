@@ -613,5 +613,7 @@ def sample_layout(scenario: Scenario, rng: np.random.Generator) -> Layout:
                 )
     raise SimulationError(f"scenario seed {scenario.seed}: no valid layout found in {MAX_TRIES} tries "
                           f"(cable {scenario.cable}, {scenario.n_slots} slots, length {scenario.cable_length_mm} mm, "
-                          f"near_slot {scenario.near_slot})")
+                          f"near_slot {scenario.near_slot}, route model {scenario.rules.route_model}"
+                          + ("" if scenario.rules.anchor_angle_deg is None
+                             else f", anchor angle {scenario.rules.anchor_angle_deg:g} deg") + ")")
 
