@@ -102,3 +102,25 @@ def test_a_toml_override_reaches_the_trial_and_its_record(tmp_path, capsys):
     wide_slots = [s["centre_m"] for s in record["slots_truth"]]
     assert [list(s.centre_m) for s in paper.slots_truth] != wide_slots
     assert paper.routing_settings["layout"] == "paper" and paper.event.kind == "time_limit"
+
+
+def test_the_trials_scene_comes_from_the_settings_layout_and_scene():
+    """The default trial's scene is the paper layout's; the hand's contact and the closing rate come from the settings."""
+    import numpy as np
+
+    from nailkit.geometry.design import default_design
+    from nailkit.routing.trial import _scenario, scene_settings
+    from nailkit.sim.routing_scene import build_routing_scene
+    from nailkit.sim.scenario import declared_layout
+
+    scenario = _scenario(TrialConfig(seed=3, cable="usb-6mm", n_slots=2))
+    assert scenario.rules == declared_layout("paper").rules and scenario.near_slot is True  # seed 3 at share 0.3
+    settings = RoutingSettings.from_dict({"scene": {"contact": {"friction": 0.9}}, "planner": {"gripper_speed_mm_s": 20.0}})
+    config = TrialConfig(seed=3, cable="usb-6mm", n_slots=2, settings=settings)
+    scene = build_routing_scene(_scenario(config), default_design(), scene_settings(config))
+    jaw_geoms = np.concatenate(list(scene.hand.geoms.values()))
+    frictions = scene.model.geom_friction[jaw_geoms, 0]
+    assert np.count_nonzero(np.isclose(frictions, 0.9)) >= 6  # the 2 + 1 nails of each jaw
+    assert scene.hand.settings.max_closing_speed_mm_s == 20.0 and scene.hand.settings.palm_length_mm == 165.0
+    flat = scene_settings(replace(config, strategy="pick-and-place"))
+    assert flat.pads == "flat" and flat.max_closing_speed_mm_s == settings.pick_and_place.gripper_speed_mm_s
