@@ -86,7 +86,8 @@ def _describe(option: Any) -> str:
         if len(args) == 2 and args[1] is Ellipsis:
             return f"a list of {_describe(args[0])}s"
         return f"a list of {len(args)} {_describe(args[0])}s"
-    return {bool: "true or false", int: "an integer", float: "a finite number", str: "a string"}.get(option, str(option))
+    names = {bool: "true or false", int: "an integer", float: "a finite number", str: "a string"}
+    return names.get(option, str(option))
 
 
 def to_plain(instance: Any) -> Any:

@@ -82,7 +82,8 @@ def _assert_common_promises(scenario: Scenario, layout) -> None:
     points = layout.points[:, :2]
     if scenario.near_slot is not None:
         margin = rules.near_circle_margin_mm if scenario.near_slot else rules.clear_circle_margin_mm
-        inside = [np.linalg.norm(points - s.centre_xy_m, axis=1).min() < collision_circle_m(s, margin) for s in layout.slots]
+        inside = [np.linalg.norm(points - s.centre_xy_m, axis=1).min() < collision_circle_m(s, margin)
+                  for s in layout.slots]
         assert any(inside) == scenario.near_slot
 
 
@@ -126,8 +127,8 @@ def test_wide_turns_gives_the_layouts_of_main_before_the_declared_layouts():
         cable, seed = key.split("/")
         assert _digest(wide.scenario(int(seed), cable, 3, "l515").layout()) == digest, key
     # near-slot and clear scenes too (Scenario's own near_slot)
-    assert _digest(Scenario(seed=4, cable="usb-4mm", n_slots=2, noise="none", near_slot=False).layout()) == "d02b816a3fef15b3"
-    assert _digest(Scenario(seed=5, cable="usb-4mm", n_slots=2, noise="none", near_slot=True).layout()) == "e2fd563fc1366584"
+    for seed, near, digest in ((4, False, "d02b816a3fef15b3"), (5, True, "e2fd563fc1366584")):
+        assert _digest(Scenario(seed=seed, cable="usb-4mm", n_slots=2, noise="none", near_slot=near).layout()) == digest
 
 
 @pytest.mark.parametrize("cable", ["usb-6mm", "pvc-hose-20mm", "nylon-rope-24mm"])
@@ -148,7 +149,8 @@ def test_paper_layout_keeps_its_promises(cable):
 def test_wide_turns_is_harsher_than_paper():
     """The stress set turns its axes away from the anchor lines far beyond the paper layout's 15 deg."""
     wide = declared_layout("wide-turns")
-    angles = [abs(axis) for seed in range(1, 9) for _, axis in _anchored_angles(wide.scenario(seed, "usb-6mm", 3, "l515").layout())]
+    layouts = [wide.scenario(seed, "usb-6mm", 3, "l515").layout() for seed in range(1, 9)]
+    angles = [abs(axis) for layout in layouts for _, axis in _anchored_angles(layout)]
     assert max(angles) > 30.0
 
 

@@ -189,7 +189,8 @@ def test_a_heavy_hose_pressed_into_an_open_slot_in_mujoco_is_routed():
     r, floor = mm_to_m(10.0), mm_to_m(HOSE_SLOT.base_thickness_mm)
     x = np.linspace(-0.25, 0.20, 31)
     points = np.column_stack([x, np.zeros_like(x), np.full_like(x, floor + r + 0.0005)])
-    layout = Layout(fixed_end_m=tuple(points[0]), clamp_yaw_rad=0.0, slots=(SlotPlacement(HOSE_SLOT.name, (0.0, 0.0), 0.0),),
+    layout = Layout(fixed_end_m=tuple(points[0]), clamp_yaw_rad=0.0,
+                    slots=(SlotPlacement(HOSE_SLOT.name, (0.0, 0.0), 0.0),),
                     cable_points_m=tuple(map(tuple, points)), cable_length_m=0.45)
     model = compile_spec(world_spec(scenario, layout), "pressed hose")
     data = mujoco.MjData(model)
@@ -209,7 +210,8 @@ def test_a_heavy_hose_pressed_into_an_open_slot_in_mujoco_is_routed():
         into_wall = np.abs(inside[:, 1]).max() - (mm_to_m(HOSE_SLOT.inner_width_mm) / 2 - r)
         assert max(sink, into_wall) > mm_to_m(1.0), (sink, into_wall)  # soft contacts: well past the old 0.5 mm
         assert score(vertices, truth, 2 * r, points[0]).slots[0].routed
-        assert not score(vertices, truth, 2 * r, points[0], settings=ScoreSettings(penetration_radii=0.0)).slots[0].routed
+        before = ScoreSettings(penetration_radii=0.0)  # the 0.5 mm allowance alone
+        assert not score(vertices, truth, 2 * r, points[0], settings=before).slots[0].routed
 
 
 def test_partial_stretch_fraction_and_the_settable_threshold():

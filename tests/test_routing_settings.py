@@ -50,7 +50,8 @@ def test_shipped_variants_load_and_name_their_declared_layouts():
 
 
 @pytest.mark.parametrize("text, error, message", [
-    ("[planner]\ninsert_sped_m_s = 0.01\n", InputFileError, "unknown key 'insert_sped_m_s'; did you mean 'insert_speed_m_s'"),
+    ("[planner]\ninsert_sped_m_s = 0.01\n", InputFileError,
+     "unknown key 'insert_sped_m_s'; did you mean 'insert_speed_m_s'"),
     ("[scroe]\ntolerance_mm = 1\n", InputFileError, "unknown key 'scroe'; did you mean 'score'"),
     ("[executor.tracker]\nmax_tool_sped_m_s = 0.1\n", InputFileError, "did you mean 'max_tool_speed_m_s'"),
     ('[planner]\nmu = "high"\n', DesignError, "planner.mu = 'high': must be a finite number"),
@@ -105,7 +106,7 @@ def test_a_toml_override_reaches_the_trial_and_its_record(tmp_path, capsys):
 
 
 def test_the_trials_scene_comes_from_the_settings_layout_and_scene():
-    """The default trial's scene is the paper layout's; the hand's contact and the closing rate come from the settings."""
+    """The default trial's scene is the paper layout's; the hand's contact and closing rate come from the settings."""
     import numpy as np
 
     from nailkit.geometry.design import default_design
@@ -115,7 +116,8 @@ def test_the_trials_scene_comes_from_the_settings_layout_and_scene():
 
     scenario = _scenario(TrialConfig(seed=3, cable="usb-6mm", n_slots=2))
     assert scenario.rules == declared_layout("paper").rules and scenario.near_slot is True  # seed 3 at share 0.3
-    settings = RoutingSettings.from_dict({"scene": {"contact": {"friction": 0.9}}, "planner": {"gripper_speed_mm_s": 20.0}})
+    settings = RoutingSettings.from_dict({"scene": {"contact": {"friction": 0.9}},
+                                          "planner": {"gripper_speed_mm_s": 20.0}})
     config = TrialConfig(seed=3, cable="usb-6mm", n_slots=2, settings=settings)
     scene = build_routing_scene(_scenario(config), default_design(), scene_settings(config))
     jaw_geoms = np.concatenate(list(scene.hand.geoms.values()))

@@ -170,7 +170,8 @@ class TrialRecord:
             raise InputFileError(f"trial record schema_version {version!r}: this nailkit reads version {SCHEMA_VERSION}")
         try:
             slots = [dict(s) for s in values["slots_truth"]]
-            kwargs = {f.name: values[f.name] for f in fields(cls) if f.name not in ("slot_floors_m", "routing_settings")}
+            kwargs = {f.name: values[f.name] for f in fields(cls)
+                      if f.name not in ("slot_floors_m", "routing_settings")}
             kwargs["routing_settings"] = values.get("routing_settings")
             kwargs.update(
                 design=DesignRef(**values["design"]),

@@ -72,7 +72,8 @@ class RoutingSettings:
         defaults = SceneSettings()
         for name, source in (("pads", "the strategy"), ("robot", "the trial's robot (--robot)")):
             if getattr(self.scene, name) != getattr(defaults, name):
-                raise DesignError(f"scene.{name}", getattr(self.scene, name), f"is set by {source}, not by the settings")
+                raise DesignError(f"scene.{name}", getattr(self.scene, name),
+                                  f"is set by {source}, not by the settings")
         _within("scene", self.scene.validate)
         _within("score", self.score.validate)
         return self
