@@ -24,7 +24,7 @@ def override(instance: Any, table: dict, where: str) -> Any:
     """``instance`` (a dataclass) with the fields named in ``table`` replaced; ``where`` prefixes error names."""
     if not isinstance(table, dict):
         raise DesignError(where, table, "must be a table of settings")
-    hints = typing.get_type_hints(type(instance))
+    hints = _hints(type(instance))
     known = [f.name for f in fields(instance)]
     changes = {}
     for key, value in table.items():
@@ -32,8 +32,17 @@ def override(instance: Any, table: dict, where: str) -> Any:
             close = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
             hint = f"; did you mean {close[0]!r}?" if close else f"; known: {', '.join(sorted(known))}"
             raise InputFileError(f"{where}: unknown key {key!r}{hint}")
-        changes[key] = _coerce(getattr(instance, key), hints[key], value, f"{where}.{key}")
+        current = getattr(instance, key)
+        changes[key] = _coerce(current, hints.get(key, type(current)), value, f"{where}.{key}")
     return replace(instance, **changes)
+
+
+def _hints(cls: type) -> dict:
+    """The resolved field annotations of a dataclass; empty if one cannot be resolved (then the default's type)."""
+    try:
+        return typing.get_type_hints(cls)
+    except (NameError, TypeError):
+        return {}
 
 
 def _coerce(current: Any, hint: Any, value: Any, where: str) -> Any:
