@@ -23,12 +23,16 @@ def add_arguments(parser) -> None:
     parser.add_argument("--json", action="store_true", help="print the trial record as one JSON object")
     parser.add_argument("--video", type=out_path, metavar="FILE.mp4|FILE.gif", help="render the trial from the overview camera")
     parser.add_argument("--out", type=out_path, metavar="DIR", help="keep plan.json, perception.png, top_view.png and record.json in DIR")
+    parser.add_argument("--settings", metavar="FILE.toml",
+                        help="the variant: a routing settings TOML or a shipped variant's name (sim/variants; "
+                             "default: the built-in settings, layout paper)")
 
 
 def run(args) -> int:
     from nailkit.files import check_folder
     from nailkit.routing.record import summary_text
     from nailkit.routing.pairs import check_routable
+    from nailkit.routing.settings import RoutingSettings, load_routing_settings
     from nailkit.routing.trial import TrialConfig, run_trial, trial_design
     from nailkit.sim.video import video_format
 
@@ -39,8 +43,10 @@ def run(args) -> int:
         raise InputFileError(f"--out {args.out}: folder does not exist")
     video = None if args.video is None else str(args.video)
     out = None if args.out is None else str(args.out)
+    settings = RoutingSettings() if args.settings is None else load_routing_settings(args.settings)
     config = TrialConfig(seed=args.seed, cable=args.cable, n_slots=args.slots, design=args.design, noise=args.noise,
-                         robot=args.robot, strategy=args.strategy, video=video, out_dir=out).validate()
+                         robot=args.robot, strategy=args.strategy, video=video, out_dir=out,
+                         settings=settings).validate()
     check_routable(trial_design(args.design)[0], [args.cable], [args.strategy])
     record = run_trial(config)
     if args.json:
