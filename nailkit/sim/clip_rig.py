@@ -11,8 +11,8 @@ channel of an open slot) or seated on the channel floor. Nothing holds the cable
 * **pull-out** (:func:`pullout_force`): from the seated state, an upward force on the middle
   vertex grows at a constant rate until the cable's middle is above the lip line (the wall tops
   for an open slot); the figure is the force at that moment.
-* **lift** (:func:`lift_holds`): a constant upward force on the middle vertex for a while; does
-  the stretch stay seated?
+* **lift** (:func:`lift_holds`): an upward force on the middle vertex, grown to a value and held;
+  does the stretch stay in (its middle's centre below the lip line)?
 
 SI units. Each run is health-checked (a MuJoCo warning or NaN raises).
 """
@@ -55,7 +55,7 @@ class RigSettings:
     """Constant descent speed of the presser, m/s."""
     press_clearance_m: float = 0.0002
     """The presser stops this far above the seated cable's top, m."""
-    pull_rate_n_s: float = 4.0
+    pull_rate_n_s: float = 2.0
     """Growth rate of the pull-out force, N/s."""
     pull_max_n: float = 40.0
     """The pull-out run gives up at this force, N."""
@@ -198,15 +198,23 @@ def pullout_force(slot: SlotType, cable: CableType, settings: RigSettings = RigS
     return float(rig.data.xfrc_applied[body, 2]) if left else None
 
 
-def lift_holds(slot: SlotType, cable: CableType, force_n: float, duration_s: float = 1.0,
+def lift_holds(slot: SlotType, cable: CableType, force_n: float, hold_s: float = 1.0,
                settings: RigSettings = RigSettings()) -> tuple[bool, float]:
-    """Lift a seated stretch's middle with ``force_n`` for ``duration_s``: (still seated, highest middle top m)."""
+    """Lift a seated stretch's middle with ``force_n`` (reached at the pull-out rate, then held ``hold_s``).
+
+    Returns (the stretch stayed in: its middle's centre never rose above the lip line, the highest
+    centre of its middle, m). The force grows at ``settings.pull_rate_n_s`` rather than stepping:
+    a step of 1 N on a light vertex is a hammer blow, not a lift.
+    """
     rig = seated_rig(slot, cable, settings)
-    rig.data.xfrc_applied[rig.middle_body, 2] = force_n
-    highest = [0.0]
+    t0 = rig.data.time
+    highest = [rig.middle_height_m()]
+
+    def lift():
+        rig.data.xfrc_applied[rig.middle_body, 2] = min(force_n, settings.pull_rate_n_s * (rig.data.time - t0))
 
     def record():
-        highest[0] = max(highest[0], rig.middle_height_m() + rig.radius_m)
+        highest[0] = max(highest[0], rig.middle_height_m())
 
-    rig.step(duration_s, after_step=record)
-    return rig.seated(), highest[0]
+    rig.step(force_n / settings.pull_rate_n_s + hold_s, before_step=lift, after_step=record)
+    return highest[0] < lip_line_m(slot), highest[0]

@@ -1,0 +1,72 @@
+"""Retaining clips: the catalogue's kinds, and a seated stretch held by sprung lips in real MuJoCo."""
+
+from __future__ import annotations
+
+import pytest
+
+from nailkit.cables import cable_catalogue, load_cable
+from nailkit.errors import DesignError
+from nailkit.sim.clip_rig import RigSettings, insertion_force, lift_holds
+from nailkit.slots import LIP_FIELDS, SLOT_KINDS, load_slot, slot_catalogue
+
+SNAP = """
+[snap-test]
+kind = "{kind}"
+inner_width_mm = 8.0
+wall_height_mm = 22.0
+wall_thickness_mm = 5.0
+base_thickness_mm = 5.0
+length_mm = 40.0
+{lips}
+"""
+LIPS = {"lip_protrusion_mm": 3.0, "lip_height_mm": 12.0, "lip_length_mm": 24.0, "lip_entry_deg": 60.0,
+        "lip_stiffness_n_per_m": 200.0, "lip_preload_mm": 4.0, "lip_damping_n_s_per_m": 1.0}
+PINNED = RigSettings(cable_length_m=0.2, pin_first_end=True)
+
+
+def _catalogue(tmp_path, kind="clip", drop=None, **changes):
+    lips = {k: v for k, v in {**LIPS, **changes}.items() if k != drop}
+    path = tmp_path / "slots.toml"
+    path.write_text(SNAP.format(kind=kind, lips="\n".join(f"{k} = {v}" for k, v in lips.items())))
+    return path
+
+
+def test_catalogue_kinds_and_every_cable_has_a_retaining_clip():
+    catalogue = slot_catalogue()
+    assert {s.kind for s in catalogue.values()} == set(SLOT_KINDS)
+    assert all((s.kind == "clip") == (s.lips is not None) for s in catalogue.values())
+    for cable in cable_catalogue().values():
+        clips = [s for s in catalogue.values() if s.kind == "clip" and s.fits(cable.diameter_mm)]
+        assert clips, cable.name
+        assert all(s.rest_gap_mm < cable.diameter_mm <= s.inner_width_mm - 2.0 for s in clips)
+    wide = load_slot("snap-34mm")
+    assert wide.fits(24.0) and wide.inner_width_mm - 24.0 >= 2 * (load_slot("clip-28mm").inner_width_mm - 24.0)
+
+
+def test_catalogue_loads_a_clip_and_refuses_bad_kinds_naming_the_field(tmp_path):
+    slot = slot_catalogue(_catalogue(tmp_path))["snap-test"]
+    assert slot.kind == "clip" and slot.lips.stiffness_n_per_m == 200.0 and slot.rest_gap_mm == 2.0
+    with pytest.raises(DesignError, match=r"snap-test\.kind.*open, clip"):
+        slot_catalogue(_catalogue(tmp_path, kind="latch"))
+    with pytest.raises(DesignError, match=r"snap-test\.lip_preload_mm.*needed"):
+        slot_catalogue(_catalogue(tmp_path, drop="lip_preload_mm"))
+    with pytest.raises(DesignError, match=r"snap-test\.lip_protrusion_mm.*open"):
+        slot_catalogue(_catalogue(tmp_path, kind="open"))
+    with pytest.raises(DesignError, match=r"snap-test\.lip_stiffness_n_per_m"):
+        slot_catalogue(_catalogue(tmp_path, lip_stiffness_n_per_m=-5.0))
+    with pytest.raises(DesignError, match=r"snap-test\.lip_height_mm.*wall tops"):
+        slot_catalogue(_catalogue(tmp_path, lip_height_mm=19.0))
+    assert set(LIP_FIELDS) == set(LIPS)
+
+
+def test_a_seated_stretch_stays_in_its_clip_under_a_1_n_lift_and_not_in_an_open_channel():
+    cable = load_cable("usb-6mm")
+    held, top = lift_holds(load_slot("snap-8mm"), cable, 1.0, settings=PINNED)
+    assert held, f"the clip let the stretch rise to {top * 1e3:.1f} mm"
+    held, top = lift_holds(load_slot("clip-8mm"), cable, 1.0, settings=PINNED)
+    assert not held and top > 0.03  # the same lift takes it out of the open channel of the same width
+
+
+def test_a_pressed_stretch_snaps_in_below_the_lips():
+    result = insertion_force(load_slot("snap-8mm"), load_cable("usb-6mm"))
+    assert result.seated and 0.5 < result.peak_force_n < 10.0
