@@ -70,3 +70,25 @@ def test_a_seated_stretch_stays_in_its_clip_under_a_1_n_lift_and_not_in_an_open_
 def test_a_pressed_stretch_snaps_in_below_the_lips():
     result = insertion_force(load_slot("snap-8mm"), load_cable("usb-6mm"))
     assert result.seated and 0.5 < result.peak_force_n < 10.0
+
+
+@pytest.mark.parametrize("cable, slot, noise", [("usb-6mm", "snap-8mm", "none"), ("nylon-rope-24mm", "snap-34mm", "l515")])
+def test_perception_finds_clip_centres_and_axes_and_takes_the_hidden_channel_from_the_catalogue(cable, slot, noise):
+    import numpy as np
+
+    from nailkit.perception.evaluate import score_world
+    from nailkit.perception.pipeline import perceive
+    from nailkit.perception.segmentation import ColourContrastSegmenter
+    from nailkit.sim.scenario import Scenario
+    from nailkit.sim.world import build_world
+
+    scenario = Scenario(seed=3, cable=cable, n_slots=3, slot_types=(slot,), noise=noise)
+    world = build_world(scenario)
+    frame = world.observe()
+    perception = perceive(frame.rgb, frame.depth_m, frame.camera, ColourContrastSegmenter(scenario.cable_type().rgba[:3]),
+                          world.clamp_rgb, n_slots=3)
+    score = score_world(perception.config, world.truth)
+    assert max(score.slot_centre_errors_m) <= 0.003 and max(score.slot_axis_errors_deg) <= 1.0
+    inner = load_slot(slot).inner_width_mm / 1000
+    assert [s.inner_width_m for s in perception.config.slots] == pytest.approx([inner] * 3)
+    assert np.all(np.array([s.width_m for s in perception.config.slots]) > inner)

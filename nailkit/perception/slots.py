@@ -8,11 +8,17 @@ eigenvalue of the two walls' pooled scatter, see :func:`wall_axis`; the wall top
 from any viewpoint, unlike the side faces and the channel floor). The footprint centre is the middle of the robust extents along
 and across the axis (the centroid would be biased by the side faces a tilted camera sees);
 S_j lifts it by half the wall height. The axis sign is left to the caller (routing order).
+
+Slots are known parts: each detection is matched to the nearest catalogue type by its outer
+width, height and length (:func:`match_slot_type`). Where a retaining clip's lips hide the
+channel floor, the floor cannot give the channel width, so a detection matched to a ``clip``
+takes its inner width from the catalogue; an open channel keeps the measured one.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Iterable
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import ndimage
@@ -21,8 +27,9 @@ from nailkit.camera_model import CameraModel
 from nailkit.errors import PerceptionError
 from nailkit.perception.plane import Plane
 from nailkit.perception.task_config import SlotEstimate
+from nailkit.slots import SlotType, slot_catalogue
 from nailkit.tolerances import TOL
-from nailkit.units import m_to_mm
+from nailkit.units import m_to_mm, mm_to_m
 
 
 @dataclass(frozen=True)
@@ -43,6 +50,9 @@ class SlotSettings:
     """A component this close to the image border is cut off by the field of view, px."""
     extent_percentile: float = 1.0
     """Robust extents: this percentile and its complement of the projected points, %."""
+    match_tolerance_m: float = 0.005
+    """A detection is a catalogue type when their (outer width, height, length) differ by less
+    than this (Euclidean distance), m."""
 
 
 def slot_components(heights: np.ndarray, valid: np.ndarray, exclude: np.ndarray,
@@ -132,14 +142,37 @@ def measure_slot(points_m: np.ndarray, heights_m: np.ndarray, plane: Plane, sett
     )
 
 
+def match_slot_type(slot: SlotEstimate, types: Iterable[SlotType], tolerance_m: float) -> SlotType | None:
+    """The catalogue type nearest to a detection by (outer width, height, length), if within ``tolerance_m``."""
+    seen = np.array([slot.width_m, slot.height_m, slot.length_m])
+    best, best_distance = None, tolerance_m
+    for candidate in types:
+        size = mm_to_m(np.array([candidate.outer_width_mm, candidate.wall_height_mm, candidate.length_mm]))
+        distance = float(np.linalg.norm(seen - size))
+        if distance < best_distance:
+            best, best_distance = candidate, distance
+    return best
+
+
+def with_catalogue_channel(slot: SlotEstimate, types: Iterable[SlotType], settings: SlotSettings) -> SlotEstimate:
+    """``slot`` with the catalogue's inner width when it matches a retaining clip (lips hide its floor)."""
+    known = match_slot_type(slot, types, settings.match_tolerance_m)
+    if known is None or known.lips is None:
+        return slot
+    return replace(slot, inner_width_m=mm_to_m(known.inner_width_mm))
+
+
 def detect_slots(depth_m: np.ndarray, heights_m: np.ndarray, exclude: np.ndarray, camera: CameraModel,
-                 plane: Plane, settings: SlotSettings = SlotSettings()) -> list[SlotEstimate]:
+                 plane: Plane, settings: SlotSettings = SlotSettings(),
+                 types: Iterable[SlotType] | None = None) -> list[SlotEstimate]:
     """All slots in the frame (unordered, axis sign arbitrary).
 
     ``depth_m`` (H, W) is the z-depth (0: missing), ``heights_m`` (H, W) the pixels' heights
-    above ``plane``, ``exclude`` the cable and clamp pixels. Raises :class:`PerceptionError`
-    if a slot is cut off by the image border.
+    above ``plane``, ``exclude`` the cable and clamp pixels; ``types`` the work cell's slot
+    types (default: the shipped catalogue), see :func:`with_catalogue_channel`. Raises
+    :class:`PerceptionError` if a slot is cut off by the image border.
     """
+    types = tuple(slot_catalogue().values() if types is None else types)
     labels, count = slot_components(heights_m, depth_m > 0, exclude, settings)
     if count == 0:
         return []
@@ -163,5 +196,5 @@ def detect_slots(depth_m: np.ndarray, heights_m: np.ndarray, exclude: np.ndarray
                                   "a slot is partly outside the field of view")
         slot = measure_slot(camera.world_points(depth_m[r, c], r, c), h, plane, settings)
         if slot.length_m >= settings.min_length_m:
-            slots.append(slot)
+            slots.append(with_catalogue_channel(slot, types, settings))
     return slots

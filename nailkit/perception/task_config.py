@@ -56,7 +56,8 @@ class SlotEstimate:
     height_m: float
     """Height of the wall tops above the table (h_s), m."""
     inner_width_m: float | None
-    """Channel width between the walls, m; None where the channel floor is not seen."""
+    """Channel width between the walls, m (a retaining clip's from the catalogue: its lips hide the floor);
+    None where the channel floor is not seen."""
 
 
 @dataclass(frozen=True)
