@@ -79,7 +79,8 @@ def measure(kinds: tuple[str, ...], rig: RigSettings) -> list[dict]:
 
 def _line(row: dict) -> str:
     pull = "held" if row["pullout_n"] is None else f"{row['pullout_n']:.2f}"
-    return (f"{row['slot']:<10} {row['kind']:<5} {row['cable']:<16} {row['diameter_mm']:>5.1f} {row['rest_gap_mm']:>5.1f} "
+    return (f"{row['slot']:<10} {row['kind']:<5} {row['cable']:<16} {row['diameter_mm']:>5.1f} "
+            f"{row['rest_gap_mm']:>5.1f} "
             f"{row['insertion_n']:>7.2f} {'yes' if row['seated'] else 'NO':>6} {pull:>7} {row['nail_push_n']:>7.1f} "
             f"{'yes' if row['retains'] else 'no':>7} {'yes' if row['insertable'] else 'no':>6}")
 

@@ -105,8 +105,17 @@ class SlotType:
     def fits(self, cable_diameter_mm: float) -> bool:
         """True if a cable of this diameter fits the channel with :data:`FIT_CLEARANCE_MM`
         and, for a clip, is wide enough for the lips to retain it (:data:`RETAIN_OVERLAP_MM`)."""
-        fits = self.inner_width_mm >= cable_diameter_mm + FIT_CLEARANCE_MM
-        return fits and (self.lips is None or cable_diameter_mm >= self.rest_gap_mm + RETAIN_OVERLAP_MM)
+        return self.fit_problem(cable_diameter_mm) is None
+
+    def fit_problem(self, cable_diameter_mm: float) -> str | None:
+        """Why a cable of this diameter does not fit (a sentence), or None if it fits."""
+        if self.inner_width_mm < cable_diameter_mm + FIT_CLEARANCE_MM:
+            return (f"inner width {self.inner_width_mm:g} mm is too narrow for a {cable_diameter_mm:g} mm cable "
+                    f"(needs {FIT_CLEARANCE_MM:g} mm of clearance)")
+        if self.lips is not None and cable_diameter_mm < self.rest_gap_mm + RETAIN_OVERLAP_MM:
+            return (f"the lips' rest gap {self.rest_gap_mm:g} mm does not retain a {cable_diameter_mm:g} mm cable "
+                    f"(needs a cable of >= {self.rest_gap_mm + RETAIN_OVERLAP_MM:g} mm)")
+        return None
 
     def validate(self) -> "SlotType":
         for attr in ("inner_width_mm", "wall_height_mm", "wall_thickness_mm", "base_thickness_mm", "length_mm"):

@@ -72,7 +72,8 @@ def test_a_pressed_stretch_snaps_in_below_the_lips():
     assert result.seated and 0.5 < result.peak_force_n < 10.0
 
 
-@pytest.mark.parametrize("cable, slot, noise", [("usb-6mm", "snap-8mm", "none"), ("nylon-rope-24mm", "snap-34mm", "l515")])
+@pytest.mark.parametrize("cable, slot, noise", [("usb-6mm", "snap-8mm", "none"),
+                                                ("nylon-rope-24mm", "snap-34mm", "l515")])
 def test_perception_finds_clip_centres_and_axes_and_takes_the_hidden_channel_from_the_catalogue(cable, slot, noise):
     import numpy as np
 
@@ -85,10 +86,17 @@ def test_perception_finds_clip_centres_and_axes_and_takes_the_hidden_channel_fro
     scenario = Scenario(seed=3, cable=cable, n_slots=3, slot_types=(slot,), noise=noise)
     world = build_world(scenario)
     frame = world.observe()
-    perception = perceive(frame.rgb, frame.depth_m, frame.camera, ColourContrastSegmenter(scenario.cable_type().rgba[:3]),
-                          world.clamp_rgb, n_slots=3)
+    segmenter = ColourContrastSegmenter(scenario.cable_type().rgba[:3])
+    perception = perceive(frame.rgb, frame.depth_m, frame.camera, segmenter, world.clamp_rgb, n_slots=3)
     score = score_world(perception.config, world.truth)
     assert max(score.slot_centre_errors_m) <= 0.003 and max(score.slot_axis_errors_deg) <= 1.0
     inner = load_slot(slot).inner_width_mm / 1000
     assert [s.inner_width_m for s in perception.config.slots] == pytest.approx([inner] * 3)
     assert np.all(np.array([s.width_m for s in perception.config.slots]) > inner)
+
+
+def test_a_clip_refuses_cables_too_wide_for_its_channel_or_too_thin_for_its_lips():
+    snap = load_slot("snap-8mm")  # 8 mm channel, 2 mm rest gap
+    assert snap.fits(6.0) and snap.fit_problem(6.0) is None
+    assert "too narrow" in snap.fit_problem(7.0)
+    assert "rest gap" in snap.fit_problem(4.0) and load_slot("clip-8mm").fits(4.0)

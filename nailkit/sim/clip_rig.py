@@ -101,7 +101,8 @@ class ClipRig:
         self.presser_half_height_m = 0.005
         presser.add_geom(name="presser", type=mujoco.mjtGeom.mjGEOM_BOX, contype=PRESSER_BIT, conaffinity=0,
                          priority=2, solref=[0.004, 1.0],
-                         size=[length / 2, mm_to_m(slot.inner_width_mm) / 2 - 0.0005, self.presser_half_height_m], rgba=[0.3, 0.3, 0.8, 0.6])
+                         size=[length / 2, mm_to_m(slot.inner_width_mm) / 2 - 0.0005, self.presser_half_height_m],
+                         rgba=[0.3, 0.3, 0.8, 0.6])
         self.model = compile_spec(spec, f"clip rig {slot.name} / {cable.name}")
         self.data = mujoco.MjData(self.model)
         self.presser_geom = self.model.geom("presser").id

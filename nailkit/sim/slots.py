@@ -109,7 +109,8 @@ def _add_lip(slot_body, slot: SlotType, label: str, side: int) -> None:
     lip.add_geom(name=f"lip_{label}", type=mujoco.mjtGeom.mjGEOM_BOX, pos=centre.tolist(), size=half.tolist(),
                  quat=[math.cos(tilt / 2), math.sin(tilt / 2), 0.0, 0.0], mass=LIP_MASS_KG,
                  contype=1, conaffinity=0,  # touches the cable and the nails, never the other lip
-                 friction=friction_coefficients(LIP_FRICTION), solref=list(LIP_SOLREF), solimp=list(LIP_SOLIMP), priority=1, rgba=list(slot.rgba))
+                 friction=friction_coefficients(LIP_FRICTION), solref=list(LIP_SOLREF), solimp=list(LIP_SOLIMP),
+                 priority=1, rgba=list(slot.rgba))
 
 
 def add_slot(spec, slot: SlotType, pos_xy_m, yaw_rad: float, prefix: str):
