@@ -25,7 +25,6 @@ from nailkit.sim.scenario import (
     collision_circle_m,
     declared_layout,
     declared_layouts,
-    slot_kind,
 )
 from nailkit.slots import load_slot, slot_catalogue
 from nailkit.units import mm_to_m
@@ -97,7 +96,8 @@ def test_every_declared_layout_is_described_and_paper_is_the_default():
     paper = layouts["paper"]
     assert paper.near_share == 0.3 and paper.cables == MEDIUM_HIGH and paper.seeds == 5
     assert paper.rules == dataclasses.replace(LayoutRules(), route_model="anchors", first_turn_deg=30.0,
-                                              route_turn_deg=30.0, axis_spread_deg=15.0, clear_circle_margin_mm=50.0)
+                                              route_turn_deg=30.0, axis_spread_deg=15.0, clear_circle_margin_mm=50.0,
+                                              slot_kind="clip")
     assert layouts["wide-turns"].rules == LayoutRules() and layouts["wide-turns"].near_share is None
     for angle in SWEEP:
         point = layouts[f"anchor-{angle}"]
@@ -178,16 +178,15 @@ def test_a_layout_that_cannot_be_placed_is_reported_not_redrawn_at_another_angle
         Scenario(seed=1, cable="usb-6mm", n_slots=3, rules=rules).layout()
 
 
-def test_slot_kind_selects_the_catalogue_slots_and_a_missing_kind_is_open():
-    from types import SimpleNamespace
-
-    assert slot_kind(SimpleNamespace(name="old")) == "open" and slot_kind(SimpleNamespace(kind="clip")) == "clip"
-    assert any(slot_kind(s) == "open" for s in slot_catalogue().values())
+def test_slot_kind_selects_the_catalogue_slots():
+    assert {s.kind for s in slot_catalogue().values()} == {"open", "clip"}
     rules = dataclasses.replace(LayoutRules(), slot_kind="no-such-kind")
     with pytest.raises(DesignError, match="no catalogue slot of kind 'no-such-kind'"):
         Scenario(seed=1, cable="usb-6mm", n_slots=2, rules=rules).layout()
     layout = Scenario(seed=1, cable="usb-6mm", n_slots=3, rules=declared_layout("paper").rules).layout()
-    assert all(slot_kind(load_slot(s.slot_type)) == "open" for s in layout.slots)
+    assert all(load_slot(s.slot_type).kind == "clip" for s in layout.slots)
+    wide = Scenario(seed=1, cable="usb-6mm", n_slots=3, rules=declared_layout("wide-turns").rules).layout()
+    assert all(load_slot(s.slot_type).kind == "open" for s in wide.slots)
 
 
 @pytest.mark.parametrize("rules, field", [

@@ -406,18 +406,13 @@ def _distance_to_rectangle(points_xy: np.ndarray, centre_xy, yaw: float, half_al
     return np.linalg.norm(np.maximum(local - [half_along, half_across], 0.0), axis=1)
 
 
-def slot_kind(slot: SlotType) -> str:
-    """The kind of a catalogue slot type ("open" when it names none)."""
-    return str(getattr(slot, "kind", None) or OPEN_KIND)
-
-
 def _slot_types_for(scenario: Scenario, cable: CableType, rng: np.random.Generator) -> list[SlotType]:
     if scenario.slot_types:
         names = list(scenario.slot_types) * (scenario.n_slots if len(scenario.slot_types) == 1 else 1)
         return [load_slot(n) for n in names]
     # fitting clips of the layout's kind that are not absurdly wide for the cable
     kind = scenario.rules.slot_kind
-    of_kind = [s for s in slot_catalogue().values() if slot_kind(s) == kind]
+    of_kind = [s for s in slot_catalogue().values() if s.kind == kind]
     fitting = [s for s in of_kind if s.fits(cable.diameter_mm) and s.inner_width_mm <= cable.diameter_mm + 14.0]
     if not fitting:
         fitting = [min((s for s in of_kind if s.fits(cable.diameter_mm)), key=lambda s: s.inner_width_mm, default=None)]
