@@ -1,8 +1,9 @@
 """End-to-end routing benchmark: seeds 1..N x K slots x catalogue cables x strategies x robots, L515 noise.
 
-Maps :func:`nailkit.routing.trial.bench_trial` over the tasks with
-:func:`nailkit.routing.bench.run_benchmark` (spawned worker processes, ``--workers``; resumable:
-finished trials in ``OUT/trials`` are kept), then prints per trial and per cable the successes
+A thin front end over :func:`nailkit.routing.benchmark.run_routing_benchmark`, as ``nailkit bench``
+is: the folder's settings are pinned in ``OUT/bench.json`` (another benchmark's folder is refused),
+one run at a time holds ``OUT`` (spawned worker processes, ``--workers``; resumable: finished
+trials in ``OUT/trials`` of the same configuration, code revision and MuJoCo version are kept), then prints per trial and per cable the successes
 x/N, the failure reasons (A folded, B misaligned, C other), the mean wall time of a trial and the
 real-time factor. Default cables: the medium- and high-rigidity ones (the issue's acceptance
 set); ``--all`` adds the low-rigidity ropes. Robots: the UR10-like arm by default; ``--robots ur10
@@ -16,8 +17,8 @@ slots along a gently turning route).
 from __future__ import annotations
 
 import argparse
-import functools
 import os
+import sys
 import time
 from collections import Counter, defaultdict
 from pathlib import Path
@@ -25,10 +26,12 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from nailkit.cables import cable_catalogue  # noqa: E402
-from nailkit.routing.bench import TrialTask, make_tasks, run_benchmark  # noqa: E402
+from nailkit.errors import NailkitError  # noqa: E402
+from nailkit.routing.bench import TrialTask, bench_folder, make_tasks  # noqa: E402
+from nailkit.routing.benchmark import run_routing_benchmark  # noqa: E402
 from nailkit.routing.record import SINGLE_GRASP  # noqa: E402
 from nailkit.routing.tables import REASON_LETTERS  # noqa: E402
-from nailkit.routing.trial import STRATEGIES, BenchSettings, bench_trial, trial_design  # noqa: E402
+from nailkit.routing.trial import STRATEGIES, BenchSettings, trial_design  # noqa: E402
 from nailkit.sim.robots import ROBOTS, UR10  # noqa: E402
 from nailkit.sim.scenario import scenario_set  # noqa: E402
 
@@ -68,8 +71,12 @@ def main() -> None:
         tasks = [task for robot in args.robots
                  for task in make_tasks(design, cables, range(1, args.seeds + 1), args.strategies, robot, args.noise)]
     started = time.perf_counter()
-    result = run_benchmark(tasks, functools.partial(bench_trial, BenchSettings(args.slots, args.design, args.scenario_set)),
-                           args.out, workers=args.workers)
+    try:
+        with bench_folder(args.out) as out:
+            result = run_routing_benchmark(out, tasks, BenchSettings(args.slots, args.design, args.scenario_set),
+                                           workers=args.workers)
+    except NailkitError as exc:
+        sys.exit(f"bench_routing: error: {exc}")
     by_cable = defaultdict(list)
     for task, record in zip(tasks, result.records):
         by_cable[(task.cable, task.strategy, task.robot)].append(record)

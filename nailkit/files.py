@@ -14,6 +14,7 @@ import contextlib
 import glob
 import math
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Iterable, Iterator
@@ -40,11 +41,21 @@ def _umask() -> int:
     return mask
 
 
-def _sweep_stale_files(path: Path) -> None:
-    """Delete the temporary siblings of ``path`` that killed runs left (``.<name>.<pid>.<random>.tmp<suffix>``)."""
-    for tmp in path.parent.glob(f".{glob.escape(path.name)}.*.tmp{glob.escape(path.suffix)}"):
-        pid = tmp.name[len(path.name) + 2:].partition(".")[0]
-        if pid.isdigit() and not _alive(int(pid)) and tmp.is_file():
+_TEMP_FILE = re.compile(r"^\.(?P<name>.+)\.(?P<pid>[0-9]+)\.[^.]+\.tmp(?P<suffix>(\.[^.]*)?)$")
+"""A temporary file of :func:`atomic_path`: ``.<name>.<pid>.<random>.tmp<suffix>``."""
+
+
+def sweep_stale_files(folder: str | Path, name: str | None = None) -> None:
+    """Delete the temporary files (of ``name`` only, if given) that runs killed outright left in ``folder``.
+
+    Only a file whose writing process no longer runs is deleted (another run may be writing the rest)."""
+    folder = Path(folder)
+    pattern = ".*.tmp*" if name is None else f".{glob.escape(name)}.*.tmp*"
+    for tmp in folder.glob(pattern):
+        match = _TEMP_FILE.match(tmp.name)
+        if match is None or (name is not None and match["name"] != name) or _alive(int(match["pid"])):
+            continue
+        if tmp.is_file() and not tmp.is_symlink():
             tmp.unlink(missing_ok=True)
 
 
@@ -56,7 +67,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     gets ordinary permissions (0666 less the umask), not mkstemp's 0600.
     """
     path = check_folder(path)
-    _sweep_stale_files(path)
+    sweep_stale_files(path.parent, path.name)
     try:
         handle, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=f".tmp{path.suffix}", dir=path.parent)
     except OSError as exc:

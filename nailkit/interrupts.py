@@ -84,6 +84,17 @@ def handle_signals() -> Iterator[_Handler]:
             signal.signal(s, old)
 
 
+@contextlib.contextmanager
+def handled() -> Iterator[None]:
+    """:func:`handle_signals` for the block unless a handler is installed already (the CLI's), so that library
+    code that needs the interrupt to be clean (e.g. :func:`nailkit.routing.bench.run_benchmark`) gets it anyway."""
+    if isinstance(signal.getsignal(signal.SIGINT), _Handler):
+        yield
+        return
+    with handle_signals():
+        yield
+
+
 def _redeliver(handler: _Handler, previous_hook):
     """An unraisable hook that sends a swallowed :class:`Interrupted` again.
 

@@ -18,6 +18,8 @@ MAX_SWEEP_GRID_ROWS = 2_000_000
 """Most rows of a sweep's grid.csv (R_i x D_c x strokes x mu): about 90 MB."""
 MAX_VALIDATION_STROKES = 200
 """Most strokes one force validation simulates (a few seconds each with the flexible cable)."""
+MAX_BENCH_TRIALS = 2000
+"""Most trials (cables x trials x strategies) one ``nailkit bench`` call runs (about two CPU-days)."""
 
 
 def check_facet_angle(name: str, value: float) -> float:

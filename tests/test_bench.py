@@ -50,7 +50,7 @@ def calls(folder: Path) -> list[str]:
 
 def comparable(record: TrialRecord) -> dict:
     values = record.to_dict()
-    del values["wall_time_s"], values["real_time_factor"]
+    del values["wall_time_s"], values["real_time_factor"], values["digest"]
     return values
 
 

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import trimesh
 
+from provenance_checks import assert_names_versions
 from nailkit.errors import DesignError, NailkitError
 from nailkit.geometry import cad
 from nailkit.geometry.clearance import (
@@ -167,7 +168,7 @@ def test_manifest_lists_every_file_with_its_hash(exported):
         data = (out / name).read_bytes()
         assert hashlib.sha256(data).hexdigest() == entry["sha256"] and len(data) == entry["bytes"]
     assert manifest["assembly"]["file"] == f"assembly_d{design.cable_diameter_range_mm[0]:g}mm.stl"
-    assert {"cadquery", "trimesh", "manifold3d", "numpy"} <= set(manifest["libraries"])
+    assert_names_versions(manifest["provenance"])
     assert manifest["clearance"]["d_min_mm"] < design.cable_diameter_range_mm[0]
     if design.gripper.fastening.nominal:
         assert manifest["fastening"]["note"] == NOMINAL_NOTE

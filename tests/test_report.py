@@ -12,6 +12,7 @@ import pytest
 from PIL import Image
 
 from bench_trials import laid_record
+from provenance_checks import NAMED, assert_names_versions
 from nailkit.catalogue import shipped_dir
 from nailkit.geometry.export import read_manifest
 from nailkit.routing.bench import PICK_AND_PLACE, make_tasks
@@ -70,6 +71,17 @@ def test_report_is_self_contained_and_complete(report):
     assert "single-grasp has no" not in page
     assert re.search(r"<td>USB cable</td><td>6</td><td>medium</td><td>1/2</td><td>0</td><td>1</td><td>0</td>"
                      r"<td>0/2</td><td>2</td><td>0</td><td>0</td><td class=\"paper\">5/5 \(A:0 B:0\)</td>", page)
+
+
+def test_report_names_what_produced_the_trials(report):
+    produced_by = report.read_text().split("<h2>Produced by</h2>", 1)[1]
+    values = records()[0].provenance
+    assert_names_versions(values)
+    assert "<th>4 trial(s)</th>" in produced_by and f"<th>nailkit</th><td>{values['nailkit']}</td>" in produced_by
+    for name in NAMED:
+        assert f"<th>{name}</th><td>{values['packages'][name]}</td>" in produced_by, name
+    if values["git"] is not None:
+        assert f"<th>git commit</th><td>{values['git']['commit']}" in produced_by
 
 
 def _chromium(*args: str) -> subprocess.CompletedProcess:

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings as hsettings, strategies as st
 
+from provenance_checks import assert_names_versions
 from nailkit.errors import DesignError, InputFileError
 from nailkit.files import json_safe
 from nailkit.polyline import arc_lengths, polyline_length, resample_uniform
@@ -312,6 +313,8 @@ def test_record_json_round_trip_rescores_to_the_same_result(case, tmp_path):
     assert values["peak_tension_N"] is None and values["real_time_factor"] == 1.5  # NaN -> null
     assert set(values["per_slot"][0]) >= {"inside_fraction", "lateral_offset_mm"}
     assert set(values["slots_truth"][0]) >= {"centre_m", "axis", "length_m", "inner_width_m", "height_m", "floor_m"}
+    assert_names_versions(values["provenance"])
+    assert values["digest"] is None  # not from a benchmark
     back = TrialRecord.read(path)
     assert back.to_dict() == record.to_dict()
     rescored = rescore(back)

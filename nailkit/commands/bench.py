@@ -11,10 +11,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from nailkit.errors import DesignError
+from nailkit.limits import MAX_BENCH_TRIALS
 from nailkit.sim.robots import ROBOTS, UR10
 
-MAX_TRIALS = 2000
-"""Most trials (cables x trials x strategies) one ``nailkit bench`` call runs."""
 DEFAULT_STRATEGIES = "single-grasp,pick-and-place"
 NOISE = "l515"
 """Depth-noise model of every benchmark scene (the L515 of the paper)."""
@@ -39,7 +38,9 @@ def add_arguments(parser) -> None:
 
 def parse_names(flag: str, text: str, known) -> list[str]:
     """Comma-separated names, each one of ``known``, in order, without repeats."""
-    names = [n.strip() for n in text.split(",") if n.strip()]
+    names = [n.strip() for n in text.split(",")]
+    if "" in names:
+        raise DesignError(flag, text, "has an empty name (two commas in a row, or a comma at an end)")
     unknown = [n for n in names if n not in known]
     if not names or unknown or len(set(names)) != len(names):
         raise DesignError(flag, text, f"must be distinct names separated by commas, of: {', '.join(known)}")
@@ -58,8 +59,9 @@ def check_counts(args, n_cables: int, n_strategies: int) -> None:
         if value < low:
             raise DesignError(flag, value, f"must be >= {low}")
     total = args.trials * n_cables * n_strategies
-    if total > MAX_TRIALS:
-        raise DesignError("trials x cables x strategies", total, f"must be at most {MAX_TRIALS} per run")
+    if total > MAX_BENCH_TRIALS:
+        raise DesignError("trials x cables x strategies", total, f"must be at most {MAX_BENCH_TRIALS} per run "
+                          "(MAX_BENCH_TRIALS)")
 
 
 def export_for_report(design, design_arg: str | None, out: Path) -> Path:
@@ -75,8 +77,11 @@ def export_for_report(design, design_arg: str | None, out: Path) -> Path:
 
 def example_videos(records, strategies, settings, media: Path) -> list[Path]:
     """Run one success and one failure per strategy again with a video (``media/<task stem>.mp4``, kept if there)."""
+    import dataclasses
+
+    from nailkit.routing.bench import task_of
     from nailkit.routing.report import pick_examples, task_stem
-    from nailkit.routing.trial import TrialConfig, run_trial
+    from nailkit.routing.trial import bench_config, run_trial
 
     videos = []
     for strategy in strategies:
@@ -84,23 +89,19 @@ def example_videos(records, strategies, settings, media: Path) -> list[Path]:
             path = media / f"{task_stem(record)}.mp4"
             if not path.is_file():
                 media.mkdir(parents=True, exist_ok=True)
-                run_trial(TrialConfig(seed=int(record.seed), cable=record.cable, n_slots=settings.n_slots,
-                                      design=settings.design, noise=record.noise, robot=record.robot,
-                                      strategy=strategy, video=str(path)))
+                run_trial(dataclasses.replace(bench_config(settings, task_of(record)), video=str(path)))
             videos.append(path)
     return videos
 
 
 def run(args) -> int:
-    import functools
-    import signal
-
     from nailkit.interrupts import Interrupted
-    from nailkit.routing.bench import TRIALS_FOLDER, make_tasks, pin_settings, run_benchmark
+    from nailkit.routing.bench import TRIALS_FOLDER, bench_folder, make_tasks
+    from nailkit.routing.benchmark import run_routing_benchmark
     from nailkit.routing.report import MEDIA_FOLDER, write_report
     from nailkit.routing.tables import TABLE_MD, write_tables
     from nailkit.sim.scenario import Scenario
-    from nailkit.routing.trial import STRATEGIES, BenchSettings, TrialConfig, bench_trial, trial_design
+    from nailkit.routing.trial import STRATEGIES, BenchSettings, TrialConfig, trial_design
 
     cables = bench_cables(args.cables)
     strategies = parse_names("--strategies", args.strategies, STRATEGIES)
@@ -110,24 +111,21 @@ def run(args) -> int:
     Scenario(seed=args.seed_base, cable=cables[0], n_slots=args.slots, noise=NOISE).validate()
     design, ref = trial_design(args.design)
     settings = BenchSettings(n_slots=args.slots, design=args.design)
-    out = Path(args.out)
-    pin_settings(out, {"n_slots": args.slots, "design": args.design, "noise": NOISE})
     seeds = range(args.seed_base, args.seed_base + args.trials)
     tasks = make_tasks(ref, cables, seeds, strategies, args.robot, NOISE)
-    try:
-        result = run_benchmark(tasks, functools.partial(bench_trial, settings), out, executor=args.executor,
-                               workers=args.workers, progress=not args.no_progress)
-    except KeyboardInterrupt as exc:  # run_benchmark's own handler: the trials in flight are lost, the rest kept
-        if isinstance(exc, Interrupted):
+    with bench_folder(args.out) as out:  # one benchmark at a time in OUT
+        try:
+            result = run_routing_benchmark(out, tasks, settings, executor=args.executor, workers=args.workers,
+                                           progress=not args.no_progress)
+        except Interrupted as exc:  # the trials in flight are lost, the rest kept
+            kept = len(list((out / TRIALS_FOLDER).glob("*.json")))
+            exc.outcomes.append(f"{kept} finished trials kept in {out / TRIALS_FOLDER}; a re-run resumes")
             raise
-        signum = signal.SIGTERM if "SIGTERM" in str(exc) else signal.SIGINT
-        kept = len(list((out / TRIALS_FOLDER).glob("*.json")))
-        raise Interrupted(signum, [f"{kept} finished trials kept in {out / TRIALS_FOLDER}; a re-run resumes"]) from None
-    records = list(result.records)
-    written = write_tables(out, records)
-    design_dir = export_for_report(design, args.design, out)
-    example_videos(records, strategies, settings, out / MEDIA_FOLDER)
-    report = write_report(out, records, design_dir=design_dir)
+        records = list(result.records)
+        written = write_tables(out, records)
+        design_dir = export_for_report(design, args.design, out)
+        example_videos(records, strategies, settings, out / MEDIA_FOLDER)
+        report = write_report(out, records, design_dir=design_dir)
     print(f"bench {ref.name}: {len(tasks)} trials ({result.ran} run, {result.skipped} kept), "
           f"{result.successes} successes; {args.slots} slots, robot {args.robot}")
     print((out / TABLE_MD).read_text().rstrip())

@@ -4,7 +4,8 @@
 manifest); :func:`export_design` then writes the whole set into a temporary folder and moves
 it into place only once every file is written (:func:`nailkit.files.staged_folder`), so an
 error leaves an earlier export untouched and an invalid design writes nothing. The file formats are :mod:`nailkit.geometry.formats`; the
-same inputs and library versions give byte-identical files. Lengths are mm, masses g.
+same inputs and library versions give byte-identical part files (the manifest also names the
+code revision and library versions that made them, :func:`nailkit.provenance.provenance`). Lengths are mm, masses g.
 
 Files per design: ``jaw_a.*`` and ``jaw_b.*`` (the printable parts, in their part frames,
 see :mod:`nailkit.geometry.cad`), ``assembly_d<stroke>mm.stl`` (both parts in the common
@@ -30,6 +31,7 @@ from nailkit.checks import require_positive
 from nailkit.errors import DesignError, UnknownNameError
 from nailkit.files import atomic_write, staged_folder
 from nailkit.interrupts import deferred
+from nailkit.provenance import provenance
 from nailkit.geometry.cad import (
     GENERATOR_VERSION,
     CadSettings,
@@ -121,7 +123,7 @@ def write_files(out_dir: Path, files: dict[str, bytes], replaces: set[str] = fro
     return [out_dir / name for name in files]
 
 
-# --- inputs fingerprint and library versions -------------------------------------------------------
+# --- inputs fingerprint -------------------------------------------------------------------------
 
 
 def _file_sha256(path: Path | None) -> str | None:
@@ -152,19 +154,6 @@ def inputs_digest(design: NailDesign, design_toml: Path | None = None) -> str:
         "screw": dataclasses.asdict(design.gripper.fastening.screw_size()),
     }
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
-
-
-def library_versions() -> dict[str, str]:
-    """Versions of the libraries that shape the files."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    out = {"nailkit": __version__}
-    for package in ("cadquery", "cadquery-ocp", "trimesh", "manifold3d", "numpy"):
-        try:
-            out[package] = version(package)
-        except PackageNotFoundError:
-            out[package] = "not installed"
-    return out
 
 
 # --- building the set -----------------------------------------------------------------------------
@@ -260,7 +249,7 @@ def build_nail_set(design: NailDesign, options: ExportOptions = ExportOptions(),
         "assembly": {"stroke_mm": stroke, "file": assembly},
         "tessellation": dataclasses.asdict(tess),
         "cad": dataclasses.asdict(options.cad),
-        "libraries": library_versions(),
+        "provenance": provenance(),
     }
     files[REPORT] = ("\n".join(summary_lines(manifest)) + "\n").encode()
     manifest["files"] = {name: {"sha256": hashlib.sha256(data).hexdigest(), "bytes": len(data)} for name, data in sorted(files.items())}

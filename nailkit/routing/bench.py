@@ -12,13 +12,21 @@ its own: ``"local"`` is a :class:`concurrent.futures.ProcessPoolExecutor` whose 
 flight (a dead worker then names its trials); ``"ray"`` submits the same function as
 ``ray.remote`` tasks to the cluster at ``RAY_ADDRESS``, or to a local Ray instance with
 ``workers`` CPUs (optional extra ``nailkit[ray]``). Either way the parent process writes each
-finished trial at once, atomically, to ``OUT/trials/<task.file_name>``:
+finished trial at once, atomically, to ``OUT/trials/<task.file_name>``, stamped with the
+task's :func:`trial_digest` (a digest of the exact configuration the trial runs, the code
+revision and the MuJoCo version):
 
-* resumable: a task whose JSON is there, readable and of the same task key is skipped
-  (:func:`pin_settings` guards what the key leaves out, e.g. the slot count);
+* resumable: a task whose JSON is there, readable, of the same task and the same digest is
+  skipped; a record of another digest (a changed setting, code revision or engine) is run
+  again (the run says how many), and a file that is unreadable (corrupt, truncated, empty, of
+  another schema or another task) is run again with one warning line naming it;
+* one benchmark at a time per folder: :func:`bench_folder` holds a lock on ``OUT`` for the
+  run (a second run on it is refused), and :func:`pin_settings` keeps a folder's trials of one
+  benchmark (its robot, strategies, slot count, design, ...) so its tables never mix two;
 * an interrupt (SIGINT, SIGTERM) loses at most the trials in flight: the workers are stopped,
-  a JSON being written is finished first, and no partial file is left (``KeyboardInterrupt``
-  is raised to the caller afterwards);
+  a JSON being written is finished first, and no partial file is left
+  (:class:`~nailkit.interrupts.Interrupted` is raised to the caller afterwards). Local
+  workers ignore SIGINT (the parent stops them) and die with the parent, even a killed one;
 * a trial function that raises becomes a recorded failure (reason "other", the exception
   and the end of its traceback as evidence), never a crashed benchmark; so does a trial
   whose worker process dies (a native crash: the local pool re-runs the trials that were in
@@ -31,6 +39,8 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
+import dataclasses
+import hashlib
 import itertools
 import json
 import math
@@ -49,7 +59,9 @@ from pathlib import Path
 import numpy as np
 
 from nailkit.errors import DesignError, InputFileError, MissingExtraError, NailkitError, SimulationError
-from nailkit.files import atomic_write, json_safe
+from nailkit.files import atomic_write, json_safe, sweep_stale_files
+from nailkit.interrupts import SIGNALS, deferred, handled
+from nailkit.provenance import code_revision, package_version
 from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialRecord
 from nailkit.routing.score import OTHER, ScoreSettings
 from nailkit.sim.robots import ROBOTS
@@ -59,6 +71,10 @@ STRATEGIES = (SINGLE_GRASP, PICK_AND_PLACE)
 EXECUTORS = ("local", "ray")
 TRIALS_FOLDER = "trials"
 SETTINGS_FILE = "bench.json"
+LOCK_FILE = ".bench.lock"
+"""File in ``OUT`` locked (``flock``) while a benchmark runs there."""
+PROVENANCE_KEY = "provenance"
+"""Key of ``bench.json`` naming what ran the folder's last benchmark (not compared: not a setting)."""
 CRASH_KIND = "exception"
 """``failure_detail["kind"]`` of a trial whose function raised."""
 TRACEBACK_LINES = 12
@@ -67,6 +83,8 @@ _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 _HASH = re.compile(r"^[0-9a-f]{12,}$")
 
 TrialFn = Callable[["TrialTask"], TrialRecord]
+ConfigFn = Callable[["TrialTask"], Mapping]
+Log = Callable[[str], None]
 
 
 @dataclass(frozen=True)
@@ -102,7 +120,8 @@ class TrialTask:
 
     @property
     def key(self) -> tuple:
-        """What makes two trials the same: design hash, cable, seed, strategy, robot, noise."""
+        """Which trial this is: design hash, cable, seed, strategy, robot, noise (whether a finished record of it
+        is still valid is its :func:`trial_digest`)."""
         return (self.design.sha256, self.cable, int(self.seed), self.strategy, self.robot, self.noise)
 
     @property
@@ -123,6 +142,20 @@ def record_key(record: TrialRecord) -> tuple:
 def task_of(record: TrialRecord) -> TrialTask:
     """The task whose trial ``record`` is."""
     return TrialTask(record.design, record.cable, int(record.seed), record.strategy, record.robot, record.noise)
+
+
+def run_revision() -> dict:
+    """What a trial's outcome depends on besides its configuration: the code revision
+    (:func:`~nailkit.provenance.code_revision`) and the MuJoCo version."""
+    return {"code": code_revision(), "mujoco": package_version("mujoco")}
+
+
+def trial_digest(task: TrialTask, config: Mapping | None, revision: Mapping) -> str:
+    """sha256 over the task's key, the whole configuration the trial runs (``config``: e.g.
+    ``TrialConfig.to_dict()``, None if the trial function has none) and ``revision`` (:func:`run_revision`)."""
+    payload = {"task": list(task.key), "config": None if config is None else json_safe(dict(config)),
+               "revision": json_safe(dict(revision))}
+    return hashlib.sha256(json.dumps(payload, sort_keys=True, allow_nan=False).encode()).hexdigest()
 
 
 def make_tasks(design: DesignRef, cables: Sequence[str], seeds: Sequence[int], strategies: Sequence[str],
@@ -189,6 +222,10 @@ class BenchResult:
     """Trials run now."""
     skipped: int
     """Trials found finished in ``OUT/trials``."""
+    stale: int = 0
+    """Of those run now: finished records of another digest (configuration, code revision or engine)."""
+    unusable: int = 0
+    """Of those run now: files in their place that were not a readable record of their task."""
 
     @property
     def successes(self) -> int:
@@ -199,27 +236,91 @@ def trials_dir(out_dir: str | Path) -> Path:
     return Path(out_dir) / TRIALS_FOLDER
 
 
-def pin_settings(out_dir: str | Path, settings: Mapping) -> None:
-    """Keep what every trial of ``OUT`` shares but its task key does not (slot count, scorer settings, ...).
+def _folder_path(out_dir: str | Path) -> Path:
+    if str(out_dir).strip() == "":
+        raise InputFileError("benchmark folder: empty name (it would be the current folder)")
+    return Path(out_dir)
+
+
+def _make_folder(path: Path) -> Path:
+    """``path`` as an existing folder (made with its parents); :class:`InputFileError` if it cannot be."""
+    if path.exists() and not path.is_dir():
+        raise InputFileError(f"{path}: exists and is not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputFileError(f"{path}: cannot create the folder: {exc.strerror or exc}") from None
+    return path
+
+
+def prepare_folder(out_dir: str | Path) -> Path:
+    """``OUT`` with its ``trials`` folder, made if needed; refuses an empty name (the current folder), a file,
+    and a place where they cannot be made, with :class:`InputFileError`."""
+    out = _make_folder(_folder_path(out_dir))
+    _make_folder(trials_dir(out))
+    return out
+
+
+@contextlib.contextmanager
+def bench_folder(out_dir: str | Path) -> Iterator[Path]:
+    """``OUT`` (made if needed, as :func:`prepare_folder` checks it), locked for the block: a second benchmark on
+    the same ``OUT`` (any process) is refused with :class:`InputFileError` instead of running the same trials twice."""
+    import fcntl
+
+    out = _make_folder(_folder_path(out_dir))
+    path = out / LOCK_FILE
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
+    except OSError as exc:
+        raise InputFileError(f"{path}: cannot open the benchmark's lock: {exc.strerror or exc}") from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise InputFileError(f"{out}: another benchmark is running in this folder; wait for it to end or use "
+                                 "another output folder") from None
+        except OSError as exc:
+            raise InputFileError(f"{path}: cannot lock: {exc.strerror or exc}") from None
+        yield out
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def _shown(value) -> str:
+    return "null" if value is None else (repr(value) if isinstance(value, str) else json.dumps(value, sort_keys=True))
+
+
+def pin_settings(out_dir: str | Path, settings: Mapping, provenance: Mapping | None = None) -> None:
+    """Keep what every trial of ``OUT`` shares (robot, strategies, slot count, design, scorer settings, ...).
 
     The first call writes ``OUT/bench.json``; a later call with other settings raises
-    :class:`InputFileError` naming the keys that differ, so a resumed run never mixes trials
-    of different benchmarks. ``settings`` must be JSON-ready.
+    :class:`InputFileError` naming the keys that differ and their stored values, so a folder
+    never holds the trials of two benchmarks. ``settings`` must be JSON-ready. ``provenance``
+    (what runs this benchmark, :func:`nailkit.provenance.provenance`) is stored under
+    :data:`PROVENANCE_KEY`, replaced by each run and not compared.
     """
-    path = Path(out_dir) / SETTINGS_FILE
+    if PROVENANCE_KEY in settings:
+        raise DesignError("settings", PROVENANCE_KEY, "is not a setting (pass it as provenance)")
+    out = _make_folder(_folder_path(out_dir))
+    path = out / SETTINGS_FILE
     wanted = json.loads(json.dumps(json_safe(dict(settings)), sort_keys=True))
-    if path.is_file():
+    stored = None
+    if path.exists():
         try:
-            pinned = json.loads(path.read_text())
+            stored = json.loads(path.read_bytes().decode("utf-8"))
         except (OSError, ValueError) as exc:
             raise InputFileError(f"{path}: unreadable benchmark settings ({exc})") from None
+        if not isinstance(stored, dict):
+            raise InputFileError(f"{path}: not benchmark settings (a JSON {type(stored).__name__}, expected an object); "
+                                 "use another output folder")
+        pinned = {k: v for k, v in stored.items() if k != PROVENANCE_KEY}
         if pinned != wanted:
             keys = sorted(k for k in set(pinned) | set(wanted) if pinned.get(k) != wanted.get(k))
             raise InputFileError(f"{path}: this folder holds a benchmark with other {', '.join(keys)} "
-                                 f"({', '.join(f'{k}={pinned.get(k)!r}' for k in keys)}); use another output folder")
-        return
-    Path(out_dir).mkdir(parents=True, exist_ok=True)
-    atomic_write(path, json.dumps(wanted, indent=1, sort_keys=True) + "\n")
+                                 f"({', '.join(f'{k}={_shown(pinned.get(k))}' for k in keys)}); use another output folder")
+    values = {**wanted, **({} if provenance is None else {PROVENANCE_KEY: json_safe(dict(provenance))})}
+    if stored is None or (provenance is not None and stored.get(PROVENANCE_KEY) != values[PROVENANCE_KEY]):
+        atomic_write(path, json.dumps(values, indent=1, sort_keys=True) + "\n")
 
 
 def read_trials(out_dir: str | Path) -> list[TrialRecord]:
@@ -227,15 +328,30 @@ def read_trials(out_dir: str | Path) -> list[TrialRecord]:
     return [TrialRecord.read(p) for p in sorted(trials_dir(out_dir).glob("*.json")) if not p.name.startswith(".")]
 
 
-def finished_record(path: Path, task: TrialTask) -> TrialRecord | None:
-    """The record at ``path`` if it is ``task``'s, else None (missing, unreadable or another task's)."""
-    if not path.is_file():
-        return None
+KEPT, STALE, UNUSABLE, MISSING = "kept", "stale", "unusable", "missing"
+"""What :func:`finished_record` found."""
+
+
+def finished_record(path: Path, task: TrialTask, digest: str | None, log: Log | None = None) -> tuple[TrialRecord | None, str]:
+    """(record, :data:`KEPT`) if ``path`` holds ``task``'s record of ``digest``, else (None, why): :data:`MISSING`,
+    :data:`STALE` (another digest) or :data:`UNUSABLE` (unreadable, or another task's: one line to ``log``)."""
+    if not path.exists():
+        return None, MISSING
     try:
         record = TrialRecord.read(path)
-    except InputFileError:
-        return None
-    return record if task.matches(record) else None
+    except InputFileError as exc:
+        if log is not None:
+            log(f"warning: {exc}; running the trial again")
+        return None, UNUSABLE
+    if not task.matches(record):
+        if log is not None:
+            log(f"warning: {path}: holds the record of another trial {record_key(record)}; running the trial again")
+        return None, UNUSABLE
+    return (record, KEPT) if record.digest == digest else (None, STALE)
+
+
+def _stderr(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
 
 
 def run_benchmark(
@@ -245,11 +361,17 @@ def run_benchmark(
     executor: str = "local",
     workers: int = 1,
     progress: bool = True,
+    config_of: ConfigFn | None = None,
+    log: Log | None = _stderr,
 ) -> BenchResult:
     """Run every task not yet finished in ``OUT/trials`` (see the module docstring); one record per task.
 
     ``workers``: processes of the local pool, or CPUs of a local Ray instance (a cluster at
     ``RAY_ADDRESS`` brings its own). ``progress``: draw the bar when stderr is a terminal.
+    ``config_of(task)``: the whole configuration ``trial_fn`` runs for a task (a JSON-ready
+    mapping), digested into each record (:func:`trial_digest`). ``log``: where the lines about
+    unusable and stale records go (stderr; None: nowhere). Run it inside :func:`bench_folder`
+    to keep other benchmarks out of ``OUT``.
     """
     if executor not in EXECUTORS:
         raise DesignError("executor", executor, f"must be one of {', '.join(EXECUTORS)}")
@@ -260,30 +382,36 @@ def run_benchmark(
     if len(set(names)) != len(names):
         repeated = sorted({n for n in names if names.count(n) > 1})
         raise DesignError("tasks", repeated[:3], "each task must appear once")
-    folder = trials_dir(out_dir)
-    folder.mkdir(parents=True, exist_ok=True)
-    for stale in folder.glob(".*.tmp.json"):  # left by a killed (SIGKILL) run: never a trial file
-        stale.unlink(missing_ok=True)
+    folder = trials_dir(prepare_folder(out_dir))
+    sweep_stale_files(folder)  # temporary files of killed runs
+    revision = run_revision()
+    digests = {t.file_name: trial_digest(t, None if config_of is None else config_of(t), revision) for t in tasks}
     records: dict[str, TrialRecord] = {}
+    found = {KEPT: 0, STALE: 0, UNUSABLE: 0, MISSING: 0}
     for task in tasks:
-        record = finished_record(folder / task.file_name, task)
+        record, status = finished_record(folder / task.file_name, task, digests[task.file_name], log)
+        found[status] += 1
         if record is not None:
             records[task.file_name] = record
+    if found[STALE] and log is not None:
+        log(f"{found[STALE]} finished trial(s) in {folder} ran with another configuration, code revision or MuJoCo "
+            "version: running them again")
     pending = [t for t in tasks if t.file_name not in records]
     skipped = len(records)
     bar = _progress_bar(len(tasks), skipped, sum(r.success for r in records.values()), progress)
-    guard = _SignalGuard()
     try:
         run = _run_local if executor == "local" else _run_ray
-        with guard, contextlib.closing(run(trial_fn, pending, workers)) as finished:  # closing: stop workers at once
+        with handled(), contextlib.closing(run(trial_fn, pending, workers)) as finished:  # closing: stop workers at once
             for task, record in finished:
-                with guard.deferred():
+                record = dataclasses.replace(record, digest=digests[task.file_name])
+                with deferred():
                     record.write(folder / task.file_name)
                 records[task.file_name] = record
                 bar.update(record.success)
     finally:
         bar.close()
-    return BenchResult(records=tuple(records[t.file_name] for t in tasks), ran=len(pending), skipped=skipped)
+    return BenchResult(records=tuple(records[t.file_name] for t in tasks), ran=len(pending), skipped=skipped,
+                       stale=found[STALE], unusable=found[UNUSABLE])
 
 
 # --- executors --------------------------------------------------------------------------------
@@ -322,9 +450,51 @@ def _run_local(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Itera
             queue = broke.not_started
 
 
+PR_SET_PDEATHSIG = 1
+"""Linux ``prctl`` option: the signal a process gets when its parent dies."""
+PARENT_WATCH_S = 1.0
+"""Where ``prctl`` is not available: how often a worker checks that its parent still runs, s."""
+
+
+def _worker_start(parent_pid: int) -> None:
+    """Initializer of a local pool's worker: SIGINT ignored and SIGTERM the default (the parent stops its workers;
+    a terminal's Ctrl-C reaches only it), then unblocked (see :func:`_spawning`); and it dies with the parent."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, SIGNALS)
+    watched = False
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        with contextlib.suppress(OSError, AttributeError):
+            watched = ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+    if os.getppid() != parent_pid:  # the parent died before the death signal was set
+        os._exit(1)
+    if not watched:
+        threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
+
+
+def _watch_parent(parent_pid: int) -> None:
+    while os.getppid() == parent_pid:
+        time.sleep(PARENT_WATCH_S)
+    os._exit(1)
+
+
+@contextlib.contextmanager
+def _spawning() -> Iterator[None]:
+    """SIGINT and SIGTERM blocked while the pool may start a worker: the worker starts with them blocked until
+    :func:`_worker_start` sets its handlers (a signal meanwhile would run the handlers it imported)."""
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 def _pool_run(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Iterator[tuple[TrialTask, TrialRecord]]:
     """One process pool with at most ``workers`` trials in flight (so a broken pool knows which they were)."""
-    pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=multiprocessing.get_context("spawn"))
+    pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=multiprocessing.get_context("spawn"),
+                                  initializer=_worker_start, initargs=(os.getpid(),))
     todo = iter(tasks)
     running: dict[cf.Future, TrialTask] = {}
     unstarted: list[TrialTask] = []  # refused by a pool that broke meanwhile
@@ -332,7 +502,8 @@ def _pool_run(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Iterat
 
     def submit(task: TrialTask) -> None:
         try:
-            running[pool.submit(run_trial, trial_fn, task)] = task
+            with _spawning():
+                running[pool.submit(run_trial, trial_fn, task)] = task
         except cf.process.BrokenProcessPool:
             unstarted.append(task)
 
@@ -359,6 +530,7 @@ def _pool_run(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Iterat
         if not finished:
             _stop_pool(pool)
         pool.shutdown(wait=True, cancel_futures=True)
+        pool = None  # its queues' semaphores are freed now, not kept alive by an interrupt's traceback until exit
 
 
 def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
@@ -425,48 +597,7 @@ def _python_path() -> str:
     return os.pathsep.join(p for p in (os.path.abspath(p) for p in sys.path if p) if os.path.isdir(p))
 
 
-# --- interrupts and progress ------------------------------------------------------------------
-
-class _SignalGuard:
-    """SIGINT and SIGTERM raise ``KeyboardInterrupt`` in the main thread, but never inside :meth:`deferred`.
-
-    Outside the main thread (where handlers cannot be set) it does nothing.
-    """
-
-    def __init__(self):
-        self._pending: int | None = None
-        self._deferring = False
-        self._previous: dict[int, object] = {}
-
-    def _handle(self, signum, frame):
-        if self._deferring:
-            self._pending = signum
-            return
-        raise KeyboardInterrupt(f"signal {signal.Signals(signum).name}")
-
-    def __enter__(self) -> "_SignalGuard":
-        if threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                self._previous[sig] = signal.signal(sig, self._handle)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        for sig, handler in self._previous.items():
-            signal.signal(sig, handler)
-        self._previous = {}
-
-    @contextlib.contextmanager
-    def deferred(self) -> Iterator[None]:
-        """A block a signal does not cut short; the signal takes effect right after it."""
-        self._deferring = True
-        try:
-            yield
-        finally:
-            self._deferring = False
-            if self._pending is not None:
-                signum, self._pending = self._pending, None
-                raise KeyboardInterrupt(f"signal {signal.Signals(signum).name}")
-
+# --- progress ---------------------------------------------------------------------------------
 
 class _Progress:
     """tqdm bar of trials done / total with the successes so far (a no-op when hidden)."""

@@ -5,7 +5,9 @@ one JSON object per trial (keys = the field names; see :meth:`TrialRecord.to_dic
 carries the settled cable centreline, the slots' truth (with each base-plate top,
 ``floor_m``), the executor's event and the scorer's settings, so that :func:`rescore`
 reproduces the score from the JSON alone, with no simulator and no catalogue. Lengths are
-SI (m) unless the key says otherwise (``_mm``, ``_N``, ``_s``).
+SI (m) unless the key says otherwise (``_mm``, ``_N``, ``_s``). It names what produced it
+(``provenance``: :func:`nailkit.provenance.provenance`) and, in a benchmark, the digest of the
+trial's whole configuration (``digest``: :func:`nailkit.routing.bench.trial_digest`).
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -21,6 +23,7 @@ import numpy as np
 
 from nailkit.errors import DesignError, InputFileError
 from nailkit.files import atomic_write, json_safe
+from nailkit.provenance import provenance
 from nailkit.routing.score import FAILURE_REASONS, Score, ScoreSettings, TrialEvent, score, slot_floors_m
 from nailkit.routing.trace import PhaseState, blame, slot_story
 from nailkit.sim.robots import ROBOTS
@@ -28,7 +31,7 @@ from nailkit.sim.robots import ROBOTS
 if TYPE_CHECKING:
     from nailkit.sim.world import SlotTruth, WorldTruth
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 """Version of the record's JSON layout; bump it when a key changes meaning."""
 SINGLE_GRASP = "single-grasp"
 
@@ -120,6 +123,12 @@ class TrialRecord:
     """The executor's reason-C event, if any."""
     score_settings: ScoreSettings
     """Thresholds the trial was scored with."""
+    provenance: dict = field(default_factory=provenance)
+    """What produced the trial: nailkit's version and git commit, Python's and the libraries' versions
+    (:func:`nailkit.provenance.provenance`, taken where the trial ran)."""
+    digest: str | None = None
+    """The benchmark's digest of the trial's configuration, code revision and MuJoCo version
+    (:func:`nailkit.routing.bench.trial_digest`); None outside a benchmark."""
     schema_version: int = SCHEMA_VERSION
     """Layout version of the JSON."""
 
@@ -181,8 +190,10 @@ class TrialRecord:
                 **{k: math.nan if values[k] is None else float(values[k])
                    for k in ("peak_squeeze_N", "peak_jaw_force_N", "peak_tension_N", "sim_time_s", "wall_time_s")},
             )
-        except (KeyError, TypeError, ValueError) as exc:
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise InputFileError(f"trial record: missing or malformed entry {exc}") from None
+        if not isinstance(kwargs["provenance"], dict) or not isinstance(kwargs["digest"], (str, type(None))):
+            raise InputFileError("trial record: provenance must be an object and digest a string or null")
         if any(len(p.inside_fraction) != len(slots) or len(p.routed) != len(slots) for p in kwargs["phase_trace"]):
             raise InputFileError(f"trial record: a phase_trace entry does not have one value per slot ({len(slots)})")
         if kwargs["failure_reason"] not in (None, *FAILURE_REASONS):
@@ -204,10 +215,15 @@ class TrialRecord:
     def read(cls, path: str | Path) -> "TrialRecord":
         path = Path(path)
         try:
-            text = path.read_text()
+            text = path.read_bytes().decode("utf-8")
         except OSError as exc:
             raise InputFileError(f"{path}: cannot read: {exc.strerror or exc}") from None
-        return cls.from_json(text)
+        except UnicodeDecodeError as exc:
+            raise InputFileError(f"{path}: trial record: not UTF-8 text (byte {exc.start})") from None
+        try:
+            return cls.from_json(text)
+        except InputFileError as exc:
+            raise InputFileError(f"{path}: {exc}") from None
 
 
 def _slot_dict(slot: "SlotTruth", floor_m: float) -> dict:

@@ -8,7 +8,9 @@ trial video is in the media folder (``<media>/<task stem>.mp4`` or ``.gif``, whe
 stem is :attr:`~nailkit.routing.bench.TrialTask.file_name` without ``.json``). A strategy
 without a success or without a failure says so. Every image is a base64 data URI, the CSS
 is inline, and a script marks the page (``body[data-render-check]``: "ok" or "broken")
-once it has checked that every image decoded, so a headless browser can verify it.
+once it has checked that every image decoded, so a headless browser can verify it. The page ends
+with what produced the trials (each record's provenance: nailkit's version and git commit, Python's
+and the libraries' versions), one column per distinct provenance.
 """
 
 from __future__ import annotations
@@ -269,6 +271,30 @@ def _find_video(media_dir: Path | None, record: TrialRecord) -> Path | None:
     return None
 
 
+# --- provenance -------------------------------------------------------------------------------
+
+def provenance_rows(values: Mapping) -> list[tuple[str, str]]:
+    """(name, value) rows of one :func:`nailkit.provenance.provenance` dict."""
+    git = values.get("git")
+    commit = "not a git checkout" if not git else f"{git.get('commit')}{' (uncommitted changes)' if git.get('dirty') else ''}"
+    rows = [("nailkit", str(values.get("nailkit"))), ("git commit", commit), ("python", str(values.get("python")))]
+    return rows + [(name, version or "not installed") for name, version in (values.get("packages") or {}).items()]
+
+
+def provenance_section(records: Sequence[TrialRecord]) -> str:
+    """A table of what produced the trials: one column per distinct provenance, headed by its trial count."""
+    groups: dict[str, list] = {}
+    for record in records:
+        key = json.dumps(record.provenance, sort_keys=True)
+        groups.setdefault(key, [record.provenance, 0])[1] += 1
+    columns = [(provenance_rows(values), count) for values, count in groups.values()]
+    names = list(dict.fromkeys(name for rows, _ in columns for name, _ in rows))
+    head = "".join(f"<th>{count} trial(s)</th>" for _, count in columns)
+    body = "".join(f"<tr><th>{_e(name)}</th>" + "".join(f"<td>{_e(dict(rows).get(name, ''))}</td>" for rows, _ in columns)
+                   + "</tr>" for name in names)
+    return f'<table class="provenance"><thead><tr><th></th>{head}</tr></thead><tbody>{body}</tbody></table>'
+
+
 # --- the page ----------------------------------------------------------------------------------
 
 def report_html(records: Sequence[TrialRecord], design_dir: str | Path | None = None,
@@ -289,6 +315,7 @@ def report_html(records: Sequence[TrialRecord], design_dir: str | Path | None = 
             f"<style>{CSS}</style></head><body><h1>{title}</h1><p>{_e(benchmark_title(records))}; "
             f"{len(records)} trials.</p><h2>Design</h2>{design_section(records, design_dir)}"
             f"<h2>Cable routing with different cables</h2>{table_html(records, catalogue)}{''.join(examples)}"
+            f"<h2>Produced by</h2>{provenance_section(records)}"
             f'<p id="render-check" class="note">images not checked (scripts off)</p>'
             f"<script>{CHECK_SCRIPT}</script></body></html>\n")
 

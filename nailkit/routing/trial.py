@@ -123,11 +123,15 @@ class BenchSettings:
     scene of it), or None: the sampler's defaults."""
 
 
+def bench_config(settings: BenchSettings, task) -> TrialConfig:
+    """The configuration of one trial of a :class:`nailkit.routing.bench.TrialTask` (what :func:`bench_trial` runs)."""
+    return TrialConfig(seed=int(task.seed), cable=task.cable, n_slots=settings.n_slots, design=settings.design,
+                       noise=task.noise, robot=task.robot, strategy=task.strategy, scenario_set=settings.scenario_set)
+
+
 def bench_trial(settings: BenchSettings, task) -> TrialRecord:
     """One trial of a :class:`nailkit.routing.bench.TrialTask`; map ``functools.partial(bench_trial, settings)``."""
-    return run_trial(TrialConfig(seed=int(task.seed), cable=task.cable, n_slots=settings.n_slots, design=settings.design,
-                                 noise=task.noise, robot=task.robot, strategy=task.strategy,
-                                 scenario_set=settings.scenario_set))
+    return run_trial(bench_config(settings, task))
 
 
 class _Observer:
