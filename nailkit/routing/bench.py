@@ -530,21 +530,29 @@ def _pool_run(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Iterat
         if not finished:
             _stop_pool(pool)
         pool.shutdown(wait=True, cancel_futures=True)
-        pool = None  # its queues' semaphores are freed now, not kept alive by an interrupt's traceback until exit
+
+
+STOP_TIMEOUT_S = 30.0
+"""Longest wait for a stopped pool's manager thread, s."""
 
 
 def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
-    """Cancel what has not started and end the workers (their trials in flight are lost)."""
+    """Cancel what has not started and end the workers (their trials in flight are lost), then wait until the
+    pool's manager thread is done with its queues (else their semaphores outlive the process: the resource
+    tracker's "leaked semaphore objects" warning)."""
+    manager = getattr(pool, "_executor_manager_thread", None)  # before shutdown, which forgets it
     terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
     if terminate is not None:
         pool.shutdown(wait=False, cancel_futures=True)
         terminate()
-        return
-    processes = list((getattr(pool, "_processes", None) or {}).values())  # before shutdown, which forgets them
-    pool.shutdown(wait=False, cancel_futures=True)
-    for process in processes:
-        with contextlib.suppress(Exception):
-            process.terminate()
+    else:
+        processes = list((getattr(pool, "_processes", None) or {}).values())  # before shutdown, which forgets them
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            with contextlib.suppress(Exception):
+                process.terminate()
+    if manager is not None:
+        manager.join(STOP_TIMEOUT_S)
 
 
 def _import_ray():
