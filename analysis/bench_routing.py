@@ -3,7 +3,8 @@
 A thin front end over :func:`nailkit.routing.benchmark.run_routing_benchmark`, as ``nailkit bench``
 is: the folder's settings are pinned in ``OUT/bench.json`` (another benchmark's folder is refused),
 one run at a time holds ``OUT`` (spawned worker processes, ``--workers``; resumable: finished
-trials in ``OUT/trials`` of the same configuration, code revision and MuJoCo version are kept), then prints per trial and per cable the successes
+trials in ``OUT/trials`` of the same configuration, code revision and MuJoCo version are kept), then
+prints per trial and per cable the successes
 x/N, the failure reasons (A folded, B misaligned, C other), the mean wall time of a trial and the
 real-time factor. Default cables: the medium- and high-rigidity ones (the issue's acceptance
 set); ``--all`` adds the low-rigidity ropes. Robots: the UR10-like arm by default; ``--robots ur10

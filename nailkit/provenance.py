@@ -80,7 +80,8 @@ def provenance() -> dict:
 
 
 def describe(values: dict) -> str:
-    """One line of a :func:`provenance` dict, e.g. ``nailkit 0.1.0 (git 26cf71f8cc7c, dirty), Python 3.11.7, mujoco 3.3.0``."""
+    """One line of a :func:`provenance` dict, e.g.
+    ``nailkit 0.1.0 (git 26cf71f8cc7c, dirty), Python 3.11.7, mujoco 4.1.0, ...``."""
     git = values.get("git")
     where = "" if not git else f" (git {str(git.get('commit'))[:12]}{', dirty' if git.get('dirty') else ''})"
     packages = ", ".join(f"{k} {v or 'not installed'}" for k, v in (values.get("packages") or {}).items())

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from provenance_checks import assert_names_versions
 from nailkit.cli import main
 
 
@@ -36,6 +37,12 @@ def test_tiny_benchmark_writes_its_outputs_and_a_rerun_skips_finished_trials(tmp
     assert all(v.stem + ".json" in {t.name for t in trials} for v in videos)
     html = (out / "report.html").read_text()
     assert "pick-and-place" in html and "single-grasp" in html and "data:image/png" in html
+    for produced in [json.loads((out / "bench.json").read_text())["provenance"],
+                     json.loads((out / "design" / "manifest.json").read_text())["provenance"],
+                     *(json.loads(p.read_text())["provenance"] for p in trials)]:
+        assert_names_versions(produced)  # every output names what produced it
+    produced_by = html.split("<h2>Produced by</h2>", 1)[1]
+    assert "<th>2 trial(s)</th>" in produced_by and "<th>mujoco</th>" in produced_by
     stamps = {p: p.stat().st_mtime_ns for p in [*trials, *videos]}
 
     assert main(argv) == 0
@@ -119,7 +126,7 @@ def test_an_out_that_is_a_file_or_lies_under_one_is_refused(tmp_path, capsys):
     assert plain.read_text() == "not a folder\n"
 
 
-@pytest.mark.skipif(not Path("/sys/kernel").is_dir(), reason="needs Linux sysfs, where even root may not create a folder")
+@pytest.mark.skipif(not Path("/sys/kernel").is_dir(), reason="needs Linux sysfs (where root may not create a folder)")
 def test_an_out_where_no_folder_can_be_made_is_refused(capsys):
     """We run as root: chmod does not stop root, so the test uses sysfs, where mkdir fails with EPERM
     (PermissionError) for root too; as another user it fails the same way."""

@@ -178,3 +178,16 @@ def test_bench_json_pins_the_settings_and_names_what_ran(tmp_path):
     stored = json.loads((Path("out") / SETTINGS_FILE).read_text())
     assert_names_versions(stored["provenance"])
     assert {k: v for k, v in stored.items() if k != "provenance"} == json.loads(json.dumps(settings))
+
+
+def test_temporary_files_of_killed_runs_are_swept_but_not_those_of_a_live_one():
+    gone = subprocess.Popen(["true"])
+    gone.wait()  # a pid that no longer runs
+    folder = trials_dir("out")
+    folder.mkdir(parents=True)
+    dead = folder / f".{TASKS[0].file_name}.{gone.pid}.k2j3x9_a.tmp.json"
+    live = folder / f".{TASKS[0].file_name}.{os.getpid()}.q8w7e6r5.tmp.json"  # as if another thread were writing it
+    dead.write_text("{")
+    live.write_text("{")
+    run_benchmark(TASKS[:1], seeded_trial, "out", workers=1, progress=False)
+    assert not dead.exists() and live.exists()

@@ -311,13 +311,14 @@ def pin_settings(out_dir: str | Path, settings: Mapping, provenance: Mapping | N
         except (OSError, ValueError) as exc:
             raise InputFileError(f"{path}: unreadable benchmark settings ({exc})") from None
         if not isinstance(stored, dict):
-            raise InputFileError(f"{path}: not benchmark settings (a JSON {type(stored).__name__}, expected an object); "
-                                 "use another output folder")
+            raise InputFileError(f"{path}: not benchmark settings (a JSON {type(stored).__name__}, expected an "
+                                 "object); use another output folder")
         pinned = {k: v for k, v in stored.items() if k != PROVENANCE_KEY}
         if pinned != wanted:
             keys = sorted(k for k in set(pinned) | set(wanted) if pinned.get(k) != wanted.get(k))
             raise InputFileError(f"{path}: this folder holds a benchmark with other {', '.join(keys)} "
-                                 f"({', '.join(f'{k}={_shown(pinned.get(k))}' for k in keys)}); use another output folder")
+                                 f"({', '.join(f'{k}={_shown(pinned.get(k))}' for k in keys)}); "
+                                 "use another output folder")
     values = {**wanted, **({} if provenance is None else {PROVENANCE_KEY: json_safe(dict(provenance))})}
     if stored is None or (provenance is not None and stored.get(PROVENANCE_KEY) != values[PROVENANCE_KEY]):
         atomic_write(path, json.dumps(values, indent=1, sort_keys=True) + "\n")
@@ -332,7 +333,8 @@ KEPT, STALE, UNUSABLE, MISSING = "kept", "stale", "unusable", "missing"
 """What :func:`finished_record` found."""
 
 
-def finished_record(path: Path, task: TrialTask, digest: str | None, log: Log | None = None) -> tuple[TrialRecord | None, str]:
+def finished_record(path: Path, task: TrialTask, digest: str | None,
+                    log: Log | None = None) -> tuple[TrialRecord | None, str]:
     """(record, :data:`KEPT`) if ``path`` holds ``task``'s record of ``digest``, else (None, why): :data:`MISSING`,
     :data:`STALE` (another digest) or :data:`UNUSABLE` (unreadable, or another task's: one line to ``log``)."""
     if not path.exists():
@@ -401,7 +403,8 @@ def run_benchmark(
     bar = _progress_bar(len(tasks), skipped, sum(r.success for r in records.values()), progress)
     try:
         run = _run_local if executor == "local" else _run_ray
-        with handled(), contextlib.closing(run(trial_fn, pending, workers)) as finished:  # closing: stop workers at once
+        # closing: stop the workers at once
+        with handled(), contextlib.closing(run(trial_fn, pending, workers)) as finished:
             for task, record in finished:
                 record = dataclasses.replace(record, digest=digests[task.file_name])
                 with deferred():

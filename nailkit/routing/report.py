@@ -276,7 +276,8 @@ def _find_video(media_dir: Path | None, record: TrialRecord) -> Path | None:
 def provenance_rows(values: Mapping) -> list[tuple[str, str]]:
     """(name, value) rows of one :func:`nailkit.provenance.provenance` dict."""
     git = values.get("git")
-    commit = "not a git checkout" if not git else f"{git.get('commit')}{' (uncommitted changes)' if git.get('dirty') else ''}"
+    commit = "not a git checkout" if not git else \
+        f"{git.get('commit')}{' (uncommitted changes)' if git.get('dirty') else ''}"
     rows = [("nailkit", str(values.get("nailkit"))), ("git commit", commit), ("python", str(values.get("python")))]
     return rows + [(name, version or "not installed") for name, version in (values.get("packages") or {}).items()]
 
@@ -290,8 +291,9 @@ def provenance_section(records: Sequence[TrialRecord]) -> str:
     columns = [(provenance_rows(values), count) for values, count in groups.values()]
     names = list(dict.fromkeys(name for rows, _ in columns for name, _ in rows))
     head = "".join(f"<th>{count} trial(s)</th>" for _, count in columns)
-    body = "".join(f"<tr><th>{_e(name)}</th>" + "".join(f"<td>{_e(dict(rows).get(name, ''))}</td>" for rows, _ in columns)
-                   + "</tr>" for name in names)
+    cells = [dict(rows) for rows, _ in columns]
+    body = "".join(f"<tr><th>{_e(name)}</th>" + "".join(f"<td>{_e(c.get(name, ''))}</td>" for c in cells) + "</tr>"
+                   for name in names)
     return f'<table class="provenance"><thead><tr><th></th>{head}</tr></thead><tbody>{body}</tbody></table>'
 
 
