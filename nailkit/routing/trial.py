@@ -141,11 +141,16 @@ class BenchSettings:
     """The variant every trial runs (:mod:`nailkit.routing.settings`)."""
 
 
+def bench_config(settings: BenchSettings, task) -> TrialConfig:
+    """The configuration of one trial of a :class:`nailkit.routing.bench.TrialTask` (what :func:`bench_trial` runs)."""
+    return TrialConfig(seed=int(task.seed), cable=task.cable, n_slots=settings.n_slots, design=settings.design,
+                       noise=task.noise, robot=task.robot, strategy=task.strategy, scenario_set=settings.scenario_set,
+                       settings=settings.routing)
+
+
 def bench_trial(settings: BenchSettings, task) -> TrialRecord:
     """One trial of a :class:`nailkit.routing.bench.TrialTask`; map ``functools.partial(bench_trial, settings)``."""
-    return run_trial(TrialConfig(seed=int(task.seed), cable=task.cable, n_slots=settings.n_slots, design=settings.design,
-                                 noise=task.noise, robot=task.robot, strategy=task.strategy,
-                                 scenario_set=settings.scenario_set, settings=settings.routing))
+    return run_trial(bench_config(settings, task))
 
 
 class _Observer:
