@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -19,7 +20,7 @@ from nailkit.planning.plan import Plan
 from nailkit.planning.preprocess import plan_adjustments, preprocess, slot_radius_m
 from nailkit.planning.primitives import APPROACH, TRAVEL, Insert, segment_duration
 from nailkit.planning.settings import PlannerSettings
-from nailkit.planning.single_grasp import guide_points, plan_single_grasp, slot_offsets
+from nailkit.planning.single_grasp import _insert, guide_points, held_stretch_excess_m, plan_single_grasp, slot_offsets
 from nailkit.planning.voting import candidate_indices, distance_scores, vote, vote_grasp_node, weight_pairs
 
 USB6 = load_cable("usb-6mm")
@@ -174,6 +175,58 @@ def test_insert_arc_by_hand():
     np.testing.assert_allclose(points[-1], (0.4, 0.0, 0.3), atol=1e-12)
     step = math.degrees(math.atan2(0.4, 0.3) - math.atan2(0.3, 0.4))
     assert len(points) == math.ceil(step) + 1
+
+
+def test_growing_insert_arc_by_hand():
+    # r from 0.5 at the start to 0.52 at the end (linear in the angle); down to z = 0.3: ends at
+    # (sqrt(0.52^2 - 0.3^2), 0, 0.3).
+    arc = Insert(slot=1, stroke_mm=5.0, centre_m=(0.0, 0.0, 0.0), start_m=(0.3, 0.0, 0.4), end_height_m=0.3,
+                 arc_step_deg=1.0, radius_growth_m=0.02)
+    points = arc.arc_points()
+    np.testing.assert_allclose(points[0], (0.3, 0.0, 0.4), atol=1e-15)
+    np.testing.assert_allclose(points[-1], (math.sqrt(0.52**2 - 0.09), 0.0, 0.3), atol=1e-12)
+    phi = np.arctan2(points[:, 2], points[:, 0])
+    np.testing.assert_allclose(np.linalg.norm(points, axis=1), 0.5 + 0.02 * (phi[0] - phi) / (phi[0] - phi[-1]), atol=1e-12)
+
+
+def test_held_stretch_excess_is_the_s_curves_length_beyond_its_span():
+    assert held_stretch_excess_m(0.27, 0.0) == pytest.approx(0.0, abs=1e-12)
+    # small height: 1/2 int z'^2 over the cubic z = h (3 s^2 - 2 s^3) is 0.6 h^2 / L (a half cosine: pi^2 / 16 = 0.617)
+    assert held_stretch_excess_m(0.27, 0.01) == pytest.approx(0.6 * 0.01**2 / 0.27, rel=2e-3)
+    assert held_stretch_excess_m(0.27, 0.05) == pytest.approx(0.6 * 0.05**2 / 0.27, rel=0.05)
+    assert held_stretch_excess_m(0.27, -0.05) == pytest.approx(held_stretch_excess_m(0.27, 0.05), rel=1e-9)
+    with pytest.raises(PlanningError, match="span"):
+        held_stretch_excess_m(0.0, 0.05)
+
+
+def test_insert_radius_grows_by_the_held_stretchs_excess(design):
+    plan = plan_single_grasp(line_task(), design, USB6)
+    flat = plan_single_grasp(line_task(), design, USB6, PlannerSettings(insert_growth_scale=0.0))
+    inserts = [p for p in plan.routing.primitives if p.name == "insert"]
+    circles = [p for p in flat.routing.primitives if p.name == "insert"]
+    assert len(inserts) == 3
+    for insert, circle in zip(inserts, circles):
+        start, centre = np.array(insert.start_m), np.array(insert.centre_m)
+        excess = held_stretch_excess_m(float(np.linalg.norm(start[:2] - centre[:2])), start[2] - centre[2])
+        assert excess > 0.003  # the G points stand 29 mm above their centres, 0.14-0.2 m away
+        assert insert.radius_growth_m == pytest.approx(excess, rel=1e-12)
+        points = insert.arc_points()
+        distances = np.linalg.norm(points - centre, axis=1)
+        assert distances[0] == pytest.approx(insert.radius_m, rel=1e-12)
+        assert distances[-1] == pytest.approx(insert.radius_m + excess, rel=1e-12)
+        assert np.all(np.diff(distances) > 0)
+        assert points[-1][2] == pytest.approx(insert.end_height_m, abs=1e-12)
+        # the paper's circle without the growth: same start, same centre, constant radius
+        assert circle.radius_growth_m == 0.0 and circle.start_m == insert.start_m and circle.centre_m == insert.centre_m
+        np.testing.assert_allclose(np.linalg.norm(circle.arc_points() - centre, axis=1), circle.radius_m, rtol=1e-12)
+
+
+def test_a_level_stretch_leaves_the_circle():
+    # G_j level with its centre: no S, no excess, the paper's circle
+    insert = _insert(1, np.array([0.0, 0.0, 0.04]), np.array([0.2, 0.0, 0.04]), 0.02, SimpleNamespace(tight_stroke_mm=5.0),
+                     PlannerSettings())
+    assert insert.radius_growth_m == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(insert.arc_points() - insert.centre_m, axis=1), 0.2, rtol=1e-12)
 
 
 def test_segment_duration_takes_the_slowest_axis():

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, reject, settings
 from hypothesis import strategies as st
 
@@ -109,7 +110,7 @@ def test_every_waypoint_keeps_the_nail_tips_above_the_table(task):
 
 @PROPERTY
 @given(random_tasks())
-def test_insert_arc_keeps_its_distance_to_the_previous_guide_point(task):
+def test_insert_arc_grows_from_its_distance_to_the_previous_guide_point(task):
     plan = _plan(task)
     w = plan.routing.waypoints
     positions, index = w.positions(), np.array(w.primitive)
@@ -120,7 +121,10 @@ def test_insert_arc_keeps_its_distance_to_the_previous_guide_point(task):
         radius = np.linalg.norm(np.array(plan.g_m[primitive.slot]) - np.array(plan.arc_centre_m[primitive.slot - 1]))
         points = positions[index == n]
         assert len(points) >= 2
-        np.testing.assert_allclose(np.linalg.norm(points - centre, axis=1), radius, rtol=1e-12)
+        distances = np.linalg.norm(points - centre, axis=1)
+        assert distances[0] == pytest.approx(radius, rel=1e-12)
+        assert distances[-1] == pytest.approx(radius + primitive.radius_growth_m, rel=1e-12)
+        assert primitive.radius_growth_m >= 0 and np.all(np.diff(distances) >= -1e-12)  # grows with the angle
         assert np.all(np.diff(points[:, 2]) < 0)  # descending
         times = np.array(w.t_s)[index == n]
         speed = np.linalg.norm(np.diff(points, axis=0), axis=1) / np.diff(times)

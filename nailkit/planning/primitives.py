@@ -129,7 +129,11 @@ class Guide(_Primitive):
 
 @dataclass(frozen=True)
 class Insert(_Primitive):
-    """Tight-mode arc about G_{j-1} in the vertical plane through G_{j-1} and G_j, descending at v_insert."""
+    """Tight-mode arc about G_{j-1} in the vertical plane through G_{j-1} and G_j, descending at v_insert.
+
+    The radius grows linearly with the arc's angle from |G_j - G_{j-1}| at the start by ``radius_growth_m``
+    at the end (0: the paper's circle): room for the held stretch's length beyond its chord.
+    """
 
     name: ClassVar[str] = "insert"
     mode: ClassVar[str] = "tight"
@@ -145,21 +149,30 @@ class Insert(_Primitive):
     """TCP height where the arc ends (the held cable at the channel, tips above the table), m."""
     arc_step_deg: float
     """Angular sampling step, degrees."""
+    radius_growth_m: float = 0.0
+    """Growth of the radius from the start to the end of the arc, m (0: a circle, the paper's arc)."""
 
     @property
     def radius_m(self) -> float:
+        """Radius at the start, |G_j - G_{j-1}|, m."""
         return float(np.linalg.norm(np.subtract(self.start_m, self.centre_m)))
 
+    @property
+    def end_radius_m(self) -> float:
+        """Radius at the end, m."""
+        return self.radius_m + self.radius_growth_m
+
     def arc_points(self) -> np.ndarray:
-        """Sampled arc (n, 3) from ``start_m`` down to ``end_height_m``, |p - centre| = radius."""
+        """Sampled arc (n, 3) from ``start_m`` down to ``end_height_m``; |p - centre| grows linearly with the angle
+        from ``radius_m`` to ``end_radius_m``."""
         centre, start = np.asarray(self.centre_m, dtype=float), np.asarray(self.start_m, dtype=float)
         horizontal = start[:2] - centre[:2]
         u = np.array([*(horizontal / np.linalg.norm(horizontal)), 0.0])
-        r = self.radius_m
         phi0 = math.atan2(start[2] - centre[2], float(np.linalg.norm(horizontal)))
-        phi1 = math.asin((self.end_height_m - centre[2]) / r)
+        phi1 = math.asin((self.end_height_m - centre[2]) / self.end_radius_m)
         n = max(1, math.ceil(math.degrees(phi0 - phi1) / self.arc_step_deg))
         phi = np.linspace(phi0, phi1, n + 1)
+        r = self.radius_m + self.radius_growth_m * np.linspace(0.0, 1.0, n + 1)[:, None]
         points = centre + r * (np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * np.array([0.0, 0.0, 1.0]))
         points[0] = start
         return points

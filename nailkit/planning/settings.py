@@ -25,6 +25,10 @@ class PlannerSettings:
     (``cable_shape.insert_pose``), m; 0 with ``insert_max_turn_rad`` 0: the paper's pose S_j + d^h_Sj."""
     insert_max_turn_rad: float = 0.25
     """Largest turn of the held cable's direction from the slot axis at an insert's end, rad."""
+    insert_growth_scale: float = 1.0
+    """Fraction of the held stretch's predicted excess length (its S from the arc's centre up to G_j, beyond the
+    span; ``single_grasp.held_stretch_excess_m``) the insert arc's radius grows by from start to end,
+    dimensionless; 0: the paper's circle."""
     insert_speed_m_s: float = 0.02
     """v_insert: constant TCP speed along the insert arc, m/s."""
     travel_speed_m_s: float = 0.10
@@ -65,7 +69,7 @@ class PlannerSettings:
                 if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                     raise DesignError(field.name, value, "must be an integer >= 0")
             elif field.name in ("delta_m", "insert_tip_clearance_m", "slack_angle_margin_deg", "insert_max_shift_m",
-                                "insert_max_turn_rad"):
+                                "insert_max_turn_rad", "insert_growth_scale"):
                 if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                     raise DesignError(field.name, value, "must be a finite number >= 0")
             else:

@@ -25,7 +25,10 @@ the insert's direction), **insert** (tight, the arc about C_j of radius |G_j - C
 down to the tips ``insert_tip_clearance_m`` above the table: the gripper stands d^h past the
 slot's end, so the nails clear its walls, and the held cable goes as deep into the channel as
 the tips allow; deviation: the paper stops with the middle of the nails at S_j's height, which
-left the cable higher in the channel (16 against 17 of 45 slots routed, benchmark in README));
+left the cable higher in the channel (16 against 17 of 45 slots routed, benchmark in README);
+deviation: the radius grows along the arc by ``insert_growth_scale`` x the held stretch's predicted
+excess length, :func:`held_stretch_excess_m`: the tight nails keep the length of the S the stretch hangs
+in at G_j, and a stiff cable takes up what a circle does not give back by bowing up over the slot);
 finally **release**
 to the gripper's full usable stroke: the taut cable pulls sideways against one jaw as the jaws
 open, and at the open stroke that jaw's nail still carries it up on the lift.
@@ -40,7 +43,7 @@ import numpy as np
 
 from nailkit.errors import DesignError, PlanningError
 from nailkit.planning.frames import line_yaw, nearest_line_yaw
-from nailkit.planning.cable_shape import insert_pose
+from nailkit.planning.cable_shape import hermite_curve, insert_pose
 from nailkit.planning.hand import hand_parameters
 from nailkit.planning.inputs import check_cable_fits, check_task
 from nailkit.planning.plan import Plan, Sequence
@@ -125,16 +128,32 @@ def _grasp(node: int, slot, task, hand, grasp_z: float, settings) -> Grasp:
                  lift_m=settings.lift_m)
 
 
+def held_stretch_excess_m(span_m: float, height_m: float) -> float:
+    """Length of the held stretch's predicted S beyond its span, m: the cable clamped level at its anchor and
+    at the nails ``height_m`` higher and ``span_m`` farther (:func:`nailkit.planning.cable_shape.hermite_curve`),
+    about 0.6 h^2 / L (a half-cosine S: pi^2 h^2 / 16 L); 0 for a level stretch.
+
+    The tight nails keep this length while the insert lowers the cable into the channel, where it has to lie
+    straight; the radius of a circular arc does not make room for it.
+    """
+    if span_m <= 0:
+        raise PlanningError(f"held stretch: span {span_m} m must be positive")
+    curve = hermite_curve((0.0, 0.0), (1.0, 0.0), (span_m, height_m), (1.0, 0.0))
+    return float(np.linalg.norm(np.diff(curve, axis=0), axis=1).sum()) - span_m
+
+
 def _insert(j: int, centre: np.ndarray, start: np.ndarray, end_z: float, hand, settings) -> Insert:
     horizontal = float(np.linalg.norm(start[:2] - centre[:2]))
-    radius = float(np.linalg.norm(start - centre))
+    growth = settings.insert_growth_scale * held_stretch_excess_m(horizontal, float(start[2] - centre[2])) \
+        if horizontal > 0 else 0.0
+    radius = float(np.linalg.norm(start - centre)) + growth
     if horizontal == 0.0 or not end_z < start[2] or abs(end_z - centre[2]) > radius:
         raise PlanningError(
             f"slot {j}: no insert arc from G_{j} at height {start[2]:.4f} m about its centre at height {centre[2]:.4f} m "
             f"(radius {radius:.4f} m, horizontal {horizontal:.4f} m) down to {end_z:.4f} m"
         )
     return Insert(slot=j, stroke_mm=hand.tight_stroke_mm, centre_m=tuple(centre.tolist()), start_m=tuple(start.tolist()),
-                  end_height_m=end_z, arc_step_deg=settings.arc_step_deg)
+                  end_height_m=end_z, arc_step_deg=settings.arc_step_deg, radius_growth_m=growth)
 
 
 def climb_length_m(start, direction, slot_centre, wanted_m: float, keep_out_m: float) -> float:
