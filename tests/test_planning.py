@@ -361,3 +361,69 @@ def test_the_climb_after_an_insert_stops_short_of_the_next_slot():
     assert climb_length_m((0, 0, 0), x, (0.1, 0.06, 0.0), 0.1, 0.1) == pytest.approx(0.1 - 0.08)  # passes beside it
     assert climb_length_m((0, 0, 0), x, (0.05, 0.0, 0.0), 0.1, 0.1) == 0.0  # already too near: straight up
     assert climb_length_m((0, 0, 0), x, (-0.15, 0.0, 0.0), 0.1, 0.1) == pytest.approx(0.1)  # behind the start
+
+
+# --- the climb from a seated slot --------------------------------------------------------------------
+
+HOSE14, HOSE20 = load_cable("pvc-hose-14mm"), load_cable("pvc-hose-20mm")
+CLIP14 = dict(length_m=0.054, width_m=0.028, height_m=0.032, inner_width_m=0.018)
+CLIP28 = dict(length_m=0.07, width_m=0.04, height_m=0.04, inner_width_m=0.028)
+
+
+def _hose_task(spacing_m: float, clip=CLIP14, diameter_m=0.014):
+    nodes = line_task().node_array
+    return task_from([slot(-0.15 + k * spacing_m, 0.0, **clip) for k in range(3)], nodes, cable_diameter_m=diameter_m)
+
+
+def _climb(plan, j: int, spacing_m: float = 0.15):
+    """(start, via points (n, 3), the slot j-1 exit (2,), the climb's unit direction (3,)) of the offset to slot j."""
+    primitives = list(plan.routing.primitives)
+    n = next(i for i, p in enumerate(primitives) if p.name == "offset" and p.slot == j)
+    start = primitives[n - 1].arc_points()[-1]
+    via = np.array(primitives[n].via_m)
+    before = plan.routing.primitives[n - 1]
+    exit_xy = np.array([-0.15 + (j - 2) * spacing_m + plan.w_s_m[j - 2] / 2, 0.0]) if before.name == "insert" else None
+    u = (via[-2] - start) * (1.0, 1.0, 0.0)
+    return start, via, exit_xy, u / np.linalg.norm(u)
+
+
+def _cantilever_force_n(points, start, exit_xy, u, half_nail_m, ei):
+    span = (points[:, :2] - exit_xy) @ u[:2] - half_nail_m
+    return 3 * ei * (points[:, 2] - start[2]) / span**3
+
+
+def test_the_climb_from_a_seated_slot_bends_a_stiff_cable_no_harder_than_its_limit(design):
+    plan = plan_single_grasp(_hose_task(0.25, CLIP28, 0.02), design, HOSE20)
+    limit, ei = plan.settings.climb_tension_limit_n, HOSE20.bending_stiffness_nm2
+    start, via, exit_xy, u = _climb(plan, 2, 0.25)
+    offset = next(p for p in plan.routing.primitives if p.name == "offset" and p.slot == 2)
+    assert offset.tension_limit_n == limit
+    top = plan.g_m[2][2] + plan.tcp_above_g_m
+    assert via[-1][2] == pytest.approx(top, abs=1e-12) and np.all(np.diff(via[:, 2]) > 0)
+    forces = _cantilever_force_n(via, start, exit_xy, u, plan.hand.w_g_m / 2, ei)
+    assert forces.max() <= limit * (1 + 1e-9)
+    # the straight line the climb took before, up over 2 |C_2 - S_1|, bends it harder than the limit on the way
+    run = 2 * np.linalg.norm(np.array(plan.arc_centre_m[1][:2]) - (-0.15, 0.0))
+    line = start + np.linspace(0, 1, 50)[1:, None] * (run * u + (0.0, 0.0, via[-1][2] - start[2]))
+    assert _cantilever_force_n(line, start, exit_xy, u, plan.hand.w_g_m / 2, ei).max() > 1.5 * limit  # 19.6 N
+
+
+def test_a_limp_cable_climbs_on_the_straight_line(design):
+    plan = plan_single_grasp(line_task(), design, USB6)
+    for j in (2, 3):
+        start, via, _, _ = _climb(plan, j)
+        rel = via - start
+        cross = np.cross(rel, rel[-1])
+        np.testing.assert_allclose(cross, 0.0, atol=1e-12)  # every via point on the line from the start to the top
+        assert np.all(np.diff(np.linalg.norm(rel, axis=1)) > 0)
+
+
+def test_the_climb_keeps_clear_of_the_next_slot_until_it_is_at_the_guide_height(design):
+    plan = plan_single_grasp(_hose_task(0.15), design, HOSE14)
+    keep_out = slot_radius_m(CLIP14["length_m"], CLIP14["width_m"]) + plan.hand.r_g_m
+    for j in (2, 3):
+        start, via, _, _ = _climb(plan, j)
+        top = plan.g_m[j][2] + plan.tcp_above_g_m
+        low = via[via[:, 2] < top - 1e-9]
+        centre = np.array([-0.15 + (j - 1) * 0.15, 0.0])
+        assert np.all(np.linalg.norm(low[:, :2] - centre, axis=1) >= keep_out - 1e-9)

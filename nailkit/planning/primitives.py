@@ -102,6 +102,9 @@ class Offset(_Primitive):
     """Slack stroke, mm (reopened from tight first when coming from an insert)."""
     via_m: tuple[Vec3, ...]
     """TCP points passed in order, m."""
+    tension_limit_n: float | None = None
+    """The held cable's tension the move was planned to stay below (the climb from a seated slot), N; the executor
+    reports a larger one. None: no bound."""
 
     def targets(self, start):
         moves = [(np.asarray(v, dtype=float), start.yaw, self.stroke_mm, TRAVEL) for v in self.via_m]

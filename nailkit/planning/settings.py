@@ -29,6 +29,10 @@ class PlannerSettings:
     """Fraction of the held stretch's predicted excess length (its S from the arc's centre up to G_j, beyond the
     span; ``single_grasp.held_stretch_excess_m``) the insert arc's radius grows by from start to end,
     dimensionless; 0: the paper's circle."""
+    climb_tension_limit_n: float = 10.0
+    """Largest tension of the held cable on the climb from a seated slot towards the next guide point, N: the climb
+    rises no faster than a cantilever from the slot's channel to the nails bends under this load
+    (``single_grasp.climb_points``); the executor reports the measured peak above it."""
     insert_speed_m_s: float = 0.02
     """v_insert: constant TCP speed along the insert arc, m/s."""
     travel_speed_m_s: float = 0.10

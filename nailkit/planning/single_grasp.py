@@ -20,7 +20,9 @@ the ray from C_j through that end and C_(j+1) is that end.
 Sequence: **grasp** N_final (slack); per slot j: **offset** (slack; for j = 1 up to the height
 of G_j; from j = 2 on, from C_j where the previous insert ended, a climb to the height of G_j
 while moving 2 |C_j - S_(j-1)| on along the held cable's direction there: a vertical rise at C_j
-would lift the cable out of slot j-1), **guide** (slack, straight to G_j, turning the yaw onto
+would lift the cable out of slot j-1; deviation: no steeper than a cantilever from slot j-1's channel
+to the nails bends under ``climb_tension_limit_n``, :func:`climb_points`: a stiff cable lifted close
+to the slot's exit was torn out of the slack nails), **guide** (slack, straight to G_j, turning the yaw onto
 the insert's direction), **insert** (tight, the arc about C_j of radius |G_j - C_j|
 down to the tips ``insert_tip_clearance_m`` above the table: the gripper stands d^h past the
 slot's end, so the nails clear its walls, and the held cable goes as deep into the channel as
@@ -54,6 +56,8 @@ from nailkit.planning.voting import vote_grasp_node
 from nailkit.units import mm_to_m
 
 E_Z = np.array([0.0, 0.0, 1.0])
+CLIMB_SAMPLES = 12
+"""Points of a climb from a seated slot (:func:`climb_points`)."""
 
 
 def table_axes(task) -> np.ndarray:
@@ -170,8 +174,36 @@ def climb_length_m(start, direction, slot_centre, wanted_m: float, keep_out_m: f
     return float(min(wanted_m, max(0.0, along - math.sqrt(keep_out_m**2 - lateral_sq))))
 
 
+def climb_points(start, direction, exit_xy, top_z: float, line_run_m: float, allowed_run_m: float, nail_half_m: float,
+                 bending_stiffness_nm2: float, force_limit_n: float, samples: int = CLIMB_SAMPLES) -> list[np.ndarray]:
+    """TCP points of the climb from a seated slot (``start``, just past its exit ``exit_xy``) on along the table-plane
+    unit ``direction`` up to ``top_z``, m.
+
+    The held stretch is a cantilever clamped in the slot's channel and loaded at the nails' near edge, a free span
+    s = (p - exit) . direction - ``nail_half_m`` from it: lifting it by dz there takes F = 3 EI dz / s^3. The climb
+    rises no faster than ``force_limit_n`` allows (dz = F s^3 / 3 EI: late, where the span is long) and no faster
+    than the straight line up to ``top_z`` over ``line_run_m`` (the paper-like slope that keeps a limp cable in its
+    channel); both runs end where the next slot's keep-out begins (``allowed_run_m``), where a climb still below
+    ``top_z`` rises the rest vertically, beyond the limit. A limp cable follows the straight line alone.
+    """
+    start, u = np.asarray(start, dtype=float), np.asarray(direction, dtype=float)
+    rise, line_run = top_z - start[2], min(line_run_m, allowed_run_m)
+    if rise <= 0 or line_run <= 0:
+        return [np.array([*start[:2], max(top_z, start[2])])]
+    span0 = float((start[:2] - np.asarray(exit_xy, dtype=float)) @ u[:2]) - nail_half_m
+    needed = (3 * bending_stiffness_nm2 * rise / force_limit_n) ** (1 / 3) - span0
+    runs = np.linspace(0.0, min(max(line_run, needed), allowed_run_m), samples + 1)[1:]
+    span = np.maximum(span0 + runs, 0.0)
+    z = start[2] + np.minimum.reduce([force_limit_n * span**3 / (3 * bending_stiffness_nm2), rise * runs / line_run,
+                                      np.full_like(runs, rise)])
+    points = [np.array([*(start[:2] + r * u[:2]), h]) for r, h in zip(runs, z)]
+    if points[-1][2] < top_z:
+        points.append(np.array([*points[-1][:2], top_z]))
+    return points
+
+
 def routing_primitives(task, vote, hand, g, arc_centres, directions, tcp_above_g: float, table_z: float, settings,
-                       release_stroke_mm: float) -> list:
+                       release_stroke_mm: float, bending_stiffness_nm2: float) -> list:
     """Grasp, offset / guide / insert per slot, release to ``release_stroke_mm`` (module docstring)."""
     grasp_z = table_z + hand.h_g_m
     grasp = _grasp(vote.node_index, None, task, hand, grasp_z, settings)
@@ -185,12 +217,17 @@ def routing_primitives(task, vote, hand, g, arc_centres, directions, tcp_above_g
             # the gripper stands at C_j, just past slot j-1 with the cable in its channel: a vertical rise
             # there lifts the cable out, so it climbs on a slope, on along the held cable's direction there
             # (2 |C_j - S_(j-1)|, shortened so that its footprint keeps clear of slot j's)
-            wanted = 2 * float(np.linalg.norm(arc_centres[j - 1][:2] - task.slot_centres[j - 2][:2]))
+            # and no steeper than the held stretch's bending force allows (climb_points)
+            line_run = 2 * float(np.linalg.norm(arc_centres[j - 1][:2] - task.slot_centres[j - 2][:2]))
             keep_out = slot_radius_m(slot.length_m, slot.width_m) + hand.r_g_m
-            run = climb_length_m(position, directions[j - 2], task.slot_centres[j - 1], wanted, keep_out)
-            ahead = position + run * directions[j - 2]
-            via = [(ahead[0], ahead[1], target[2])]
-        primitives.append(Offset(slot=j, stroke_mm=hand.slack_stroke_mm, via_m=tuple(tuple(map(float, v)) for v in via)))
+            allowed = climb_length_m(position, directions[j - 2], task.slot_centres[j - 1], math.inf, keep_out)
+            before = task.slots[j - 2]
+            exit_xy = task.slot_centres[j - 2][:2] + before.length_m / 2 * table_axes(task)[j - 2][:2]
+            via = climb_points(position, directions[j - 2], exit_xy, target[2], line_run, allowed, hand.w_g_m / 2,
+                               bending_stiffness_nm2, settings.climb_tension_limit_n)
+        limit = settings.climb_tension_limit_n if j > 1 else None
+        primitives.append(Offset(slot=j, stroke_mm=hand.slack_stroke_mm, via_m=tuple(tuple(map(float, v)) for v in via),
+                                 tension_limit_n=limit))
         yaw = nearest_line_yaw(line_yaw(axis), yaw)
         primitives.append(Guide(slot=j, stroke_mm=hand.slack_stroke_mm, end_m=tuple(target.tolist()), yaw_rad=yaw))
         insert = _insert(j, arc_centres[j - 1] + tcp_above_g * E_Z, target, insert_end_height_m(table_z, hand, settings),
@@ -240,7 +277,7 @@ def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = No
     g, arc_centres, directions = shaped_guide_points(task, d_h, d_v, hand.r_g_m, tcp_above_g,
                                                      insert_end_height_m(table_z, hand, settings), settings)
     routing = routing_primitives(task, vote, hand, g, arc_centres, directions, tcp_above_g, table_z, settings,
-                                 design.max_stroke_mm)
+                                 design.max_stroke_mm, cable.bending_stiffness_nm2)
     adjust_steps = tuple(
         Sequence(tuple(p), timed_waypoints(p, settings))
         for p in (adjust_primitives(a, task, hand, table_z, settings) for a in pre.adjustments)

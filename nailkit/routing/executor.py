@@ -23,7 +23,9 @@ press it between them with (the model's N_c per side) -- averaged over ``squeeze
 (single-step contact impulses of a faceted nail reach hundreds of N for one 4 ms step); the
 peak jaw force, the larger jaw's sum in any one period (a one-sided push or drag and those
 impulses included); the peak cable tension, the largest force of the flex's edge-length
-equality constraints (the axial force an inextensible edge carries); and the grasps used.
+equality constraints (the axial force an inextensible edge carries), also per phase
+(:class:`TensionCheck`: a primitive that states a ``tension_limit_n``, the climb from a seated slot,
+is checked against it, :attr:`Executor.tension_overruns`); and the grasps used.
 """
 
 from __future__ import annotations
@@ -87,6 +89,46 @@ class WindowPeak:
             self.peak = max(self.peak, sum(self._window) / len(self._window))
 
 
+@dataclass(frozen=True)
+class TensionOverrun:
+    """A phase whose measured peak cable tension passed the limit its primitive was planned for."""
+
+    phase: str
+    """The primitive's label (e.g. ``offset_2``)."""
+    peak_n: float
+    """Measured peak tension in that phase, N."""
+    limit_n: float
+    """The primitive's ``tension_limit_n``, N."""
+
+    def __str__(self) -> str:
+        return f"{self.phase}: peak cable tension {self.peak_n:.1f} N above its planned limit {self.limit_n:g} N"
+
+
+class TensionCheck:
+    """Peak cable tension per phase, checked against the limits the plan's primitives state."""
+
+    def __init__(self):
+        self.peaks_n: dict[str, float] = {}
+        """Peak tension by phase label, N."""
+        self.limits_n: dict[str, float] = {}
+        """Planned limit by phase label, N."""
+
+    def plan(self, primitives) -> None:
+        """Take the limits of a sequence's primitives (those with a ``tension_limit_n`` that is not None)."""
+        for primitive in primitives:
+            limit = getattr(primitive, "tension_limit_n", None)
+            if limit is not None:
+                self.limits_n[primitive_label(primitive)] = float(limit)
+
+    def add(self, phase: str, tension_n: float) -> None:
+        self.peaks_n[phase] = max(self.peaks_n.get(phase, 0.0), float(tension_n))
+
+    def overruns(self) -> tuple[TensionOverrun, ...]:
+        """Phases whose peak passed their limit, in the order they ran."""
+        return tuple(TensionOverrun(phase, peak, self.limits_n[phase]) for phase, peak in self.peaks_n.items()
+                     if phase in self.limits_n and peak > self.limits_n[phase])
+
+
 class TrialStopped(Exception):
     """A reason-C event ended the execution."""
 
@@ -135,6 +177,8 @@ class Executor:
         self._no_contact_since: float | None = None
         self.peak_jaw_force_n = 0.0
         self.peak_tension_n = 0.0
+        self.tension = TensionCheck()
+        """Peak tension per phase and the planned limits (:attr:`tension_overruns`)."""
         self._grip = WindowPeak(max(1, round(settings.squeeze_window_s / (self._spc * model.opt.timestep))))
         self.n_grasps = 0
         self._flex_eq = np.flatnonzero(model.eq_type == mujoco.mjtEq.mjEQ_FLEX)
@@ -182,7 +226,9 @@ class Executor:
         if len(self._flex_eq) and n:
             rows = (data.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & np.isin(data.efc_id[:n], self._flex_eq)
             if rows.any():
-                self.peak_tension_n = max(self.peak_tension_n, float(np.abs(data.efc_force[:n][rows]).max()))
+                tension = float(np.abs(data.efc_force[:n][rows]).max())
+                self.peak_tension_n = max(self.peak_tension_n, tension)
+                self.tension.add(self.label, tension)
         if self._held is None:
             return
         start, end = self._held
@@ -205,6 +251,11 @@ class Executor:
         except SimulationError as exc:
             raise TrialStopped(TrialEvent("unstable", self.label, str(exc), float(self.scene.data.time))) from None
         return stepped.met
+
+    @property
+    def tension_overruns(self) -> tuple[TensionOverrun, ...]:
+        """Phases so far whose peak cable tension passed the limit their primitive was planned for."""
+        return self.tension.overruns()
 
     @property
     def peak_squeeze_n(self) -> float:
@@ -259,6 +310,7 @@ class Executor:
         # the window mean reaches the closed stroke one window late and starts opening when the plan does
         self._held, self._no_contact_since = (t0 + start + reference.window_s, t0 + end), None
         self.n_grasps += sum(1 for p in sequence.primitives if p.name == "grasp")
+        self.tension.plan(sequence.primitives)
 
         def stream(time_s: float) -> None:
             state, index = reference.at(time_s - t0)
