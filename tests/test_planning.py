@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -19,7 +20,7 @@ from nailkit.planning.plan import Plan
 from nailkit.planning.preprocess import plan_adjustments, preprocess, slot_radius_m
 from nailkit.planning.primitives import APPROACH, TRAVEL, Insert, segment_duration
 from nailkit.planning.settings import PlannerSettings
-from nailkit.planning.single_grasp import guide_points, plan_single_grasp, slot_offsets
+from nailkit.planning.single_grasp import _insert, guide_points, held_stretch_excess_m, plan_single_grasp, slot_offsets
 from nailkit.planning.voting import candidate_indices, distance_scores, vote, vote_grasp_node, weight_pairs
 
 USB6 = load_cable("usb-6mm")
@@ -176,6 +177,58 @@ def test_insert_arc_by_hand():
     assert len(points) == math.ceil(step) + 1
 
 
+def test_growing_insert_arc_by_hand():
+    # r from 0.5 at the start to 0.52 at the end (linear in the angle); down to z = 0.3: ends at
+    # (sqrt(0.52^2 - 0.3^2), 0, 0.3).
+    arc = Insert(slot=1, stroke_mm=5.0, centre_m=(0.0, 0.0, 0.0), start_m=(0.3, 0.0, 0.4), end_height_m=0.3,
+                 arc_step_deg=1.0, radius_growth_m=0.02)
+    points = arc.arc_points()
+    np.testing.assert_allclose(points[0], (0.3, 0.0, 0.4), atol=1e-15)
+    np.testing.assert_allclose(points[-1], (math.sqrt(0.52**2 - 0.09), 0.0, 0.3), atol=1e-12)
+    phi = np.arctan2(points[:, 2], points[:, 0])
+    np.testing.assert_allclose(np.linalg.norm(points, axis=1), 0.5 + 0.02 * (phi[0] - phi) / (phi[0] - phi[-1]), atol=1e-12)
+
+
+def test_held_stretch_excess_is_the_s_curves_length_beyond_its_span():
+    assert held_stretch_excess_m(0.27, 0.0) == pytest.approx(0.0, abs=1e-12)
+    # small height: 1/2 int z'^2 over the cubic z = h (3 s^2 - 2 s^3) is 0.6 h^2 / L (a half cosine: pi^2 / 16 = 0.617)
+    assert held_stretch_excess_m(0.27, 0.01) == pytest.approx(0.6 * 0.01**2 / 0.27, rel=2e-3)
+    assert held_stretch_excess_m(0.27, 0.05) == pytest.approx(0.6 * 0.05**2 / 0.27, rel=0.05)
+    assert held_stretch_excess_m(0.27, -0.05) == pytest.approx(held_stretch_excess_m(0.27, 0.05), rel=1e-9)
+    with pytest.raises(PlanningError, match="span"):
+        held_stretch_excess_m(0.0, 0.05)
+
+
+def test_insert_radius_grows_by_the_held_stretchs_excess(design):
+    plan = plan_single_grasp(line_task(), design, USB6)
+    flat = plan_single_grasp(line_task(), design, USB6, PlannerSettings(insert_growth_scale=0.0))
+    inserts = [p for p in plan.routing.primitives if p.name == "insert"]
+    circles = [p for p in flat.routing.primitives if p.name == "insert"]
+    assert len(inserts) == 3
+    for insert, circle in zip(inserts, circles):
+        start, centre = np.array(insert.start_m), np.array(insert.centre_m)
+        excess = held_stretch_excess_m(float(np.linalg.norm(start[:2] - centre[:2])), start[2] - centre[2])
+        assert excess > 0.003  # the G points stand 29 mm above their centres, 0.14-0.2 m away
+        assert insert.radius_growth_m == pytest.approx(excess, rel=1e-12)
+        points = insert.arc_points()
+        distances = np.linalg.norm(points - centre, axis=1)
+        assert distances[0] == pytest.approx(insert.radius_m, rel=1e-12)
+        assert distances[-1] == pytest.approx(insert.radius_m + excess, rel=1e-12)
+        assert np.all(np.diff(distances) > 0)
+        assert points[-1][2] == pytest.approx(insert.end_height_m, abs=1e-12)
+        # the paper's circle without the growth: same start, same centre, constant radius
+        assert circle.radius_growth_m == 0.0 and circle.start_m == insert.start_m and circle.centre_m == insert.centre_m
+        np.testing.assert_allclose(np.linalg.norm(circle.arc_points() - centre, axis=1), circle.radius_m, rtol=1e-12)
+
+
+def test_a_level_stretch_leaves_the_circle():
+    # G_j level with its centre: no S, no excess, the paper's circle
+    insert = _insert(1, np.array([0.0, 0.0, 0.04]), np.array([0.2, 0.0, 0.04]), 0.02, SimpleNamespace(tight_stroke_mm=5.0),
+                     PlannerSettings())
+    assert insert.radius_growth_m == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(insert.arc_points() - insert.centre_m, axis=1), 0.2, rtol=1e-12)
+
+
 def test_segment_duration_takes_the_slowest_axis():
     a = (np.zeros(3), 0.0, 10.0, TRAVEL)
     assert segment_duration(a, (np.array([0.1, 0, 0]), 0.0, 10.0, TRAVEL), {TRAVEL: 0.1}, 1.0, 50.0) == pytest.approx(1.0)
@@ -308,3 +361,69 @@ def test_the_climb_after_an_insert_stops_short_of_the_next_slot():
     assert climb_length_m((0, 0, 0), x, (0.1, 0.06, 0.0), 0.1, 0.1) == pytest.approx(0.1 - 0.08)  # passes beside it
     assert climb_length_m((0, 0, 0), x, (0.05, 0.0, 0.0), 0.1, 0.1) == 0.0  # already too near: straight up
     assert climb_length_m((0, 0, 0), x, (-0.15, 0.0, 0.0), 0.1, 0.1) == pytest.approx(0.1)  # behind the start
+
+
+# --- the climb from a seated slot --------------------------------------------------------------------
+
+HOSE14, HOSE20 = load_cable("pvc-hose-14mm"), load_cable("pvc-hose-20mm")
+CLIP14 = dict(length_m=0.054, width_m=0.028, height_m=0.032, inner_width_m=0.018)
+CLIP28 = dict(length_m=0.07, width_m=0.04, height_m=0.04, inner_width_m=0.028)
+
+
+def _hose_task(spacing_m: float, clip=CLIP14, diameter_m=0.014):
+    nodes = line_task().node_array
+    return task_from([slot(-0.15 + k * spacing_m, 0.0, **clip) for k in range(3)], nodes, cable_diameter_m=diameter_m)
+
+
+def _climb(plan, j: int, spacing_m: float = 0.15):
+    """(start, via points (n, 3), the slot j-1 exit (2,), the climb's unit direction (3,)) of the offset to slot j."""
+    primitives = list(plan.routing.primitives)
+    n = next(i for i, p in enumerate(primitives) if p.name == "offset" and p.slot == j)
+    start = primitives[n - 1].arc_points()[-1]
+    via = np.array(primitives[n].via_m)
+    before = plan.routing.primitives[n - 1]
+    exit_xy = np.array([-0.15 + (j - 2) * spacing_m + plan.w_s_m[j - 2] / 2, 0.0]) if before.name == "insert" else None
+    u = (via[-2] - start) * (1.0, 1.0, 0.0)
+    return start, via, exit_xy, u / np.linalg.norm(u)
+
+
+def _cantilever_force_n(points, start, exit_xy, u, half_nail_m, ei):
+    span = (points[:, :2] - exit_xy) @ u[:2] - half_nail_m
+    return 3 * ei * (points[:, 2] - start[2]) / span**3
+
+
+def test_the_climb_from_a_seated_slot_bends_a_stiff_cable_no_harder_than_its_limit(design):
+    plan = plan_single_grasp(_hose_task(0.25, CLIP28, 0.02), design, HOSE20)
+    limit, ei = plan.settings.climb_tension_limit_n, HOSE20.bending_stiffness_nm2
+    start, via, exit_xy, u = _climb(plan, 2, 0.25)
+    offset = next(p for p in plan.routing.primitives if p.name == "offset" and p.slot == 2)
+    assert offset.tension_limit_n == limit
+    top = plan.g_m[2][2] + plan.tcp_above_g_m
+    assert via[-1][2] == pytest.approx(top, abs=1e-12) and np.all(np.diff(via[:, 2]) > 0)
+    forces = _cantilever_force_n(via, start, exit_xy, u, plan.hand.w_g_m / 2, ei)
+    assert forces.max() <= limit * (1 + 1e-9)
+    # the straight line the climb took before, up over 2 |C_2 - S_1|, bends it harder than the limit on the way
+    run = 2 * np.linalg.norm(np.array(plan.arc_centre_m[1][:2]) - (-0.15, 0.0))
+    line = start + np.linspace(0, 1, 50)[1:, None] * (run * u + (0.0, 0.0, via[-1][2] - start[2]))
+    assert _cantilever_force_n(line, start, exit_xy, u, plan.hand.w_g_m / 2, ei).max() > 1.5 * limit  # 19.6 N
+
+
+def test_a_limp_cable_climbs_on_the_straight_line(design):
+    plan = plan_single_grasp(line_task(), design, USB6)
+    for j in (2, 3):
+        start, via, _, _ = _climb(plan, j)
+        rel = via - start
+        cross = np.cross(rel, rel[-1])
+        np.testing.assert_allclose(cross, 0.0, atol=1e-12)  # every via point on the line from the start to the top
+        assert np.all(np.diff(np.linalg.norm(rel, axis=1)) > 0)
+
+
+def test_the_climb_keeps_clear_of_the_next_slot_until_it_is_at_the_guide_height(design):
+    plan = plan_single_grasp(_hose_task(0.15), design, HOSE14)
+    keep_out = slot_radius_m(CLIP14["length_m"], CLIP14["width_m"]) + plan.hand.r_g_m
+    for j in (2, 3):
+        start, via, _, _ = _climb(plan, j)
+        top = plan.g_m[j][2] + plan.tcp_above_g_m
+        low = via[via[:, 2] < top - 1e-9]
+        centre = np.array([-0.15 + (j - 1) * 0.15, 0.0])
+        assert np.all(np.linalg.norm(low[:, :2] - centre, axis=1) >= keep_out - 1e-9)
