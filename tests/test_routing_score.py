@@ -14,7 +14,7 @@ from provenance_checks import assert_names_versions
 from nailkit.errors import DesignError, InputFileError
 from nailkit.files import json_safe
 from nailkit.polyline import arc_lengths, polyline_length, resample_uniform
-from nailkit.routing.record import DesignRef, TrialMetrics, TrialRecord, make_record, rescore
+from nailkit.routing.record import DesignRef, TrialMetrics, TrialRecord, make_record, rescore, summary_text
 from nailkit.routing.score import FOLDED, MISALIGNED, OTHER, ScoreSettings, TrialEvent, score, score_truth
 from nailkit.sim.scenario import Scenario
 from nailkit.sim.world import SlotTruth, WorldTruth, build_world
@@ -377,7 +377,9 @@ def hand_truth(cable) -> WorldTruth:
                       cable_length_m=polyline_length(cable), cable_diameter_m=D)
 
 
-METRICS = TrialMetrics(n_grasps=1, peak_squeeze_N=4.2, peak_jaw_force_N=6.5, peak_tension_N=math.nan, sim_time_s=12.0, wall_time_s=8.0)
+METRICS = TrialMetrics(n_grasps=1, peak_squeeze_N=4.2, peak_jaw_force_N=6.5, peak_tension_N=math.nan, sim_time_s=12.0,
+                       wall_time_s=8.0, phase_peak_tension_N={"insert_1": 3.5, "offset_2": 14.0},
+                       tension_overruns=({"phase": "offset_2", "peak_n": 14.0, "limit_n": 10.0},))
 
 
 @pytest.mark.parametrize("case", ["routed", "hairpin", "missed", "event"])
@@ -398,6 +400,9 @@ def test_record_json_round_trip_rescores_to_the_same_result(case, tmp_path):
     assert set(values["slots_truth"][0]) >= {"centre_m", "axis", "length_m", "inner_width_m", "height_m", "floor_m"}
     assert_names_versions(values["provenance"])
     assert values["digest"] is None  # not from a benchmark
+    assert values["phase_peak_tension_N"] == {"insert_1": 3.5, "offset_2": 14.0}
+    assert values["tension_overruns"] == [{"phase": "offset_2", "peak_n": 14.0, "limit_n": 10.0}]
+    assert "offset_2: peak cable tension 14.0 N above its planned limit 10 N" in summary_text(record)
     back = TrialRecord.read(path)
     assert back.to_dict() == record.to_dict()
     rescored = rescore(back)

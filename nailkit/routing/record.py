@@ -62,6 +62,11 @@ class TrialMetrics:
     """Simulated time, s."""
     wall_time_s: float
     """Wall-clock time of the trial, s."""
+    phase_peak_tension_N: dict[str, float] = field(default_factory=dict)
+    """Peak cable tension per phase label, N."""
+    tension_overruns: tuple[dict, ...] = ()
+    """Phases whose peak tension passed the limit their primitive was planned for: ``phase``, ``peak_n``,
+    ``limit_n`` (:class:`~nailkit.routing.executor.TensionOverrun`)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,6 +128,11 @@ class TrialRecord:
     """The executor's reason-C event, if any."""
     score_settings: ScoreSettings
     """Thresholds the trial was scored with."""
+    phase_peak_tension_N: dict[str, float] = field(default_factory=dict)
+    """Peak cable tension per phase label, N."""
+    tension_overruns: tuple[dict, ...] = ()
+    """Phases whose peak cable tension passed the limit their primitive was planned for (the climb from a seated
+    slot): ``phase``, ``peak_n``, ``limit_n``."""
     routing_settings: dict | None = None
     """The trial's whole :class:`~nailkit.routing.settings.RoutingSettings` (variant, layout, planner, executor,
     scene, score), as plain data; None in records made without one (e.g. a crashed trial's)."""
@@ -192,6 +202,8 @@ class TrialRecord:
                 slot_floors_m=tuple(float(s["floor_m"]) for s in slots),
                 event=None if values["event"] is None else TrialEvent.from_dict(values["event"]),
                 score_settings=ScoreSettings.from_dict(values["score_settings"]),
+                phase_peak_tension_N={str(k): float(v) for k, v in values["phase_peak_tension_N"].items()},
+                tension_overruns=tuple(dict(o) for o in values["tension_overruns"]),
                 **{k: math.nan if values[k] is None else float(values[k])
                    for k in ("peak_squeeze_N", "peak_jaw_force_N", "peak_tension_N", "sim_time_s", "wall_time_s")},
             )
@@ -282,6 +294,7 @@ def make_record(
         final_centreline_m=np.asarray(truth.centreline_m, dtype=float),
         fixed_end_m=tuple(float(v) for v in truth.fixed_end_m),
         slots_truth=tuple(truth.slots), slot_floors_m=floors, event=event, score_settings=settings,
+        phase_peak_tension_N=dict(metrics.phase_peak_tension_N), tension_overruns=tuple(metrics.tension_overruns),
         routing_settings=routing_settings,
     )
 
@@ -317,6 +330,9 @@ def summary_text(record: "TrialRecord") -> str:
                      f"lateral offset {slot['lateral_offset_mm']:.1f} mm")
     lines.append(f"  peak squeeze {record.peak_squeeze_N:.1f} N (grip per jaw), peak jaw force {record.peak_jaw_force_N:.1f} N, "
                  f"peak cable tension {record.peak_tension_N:.2f} N")
+    for overrun in record.tension_overruns:
+        lines.append(f"  {overrun['phase']}: peak cable tension {overrun['peak_n']:.1f} N above its planned limit "
+                     f"{overrun['limit_n']:g} N")
     lines.append(f"  simulated {record.sim_time_s:.1f} s in {record.wall_time_s:.1f} s wall "
                  f"(real-time factor {record.real_time_factor:.2f}); final cable {len(record.final_centreline_m)} vertices, "
                  f"{m_to_mm(record.cable_diameter_m):.0f} mm")

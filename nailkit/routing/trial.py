@@ -338,8 +338,10 @@ def run_trial(config: TrialConfig) -> TrialRecord:
     world = scene.world
     centreline = flex_vertices(scene.model, scene.data, f"{CABLE_NAME}_flex")
     metrics = TrialMetrics(n_grasps=executor.n_grasps, peak_squeeze_N=executor.peak_squeeze_n,
-                           peak_jaw_force_N=executor.peak_jaw_force_n, peak_tension_N=executor.peak_tension_n, sim_time_s=float(scene.data.time) - sim_start,
-                           wall_time_s=time.perf_counter() - started)
+                           peak_jaw_force_N=executor.peak_jaw_force_n, peak_tension_N=executor.peak_tension_n,
+                           sim_time_s=float(scene.data.time) - sim_start, wall_time_s=time.perf_counter() - started,
+                           phase_peak_tension_N=dict(executor.tension.peaks_n),
+                           tension_overruns=tuple(asdict(o) for o in executor.tension_overruns))
     record = make_record(seed=config.seed, cable=cable.name, design=design_ref, robot=config.robot,
                          truth=replace(world.truth, centreline_m=centreline), metrics=metrics, noise=config.noise,
                          strategy=config.strategy, event=event, phase_trace=trace, settings=score_settings,
