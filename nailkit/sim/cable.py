@@ -18,7 +18,7 @@ import numpy as np
 from nailkit.errors import DesignError, UnknownNameError
 from nailkit.polyline import polyline_length
 from nailkit.cables import CableType
-from nailkit.sim.scene import friction_coefficients
+from nailkit.sim.scene import TORSIONAL_FRICTION, friction_coefficients
 from nailkit.tolerances import TOL
 from nailkit.units import g_to_kg, mm_to_m, mpa_to_pa
 
@@ -58,18 +58,26 @@ class ContactSettings:
     """1: frictionless, 3: sliding friction, 4/6: with torsional/rolling friction."""
     friction: float = 0.5
     """Sliding friction coefficient."""
+    torsional_friction_m: float = TORSIONAL_FRICTION
+    """Torsional friction coefficient (condim 4 and 6: the torque about the normal is at most this times the
+    normal force), m: the radius of the contact patch."""
     solref: tuple[float, float] = (0.002, 1.0)
-    """MuJoCo solref (time constant s, damping ratio): smaller is stiffer."""
+    """MuJoCo solref (time constant s, damping ratio): smaller is stiffer; negative: MuJoCo's direct form
+    (-stiffness 1/s^2, -damping 1/s)."""
     solimp: tuple[float, float, float, float, float] = (0.95, 0.99, 0.001, 0.5, 2.0)
     """MuJoCo solimp (dmin, dmax, width m, midpoint, power)."""
+    priority: int = 0
+    """MuJoCo geom priority: a contact with a lower-priority partner (the cable's flex is 0) takes this geom's
+    condim, friction, solref and solimp instead of mixing them with the partner's."""
 
     def geom_kwargs(self) -> dict:
-        """These settings as keyword arguments of ``MjsBody.add_geom`` (condim, friction, solref, solimp)."""
+        """These settings as keyword arguments of ``MjsBody.add_geom`` (condim, friction, solref, solimp, priority)."""
         return dict(
             condim=self.condim,
-            friction=friction_coefficients(self.friction),
+            friction=friction_coefficients(self.friction, self.torsional_friction_m),
             solref=list(self.solref),
             solimp=list(self.solimp),
+            priority=self.priority,
         )
 
 
@@ -160,7 +168,7 @@ def flex_cable_xml(
         for key, value in (("solref", flex.edge_solref), ("solimp", flex.edge_solimp))
     )
     rgba = " ".join(f"{c:g}" for c in cable.rgba)
-    friction = " ".join(f"{v:g}" for v in friction_coefficients(contact.friction))
+    friction = " ".join(f"{v:g}" for v in friction_coefficients(contact.friction, contact.torsional_friction_m))
     return f"""<mujoco><worldbody>
   <flexcomp name="{name}" type="direct" dim="1" radius="{mm_to_m(cable.radius_mm):.7g}" mass="{mass:.7g}"
             point="{point_text}" element="{element_text}" rgba="{rgba}">

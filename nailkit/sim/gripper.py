@@ -65,6 +65,34 @@ NAIL_RGBA = (0.92, 0.90, 0.84, 1.0)
 PAD_RGBA = (0.35, 0.36, 0.40, 1.0)
 
 
+@dataclass(frozen=True)
+class PadSettings:
+    """The flat pads of the pick-and-place baseline's hand: rubber-like contact, split into pieces along the span.
+
+    The contact (``priority`` above the cable's flex, the table's and the slots' 0) is taken by every contact of
+    a pad instead of being mixed with the other side's; the nails' contact is not touched. A flex cable's
+    elements are capsules (15 mm edges in the routing world) and a box-capsule pair gives at most two contact
+    points, so one box over the 26 mm span touches the cable at one or two points, about which a hanging cable
+    pivots; ``pieces`` boxes side by side give each their own.
+    """
+
+    contact: ContactSettings = ContactSettings(condim=4, friction=1.0, torsional_friction_m=0.01,
+                                               solref=(-62500.0, -5000.0), solimp=(0.99, 0.9999, 0.001, 0.5, 2.0),
+                                               priority=1)
+    """Pad contact: friction 1.0 (rubber on PVC or nylon); torsional friction (condim 4) over a 10 mm patch
+    radius; solref in MuJoCo's direct form (-stiffness 1/s^2, -damping 1/s): the stiffness of the standard
+    (0.004 s, 1.0) it replaces, ten times its damping, because friction rows are damped only and creep at
+    about R f / b under a steady load f (R the regulariser, b this damping); solimp near-hard (R scales
+    with 1 - d). See docs/experiments/rubber-pads.md."""
+    pieces: int = 1
+    """Boxes the pad is split into along the span (each collides on its own)."""
+
+    def validate(self) -> "PadSettings":
+        if isinstance(self.pieces, bool) or not isinstance(self.pieces, int) or self.pieces < 1:
+            raise DesignError("pieces", self.pieces, "must be an integer >= 1")
+        return self
+
+
 def _rotation_y(angle_rad: float) -> list[float]:
     """Unit quaternion (w, x, y, z) of a rotation about y."""
     return [math.cos(angle_rad / 2), 0.0, math.sin(angle_rad / 2), 0.0]
@@ -93,6 +121,7 @@ def jaw_spec(
     contact: ContactSettings = ContactSettings(),
     facet_angle_deg: float | None = None,
     mass_kg: float = 0.1,
+    pad: PadSettings | None = None,
 ) -> mujoco.MjSpec:
     """One jaw as a spec: body ``jaw`` whose contact plane is x = 0 and whose points O are at z = 0.
 
@@ -100,8 +129,9 @@ def jaw_spec(
     :func:`~nailkit.geometry.collision.collision_boxes` (facet ``facet_angle_deg``, default the
     design's), plus the mount plate above O (x in [-mount, 0], z in [0, pad height]).
     ``pads="flat"``: one flat box pad over the whole 2+1 span, its face on x = 0, from the nail
-    tips' height (z = -(R_i + t_tip)) up to the pad height. Jaw B faces -x. The body carries an
-    explicit mass (kg) so it can sit on a joint; geoms add none.
+    tips' height (z = -(R_i + t_tip)) up to the pad height; with ``pad`` given, its ``pieces`` boxes
+    side by side along the span (``pad0``, ``pad1``, ...) with its contact instead of ``contact``.
+    Jaw B faces -x. The body carries an explicit mass (kg) so it can sit on a joint; geoms add none.
     """
     _check_jaw(jaw, pads)
     spec = mujoco.MjSpec()
@@ -129,12 +159,17 @@ def jaw_spec(
     else:
         bottom = -profile.height_mm
         name = "pad"
-    body.add_geom(
-        name=name, type=mujoco.mjtGeom.mjGEOM_BOX,
-        pos=[mm_to_m(-mirror * mount / 2), 0.0, mm_to_m((top + bottom) / 2)],
-        size=[mm_to_m(mount / 2), mm_to_m(span / 2), mm_to_m((top - bottom) / 2)],
-        rgba=list(PAD_RGBA), **contact_kw,
-    )
+    pieces = 1
+    if pads == "flat" and pad is not None:
+        pieces, contact_kw = pad.validate().pieces, pad.contact.geom_kwargs()
+    piece = span / pieces
+    for k in range(pieces):
+        body.add_geom(
+            name=name if pieces == 1 and pad is None else f"{name}{k}", type=mujoco.mjtGeom.mjGEOM_BOX,
+            pos=[mm_to_m(-mirror * mount / 2), mm_to_m((k + 0.5) * piece - span / 2), mm_to_m((top + bottom) / 2)],
+            size=[mm_to_m(mount / 2), mm_to_m(piece / 2), mm_to_m((top - bottom) / 2)],
+            rgba=list(PAD_RGBA), **contact_kw,
+        )
     return spec
 
 
@@ -222,6 +257,7 @@ def hand_spec(
     settings: HandSettings = HandSettings(),
     facet_angle_deg: float | None = None,
     stroke_mm: float | None = None,
+    pad: PadSettings | None = None,
 ) -> mujoco.MjSpec:
     """The hand: both jaws and the ``tcp`` site, in the tool frame (see the module docstring).
 
@@ -229,7 +265,8 @@ def hand_spec(
     d), ``jaw_b/slide`` jaw B (+d/2), within the design's usable stroke; actuators ``jaw_a`` and
     ``jaw_b`` act on the half stroke (see :class:`HandSettings`), force-limited to the gripper's
     range; the jaws are gravity-compensated. With ``stroke_mm``: the jaws are fixed at that
-    stroke (no joints, no actuators). Attach it with ``MjSpec.attach(hand, frame=..., prefix=...)``.
+    stroke (no joints, no actuators). ``pad``: the flat pads' pieces and contact (:func:`jaw_spec`).
+    Attach it with ``MjSpec.attach(hand, frame=..., prefix=...)``.
     """
     settings.validate(design)
     if stroke_mm is not None:
@@ -243,7 +280,7 @@ def hand_spec(
         prefix = JAW_PREFIX[jaw]
         x = 0.0 if stroke_mm is None else gear * mm_to_m(stroke_mm) / 2
         spec.attach(
-            jaw_spec(design, jaw, pads, contact, facet_angle_deg, settings.jaw_mass_kg),
+            jaw_spec(design, jaw, pads, contact, facet_angle_deg, settings.jaw_mass_kg, pad),
             frame=spec.worldbody.add_frame(pos=[x, 0.0, depth], quat=list(_JAW_TURN)), prefix=prefix,
         )
         if stroke_mm is not None:

@@ -29,7 +29,7 @@ from nailkit.planning.settings import PlannerSettings
 from nailkit.sim.cable import ContactSettings
 from nailkit.sim.contacts import CableContactReader
 from nailkit.sim.floating import FLOATING_PREFIX, add_floating_flange
-from nailkit.sim.gripper import JAW_PREFIX, TCP_SITE, HandControl, HandSettings, hand_spec
+from nailkit.sim.gripper import JAW_PREFIX, TCP_SITE, HandControl, HandSettings, PadSettings, hand_spec
 from nailkit.sim.ik import ArmKinematics, home_pose, site_in_flange
 from nailkit.sim.robots import ROBOTS, UR10
 from nailkit.sim.scenario import Scenario
@@ -62,6 +62,9 @@ class SceneSettings:
     pads: str = "nails"
     """The jaws' pads: "nails" (the design's 2+1 nails) or "flat" (flat pads over the span: the
     pick-and-place baseline's hand)."""
+    pad: PadSettings = PadSettings()
+    """The flat pads' pieces and contact (``pads="flat"`` only; the nails keep the default contact their N_c
+    is validated with)."""
     placement: BasePlacement = BasePlacement()
     """Base of the arm in the world (the floating flange's poses are the arm's flange poses)."""
     robot: str = UR10
@@ -117,7 +120,7 @@ def _robot_part(design: NailDesign, hand: HandSettings, settings: SceneSettings,
         else:
             add_floating_flange(spec, kinematics.flange_pose(q_home), kinematics.settings)
         spec.attach(hand_spec(design, pads=settings.pads, contact=ContactSettings(), settings=hand,
-                              facet_angle_deg=settings.facet_angle_deg),
+                              facet_angle_deg=settings.facet_angle_deg, pad=settings.pad),
                     frame=flange_frame(spec, prefix), prefix=HAND)
         if settings.robot == UR10:
             # the hand's mounting face lies on the flange face: no contacts between them

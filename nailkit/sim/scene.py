@@ -39,9 +39,9 @@ ROLLING_FRICTION = 0.0001
 """Rolling friction coefficient of every contact (MuJoCo's default), m."""
 
 
-def friction_coefficients(sliding: float) -> list[float]:
-    """A geom's MuJoCo friction triple (sliding, torsional, rolling) for a sliding coefficient."""
-    return [float(sliding), TORSIONAL_FRICTION, ROLLING_FRICTION]
+def friction_coefficients(sliding: float, torsional_m: float = TORSIONAL_FRICTION) -> list[float]:
+    """A geom's MuJoCo friction triple (sliding, torsional m, rolling m) for a sliding coefficient."""
+    return [float(sliding), float(torsional_m), ROLLING_FRICTION]
 
 
 def new_spec(settings: PhysicsSettings = PhysicsSettings(), model_name: str = "nailkit") -> mujoco.MjSpec:
