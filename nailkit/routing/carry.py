@@ -7,10 +7,12 @@ its grasp node, squeeze, carry height, speeds and wrist turn); the routing execu
 (grasp, place, release) with the jaws commanded below the cable and force-limited to the plan's squeeze,
 as the trial does (:func:`~nailkit.routing.trial.pinch_sequence`, :func:`~nailkit.routing.trial.squeeze_command_mm`).
 
-Slip (:class:`SlipProbe`, sampled every control period): the arc length from the fixed end (m; the flex
-edges are inextensible, so it is a material coordinate) of the cable point nearest the pinch point, from the start of
-the held window (jaws closed, before the lift) to the end of the place (the last sample before the jaws
-open), and the largest growth of its distance from the pinch point meanwhile.
+Slip (:class:`SlipProbe`, sampled every control period): the material coordinate of the cable point nearest the
+pinch point (:func:`material_arc_m`: its arc length from the fixed end in the settled cable, so that the cable's
+own stretch under the carry's tension, up to about 1 % of its length, is not counted as slip), from the start of
+the held window (jaws closed, before the lift) to the end of the carry (the place's travel with the wrist turn,
+before its descent into the slot), and the largest growth of its distance from the pinch point meanwhile; the
+slip to the end of the descent (the last sample before the jaws open) separately.
 """
 
 from __future__ import annotations
@@ -21,7 +23,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nailkit.polyline import project_on_polyline
 from nailkit.units import m_to_mm
 
 NODE_SPACING_M = 0.01
@@ -44,6 +45,18 @@ def truth_task(world, node_spacing_m: float = NODE_SPACING_M):
                             (0.0, 0.0, 1.0), 0.0)
 
 
+def material_arc_m(point_m, vertices_m, rest_arcs_m) -> tuple[float, float]:
+    """(material coordinate m, distance m) of the point of the polyline ``vertices_m`` (N, 3) nearest ``point_m``:
+    its segment's rest arc length ``rest_arcs_m`` (N,) plus its fraction of that segment's rest length."""
+    a, b = vertices_m[:-1], vertices_m[1:]
+    seg = b - a
+    along = np.einsum("nk,nk->n", point_m[None, :] - a, seg)
+    t = np.clip(along / np.maximum(np.einsum("nk,nk->n", seg, seg), 1e-18), 0.0, 1.0)
+    distance = np.linalg.norm(point_m[None, :] - (a + t[:, None] * seg), axis=1)
+    k = int(np.argmin(distance))
+    return float(rest_arcs_m[k] + t[k] * (rest_arcs_m[k + 1] - rest_arcs_m[k])), float(distance[k])
+
+
 class SlipProbe:
     """Samples the cable point nearest the pinch point (``hold_m`` below the TCP along the tool's z, between the
     pads at the height the plan holds the cable's centre); rides on the executor's per-control-period recorder
@@ -54,10 +67,13 @@ class SlipProbe:
         from nailkit.sim.routing_scene import HAND
         from nailkit.sim.gripper import TCP_SITE
 
+        from nailkit.polyline import arc_lengths
+
         self.scene, self.hold_m = scene, float(hold_m)
+        self._rest = arc_lengths(np.asarray(scene.world.truth.centreline_m, dtype=float))
         self._tcp = scene.model.site(HAND + TCP_SITE).id
         self.samples: list[tuple[float, str, float, float, int, float]] = []
-        """(time s, phase label, arc length of the cable point nearest the pinch point m, its distance from it m,
+        """(time s, phase label, material coordinate of the cable point nearest the pinch point m, its distance m,
         the fewer contacts of the two jaws on the cable, the weaker jaw's normal force N)."""
 
     def maybe_capture(self, model, data, label: str = "") -> bool:
@@ -66,9 +82,9 @@ class SlipProbe:
 
         vertices = flex_vertices(model, data, f"{CABLE_NAME}_flex")
         pinch = data.site_xpos[self._tcp] + self.hold_m * data.site_xmat[self._tcp].reshape(3, 3)[:, 2]
-        distance, arc = project_on_polyline(pinch[None, :], vertices)
+        arc, distance = material_arc_m(pinch, vertices, self._rest)
         jaws = self.scene.contacts(data).values()
-        self.samples.append((float(data.time), label, float(arc[0]), float(distance[0]),
+        self.samples.append((float(data.time), label, arc, distance,
                              min(c.count for c in jaws), min(c.normal_sum_n for c in jaws)))
         return False
 
@@ -87,11 +103,16 @@ class CarryResult:
     event: str
     """The executor's reason-C event ("kind during phase"), "" if none stopped the run."""
     slip_mm: float
-    """Arc length of the cable point at the pinch point, end of the place minus start of the held window, mm
-    (positive: the cable was pulled through the pads towards the free end); NaN if the run stopped before."""
+    """Material coordinate of the cable point at the pinch point, end of the carry (the place's travel, before its
+    descent) minus start of the held window, mm (positive: the cable was pulled through the pads towards the free
+    end); NaN if the run stopped before the held window."""
     max_offset_mm: float
-    """Largest growth of the distance from the pinch point to the cable over the held window, mm (the cable
-    pulled out of the pads sideways or down)."""
+    """Largest growth of the distance from the pinch point to the cable over the carry, mm (the cable pulled out
+    of the pads sideways or down)."""
+    max_slip_mm: float
+    """Largest magnitude of the slip over the carry, mm (a cable turning back and forth in the pads ends near 0)."""
+    placed_slip_mm: float
+    """As ``slip_mm``, to the end of the place's descent (the slot's walls and the table may push the cable)."""
     squeeze_n: float
     """The squeeze (the jaws' force limit), N."""
     peak_squeeze_n: float
@@ -101,18 +122,19 @@ class CarryResult:
     carried_mm: float
     """Horizontal distance from the grasp to the place point, mm."""
     held_s: float
-    """Duration of the held window measured, s."""
+    """Duration of the carry measured (held window start to the end of the travel), s."""
     wall_time_s: float
     """Wall-clock time of the run, s."""
     min_contacts: int
-    """Fewest contacts of the weaker jaw on the cable over the held window."""
+    """Fewest contacts of the weaker jaw on the cable over the carry."""
     samples: tuple = field(default=(), repr=False)
     """(time s, phase, slip so far mm, offset growth mm, contacts, normal force N) every control period of the
     held window."""
 
     def held(self, tolerance_mm: float) -> bool:
-        """No event and the cable slipped less than ``tolerance_mm`` relative to the pads."""
-        return not self.event and math.isfinite(self.slip_mm) and abs(self.slip_mm) <= tolerance_mm
+        """No event, and over the carry the cable slipped along the pads and away from the pinch point by at most
+        ``tolerance_mm`` (mm)."""
+        return not self.event and self.max_slip_mm <= tolerance_mm and self.max_offset_mm <= tolerance_mm
 
 
 def carry_cable(scenario, scene_settings=None, design=None, squeeze_n: float | None = None) -> CarryResult:
@@ -145,22 +167,30 @@ def carry_cable(scenario, scene_settings=None, design=None, squeeze_n: float | N
     except TrialStopped as stop:
         event = f"{stop.event.kind} during {stop.event.primitive}"
     held_start, _ = held_window_s(sequence)
+    w = sequence.waypoints
+    place_index = [p.name for p in sequence.primitives].index("place")
+    travelled = w.t_s[[n for n, p in enumerate(w.primitive) if p == place_index][-2]]  # the row before its descent
     streamed = [s for s in probe.samples if not s[1].startswith("approach")]
-    slip, offset, samples, held_s, fewest = math.nan, math.nan, (), 0.0, 0
+    slip, largest, offset, placed, samples, held_s, fewest = math.nan, math.nan, math.nan, math.nan, (), 0.0, 0
     if streamed:
-        t_start = streamed[0][0] + held_start + settings.reference_window_s
+        t0 = streamed[0][0]  # the stream's start, to one control period
+        t_start, t_end = t0 + held_start + settings.reference_window_s, t0 + travelled + settings.reference_window_s
         window = [s for s in streamed if s[0] >= t_start and s[1] != f"release_{plan.slot}"]
-        if window:
+        carry_window = [s for s in window if s[0] <= t_end]
+        if carry_window:
             arc0, distance0 = window[0][2], window[0][3]
-            slip = m_to_mm(window[-1][2] - arc0)
-            offset = m_to_mm(max(s[3] for s in window) - distance0)
+            slip = m_to_mm(carry_window[-1][2] - arc0)
+            largest = m_to_mm(max(abs(s[2] - arc0) for s in carry_window))
+            offset = m_to_mm(max(s[3] for s in carry_window) - distance0)
+            placed = m_to_mm(window[-1][2] - arc0)
             samples = tuple((s[0], s[1], m_to_mm(s[2] - arc0), m_to_mm(s[3] - distance0), s[4], s[5]) for s in window)
-            held_s = window[-1][0] - window[0][0]
-            fewest = min(s[4] for s in window)
+            held_s = carry_window[-1][0] - carry_window[0][0]
+            fewest = min(s[4] for s in carry_window)
     grasp, place = plan.routing.primitives[0], plan.routing.primitives[1]
     turn = math.degrees(abs(math.remainder(place.yaw_rad - grasp.yaw_rad, 2 * math.pi)))
     carried = float(np.hypot(place.position_m[0] - grasp.position_m[0], place.position_m[1] - grasp.position_m[1]))
     return CarryResult(cable=cable.name, seed=int(scenario.seed), event=event, slip_mm=slip, max_offset_mm=offset,
+                       max_slip_mm=largest, placed_slip_mm=placed,
                        squeeze_n=squeeze, peak_squeeze_n=executor.peak_squeeze_n, turn_deg=turn,
                        carried_mm=m_to_mm(carried), held_s=held_s, wall_time_s=time.perf_counter() - started,
                        min_contacts=fewest, samples=samples)
