@@ -70,10 +70,9 @@ class PadSettings:
     """The flat pads of the pick-and-place baseline's hand: rubber-like contact, split into pieces along the span.
 
     The contact (``priority`` above the cable's flex, the table's and the slots' 0) is taken by every contact of
-    a pad instead of being mixed with the other side's; the nails' contact is not touched. A flex cable's
-    elements are capsules (15 mm edges in the routing world) and a box-capsule pair gives at most two contact
-    points, so one box over the 26 mm span touches the cable at one or two points, about which a hanging cable
-    pivots; ``pieces`` boxes side by side give each their own.
+    a pad instead of being mixed with the other side's; the nails' contact is not touched. ``pieces`` boxes side
+    by side along the span collide each on their own (a box-capsule pair gives at most two contact points); with
+    the routing world's 15 mm flex edges more pieces did not hold better (docs/experiments/rubber-pads.md).
     """
 
     contact: ContactSettings = ContactSettings(condim=4, friction=1.0, torsional_friction_m=0.01,
@@ -82,8 +81,8 @@ class PadSettings:
     """Pad contact: friction 1.0 (rubber on PVC or nylon); torsional friction (condim 4) over a 10 mm patch
     radius; solref in MuJoCo's direct form (-stiffness 1/s^2, -damping 1/s): the stiffness of the standard
     (0.004 s, 1.0) it replaces, ten times its damping, because friction rows are damped only and creep at
-    about R f / b under a steady load f (R the regulariser, b this damping); solimp near-hard (R scales
-    with 1 - d). See docs/experiments/rubber-pads.md."""
+    about R f / b under a steady load f (R the regulariser, b this damping); solimp 0.99 to 0.9999 (R scales
+    with 1 - d; a harder onset ejects the cable while the jaws close). See docs/experiments/rubber-pads.md."""
     pieces: int = 1
     """Boxes the pad is split into along the span (each collides on its own)."""
 
