@@ -16,7 +16,16 @@ from nailkit.cables import PaperResult, cable_catalogue
 from nailkit.errors import DesignError
 from nailkit.routing.bench import PICK_AND_PLACE, failure_record, make_tasks
 from nailkit.routing.record import SINGLE_GRASP, DesignRef
-from nailkit.routing.tables import FIGURES, cable_table, strategy_summaries, write_tables
+from nailkit.routing.tables import (
+    FIGURES,
+    UNKNOWN_PHASE,
+    Spread,
+    cable_table,
+    failure_phase_table,
+    strategy_summaries,
+    sweep_points,
+    write_tables,
+)
 
 DESIGN = DesignRef("hand-made", "ab" * 32)
 USB, ROPE = "usb-6mm", "nylon-rope-4mm"
@@ -55,18 +64,46 @@ def test_table_matches_hand_counts():
     assert table.strategies == (SINGLE_GRASP, PICK_AND_PLACE)
     got = {row.label: [(t.success, t.trials, t.folded, t.misaligned, t.other) for t in row.tallies]
            for row in table.rows}
-    assert list(got) == ["USB cable", "Nylon rope", "medium + high rigidity", "all cables"]
+    assert list(got) == ["USB cable", "Nylon rope", "medium + high rigidity", "low rigidity", "all cables"]
     assert got["USB cable"] == [(2, 3, 0, 1, 0), (1, 3, 2, 0, 0)]
     assert got["Nylon rope"] == [(1, 3, 1, 0, 1), (1, 3, 0, 2, 0)]
     assert got["medium + high rigidity"] == got["USB cable"]
+    assert got["low rigidity"] == got["Nylon rope"]
     assert got["all cables"] == [(3, 6, 1, 1, 1), (2, 6, 2, 2, 0)]
     papers = [row.paper for row in table.rows]
     assert papers == [PaperResult(5, 5, 0, 0), PaperResult(0, 5, 5, 0), PaperResult(5, 5, 0, 0),
-                      PaperResult(5, 10, 5, 0)]
+                      PaperResult(0, 5, 5, 0), PaperResult(5, 10, 5, 0)]
     sg, pnp = strategy_summaries(RECORDS, table.strategies)
-    assert (sg.trials, sg.mean_squeeze_N, sg.max_squeeze_N, sg.mean_grasps) == (6, pytest.approx(10.8), 14.0, 1.0)
-    assert (pnp.trials, pnp.mean_squeeze_N, pnp.max_squeeze_N, pnp.mean_grasps) == (6, pytest.approx(27.0), 34.0, 3.0)
-    assert (sg.mean_jaw_force_N, pnp.mean_jaw_force_N) == (pytest.approx(11.8), pytest.approx(28.0))  # squeeze + 1 N
+    assert (sg.trials, sg.squeeze_N, sg.mean_grasps) == (6, Spread(pytest.approx(10.8), 10.0, 14.0), 1.0)
+    assert (pnp.trials, pnp.squeeze_N, pnp.mean_grasps) == (6, Spread(pytest.approx(27.0), 27.0, 34.0), 3.0)
+    assert (sg.jaw_force_N, pnp.jaw_force_N.max) == (Spread(pytest.approx(11.8), 11.0, 15.0), 35.0)  # squeeze + 1 N
+    assert sg.tension_N == Spread(1.0, 1.0, 1.0)  # the crashed trial measured none
+    assert (sg.mean_wall_time_s, sg.mean_sim_time_s) == (pytest.approx(0.01), 2.0)
+
+
+def test_where_the_trials_failed_counts_reason_and_phase_per_strategy():
+    lines = failure_phase_table(RECORDS, (SINGLE_GRASP, PICK_AND_PLACE))
+    assert [(f.letter, f.phase, f.counts) for f in lines] == [
+        ("A", "place_1", (0, 2)), ("B", "place_1", (0, 2)), ("A", "insert_1", (1, 0)), ("B", "insert_1", (1, 0)),
+        ("C", UNKNOWN_PHASE, (1, 0))]
+    assert failure_phase_table(RECORDS, (PICK_AND_PLACE,))[0].counts == (2,)
+
+
+def test_sweep_points_group_the_records_that_carry_an_anchor_angle():
+    assert sweep_points(RECORDS, (SINGLE_GRASP, PICK_AND_PLACE)) == []  # the default layout fixes no angle
+    swept = []
+    for record in RECORDS:
+        record = dataclasses.replace(record)
+        object.__setattr__(record, "anchor_angle_deg", 30.0 if record.seed == 1 else 0.0)
+        swept.append(record)
+    points = {(p.strategy, p.cables, p.anchor_angle_deg): (p.tally.success, p.tally.trials)
+              for p in sweep_points(swept, (SINGLE_GRASP, PICK_AND_PLACE))}
+    assert points == {(SINGLE_GRASP, "medium + high rigidity", 0.0): (1, 2),
+                      (SINGLE_GRASP, "medium + high rigidity", 30.0): (1, 1),
+                      (SINGLE_GRASP, "low rigidity", 0.0): (1, 2), (SINGLE_GRASP, "low rigidity", 30.0): (0, 1),
+                      (PICK_AND_PLACE, "medium + high rigidity", 0.0): (0, 2),
+                      (PICK_AND_PLACE, "medium + high rigidity", 30.0): (1, 1),
+                      (PICK_AND_PLACE, "low rigidity", 0.0): (1, 2), (PICK_AND_PLACE, "low rigidity", 30.0): (0, 1)}
 
 
 def test_written_tables_and_figures(tmp_path):
@@ -83,9 +120,9 @@ def test_written_tables_and_figures(tmp_path):
 
     md = (tmp_path / "out" / "table.md").read_text()
     assert "| Nylon rope | 4 | low | 1/3 | 1 | 0 | 1 | 1/3 | 0 | 2 | 0 | 0/5 (A:5 B:0) |" in md
-    assert "| single-grasp | 6 | 10.8 | 14.0 | 11.8 | 1.00 |" in md
-    assert ("- single-grasp: A during insert_1 x1, B during insert_1 x1, C during an unknown phase x1\n"
-            "- pick-and-place: A during place_1 x2, B during place_1 x2\n") in md
+    assert "| single-grasp | 6 | 10.8 | 10.0 | 14.0 | 11.8 | 15.0 | 1.0 | 1.0 | 1.0 | 1.00 | 0.0 | 2.0 |" in md
+    assert ("| Failure | During | single-grasp | pick-and-place |\n| --- | --- | --- | --- |\n"
+            "| A | place_1 | 0 | 2 |\n") in md and "| C | an unknown phase | 1 | 0 |\n" in md
 
     trials = list(csv.DictReader(io.StringIO((tmp_path / "out" / "trials.csv").read_text())))
     assert len(trials) == 12

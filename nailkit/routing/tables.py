@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from nailkit.cables import CableType, PaperResult, cable_catalogue
-from nailkit.errors import DesignError
+from nailkit.errors import DesignError, NailkitError
 from nailkit.files import staged_folder
 from nailkit.routing.bench import CRASH_KIND, STRATEGIES
 from nailkit.routing.record import SINGLE_GRASP, TrialRecord
@@ -40,6 +40,8 @@ FIGURES = ("success_per_cable", "squeeze_and_grasps")
 FIGURE_FORMATS = ("png", "svg")
 STIFF_CLASSES = ("medium", "high")
 """Rigidity classes of the paper's headline total (31/35)."""
+LIMP_CLASSES = ("low",)
+"""Rigidity classes of the other total (the paper's ropes)."""
 REASON_LETTERS = {FOLDED: "A", MISALIGNED: "B", OTHER: "C"}
 """The paper's table letters of the failure reasons."""
 LEGEND = ("A: the cable got folded. B: the cable is not aligned with a slot. C: other (grasp lost, IK unreachable, "
@@ -126,8 +128,11 @@ def cable_table(records: Sequence[TrialRecord], catalogue: Mapping[str, CableTyp
         else:
             rows.append(TableRow(entry.category, name, entry.diameter_mm, entry.rigidity, tallies, entry.paper))
     cable_rows = list(rows)
-    stiff = [row for row in cable_rows if row.rigidity in STIFF_CLASSES]
-    totals = [(f"{' + '.join(STIFF_CLASSES)} rigidity", stiff)] if stiff and len(stiff) < len(cable_rows) else []
+    totals = []
+    for classes in (STIFF_CLASSES, LIMP_CLASSES):
+        members = [row for row in cable_rows if row.rigidity in classes]
+        if members and len(members) < len(cable_rows):
+            totals.append((f"{' + '.join(classes)} rigidity", members))
     totals.append(("all cables", cable_rows))
     for label, members in totals:
         tallies = tuple(_sum_tallies([m.tallies[k] for m in members]) for k in range(len(strategies)))
@@ -180,25 +185,44 @@ def table_cells(row: TableRow) -> list[str]:
 
 
 @dataclass(frozen=True)
+class Spread:
+    """Mean, median and largest value of one measurement over the trials that measured it (NaN if none did)."""
+
+    mean: float
+    median: float
+    max: float
+
+    @classmethod
+    def of(cls, values) -> "Spread":
+        values = _finite(values)
+        return cls(_stat(np.mean, values), _stat(np.median, values), _stat(np.max, values))
+
+
+@dataclass(frozen=True)
 class StrategySummary:
-    """Squeeze force and grasps of one strategy over all its trials."""
+    """Forces, grasps and time of one strategy over all its trials."""
 
     strategy: str
     """Strategy name."""
     trials: int
     """Trials."""
-    mean_squeeze_N: float
-    """Mean peak squeeze force over the trials that measured it, N (NaN if none)."""
-    max_squeeze_N: float
-    """Largest peak squeeze force, N (NaN if none)."""
-    mean_jaw_force_N: float
-    """Mean peak jaw force (either jaw, one control period) over the trials that measured it, N (NaN if none)."""
+    squeeze_N: Spread
+    """Peak squeeze force per trial (:attr:`TrialRecord.peak_squeeze_N`), N."""
+    jaw_force_N: Spread
+    """Peak jaw force per trial (:attr:`TrialRecord.peak_jaw_force_N`), N."""
+    tension_N: Spread
+    """Peak cable tension per trial (:attr:`TrialRecord.peak_tension_N`), N."""
     mean_grasps: float
-    """Mean grasps per trial (crashed trials excluded)."""
+    """Mean grasps per trial (crashed trials excluded; NaN if none)."""
+    mean_wall_time_s: float
+    """Mean wall-clock time per trial, s (NaN if none)."""
+    mean_sim_time_s: float
+    """Mean simulated time per trial (crashed trials excluded), s (NaN if none)."""
 
 
-SUMMARY_HEADER = ("Strategy", "Trials", "Mean peak squeeze / N", "Max peak squeeze / N", "Mean peak jaw force / N",
-                  "Mean grasps")
+SUMMARY_HEADER = ("Strategy", "Trials", "Squeeze mean / N", "Squeeze median / N", "Squeeze max / N",
+                  "Jaw force mean / N", "Jaw force max / N", "Tension mean / N", "Tension median / N",
+                  "Tension max / N", "Grasps (mean)", "Wall time per trial / s", "Sim time per trial / s")
 
 
 def squeeze_note() -> str:
@@ -206,27 +230,33 @@ def squeeze_note() -> str:
     from nailkit.routing.executor import ExecutorSettings  # lazy: the executor pulls in MuJoCo
 
     settings = ExecutorSettings()
-    return (f"Squeeze: the jaws' grip force on the cable (the smaller jaw's sum of contact normal forces) averaged over "
-            f"{1e3 * settings.squeeze_window_s:.0f} ms; jaw force: the larger jaw's sum in any one "
-            f"{1e3 / settings.tracker.control_rate_hz:.0f} ms control period, one-sided pushes, drags and single-step "
-            "contact impulses included.")
+    return (f"Per trial, its peak: squeeze, the jaws' grip force on the cable (the smaller jaw's sum of contact "
+            f"normal forces) averaged over {1e3 * settings.squeeze_window_s:.0f} ms; jaw force, the larger jaw's sum "
+            f"in any one {1e3 / settings.tracker.control_rate_hz:.0f} ms control period, one-sided pushes, drags and "
+            "single-step contact impulses included; tension, the cable's largest tension. Mean, median and max over "
+            "the trials that measured it (crashed trials have none).")
 
 
 def summary_cells(summary: "StrategySummary") -> list[str]:
-    """One row of the squeeze and grasp summary, as :data:`SUMMARY_HEADER`."""
+    """One row of the summary, as :data:`SUMMARY_HEADER`."""
     s = summary
-    return [s.strategy, str(s.trials), format_number(s.mean_squeeze_N), format_number(s.max_squeeze_N),
-            format_number(s.mean_jaw_force_N), format_number(s.mean_grasps, 2)]
+    return [s.strategy, str(s.trials), *(format_number(v) for v in (
+        s.squeeze_N.mean, s.squeeze_N.median, s.squeeze_N.max, s.jaw_force_N.mean, s.jaw_force_N.max,
+        s.tension_N.mean, s.tension_N.median, s.tension_N.max)), format_number(s.mean_grasps, 2),
+        format_number(s.mean_wall_time_s), format_number(s.mean_sim_time_s)]
 
 
 def strategy_summaries(records: Sequence[TrialRecord], strategies: Sequence[str]) -> list[StrategySummary]:
     out = []
     for s in strategies:
         mine = [r for r in records if r.strategy == s]
-        squeeze, jaw = (_finite([getattr(r, key) for r in mine]) for key in ("peak_squeeze_N", "peak_jaw_force_N"))
-        grasps = [r.n_grasps for r in mine if not crashed(r)]
-        out.append(StrategySummary(s, len(mine), _stat(np.mean, squeeze), _stat(np.max, squeeze), _stat(np.mean, jaw),
-                                   _stat(np.mean, grasps)))
+        ran = [r for r in mine if not crashed(r)]
+        out.append(StrategySummary(
+            s, len(mine), *(Spread.of([getattr(r, key) for r in mine])
+                            for key in ("peak_squeeze_N", "peak_jaw_force_N", "peak_tension_N")),
+            mean_grasps=_stat(np.mean, [r.n_grasps for r in ran]),
+            mean_wall_time_s=_stat(np.mean, _finite([r.wall_time_s for r in mine])),
+            mean_sim_time_s=_stat(np.mean, _finite([r.sim_time_s for r in ran]))))
     return out
 
 
@@ -258,37 +288,156 @@ def benchmark_title(records: Sequence[TrialRecord]) -> str:
     return f"design {r.design.name}{sha}, robot {r.robot}, noise {r.noise}"
 
 
-def failure_phases(records: Sequence[TrialRecord]) -> list[tuple[str, int]]:
-    """("B during offset_2", count), ... over the failed trials, most frequent first (ties by name)."""
-    counts: dict[str, int] = {}
+FAILURE_PHASE_HEADER = ("Failure", "During")
+"""First columns of the "where the trials failed" table; one count column per strategy follows."""
+UNKNOWN_PHASE = "an unknown phase"
+
+
+@dataclass(frozen=True)
+class FailurePhase:
+    """One line of the "where the trials failed" table: a failure reason in one phase, counted per strategy."""
+
+    letter: str
+    """The paper's letter of the reason (A, B or C)."""
+    phase: str
+    """The phase it happened in (``failure_primitive``), or :data:`UNKNOWN_PHASE`."""
+    counts: tuple[int, ...]
+    """Failures per strategy, in the table's strategy order."""
+
+
+def failure_phase_table(records: Sequence[TrialRecord], strategies: Sequence[str]) -> list[FailurePhase]:
+    """Failures by reason and phase, per strategy; most frequent (over all strategies) first, ties by reason, phase."""
+    counts: dict[tuple[str, str], list[int]] = {}
     for r in records:
-        if r.failure_reason is not None:
-            key = f"{REASON_LETTERS[r.failure_reason]} during {r.failure_primitive or 'an unknown phase'}"
-            counts[key] = counts.get(key, 0) + 1
-    return sorted(counts.items(), key=lambda item: (-item[1], item[0]))
+        if r.failure_reason is not None and r.strategy in strategies:
+            key = (REASON_LETTERS[r.failure_reason], r.failure_primitive or UNKNOWN_PHASE)
+            counts.setdefault(key, [0] * len(strategies))[list(strategies).index(r.strategy)] += 1
+    lines = [FailurePhase(letter, phase, tuple(n)) for (letter, phase), n in counts.items()]
+    return sorted(lines, key=lambda f: (-sum(f.counts), f.letter, f.phase))
+
+
+def failure_phase_header(strategies: Sequence[str]) -> list[str]:
+    return [*FAILURE_PHASE_HEADER, *strategies]
+
+
+def failure_phase_cells(line: FailurePhase) -> list[str]:
+    return [line.letter, line.phase, *(str(n) for n in line.counts)]
+
+
+FAILURE_PHASE_NOTE = ("The phase each failure happened in (`failure_primitive`: a C event's primitive; for A and B the "
+                      "phase from the truth's score after every phase, `phase_trace`).")
+
+
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    """Lines of a Markdown table of text cells (a ``|`` in a cell becomes ``/``)."""
+    def line(cells):
+        return "| " + " | ".join(str(c).replace("|", "/") for c in cells) + " |"
+
+    return [line(header), line(["---"] * len(header)), *(line(r) for r in rows)]
+
+
+PAPER_NOTE = ("The paper column is the paper's real-robot result (Table I, single grasp with the nails), for "
+              "reference; the other columns are this simulation, as measured.")
 
 
 def table_markdown(records: Sequence[TrialRecord], table: CableTable) -> str:
-    """``table.md``: the cable table, its legend and the squeeze/grasp summary."""
-    def line(cells):
-        return "| " + " | ".join(c.replace("|", "/") for c in cells) + " |"
-
-    head = table_header(table)
+    """``table.md``: the cable table, its legend, the summary and where the trials failed."""
+    phases = failure_phase_table(records, table.strategies)
     lines = ["# Cable routing with different cables", "", f"{benchmark_title(records)}; {len(records)} trials.", "",
-             line(head), line(["---"] * len(head))]
-    lines += [line(table_cells(row)) for row in table.rows]
-    lines += ["", LEGEND + " The paper column is the paper's real-robot result (Table I, single grasp with the "
-              "nails), for reference; the other columns are this simulation, as measured.", "",
-              "## Squeeze force and grasps", "",
-              line(list(SUMMARY_HEADER)), line(["---"] * len(SUMMARY_HEADER))]
-    lines += [line(summary_cells(s)) for s in strategy_summaries(records, table.strategies)]
-    lines += ["", squeeze_note(), "", "## Where the trials failed", "",
-              "The phase each failure happened in (`failure_primitive`: a C event's primitive; for A and B the phase "
-              "from the truth's score after every phase, `phase_trace`).", ""]
-    for strategy in table.strategies:
-        phases = failure_phases([r for r in records if r.strategy == strategy])
-        lines.append(f"- {strategy}: " + (", ".join(f"{key} x{n}" for key, n in phases) if phases else "no failures"))
+             *markdown_table(table_header(table), [table_cells(row) for row in table.rows]),
+             "", f"{LEGEND} {PAPER_NOTE}", "", "## Squeeze force, tension, grasps and time", "",
+             *markdown_table(SUMMARY_HEADER, [summary_cells(s) for s in strategy_summaries(records, table.strategies)]),
+             "", squeeze_note(), "", "## Where the trials failed", "", FAILURE_PHASE_NOTE, ""]
+    lines += (markdown_table(failure_phase_header(table.strategies), [failure_phase_cells(f) for f in phases])
+              if phases else ["No failures."])
     return "\n".join(lines) + "\n"
+
+
+# --- anchor-angle sweeps -----------------------------------------------------------------------
+
+def scenario_set(record: TrialRecord) -> str | None:
+    """The scenario set (declared layout) a record's scene was drawn from, if the record names one.
+
+    Read from the record's ``routing_settings["layout"]`` (or a ``scenario_set`` / ``layout`` attribute).
+    """
+    for key in ("scenario_set", "layout"):
+        value = getattr(record, key, None)
+        if isinstance(value, str):
+            return value
+    settings = getattr(record, "routing_settings", None)
+    value = settings.get("layout") if isinstance(settings, Mapping) else None
+    return value if isinstance(value, str) else None
+
+
+def anchor_angle_deg(record: TrialRecord) -> float | None:
+    """The anchor angle, deg, of the record's scenario set, if it fixes one (an anchor-angle sweep point), else None.
+
+    A record's own ``anchor_angle_deg`` wins; else the declared layout it names
+    (``nailkit.sim.scenario.declared_layout(name).rules.anchor_angle_deg``).
+    """
+    value = getattr(record, "anchor_angle_deg", None)
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    name = scenario_set(record)
+    return None if name is None else _layout_anchor_angle_deg(name)
+
+
+def _layout_anchor_angle_deg(name: str) -> float | None:
+    from nailkit.sim import scenario  # lazy: the scene sampler
+
+    lookup = getattr(scenario, "declared_layout", None)
+    if lookup is None:
+        return None
+    try:
+        angle = lookup(name).rules.anchor_angle_deg
+    except NailkitError:  # a layout this nailkit does not declare
+        return None
+    return None if angle is None else float(angle)
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """The outcomes of one strategy on one group of cables at one anchor angle."""
+
+    strategy: str
+    """Strategy name."""
+    cables: str
+    """The cables' rigidity group, as the table's totals name it ("medium + high rigidity", "low rigidity"),
+    or "other cables" (uncatalogued)."""
+    anchor_angle_deg: float
+    """Anchor angle of the scenario set, deg."""
+    tally: Tally
+    """Outcomes."""
+
+
+def sweep_points(records: Sequence[TrialRecord], strategies: Sequence[str],
+                 catalogue: Mapping[str, CableType] | None = None) -> list[SweepPoint]:
+    """Success per strategy, rigidity group and anchor angle over the records that carry an anchor angle
+    (empty: no sweep in these records); in strategy, group, angle order."""
+    catalogue = cable_catalogue() if catalogue is None else catalogue
+    per_set: dict[str | None, float | None] = {}  # one layout look-up per scenario set
+
+    def angle_of(r: TrialRecord) -> float | None:
+        if getattr(r, "anchor_angle_deg", None) is not None:
+            return anchor_angle_deg(r)
+        name = scenario_set(r)
+        if name not in per_set:
+            per_set[name] = anchor_angle_deg(r)
+        return per_set[name]
+
+    swept = [(r, _rigidity_group(catalogue.get(r.cable)), a) for r in records if (a := angle_of(r)) is not None]
+    groups = [f"{' + '.join(c)} rigidity" for c in (STIFF_CLASSES, LIMP_CLASSES)] + ["other cables"]
+    keys = {(r.strategy, g, a) for r, g, a in swept}
+    return [SweepPoint(s, g, a, Tally.of([r for r, gr, an in swept if (r.strategy, gr, an) == (s, g, a)]))
+            for s, g, a in sorted(keys, key=lambda k: (list(strategies).index(k[0]) if k[0] in strategies
+                                                       else len(strategies), groups.index(k[1]), k[2]))]
+
+
+def _rigidity_group(entry: CableType | None) -> str:
+    for classes in (STIFF_CLASSES, LIMP_CLASSES):
+        if entry is not None and entry.rigidity in classes:
+            return f"{' + '.join(classes)} rigidity"
+    return "other cables"
 
 
 def table_csv(table: CableTable) -> str:
