@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import io
 import re
 import shutil
 import subprocess
@@ -16,7 +18,9 @@ from nailkit.catalogue import shipped_dir
 from nailkit.geometry.export import read_manifest
 from nailkit.routing.bench import PICK_AND_PLACE, make_tasks
 from nailkit.routing.record import SINGLE_GRASP, DesignRef
+from nailkit.routing.bench_figures import distribution_figure, shared_bins, sweep_figure
 from nailkit.routing.report import KEYFRAMES, MEDIA_FOLDER, task_stem, write_report
+from nailkit.routing.tables import cable_table, sweep_points
 
 EXPORT = shipped_dir("designs").parent / "exports" / "robotiq-2f140-default"
 MANIFEST = read_manifest(EXPORT)
@@ -64,12 +68,76 @@ def test_report_is_self_contained_and_complete(report):
     nail = MANIFEST["design"]
     assert MANIFEST["inputs_sha256"] in page  # hash, R_i, R_o
     assert f"{nail['inner_radius_mm']:g} mm" in page and f"{nail['outer_radius_mm']:g} mm" in page
-    assert page.count("<img") == 1 + 2 + 3 + 2 * KEYFRAMES  # render, figures, top views, keyframes (MP4 + GIF)
+    # render, success per cable, a force distribution per strategy, squeeze per trial, top views, keyframes (MP4 + GIF)
+    assert page.count("<img") == 1 + 1 + 2 + 1 + 3 + 2 * KEYFRAMES
     assert page.count("<video") == 1
     assert "pick-and-place has no success in this benchmark." in page
     assert "single-grasp has no" not in page
     assert re.search(r"<td>USB cable</td><td>6</td><td>medium</td><td>1/2</td><td>0</td><td>1</td><td>0</td>"
                      r"<td>0/2</td><td>2</td><td>0</td><td>0</td><td class=\"paper\">5/5 \(A:0 B:0\)</td>", page)
+
+
+def test_report_leads_with_the_table_and_lists_both_strategies(report):
+    page = report.read_text()
+    order = [page.index(f"<h2>{name}</h2>") for name in (
+        "Cable routing with different cables", "Success against the anchor angle", "Where the trials failed",
+        "Squeeze force, tension, grasps and time", f"Example trials: {SINGLE_GRASP}",
+        f"Example trials: {PICK_AND_PLACE}", "Design")]
+    assert order == sorted(order)
+    assert page.index('<table class="cables">') < order[1]  # the answer first
+    head = page[page.index('<table class="cables">'):].split("</thead>", 1)[0]
+    assert f"<th>{SINGLE_GRASP} success</th>" in head and f"<th>{PICK_AND_PLACE} success</th>" in head
+    assert "<th>paper (real robot, single grasp)</th>" in head
+    assert "No sweep in this benchmark" in page  # the records ran no anchor-angle scenario set
+    phases = page[page.index('<table class="phases">'):].split("</table>", 1)[0]
+    assert f"<th>Failure</th><th>During</th><th>{SINGLE_GRASP}</th><th>{PICK_AND_PLACE}</th>" in phases
+    assert "<tr><td>A</td><td>place_1</td><td>0</td><td>2</td></tr>" in phases  # the two folds (laid_record)
+    assert "<tr><td>B</td><td>insert_1</td><td>1</td><td>0</td></tr>" in phases  # the 3 mm offset
+    summary = page[page.index('<table class="summary">'):].split("</table>", 1)[0]
+    assert f"<td>{PICK_AND_PLACE}</td><td>2</td><td>30.5</td><td>30.5</td><td>31.0</td>" in summary
+    for strategy in (SINGLE_GRASP, PICK_AND_PLACE):
+        assert f'alt="force distributions {strategy}"' in page
+
+
+def test_report_draws_the_anchor_angle_curve_when_the_records_carry_angles(tmp_path):
+    swept = []
+    for angle in (0.0, 30.0):
+        for record in records():
+            record = dataclasses.replace(record, seed=record.seed + int(angle))
+            object.__setattr__(record, "anchor_angle_deg", angle)
+            swept.append(record)
+    page = write_report(tmp_path, swept).read_text()
+    assert "No sweep in this benchmark" not in page and 'alt="success against the anchor angle"' in page
+    sweep = page[page.index('<table class="sweep">'):].split("</table>", 1)[0]
+    assert (f"<th>Cables</th><th>Anchor angle / deg</th><th>{SINGLE_GRASP} success</th>"
+            f"<th>{PICK_AND_PLACE} success</th>") in sweep
+    assert "<tr><td>medium + high rigidity</td><td>30</td><td>1/2</td><td>0/2</td></tr>" in sweep
+
+
+def test_the_report_figures_keep_their_text_inside_and_apart():
+    from test_figure_text import assert_text_inside, draw
+
+    recs = records()
+    table = cable_table(recs)
+    points = []
+    for angle in (0.0, 15.0, 30.0):
+        for record in recs:
+            record = dataclasses.replace(record, seed=record.seed + int(angle))
+            object.__setattr__(record, "anchor_angle_deg", angle)
+            points.append(record)
+    figures = [distribution_figure(recs, s, k, shared_bins(recs)) for k, s in enumerate(table.strategies)]
+    figures.append(sweep_figure(sweep_points(points, table.strategies), table.strategies))
+    for fig in figures:
+        fig.savefig(io.BytesIO(), format="png")
+        assert_text_inside(fig)
+        renderer = draw(fig)
+        legends = [fig.legends[0]] if fig.legends else [ax.get_legend() for ax in fig.axes if ax.get_legend()]
+        boxes = [fig._suptitle.get_window_extent(renderer), *(g.get_window_extent(renderer) for g in legends)]
+        assert all(not a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1:]), [b.bounds for b in boxes]
+    for fig in figures[:2]:  # the histograms' one legend lies outside every panel (never over a bar)
+        renderer = draw(fig)
+        legend = fig.legends[0].get_window_extent(renderer)
+        assert not any(legend.overlaps(ax.get_window_extent(renderer)) for ax in fig.axes)
 
 
 def _chromium(*args: str) -> subprocess.CompletedProcess:
@@ -86,6 +154,8 @@ def test_report_renders_in_headless_chromium(report):
     assert 'data-render-check="ok"' in dom.stdout, re.findall(r'id="render-check"[^<]*', dom.stdout)
     assert f'data-images="{images}" data-broken="0"' in dom.stdout
     assert re.search(r'<table class="cables">.*USB cable.*all cables.*</table>', dom.stdout, re.S)
+    assert re.search(r'<table class="phases">.*place_1.*</table>', dom.stdout, re.S)  # where the trials failed
+    assert SINGLE_GRASP in dom.stdout and PICK_AND_PLACE in dom.stdout
 
     shot = report.parent / "report.png"
     run = _chromium(f"--screenshot={shot}", "--window-size=1280,4000", report.as_uri())

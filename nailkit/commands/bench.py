@@ -98,6 +98,7 @@ def run(args) -> int:
     from nailkit.interrupts import Interrupted
     from nailkit.routing.bench import TRIALS_FOLDER, make_tasks, pin_settings, run_benchmark
     from nailkit.routing.report import MEDIA_FOLDER, write_report
+    from nailkit.routing.results import write_results
     from nailkit.routing.tables import TABLE_MD, write_tables
     from nailkit.sim.scenario import Scenario
     from nailkit.routing.trial import STRATEGIES, BenchSettings, TrialConfig, bench_trial, trial_design
@@ -125,6 +126,7 @@ def run(args) -> int:
         raise Interrupted(signum, [f"{kept} finished trials kept in {out / TRIALS_FOLDER}; a re-run resumes"]) from None
     records = list(result.records)
     written = write_tables(out, records)
+    written.append(write_results(out, records))  # OUT/results.json: the tables and what produced them
     design_dir = export_for_report(design, args.design, out)
     example_videos(records, strategies, settings, out / MEDIA_FOLDER)
     report = write_report(out, records, design_dir=design_dir)

@@ -1,15 +1,18 @@
 """The benchmark's report: one self-contained HTML page (``OUT/report.html``), no network needed.
 
-The page holds the design summary (name, radii, hash, from the design's export manifest), a
-render of the exported nail set (matplotlib mplot3d, offscreen), the cable table in the
-paper's layout, the squeeze/grasp summary, the figures, and per strategy one successful and
-one failed trial: its top view from the record's truth, plus keyframes and the video when a
-trial video is in the media folder (``<media>/<task stem>.mp4`` or ``.gif``, where the task
-stem is :attr:`~nailkit.routing.bench.TrialTask.file_name` without ``.json``). A strategy
-without a success or without a failure says so. Every image is a base64 data URI, the CSS
-is inline, and a script marks the page (``body[data-render-check]``: "ok" or "broken")
-once it has checked that every image decoded, so a headless browser can verify it.
-"""
+The page leads with the answer: the cable table in the paper's Table I layout per strategy
+next to the paper's real-robot column, and the success per cable; then success against the
+anchor angle (when the records ran an anchor-angle scenario set, else a line saying there is
+no sweep), where the trials failed (reason and phase per strategy), the squeeze / tension /
+grasps / time summary with each strategy's force distributions, and per strategy one
+successful and one failed trial: its top view from the record's truth, plus keyframes and
+the video when a trial video is in the media folder (``<media>/<task stem>.mp4`` or ``.gif``,
+where the task stem is :attr:`~nailkit.routing.bench.TrialTask.file_name` without ``.json``);
+a strategy without a success or without a failure says so. Last, the design summary (name,
+radii, hash, from the design's export manifest) with a render of the exported nail set
+(matplotlib mplot3d, offscreen). Every image is a base64 data URI, the CSS is inline, and a
+script marks the page (``body[data-render-check]``: "ok" or "broken") once it has checked
+that every image decoded, so a headless browser can verify it."""
 
 from __future__ import annotations
 
@@ -27,19 +30,26 @@ from nailkit.cables import CableType
 from nailkit.errors import DesignError, InputFileError
 from nailkit.files import atomic_write
 from nailkit.routing.bench import task_of
+from nailkit.routing.bench_figures import distribution_figure, shared_bins, sweep_figure
 from nailkit.routing.record import TrialRecord, rescore
 from nailkit.routing.tables import (
+    FAILURE_PHASE_NOTE,
     LEGEND,
     SUMMARY_HEADER,
+    CableTable,
     benchmark_title,
     cable_table,
     crashed,
+    failure_phase_cells,
+    failure_phase_header,
+    failure_phase_table,
     format_number,
     squeeze_grasps_figure,
     squeeze_note,
     strategy_summaries,
-    summary_cells,
     success_figure,
+    summary_cells,
+    sweep_points,
     table_cells,
     table_header,
 )
@@ -61,7 +71,7 @@ td.paper { background: #f3f0e6; } img { max-width: 100%; }
 .examples, .design { display: flex; flex-wrap: wrap; gap: 1em; } .design { align-items: center; }
 .design > div { flex: 1 1 420px; } .design th { white-space: nowrap; text-align: left; }
 .example { flex: 1 1 45%; border: 1px solid #ccc; padding: 0.6em; }
-.keyframes img { width: 24%; } .none { color: #a33; font-style: italic; } .note { color: #555; font-size: 0.9em; }
+.keyframes img { width: 49%; } .none { color: #a33; font-style: italic; } .note { color: #555; font-size: 0.9em; }
 """
 CHECK_SCRIPT = """
 window.addEventListener('load', function () {
@@ -169,26 +179,61 @@ def design_section(records: Sequence[TrialRecord], design_dir: str | Path | None
 
 # --- tables and figures ------------------------------------------------------------------------
 
-def table_html(records: Sequence[TrialRecord], catalogue: Mapping[str, CableType] | None) -> str:
-    table = cable_table(records, catalogue)
-    head = table_header(table)
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]], css_class: str = "") -> str:
+    head = "".join(f"<th>{_e(h)}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{_e(c)}</td>" for c in row) + "</tr>" for row in rows)
+    attribute = f' class="{css_class}"' if css_class else ""
+    return f"<table{attribute}><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def cable_table_html(table: CableTable) -> str:
+    """The Table I layout per strategy, the paper's real-robot column shaded, the totals in bold."""
     body = []
     for row in table.rows:
         cells = table_cells(row)
         tds = "".join(f'<td class="paper">{_e(c)}</td>' if k == len(cells) - 1 else f"<td>{_e(c)}</td>"
                       for k, c in enumerate(cells))
         body.append(f"<tr>{tds}</tr>" if row.cable else f'<tr class="total">{tds}</tr>')
-    summary = "".join("<tr>" + "".join(f"<td>{_e(c)}</td>" for c in summary_cells(s)) + "</tr>"
-                      for s in strategy_summaries(records, table.strategies))
-    figures = [_img(figure_png(success_figure(table)), "success per cable"),
-               _img(figure_png(squeeze_grasps_figure(records, table)), "squeeze force and grasps per trial")]
-    return (f'<table class="cables"><thead><tr>{"".join(f"<th>{_e(h)}</th>" for h in head)}</tr></thead>'
-            f"<tbody>{''.join(body)}</tbody></table>"
+    return (f'<table class="cables"><thead><tr>{"".join(f"<th>{_e(h)}</th>" for h in table_header(table))}</tr>'
+            f"</thead><tbody>{''.join(body)}</tbody></table>"
             f'<p class="note">{_e(LEGEND)} The shaded column is the paper\'s real-robot result (Table I, single '
             "grasp with the nails), for reference; every other number is this simulation, as measured.</p>"
-            "<h2>Squeeze force and grasps</h2><table><thead><tr>"
-            + "".join(f"<th>{_e(h)}</th>" for h in SUMMARY_HEADER) + "</tr></thead>"
-            f'<tbody>{summary}</tbody></table><p class="note">{_e(squeeze_note())}</p><h2>Figures</h2>{"".join(figures)}')
+            + _img(figure_png(success_figure(table)), "success per cable"))
+
+
+def sweep_html(records: Sequence[TrialRecord], table: CableTable, catalogue: Mapping[str, CableType] | None) -> str:
+    """Success against the anchor angle: the curves and their counts, or a line saying there is no sweep."""
+    points = sweep_points(records, table.strategies, catalogue)
+    if not points:
+        return ('<p class="none">No sweep in this benchmark: no trial ran an anchor-angle scenario set '
+                "(a layout that fixes the anchor angle).</p>")
+    cells = {(p.cables, p.anchor_angle_deg, p.strategy): p.tally.rate for p in points}
+    keys = sorted({(p.cables, p.anchor_angle_deg) for p in points},
+                  key=lambda k: ([p.cables for p in points].index(k[0]), k[1]))
+    rows = [[group, f"{angle:g}", *(cells.get((group, angle, s), "-") for s in table.strategies)]
+            for group, angle in keys]
+    return (_img(figure_png(sweep_figure(points, table.strategies)), "success against the anchor angle")
+            + _table(["Cables", "Anchor angle / deg", *(f"{s} success" for s in table.strategies)], rows, "sweep"))
+
+
+def failure_phase_html(records: Sequence[TrialRecord], table: CableTable) -> str:
+    """Where the trials failed: reason and phase, counted per strategy."""
+    lines = failure_phase_table(records, table.strategies)
+    if not lines:
+        return '<p class="note">No failures.</p>'
+    return (_table(failure_phase_header(table.strategies), [failure_phase_cells(f) for f in lines], "phases")
+            + f'<p class="note">{_e(FAILURE_PHASE_NOTE.replace("`", ""))}</p>')
+
+
+def forces_html(records: Sequence[TrialRecord], table: CableTable) -> str:
+    """The squeeze / tension / grasps / time summary, each strategy's force distributions and the per-trial plot."""
+    summary = _table(SUMMARY_HEADER, [summary_cells(s) for s in strategy_summaries(records, table.strategies)],
+                     "summary")
+    bins = shared_bins(records)
+    figures = [_img(figure_png(distribution_figure(records, s, k, bins)), f"force distributions {s}")
+               for k, s in enumerate(table.strategies)]
+    return (f'{summary}<p class="note">{_e(squeeze_note())}</p>{"".join(figures)}'
+            + _img(figure_png(squeeze_grasps_figure(records, table)), "squeeze force and grasps per trial"))
 
 
 # --- example trials ----------------------------------------------------------------------------
@@ -284,11 +329,16 @@ def report_html(records: Sequence[TrialRecord], design_dir: str | Path | None = 
         examples.append(f"<h2>Example trials: {_e(strategy)}</h2><div class=\"examples\">"
                         f"{example_html(success, 'success', strategy, media)}"
                         f"{example_html(failure, 'failure', strategy, media)}</div>")
+    sections = [("Cable routing with different cables", cable_table_html(table)),
+                ("Success against the anchor angle", sweep_html(records, table, catalogue)),
+                ("Where the trials failed", failure_phase_html(records, table)),
+                ("Squeeze force, tension, grasps and time", forces_html(records, table))]
     title = "nailkit routing benchmark"
     return (f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>{title}</title>'
             f"<style>{CSS}</style></head><body><h1>{title}</h1><p>{_e(benchmark_title(records))}; "
-            f"{len(records)} trials.</p><h2>Design</h2>{design_section(records, design_dir)}"
-            f"<h2>Cable routing with different cables</h2>{table_html(records, catalogue)}{''.join(examples)}"
+            f"{len(records)} trials; strategies {_e(', '.join(table.strategies))}.</p>"
+            + "".join(f"<h2>{_e(name)}</h2>{body}" for name, body in sections) + "".join(examples)
+            + f"<h2>Design</h2>{design_section(records, design_dir)}"
             f'<p id="render-check" class="note">images not checked (scripts off)</p>'
             f"<script>{CHECK_SCRIPT}</script></body></html>\n")
 

@@ -6,11 +6,15 @@
 * ``table.md`` and ``table.csv``: the paper's Table I layout -- category, diameter, rigidity,
   then per strategy side by side success x/N and the failure counts A folded / B misaligned /
   C other -- with the paper's real-robot result (single grasp with nails, from the cable
-  catalogue) in its own column for reference, and totals over the medium/high-rigidity cables
-  and over all cables; ``table.md`` adds the squeeze force and grasps per strategy;
+  catalogue) in its own column for reference, and totals over the medium/high-rigidity cables,
+  the low-rigidity ones and all cables; ``table.md`` adds per strategy the peak squeeze, jaw
+  force and tension (mean, median, max), grasps and time per trial, and where the trials
+  failed (reason and phase, per strategy);
 * ``success_per_cable.png/.svg`` and ``squeeze_and_grasps.png/.svg``.
 
-All records must come from one design, robot and noise model (one benchmark).
+The same functions build ``results.json`` (:mod:`nailkit.routing.results`) and the report.
+:func:`sweep_points` groups records that ran an anchor-angle scenario set by angle. All records
+must come from one design, robot and noise model (one benchmark).
 """
 
 from __future__ import annotations
@@ -550,6 +554,7 @@ def squeeze_grasps_figure(records: Sequence[TrialRecord], table: CableTable):
                 ax.scatter(xs[~ok], values[~ok], facecolors="none", edgecolors=colour, s=18)
     ax_force.set_ylabel("peak squeeze [N]")
     ax_grasps.set_ylabel("grasps per trial")
+    ax_grasps.set_ylim(bottom=0)
     ax_grasps.yaxis.get_major_locator().set_params(integer=True)
     ax_force.set_title("Squeeze force and grasps per trial (filled: success, hollow: failure)", fontsize=10)
     ax_force.legend(fontsize=7)
