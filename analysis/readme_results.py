@@ -45,7 +45,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--from", dest="new", type=Path, metavar="RESULTS.json",
                         help=f"a benchmark's results.json to copy to {RESULTS} first")
-    parser.add_argument("--readme", type=Path, default=ROOT / "README.md", help="README to refresh (default: the repo's)")
+    parser.add_argument("--readme", type=Path, default=ROOT / "README.md",
+                        help="README to refresh (default: the repo's)")
     parser.add_argument("--results", type=Path, default=None,
                         help=f"the committed results file (default: {RESULTS} next to the README)")
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if the block is out of date")

@@ -44,7 +44,8 @@ def test_results_json_holds_the_tables(results):
     rows = {row["label"]: row for row in values["cable_table"]["rows"]}
     assert list(rows) == ["USB cable", "Nylon rope", "medium + high rigidity", "low rigidity", "all cables"]
     rope = rows["Nylon rope"]  # hand-counted in test_bench_tables
-    assert (rope["cable"], rope["diameter_mm"], rope["rigidity"], rope["total"]) == ("nylon-rope-4mm", 4.0, "low", False)
+    assert (rope["cable"], rope["diameter_mm"], rope["rigidity"], rope["total"]) == \
+        ("nylon-rope-4mm", 4.0, "low", False)
     assert rope["strategies"][SINGLE_GRASP] == {"trials": 3, "success": 1, "failures_a": 1, "failures_b": 0,
                                                 "failures_c": 1}
     assert rope["paper"] == {"success": 0, "trials": 5, "failures_a": 5, "failures_b": 0}
