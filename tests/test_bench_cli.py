@@ -27,7 +27,7 @@ def test_tiny_benchmark_writes_its_outputs_and_a_rerun_skips_finished_trials(tmp
     assert len(trials) == 2
     strategies = {json.loads(p.read_text())["strategy"] for p in trials}
     assert strategies == {"single-grasp", "pick-and-place"}
-    for name in ("trials.csv", "table.md", "table.csv", "report.html", "design/manifest.json"):
+    for name in ("trials.csv", "table.md", "table.csv", "results.json", "report.html", "design/manifest.json"):
         assert (out / name).is_file(), name
     assert len((out / "trials.csv").read_text().strip().splitlines()) == 3  # header + one row per trial
     videos = sorted((out / "media").glob("*.mp4"))

@@ -20,7 +20,7 @@ from nailkit.routing.bench import PICK_AND_PLACE, make_tasks
 from nailkit.routing.record import SINGLE_GRASP, DesignRef
 from nailkit.routing.bench_figures import distribution_figure, shared_bins, sweep_figure
 from nailkit.routing.report import KEYFRAMES, MEDIA_FOLDER, task_stem, write_report
-from nailkit.routing.tables import cable_table, sweep_points
+from nailkit.routing.tables import cable_table, squeeze_grasps_figure, success_figure, sweep_points
 
 EXPORT = shipped_dir("designs").parent / "exports" / "robotiq-2f140-default"
 MANIFEST = read_manifest(EXPORT)
@@ -138,6 +138,26 @@ def test_the_report_figures_keep_their_text_inside_and_apart():
         renderer = draw(fig)
         legend = fig.legends[0].get_window_extent(renderer)
         assert not any(legend.overlaps(ax.get_window_extent(renderer)) for ax in fig.axes)
+
+
+def test_the_per_cable_figures_keep_labels_apart_and_legends_off_the_data():
+    from test_bench_tables import RECORDS
+    from test_figure_text import assert_text_inside, draw
+
+    table = cable_table(RECORDS)
+    for fig in (success_figure(table), squeeze_grasps_figure(RECORDS, table)):
+        fig.savefig(io.BytesIO(), format="png")
+        assert_text_inside(fig)
+        renderer = draw(fig)
+        legend = fig.legends[0].get_window_extent(renderer)
+        assert not any(legend.overlaps(ax.get_window_extent(renderer)) for ax in fig.axes)
+        labels = [t.get_window_extent(renderer) for ax in fig.axes for t in ax.texts]
+        assert all(not a.overlaps(b) for i, a in enumerate(labels) for b in labels[i + 1:])
+        ticks = [t.get_window_extent(renderer) for t in fig.axes[-1].get_xticklabels() if t.get_text()]
+        assert len(ticks) == 2 and not ticks[0].overlaps(ticks[1])
+    paper_ticks = success_figure(table).axes[0].collections[-1].get_offsets()
+    bar_labels = [t.xyann[1] for t in success_figure(table).axes[0].texts]
+    assert len(paper_ticks) == 2 and set(bar_labels) == {3}  # every x/N at its bar's base, under any paper tick
 
 
 def _chromium(*args: str) -> subprocess.CompletedProcess:

@@ -497,12 +497,20 @@ def _csv_text(head: list[str], rows: list[list]) -> str:
 STRATEGY_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple")
 
 
+LABEL_INSIDE_RATE = 0.12
+"""Bars at least this high carry their x/N label inside, in white; lower ones just above the base."""
+
+
 def success_figure(table: CableTable):
-    """Success fraction per cable, one bar per strategy (x/N on the bar), the paper's as black ticks."""
+    """Success fraction per cable, one bar per strategy, the paper's as black ticks over the single-grasp bar.
+
+    Each bar's x/N sits at its base (inside the bar, white, when it is tall enough), so no paper tick
+    covers it; the legend lies above the axes, never over a bar.
+    """
     from matplotlib.figure import Figure
 
     rows = [r for r in table.rows if r.cable]
-    fig = Figure(figsize=(max(6.0, 1.0 + 0.9 * len(rows)), 4.2))
+    fig = Figure(figsize=(max(6.0, 1.0 + 0.9 * len(rows)), 4.4), layout="constrained")
     ax = fig.subplots()
     x = np.arange(len(rows))
     width = 0.8 / max(len(table.strategies), 1)
@@ -510,9 +518,11 @@ def success_figure(table: CableTable):
         offset = (k - (len(table.strategies) - 1) / 2) * width
         rates = [r.tallies[k].success / r.tallies[k].trials if r.tallies[k].trials else 0.0 for r in rows]
         bars = ax.bar(x + offset, rates, width * 0.95, label=strategy, color=STRATEGY_COLOURS[k % len(STRATEGY_COLOURS)])
-        for bar, row in zip(bars, rows):
-            ax.annotate(row.tallies[k].rate, (bar.get_x() + bar.get_width() / 2, bar.get_height()),
-                        ha="center", va="bottom", fontsize=7, xytext=(0, 2), textcoords="offset points")
+        for bar, row, rate in zip(bars, rows, rates):
+            inside = rate >= LABEL_INSIDE_RATE
+            ax.annotate(row.tallies[k].rate, (bar.get_x() + bar.get_width() / 2, 0.0), ha="center", va="bottom",
+                        fontsize=7, xytext=(0, 3), textcoords="offset points", color="white" if inside else "black",
+                        fontweight="bold" if inside else "normal")
     k = table.strategies.index(SINGLE_GRASP) if SINGLE_GRASP in table.strategies else (len(table.strategies) - 1) / 2
     at = (k - (len(table.strategies) - 1) / 2) * width  # over the single-grasp bar: the paper's strategy
     papers = [(i + at, r.paper.success / r.paper.trials) for i, r in enumerate(rows) if r.paper and r.paper.trials]
@@ -520,11 +530,10 @@ def success_figure(table: CableTable):
         ax.scatter([i for i, _ in papers], [v for _, v in papers], marker="_", s=400, color="black", zorder=3,
                    label="paper, real robot (single grasp)")
     ax.set_xticks(x, [f"{r.cable}\n{r.rigidity}" for r in rows], fontsize=7, rotation=20, ha="right")  # long names overlapped
-    ax.set_ylim(0, 1.15)
+    ax.set_ylim(0, 1.05)
     ax.set_ylabel("success rate")
     ax.set_title("Routing success per cable", fontsize=10)
-    ax.legend(fontsize=7, loc="upper left", ncols=3)
-    fig.tight_layout()
+    fig.legend(fontsize=7, loc="outside upper center", ncols=len(table.strategies) + 1)
     return fig
 
 
@@ -536,7 +545,7 @@ def squeeze_grasps_figure(records: Sequence[TrialRecord], table: CableTable):
     from matplotlib.figure import Figure
 
     cables = [r.cable for r in table.rows if r.cable]
-    fig = Figure(figsize=(max(6.0, 1.0 + 0.9 * len(cables)), 5.6))
+    fig = Figure(figsize=(max(6.0, 1.0 + 0.9 * len(cables)), 5.8), layout="constrained")
     ax_force, ax_grasps = fig.subplots(2, 1, sharex=True)
     n = max(len(table.strategies), 1)
     for k, strategy in enumerate(table.strategies):
@@ -548,18 +557,20 @@ def squeeze_grasps_figure(records: Sequence[TrialRecord], table: CableTable):
             spread = np.linspace(-0.3, 0.3, len(mine) + 2)[1:-1] / n
             xs = i + (k - (n - 1) / 2) * 0.8 / n + spread
             ok = np.array([r.success for r in mine])
-            for ax, values in ((ax_force, [r.peak_squeeze_N for r in mine]), (ax_grasps, [math.nan if crashed(r) else r.n_grasps for r in mine])):
+            grasps = [math.nan if crashed(r) else r.n_grasps for r in mine]
+            for ax, values in ((ax_force, [r.peak_squeeze_N for r in mine]), (ax_grasps, grasps)):
                 values = np.asarray(values, dtype=float)
                 ax.scatter(xs[ok], values[ok], color=colour, s=18, label=strategy if i == 0 else None)
                 ax.scatter(xs[~ok], values[~ok], facecolors="none", edgecolors=colour, s=18)
     ax_force.set_ylabel("peak squeeze [N]")
     ax_grasps.set_ylabel("grasps per trial")
-    ax_grasps.set_ylim(bottom=0)
+    most = max((r.n_grasps for r in records if not crashed(r)), default=1)
+    ax_grasps.set_ylim(0, most + 0.6)  # the top row of points whole, above the frame's edge
     ax_grasps.yaxis.get_major_locator().set_params(integer=True)
     ax_force.set_title("Squeeze force and grasps per trial (filled: success, hollow: failure)", fontsize=10)
-    ax_force.legend(fontsize=7)
+    fig.legend(*ax_force.get_legend_handles_labels(), fontsize=7, loc="outside upper center",
+               ncols=max(len(table.strategies), 1))  # never over a point
     ax_grasps.set_xticks(np.arange(len(cables)), cables, fontsize=7, rotation=20, ha="right")
-    fig.tight_layout()
     return fig
 
 
