@@ -119,3 +119,29 @@ def test_the_readme_block_matches_the_committed_results_file():
     assert source is not None, "the README's results block names no results file"
     assert block == results_markdown(read_results(ROOT / source), source), \
         "README's results block is stale: run python analysis/readme_results.py"
+
+
+def test_benchmark_folders_combine_into_one_report(tmp_path):
+    from nailkit.routing.bench import task_of
+
+    folders = [tmp_path / "usb", tmp_path / "rope"]
+    for folder, cable in zip(folders, ("usb-6mm", "nylon-rope-4mm")):
+        (folder / "trials").mkdir(parents=True)
+        (folder / SETTINGS_FILE).write_text(json.dumps({"n_slots": 3, "cable": cable}))
+        for record in (r for r in RECORDS if r.cable == cable):
+            record.write(folder / "trials" / task_of(record).file_name)
+    script = ROOT / "analysis" / "combine_benchmarks.py"
+    run = subprocess.run([sys.executable, str(script), *map(str, folders), "--out", str(tmp_path / "both")],
+                         capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert run.returncode == 0, run.stderr
+    values = read_results(tmp_path / "both" / RESULTS_JSON)
+    whole = json.loads(write_results(tmp_path, RECORDS).read_text())
+    assert values["cable_table"] == whole["cable_table"]  # the two folders' trials as one benchmark
+    assert values["produced_by"]["bench_settings"]["folders"][str(folders[1])] == {"n_slots": 3,
+                                                                                   "cable": "nylon-rope-4mm"}
+    assert "<table class=\"cables\">" in (tmp_path / "both" / "report.html").read_text()
+
+    (tmp_path / "empty" / "trials").mkdir(parents=True)
+    run = subprocess.run([sys.executable, str(script), str(tmp_path / "empty"), "--out", str(tmp_path / "x")],
+                         capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert run.returncode == 2 and "no trial records" in run.stderr and len(run.stderr.splitlines()) == 1

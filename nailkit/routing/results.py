@@ -196,12 +196,18 @@ def results_dict(records: Sequence[TrialRecord], bench_settings: Mapping | None 
     })
 
 
+def read_bench_settings(out_dir: str | Path) -> dict | None:
+    """``OUT/bench.json`` (the benchmark's pinned settings), None if there is none."""
+    path = Path(out_dir) / SETTINGS_FILE
+    return _read_json(path, "benchmark settings") if path.is_file() else None
+
+
 def write_results(out_dir: str | Path, records: Sequence[TrialRecord],
-                  catalogue: Mapping[str, CableType] | None = None) -> Path:
-    """Write ``OUT/results.json`` atomically, with ``OUT/bench.json``'s settings when it exists; returns its path."""
+                  catalogue: Mapping[str, CableType] | None = None, bench_settings: Mapping | None = None) -> Path:
+    """Write ``OUT/results.json`` atomically; returns its path. ``bench_settings``: what produced the
+    records besides their own settings (default: ``OUT/bench.json`` when it exists)."""
     out_dir = Path(out_dir)
-    settings_path = out_dir / SETTINGS_FILE
-    settings = _read_json(settings_path, "benchmark settings") if settings_path.is_file() else None
+    settings = read_bench_settings(out_dir) if bench_settings is None else bench_settings
     path = out_dir / RESULTS_JSON
     atomic_write(path, json.dumps(results_dict(records, settings, catalogue), indent=1, allow_nan=False) + "\n")
     return path
