@@ -12,7 +12,8 @@ a strategy without a success or without a failure says so. Last, the design summ
 radii, hash, from the design's export manifest) with a render of the exported nail set
 (matplotlib mplot3d, offscreen). Every image is a base64 data URI, the CSS is inline, and a
 script marks the page (``body[data-render-check]``: "ok" or "broken") once it has checked
-that every image decoded, so a headless browser can verify it."""
+that every image decoded, so a headless browser can verify it.
+"""
 
 from __future__ import annotations
 
