@@ -106,8 +106,10 @@ def test_report_draws_the_anchor_angle_curve_when_the_records_carry_angles(tmp_p
             record = dataclasses.replace(record, seed=record.seed + int(angle))
             object.__setattr__(record, "anchor_angle_deg", angle)
             swept.append(record)
-    page = write_report(tmp_path, swept).read_text()
+    unnamed = dataclasses.replace(records()[0], seed=99)  # e.g. a crashed trial's record: no scenario set
+    page = write_report(tmp_path, swept + [unnamed]).read_text()
     assert "No sweep in this benchmark" not in page and 'alt="success against the anchor angle"' in page
+    assert "1 of the 9 trials are not on the curve" in page
     sweep = page[page.index('<table class="sweep">'):].split("</table>", 1)[0]
     assert (f"<th>Cables</th><th>Anchor angle / deg</th><th>{SINGLE_GRASP} success</th>"
             f"<th>{PICK_AND_PLACE} success</th>") in sweep

@@ -145,3 +145,22 @@ def test_benchmark_folders_combine_into_one_report(tmp_path):
     run = subprocess.run([sys.executable, str(script), str(tmp_path / "empty"), "--out", str(tmp_path / "x")],
                          capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert run.returncode == 2 and "no trial records" in run.stderr and len(run.stderr.splitlines()) == 1
+
+
+def test_a_sweep_is_in_the_results_and_its_block_with_the_trials_left_out(tmp_path):
+    import dataclasses
+
+    swept = []
+    for record in RECORDS:
+        record = dataclasses.replace(record)
+        if record.seed != 2:  # seed 2: records that name no angle
+            object.__setattr__(record, "anchor_angle_deg", 10.0 * record.seed)
+        swept.append(record)
+    values = read_results(write_results(tmp_path, swept))
+    assert values["anchor_angle_sweep_left_out"] == 4
+    point = next(p for p in values["anchor_angle_sweep"] if (p["strategy"], p["cables"], p["anchor_angle_deg"]) ==
+                 (PICK_AND_PLACE, "low rigidity", 30.0))
+    assert (point["success"], point["trials"]) == (1, 1)
+    block = results_markdown(values, "r.json")
+    assert "Success against the anchor angle (4 trials name no angle, not counted):" in block
+    assert "| pick-and-place | low rigidity | 30 | 1/1 |" in block

@@ -213,8 +213,13 @@ def sweep_html(records: Sequence[TrialRecord], table: CableTable, catalogue: Map
                   key=lambda k: ([p.cables for p in points].index(k[0]), k[1]))
     rows = [[group, f"{angle:g}", *(cells.get((group, angle, s), "-") for s in table.strategies)]
             for group, angle in keys]
+    placed = sum(p.tally.trials for p in points)
+    note = "" if placed == len(records) else (
+        f'<p class="none">{len(records) - placed} of the {len(records)} trials are not on the curve: their records '
+        "name no anchor-angle scenario set (e.g. a crashed trial's record holds no routing settings).</p>")
     return (_img(figure_png(sweep_figure(points, table.strategies)), "success against the anchor angle")
-            + _table(["Cables", "Anchor angle / deg", *(f"{s} success" for s in table.strategies)], rows, "sweep"))
+            + _table(["Cables", "Anchor angle / deg", *(f"{s} success" for s in table.strategies)], rows, "sweep")
+            + note)
 
 
 def failure_phase_html(records: Sequence[TrialRecord], table: CableTable) -> str:

@@ -9,7 +9,8 @@
 * ``summary``: per strategy mean / median / max of the peak squeeze, jaw force and tension (N),
   the mean grasps and the mean wall and simulated time per trial (s);
 * ``failure_phases``: where the trials failed (reason letter, phase, count per strategy);
-* ``anchor_angle_sweep``: success per strategy, rigidity group and anchor angle (empty: no sweep);
+* ``anchor_angle_sweep``: success per strategy, rigidity group and anchor angle (empty: no sweep),
+  and ``anchor_angle_sweep_left_out``: the trials of a sweep whose records name no angle (crashed);
 * ``produced_by``: the records' provenance (one entry per distinct one, with its trial count),
   the benchmark's pinned settings (``OUT/bench.json``) and the settings the records carry.
 
@@ -165,6 +166,7 @@ def results_dict(records: Sequence[TrialRecord], bench_settings: Mapping | None 
     summaries = strategy_summaries(records, strategies)
     phases = failure_phase_table(records, strategies)
     provenance, source = provenance_groups(records)
+    sweep = sweep_points(records, strategies, catalogue)
     first = records[0]
     return json_safe({
         "format": FORMAT, "format_version": FORMAT_VERSION,
@@ -188,7 +190,8 @@ def results_dict(records: Sequence[TrialRecord], bench_settings: Mapping | None 
                            "rows": [{"failure": f.letter, "during": f.phase, "counts": dict(zip(strategies, f.counts)),
                                      "cells": failure_phase_cells(f)} for f in phases]},
         "anchor_angle_sweep": [{"strategy": p.strategy, "cables": p.cables, "anchor_angle_deg": p.anchor_angle_deg,
-                                **_tally(p.tally)} for p in sweep_points(records, strategies, catalogue)],
+                                **_tally(p.tally)} for p in sweep],
+        "anchor_angle_sweep_left_out": len(records) - sum(p.tally.trials for p in sweep) if sweep else 0,
         "produced_by": {"provenance": provenance, "provenance_from": source,
                         "bench_settings": None if bench_settings is None else dict(bench_settings),
                         "score_settings": _distinct(r.score_settings.to_dict() for r in records),
@@ -262,7 +265,9 @@ def results_markdown(results: Mapping, source: str) -> str:
               else ["No failures."])
     sweep = results["anchor_angle_sweep"]
     if sweep:
-        lines += ["", "Success against the anchor angle:", "",
+        left_out = results["anchor_angle_sweep_left_out"]
+        lines += ["", "Success against the anchor angle" + (f" ({left_out} trials name no angle, not counted)"
+                                                             if left_out else "") + ":", "",
                   *markdown_table(["Strategy", "Cables", "Anchor angle / deg", "Success"],
                                   [[p["strategy"], p["cables"], f"{p['anchor_angle_deg']:g}",
                                     f"{p['success']}/{p['trials']}"] for p in sweep])]
