@@ -75,8 +75,10 @@ def random_tasks(draw) -> TaskConfig:
 PROPERTY = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
-UNPLANNABLE = ("every node lies inside a collision circle", "no grasp candidate")
-"""The reasons a random scene may have no plan; any other PlanningError fails the property."""
+UNPLANNABLE = ("every node lies inside a collision circle", "no grasp candidate", "no insert arc")
+"""The reasons a random scene may have no plan; any other PlanningError fails the property. "no insert arc": a
+slot whose G_j stands right above the previous insert's end, the centre of its arc (a random task can place a slot
+there; no circle about that centre leads down)."""
 
 
 def _plan(task):
