@@ -9,8 +9,10 @@ tops of an open slot). Next to them, what the tight-mode nails can push: the pla
 squeeze P per side (:func:`nailkit.planning.hand.tight_stroke_mm`, the shipped default design,
 300 mm lifted) held by friction on both jaws, 2 mu P, mu the planner's cable/jaw friction.
 The arm itself (UR10-like, 150-330 N m shoulder/elbow torques) pushes far more than that, so the
-nails' grip is the limit. Acceptance (issue 21): pull-out >= 2 N for every clip, insertion below
-the nails' push.
+nails' grip is the limit. But the paper's insert stands the nails just past the slot's end, so the
+stretch inside the clip is pressed down only by the cable's own bending and tension, a few tenths
+of a newton for a USB cable: a clip must be one-way. Acceptance (issue 21 and the lead's paper-layout
+measurements): pull-out >= 2 N for every clip, insertion below 1 N (and below the nails' push).
 
 Prints the table and writes ``OUT/clip_datasheet.csv`` and ``OUT/clip_datasheet.json``. Usage::
 
@@ -41,7 +43,10 @@ LIFTED_LENGTH_M = 0.3
 """Lifted cable length the tight squeeze is sized for here, m (the force model's default assumption)."""
 RETENTION_MIN_N = 2.0
 """Issue 21's acceptance: a clip holds a seated stretch against at least this pull, N."""
-COLUMNS = ("slot", "kind", "cable", "diameter_mm", "rest_gap_mm", "insertion_n", "seated", "pullout_n",
+INSERTION_MAX_N = 1.0
+"""A clip takes a stretch pressed in with less than this, N: the paper's insert presses the stretch inside
+the clip with a few tenths of a newton only (the cable's bending and tension; the nails stay outside)."""
+COLUMNS = ("slot", "kind", "cable", "diameter_mm", "rest_gap_mm", "lip_line_mm", "insertion_n", "seated", "pullout_n",
            "tight_squeeze_n", "nail_push_n", "retains", "insertable", "wall_s")
 
 
@@ -66,11 +71,12 @@ def measure(kinds: tuple[str, ...], rig: RigSettings) -> list[dict]:
             squeeze, push = nail_push_n(cable, design, planner)
             rows.append({
                 "slot": slot.name, "kind": slot.kind, "cable": cable.name, "diameter_mm": cable.diameter_mm,
-                "rest_gap_mm": round(slot.rest_gap_mm, 2), "insertion_n": round(float(inserted.peak_force_n), 3),
+                "rest_gap_mm": round(slot.rest_gap_mm, 2),
+                "lip_line_mm": round(slot.lips.height_mm if slot.lips else slot.wall_height_mm, 2), "insertion_n": round(float(inserted.peak_force_n), 3),
                 "seated": bool(inserted.seated), "pullout_n": None if pulled is None else round(pulled, 3),
                 "tight_squeeze_n": round(squeeze, 2), "nail_push_n": round(push, 2),
                 "retains": bool(pulled is None or pulled >= RETENTION_MIN_N),
-                "insertable": bool(inserted.seated and inserted.peak_force_n < push),
+                "insertable": bool(inserted.seated and inserted.peak_force_n < min(push, INSERTION_MAX_N)),
                 "wall_s": round(time.perf_counter() - started, 2),
             })
             print(_line(rows[-1]), flush=True)
@@ -80,12 +86,12 @@ def measure(kinds: tuple[str, ...], rig: RigSettings) -> list[dict]:
 def _line(row: dict) -> str:
     pull = "held" if row["pullout_n"] is None else f"{row['pullout_n']:.2f}"
     return (f"{row['slot']:<10} {row['kind']:<5} {row['cable']:<16} {row['diameter_mm']:>5.1f} "
-            f"{row['rest_gap_mm']:>5.1f} "
+            f"{row['rest_gap_mm']:>5.1f} {row['lip_line_mm']:>5.1f} "
             f"{row['insertion_n']:>7.2f} {'yes' if row['seated'] else 'NO':>6} {pull:>7} {row['nail_push_n']:>7.1f} "
             f"{'yes' if row['retains'] else 'no':>7} {'yes' if row['insertable'] else 'no':>6}")
 
 
-HEADER = (f"{'slot':<10} {'kind':<5} {'cable':<16} {'D mm':>5} {'gap':>5} {'in N':>7} {'seated':>6} {'out N':>7} "
+HEADER = (f"{'slot':<10} {'kind':<5} {'cable':<16} {'D mm':>5} {'gap':>5} {'line':>5} {'in N':>7} {'seated':>6} {'out N':>7} "
           f"{'push N':>7} {'retains':>7} {'insert':>6}")
 
 
@@ -116,6 +122,7 @@ def main(argv: list[str] | None = None) -> int:
         clips = [r for r in rows if r["kind"] == "clip"]
         ok = all(r["retains"] and r["insertable"] for r in clips)
         summary = {"rig": asdict(rig) | {"segment_m": ROUTING_SEGMENT_M}, "retention_min_n": RETENTION_MIN_N,
+                   "insertion_max_n": INSERTION_MAX_N,
                    "lifted_length_m": LIFTED_LENGTH_M, "rows": rows,
                    "clips_accepted": ok}
         atomic_write(out / "clip_datasheet.csv", _csv(rows))
@@ -123,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
     except (NailkitError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    print(f"clips: {'all retain >= 2 N and insert below the nails push' if ok else 'NOT all accepted'}; "
+    print(f"clips: {'all retain >= 2 N and insert below 1 N' if ok else 'NOT all accepted'}; "
           f"wrote {out / 'clip_datasheet.csv'} and .json")
     return 0 if ok else 1
 

@@ -1,9 +1,9 @@
 """The slot catalogue (``sim/slots.toml``): channel clips standing on the table, in mm.
 
 Two kinds, one data type: ``open`` (a U channel that holds a cable by its weight alone) and
-``clip`` (the same channel with two sprung lips that the cable pushes apart when pressed down
-and that close above it once it is seated below the lip line). Read by the simulator (its
-builder in :mod:`nailkit.sim.slots`), perception, the planner and the benchmark.
+``clip`` (the same channel with two one-way hinged lips: a cable pressed down swings them
+aside with a small force, a cable pulled up turns them against their stops). Read by the
+simulator (its builder in :mod:`nailkit.sim.slots`), perception, the planner and the benchmark.
 """
 
 from __future__ import annotations
@@ -21,52 +21,61 @@ FIT_CLEARANCE_MM = 2.0
 RETAIN_OVERLAP_MM = 3.0
 """A clip retains a cable of diameter D when D is at least its lips' rest gap + this, mm."""
 SLOT_KINDS = ("open", "clip")
-"""``open``: a U channel; ``clip``: a U channel with sprung retaining lips."""
-LIP_FIELDS = ("lip_protrusion_mm", "lip_height_mm", "lip_length_mm", "lip_entry_deg",
-              "lip_stiffness_n_per_m", "lip_preload_mm", "lip_damping_n_s_per_m")
+"""``open``: a U channel; ``clip``: a U channel with one-way hinged retaining lips."""
+LIP_FIELDS = ("lip_hinge_mm", "lip_reach_mm", "lip_angle_deg", "lip_thickness_mm", "lip_span_mm",
+              "lip_rest_force_n", "lip_stiffness_n_per_m", "lip_damping_n_s_per_m")
 """Catalogue fields of the lips, given for a ``clip`` and only for a clip."""
+LIP_ANGLE_RANGE_DEG = (10.0, 45.0)
+"""Allowed rest angle of a lip below the horizontal, deg: steep enough to funnel a cable pressed from above,
+shallow enough that a cable pushed up from below turns the lip against its stop instead of opening it."""
 
 
 @dataclass(frozen=True)
 class Lips:
-    """The two sprung lips of a ``clip`` (one per wall, mirror images), mm / N / s.
+    """The two one-way lips (barbs) of a ``clip``, one per wall, mirror images, mm / N / s.
 
-    Each lip is a block on a slider across the channel, sprung inward against a stop. At rest
-    its inner edge (the lip line) stands ``protrusion_mm`` inside the wall at ``height_mm``
-    above the table; above that edge its entry face rises to the wall at ``entry_deg`` from the
-    horizontal (the lead-in the cable pushes the lips apart on), below it the retaining face
-    falls back to the wall at 90 - ``entry_deg`` (the face a seated cable pulled up meets).
+    Each lip is a thin flap on a hinge along the channel at ``hinge_mm`` above the table on its
+    wall's inner face. At rest it points inward and down at ``angle_deg`` below the horizontal,
+    held there by a weak torsion spring against the hinge's stop. A cable pressed from above
+    swings the flaps down towards their walls with a small force and passes between their tips;
+    a cable pushed up from below turns them against the stop, so the retention comes from the
+    stop and the flaps' geometry, not from the spring. Spring figures are at the flap's tip.
     """
 
-    protrusion_mm: float
-    """How far each lip reaches into the channel at rest, mm (rest gap: inner width - 2 x this)."""
-    height_mm: float
-    """Height of the lips' inner edge (the lip line) above the table, mm."""
-    length_mm: float
-    """Length of each lip along the channel axis, mm (centred on the clip)."""
-    entry_deg: float
-    """Angle of the entry face from the horizontal, deg (the retaining face: 90 - this)."""
+    hinge_mm: float
+    """Height of the hinge above the table, mm (on the wall's inner face)."""
+    reach_mm: float
+    """Length of the flap from its hinge to its tip, mm."""
+    angle_deg: float
+    """Rest angle of the flap below the horizontal, deg (in :data:`LIP_ANGLE_RANGE_DEG`)."""
+    thickness_mm: float
+    """Thickness of the flap, mm."""
+    span_mm: float
+    """Length of each flap along the channel axis, mm (centred on the clip)."""
+    rest_force_n: float
+    """Spring force at the flap's tip at rest (against its stop), N."""
     stiffness_n_per_m: float
-    """Spring stiffness of each lip at its tip, across the channel, N/m."""
-    preload_mm: float
-    """Spring compression at rest (held by the stop), mm: the rest force is stiffness x preload."""
+    """Spring stiffness at the flap's tip, N/m of tip travel."""
     damping_n_s_per_m: float
-    """Viscous damping of each lip's slider, N s/m."""
+    """Viscous damping at the flap's tip, N s/m."""
 
     @property
-    def rest_force_n(self) -> float:
-        """Spring force of one lip at rest (against its stop), N."""
-        return self.stiffness_n_per_m * self.preload_mm * 1e-3
+    def protrusion_mm(self) -> float:
+        """How far each flap's tip reaches into the channel at rest, mm."""
+        return self.reach_mm * math.cos(math.radians(self.angle_deg))
+
+    @property
+    def height_mm(self) -> float:
+        """The lip line: height of the flaps' lowest point at rest above the table, mm; a seated cable's
+        top is below it."""
+        a = math.radians(self.angle_deg)
+        return self.hinge_mm - self.reach_mm * math.sin(a) - self.thickness_mm / 2 * math.cos(a)
 
     @property
     def open_force_n(self) -> float:
-        """Spring force of one lip pushed flush with its wall, N."""
-        return self.stiffness_n_per_m * (self.preload_mm + self.protrusion_mm) * 1e-3
-
-    @property
-    def entry_rise_mm(self) -> float:
-        """Height of the entry face above the lip line, mm."""
-        return self.protrusion_mm * math.tan(math.radians(self.entry_deg))
+        """Spring force at the tip of a flap swung down flat against its wall, N."""
+        travel_mm = self.reach_mm * math.radians(90.0 - self.angle_deg)
+        return self.rest_force_n + self.stiffness_n_per_m * travel_mm * 1e-3
 
 
 @dataclass(frozen=True)
@@ -113,8 +122,11 @@ class SlotType:
             return (f"inner width {self.inner_width_mm:g} mm is too narrow for a {cable_diameter_mm:g} mm cable "
                     f"(needs {FIT_CLEARANCE_MM:g} mm of clearance)")
         if self.lips is not None and cable_diameter_mm < self.rest_gap_mm + RETAIN_OVERLAP_MM:
-            return (f"the lips' rest gap {self.rest_gap_mm:g} mm does not retain a {cable_diameter_mm:g} mm cable "
-                    f"(needs a cable of >= {self.rest_gap_mm + RETAIN_OVERLAP_MM:g} mm)")
+            return (f"the lips' rest gap {self.rest_gap_mm:.2f} mm does not retain a {cable_diameter_mm:g} mm cable "
+                    f"(needs a cable of >= {self.rest_gap_mm + RETAIN_OVERLAP_MM:.2f} mm)")
+        if self.lips is not None and self.base_thickness_mm + cable_diameter_mm >= self.lips.height_mm:
+            return (f"the lip line at {self.lips.height_mm:.1f} mm is below the top of a seated {cable_diameter_mm:g} mm "
+                    f"cable ({self.base_thickness_mm + cable_diameter_mm:g} mm)")
         return None
 
     def validate(self) -> "SlotType":
@@ -136,24 +148,22 @@ class SlotType:
 
     def _validate_lips(self, lips: Lips) -> None:
         where = f"slot {self.name}"
-        for attr in ("protrusion_mm", "height_mm", "length_mm", "stiffness_n_per_m", "preload_mm",
+        for attr in ("hinge_mm", "reach_mm", "thickness_mm", "span_mm", "rest_force_n", "stiffness_n_per_m",
                      "damping_n_s_per_m"):
             require_positive(f"{where}.lip_{attr}", getattr(lips, attr))
-        if not 30.0 <= lips.entry_deg <= 75.0:
-            raise DesignError(f"{where}.lip_entry_deg", lips.entry_deg, "must lie in 30..75 deg")
-        if lips.protrusion_mm > min(self.wall_thickness_mm, self.inner_width_mm / 2 - 0.5):
-            raise DesignError(f"{where}.lip_protrusion_mm", lips.protrusion_mm,
-                              "must be <= the wall thickness and leave a rest gap of >= 1 mm")
-        if lips.length_mm > self.length_mm:
-            raise DesignError(f"{where}.lip_length_mm", lips.length_mm, f"must be <= length_mm = {self.length_mm:g}")
-        retain_face_drop = lips.protrusion_mm / math.tan(math.radians(lips.entry_deg))
-        if lips.height_mm - retain_face_drop <= self.base_thickness_mm:
-            raise DesignError(f"{where}.lip_height_mm", lips.height_mm,
-                              f"must leave the lips' retaining face ({retain_face_drop:.1f} mm deep) above the base")
-        if lips.height_mm + lips.entry_rise_mm > self.wall_height_mm:
-            raise DesignError(f"{where}.lip_height_mm", lips.height_mm,
-                              f"puts the lips' entry face ({lips.entry_rise_mm:.1f} mm tall) above the wall tops "
-                              f"({self.wall_height_mm:g} mm)")
+        low, high = LIP_ANGLE_RANGE_DEG
+        if not low <= lips.angle_deg <= high:
+            raise DesignError(f"{where}.lip_angle_deg", lips.angle_deg, f"must lie in {low:g}..{high:g} deg")
+        if lips.protrusion_mm > self.inner_width_mm / 2 - 0.25:
+            raise DesignError(f"{where}.lip_reach_mm", lips.reach_mm, "must leave a rest gap of >= 0.5 mm")
+        if lips.span_mm > self.length_mm:
+            raise DesignError(f"{where}.lip_span_mm", lips.span_mm, f"must be <= length_mm = {self.length_mm:g}")
+        if lips.hinge_mm + lips.thickness_mm / 2 > self.wall_height_mm:
+            raise DesignError(f"{where}.lip_hinge_mm", lips.hinge_mm,
+                              f"puts the lips above the wall tops ({self.wall_height_mm:g} mm)")
+        if lips.hinge_mm - lips.reach_mm <= self.base_thickness_mm:
+            raise DesignError(f"{where}.lip_hinge_mm", lips.hinge_mm,
+                              f"leaves no room to swing a {lips.reach_mm:g} mm lip down above the base")
 
 
 def slot_catalogue(path: str | Path | None = None) -> dict[str, SlotType]:

@@ -1,12 +1,14 @@
-"""Retaining clips: the catalogue's kinds, and a seated stretch held by sprung lips in real MuJoCo."""
+"""Retaining clips: the catalogue's kinds, and a seated stretch held by one-way hinged lips in real MuJoCo."""
 
 from __future__ import annotations
+
+import math
 
 import pytest
 
 from nailkit.cables import cable_catalogue, load_cable
 from nailkit.errors import DesignError
-from nailkit.sim.clip_rig import RigSettings, insertion_force, lift_holds
+from nailkit.sim.clip_rig import RigSettings, insertion_force, lift, lift_holds, pullout_force, seated_rig
 from nailkit.slots import LIP_FIELDS, SLOT_KINDS, load_slot, slot_catalogue
 
 SNAP = """
@@ -19,8 +21,8 @@ base_thickness_mm = 5.0
 length_mm = 40.0
 {lips}
 """
-LIPS = {"lip_protrusion_mm": 3.0, "lip_height_mm": 12.0, "lip_length_mm": 24.0, "lip_entry_deg": 60.0,
-        "lip_stiffness_n_per_m": 200.0, "lip_preload_mm": 4.0, "lip_damping_n_s_per_m": 1.0}
+LIPS = {"lip_hinge_mm": 20.0, "lip_reach_mm": 3.4641, "lip_angle_deg": 30.0, "lip_thickness_mm": 0.8,
+        "lip_span_mm": 24.0, "lip_rest_force_n": 0.1, "lip_stiffness_n_per_m": 30.0, "lip_damping_n_s_per_m": 0.3}
 PINNED = RigSettings(cable_length_m=0.2, pin_first_end=True)
 
 
@@ -45,17 +47,22 @@ def test_catalogue_kinds_and_every_cable_has_a_retaining_clip():
 
 def test_catalogue_loads_a_clip_and_refuses_bad_kinds_naming_the_field(tmp_path):
     slot = slot_catalogue(_catalogue(tmp_path))["snap-test"]
-    assert slot.kind == "clip" and slot.lips.stiffness_n_per_m == 200.0 and slot.rest_gap_mm == 2.0
+    assert slot.kind == "clip" and slot.lips.stiffness_n_per_m == 30.0 and slot.rest_gap_mm == pytest.approx(2.0, abs=1e-3)
+    assert slot.lips.height_mm == pytest.approx(20.0 - 3.4641 / 2 - 0.4 * 0.75 ** 0.5)
     with pytest.raises(DesignError, match=r"snap-test\.kind.*open, clip"):
         slot_catalogue(_catalogue(tmp_path, kind="latch"))
-    with pytest.raises(DesignError, match=r"snap-test\.lip_preload_mm.*needed"):
-        slot_catalogue(_catalogue(tmp_path, drop="lip_preload_mm"))
-    with pytest.raises(DesignError, match=r"snap-test\.lip_protrusion_mm.*open"):
+    with pytest.raises(DesignError, match=r"snap-test\.lip_rest_force_n.*needed"):
+        slot_catalogue(_catalogue(tmp_path, drop="lip_rest_force_n"))
+    with pytest.raises(DesignError, match=r"snap-test\.lip_hinge_mm.*open"):
         slot_catalogue(_catalogue(tmp_path, kind="open"))
     with pytest.raises(DesignError, match=r"snap-test\.lip_stiffness_n_per_m"):
         slot_catalogue(_catalogue(tmp_path, lip_stiffness_n_per_m=-5.0))
-    with pytest.raises(DesignError, match=r"snap-test\.lip_height_mm.*wall tops"):
-        slot_catalogue(_catalogue(tmp_path, lip_height_mm=19.0))
+    with pytest.raises(DesignError, match=r"snap-test\.lip_hinge_mm.*wall tops"):
+        slot_catalogue(_catalogue(tmp_path, lip_hinge_mm=21.9))
+    with pytest.raises(DesignError, match=r"snap-test\.lip_angle_deg.*10..45"):
+        slot_catalogue(_catalogue(tmp_path, lip_angle_deg=60.0))
+    with pytest.raises(DesignError, match=r"snap-test\.lip_reach_mm.*rest gap"):
+        slot_catalogue(_catalogue(tmp_path, lip_reach_mm=4.5))
     assert set(LIP_FIELDS) == set(LIPS)
 
 
@@ -67,9 +74,25 @@ def test_a_seated_stretch_stays_in_its_clip_under_a_1_n_lift_and_not_in_an_open_
     assert not held and top > 0.03  # the same lift takes it out of the open channel of the same width
 
 
-def test_a_pressed_stretch_snaps_in_below_the_lips():
-    result = insertion_force(load_slot("snap-8mm"), load_cable("usb-6mm"))
-    assert result.seated and 0.5 < result.peak_force_n < 10.0
+def test_without_the_hinges_stops_the_same_lift_takes_the_stretch_out_of_the_clip():
+    """The retention is the stops' (one-way), not the weak springs': free the lips to swing up and it is gone."""
+    slot = load_slot("snap-8mm")
+    rig = seated_rig(slot, load_cable("usb-6mm"), PINNED)
+    for name in ("slot_lip_left_hinge", "slot_lip_right_hinge"):  # may swing up until they point straight up
+        rig.model.jnt_range[rig.model.joint(name).id, 0] = -math.radians(90.0 + slot.lips.angle_deg)
+    held, top = lift(rig, 1.0)
+    assert not held and top > 0.03
+
+
+@pytest.mark.parametrize("slot, cable", [("snap-6mm", "usb-4mm"), ("snap-8mm", "usb-6mm")])
+def test_a_stretch_pressed_from_above_with_a_small_force_snaps_in_and_needs_far_more_to_come_out(slot, cable):
+    """One-way: the light USB stretches, which the paper's insert presses with a few tenths of a newton,
+    go in with under 0.5 N (their weight alone is enough here), the lips snap back onto their stops,
+    and the same clip holds them against over 3 N from below."""
+    result = insertion_force(load_slot(slot), load_cable(cable))
+    assert result.seated and result.peak_force_n < 0.5 and result.lip_open_deg < 2.0, result
+    out = pullout_force(load_slot(slot), load_cable(cable))
+    assert out is None or out > 3.0, out
 
 
 @pytest.mark.parametrize("cable, slot, noise", [("usb-6mm", "snap-8mm", "none"),
@@ -96,7 +119,7 @@ def test_perception_finds_clip_centres_and_axes_and_takes_the_hidden_channel_fro
 
 
 def test_a_clip_refuses_cables_too_wide_for_its_channel_or_too_thin_for_its_lips():
-    snap = load_slot("snap-8mm")  # 8 mm channel, 2 mm rest gap
+    snap = load_slot("snap-8mm")  # 8 mm channel, 1.9 mm rest gap
     assert snap.fits(6.0) and snap.fit_problem(6.0) is None
     assert "too narrow" in snap.fit_problem(7.0)
     assert "rest gap" in snap.fit_problem(4.0) and load_slot("clip-8mm").fits(4.0)

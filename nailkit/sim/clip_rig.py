@@ -69,6 +69,9 @@ class Insertion:
     """Peak vertical force on the presser, N."""
     seated: bool
     """The cable's middle ended below the lip line (the wall tops for an open slot)."""
+    lip_open_deg: float
+    """After the presser is withdrawn and the rig settled, the widest lip's angle off its stop, deg
+    (0 for an open slot): near 0 when the lips snapped back above the cable."""
     sim_s: float
     """Simulated time of the run, s."""
 
@@ -97,7 +100,7 @@ class ClipRig:
         flex = add_flex_cable(spec, cable, points, pin_first_end=settings.pin_first_end, name="cable")
         spec.flex(flex).conaffinity = 1 | PRESSER_BIT
         presser = spec.worldbody.add_body(name="presser", mocap=True, pos=[0.0, 0.0, 0.3])
-        length = mm_to_m(slot.lips.length_mm if slot.lips is not None else slot.length_mm * 0.6)
+        length = mm_to_m(slot.lips.span_mm if slot.lips is not None else slot.length_mm * 0.6)
         self.presser_half_height_m = 0.005
         presser.add_geom(name="presser", type=mujoco.mjtGeom.mjGEOM_BOX, contype=PRESSER_BIT, conaffinity=0,
                          priority=2, solref=[0.004, 1.0],
@@ -115,9 +118,9 @@ class ClipRig:
         self.context = f"clip rig {slot.name} / {cable.name}"
 
     def _resting_height_m(self) -> float:
-        """Cable centre height just above the lips' entry faces (or the wall tops of an open slot), m."""
+        """Cable centre height just above the lips' hinges (or the wall tops of an open slot), m."""
         lips = self.slot.lips
-        top = mm_to_m(lips.height_mm + lips.entry_rise_mm) if lips is not None else mm_to_m(self.slot.wall_height_mm)
+        top = mm_to_m(lips.hinge_mm + lips.thickness_mm) if lips is not None else mm_to_m(self.slot.wall_height_mm)
         return top + self.radius_m + 0.001
 
     def vertices(self) -> np.ndarray:
@@ -130,6 +133,13 @@ class ClipRig:
     def seated(self) -> bool:
         """The cable's top at the slot's middle is below the lip line (the wall tops of an open slot)."""
         return self.middle_height_m() + self.radius_m < lip_line_m(self.slot)
+
+    def lip_open_deg(self) -> float:
+        """The widest lip's angle off its stop, deg (0 for an open slot)."""
+        hinges = [j for j in range(self.model.njnt) if self.model.joint(j).name.endswith("_hinge")]
+        if not hinges:
+            return 0.0
+        return float(max(math.degrees(self.data.qpos[self.model.jnt_qposadr[j]]) for j in hinges))
 
     def step(self, duration_s: float, before_step=None, after_step=None, until=None) -> None:
         step_until(self.model, self.data, self.context, duration_s=duration_s, before_step=before_step,
@@ -171,7 +181,8 @@ def insertion_force(slot: SlotType, cable: CableType, settings: RigSettings = Ri
     rig.step(duration + 0.2, before_step=move, after_step=record)
     rig.data.mocap_pos[0] = [0.0, 0.0, 0.3]
     rig.step(settings.settle_s)
-    return Insertion(peak_force_n=peak[0], seated=rig.seated(), sim_s=float(rig.data.time))
+    return Insertion(peak_force_n=peak[0], seated=rig.seated(), lip_open_deg=rig.lip_open_deg(),
+                     sim_s=float(rig.data.time))
 
 
 def seated_rig(slot: SlotType, cable: CableType, settings: RigSettings = RigSettings()) -> ClipRig:
@@ -207,15 +218,20 @@ def lift_holds(slot: SlotType, cable: CableType, force_n: float, hold_s: float =
     centre of its middle, m). The force grows at ``settings.pull_rate_n_s`` rather than stepping:
     a step of 1 N on a light vertex is a hammer blow, not a lift.
     """
-    rig = seated_rig(slot, cable, settings)
+    return lift(seated_rig(slot, cable, settings), force_n, hold_s)
+
+
+def lift(rig: ClipRig, force_n: float, hold_s: float = 1.0) -> tuple[bool, float]:
+    """:func:`lift_holds` on a rig already built and settled (e.g. one whose model a test has changed)."""
     t0 = rig.data.time
     highest = [rig.middle_height_m()]
+    rate = rig.settings.pull_rate_n_s
 
-    def lift():
-        rig.data.xfrc_applied[rig.middle_body, 2] = min(force_n, settings.pull_rate_n_s * (rig.data.time - t0))
+    def push():
+        rig.data.xfrc_applied[rig.middle_body, 2] = min(force_n, rate * (rig.data.time - t0))
 
     def record():
         highest[0] = max(highest[0], rig.middle_height_m())
 
-    rig.step(force_n / settings.pull_rate_n_s + hold_s, before_step=lift, after_step=record)
-    return highest[0] < lip_line_m(slot), highest[0]
+    rig.step(force_n / rate + hold_s, before_step=push, after_step=record)
+    return highest[0] < lip_line_m(rig.slot), highest[0]

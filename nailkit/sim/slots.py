@@ -1,12 +1,13 @@
 """MjSpec builder of a slot of the catalogue (:mod:`nailkit.slots`): open channel or retaining clip.
 
 A slot stands on the table (z = 0): a base plate and two side walls, all boxes, in a static
-body. A ``clip`` adds its two lips: one box per wall in a child body on a slide joint across
-the channel (stiffness at the lip = the joint stiffness, N/m; sprung inward against the joint's
-lower limit, the stop, with the catalogue's preload; a lip reaches into its wall and never
-collides with its own slot). Pressed down, the cable pushes the lips
-apart on their entry faces; once it is below the lip line they spring back above it, and a
-cable pulled up meets their retaining faces. Nothing holds the cable but these contacts.
+body. A ``clip`` adds its two one-way lips: one thin flap per wall in a child body on a hinge
+along the channel at the wall's inner face, pointing inward and down at rest. A torsion spring
+(stiffness and preload stated at the flap's tip) holds it against the hinge's lower limit, the
+stop. Pressed down, the cable swings the flaps down towards their walls and passes between their
+tips; once it is below them they swing back, and a cable pulled up meets their undersides, which
+turns them against the stop. Nothing holds the cable but these contacts and joint limits. A flap
+reaches into its wall and never collides with its own slot.
 Local frame: x along the channel axis, y across it, z up, the origin the centre of the
 footprint on the table. Catalogue units are mm; the builder works in SI.
 """
@@ -20,20 +21,20 @@ import numpy as np
 from nailkit.slots import Lips, SlotType
 from nailkit.units import mm_to_m
 
-LIP_MASS_KG = 0.002
-"""Mass of each lip, kg (a few grams of moulded plastic)."""
-LIP_ARMATURE_KG = 0.003
-"""Armature of each lip's slide (reflected inertia of its spring), kg: keeps the lips' natural
-period above 10 simulator steps at the catalogue stiffnesses."""
+LIP_MASS_KG = 0.0005
+"""Mass of each flap, kg (half a gram of moulded plastic)."""
+LIP_TIP_MASS_KG = 0.005
+"""Effective mass of each flap at its tip (the hinge's armature / reach^2), kg: keeps the flaps' natural
+period above 20 simulator steps and their stop firm under a light cable's push."""
 LIP_FRICTION = 0.3
-"""Sliding friction of the lips (smooth moulded faces), given to the cable contact by geom priority."""
+"""Sliding friction of the flaps (smooth moulded faces), given to the cable contact by geom priority."""
 LIP_SOLREF = (0.004, 1.0)
-"""Contact solref of the lips (time constant s, damping ratio)."""
+"""Contact solref of the flaps (time constant s, damping ratio)."""
 LIP_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
-"""Contact solimp of the lips: the cable's own (:class:`nailkit.sim.cable.ContactSettings`), so that
-the cable pushes the lips away rather than sinking into them."""
+"""Contact solimp of the flaps: the cable's own (:class:`nailkit.sim.cable.ContactSettings`), so that
+the cable pushes the flaps away rather than sinking into them."""
 LIP_STOP_SOLREF = (0.004, 1.0)
-"""solref of each lip's stop (the slide's limit), stiff enough that the preload barely moves it."""
+"""solref of each flap's stop (the hinge's limit)."""
 
 
 def slot_boxes_m(slot: SlotType) -> list[tuple[str, np.ndarray, np.ndarray]]:
@@ -51,33 +52,31 @@ def slot_boxes_m(slot: SlotType) -> list[tuple[str, np.ndarray, np.ndarray]]:
     ]
 
 
-def lip_box_m(slot: SlotType, side: int) -> tuple[np.ndarray, np.ndarray, float]:
-    """One lip's box at rest: centre (3,), half-sizes (3,), m, and its tilt about x, rad.
+def lip_pose_m(slot: SlotType, side: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """One flap at rest: hinge point (3,), box centre relative to the hinge (3,), half-sizes (3,), m,
+    and the box's tilt about x, rad (its local y runs from the hinge to the tip).
 
-    ``side`` +1 is the left wall (+y), -1 the right. The box's inner edge is the lip line; its
-    faces from there are the entry face (up to the wall at ``entry_deg``) and the retaining face
-    (down to the wall at 90 - ``entry_deg``), both meeting the wall's inner face.
+    ``side`` +1 is the left wall (+y), -1 the right.
     """
     lips: Lips = slot.lips
-    p = mm_to_m(lips.protrusion_mm)
-    e = math.radians(lips.entry_deg)
-    edge = np.array([side * (mm_to_m(slot.inner_width_mm) / 2 - p), mm_to_m(lips.height_mm)])
-    entry = np.array([side * math.cos(e), math.sin(e)]) * p / math.cos(e)      # to the wall, upward
-    retain = np.array([side * math.sin(e), -math.cos(e)]) * p / math.sin(e)    # to the wall, downward
-    centre_yz = edge + (entry + retain) / 2
-    half = np.array([mm_to_m(lips.length_mm) / 2, p / math.cos(e) / 2, p / math.sin(e) / 2])
-    return np.array([0.0, *centre_yz]), half, side * e
+    reach = mm_to_m(lips.reach_mm)
+    a = math.radians(lips.angle_deg)
+    hinge = np.array([0.0, side * mm_to_m(slot.inner_width_mm) / 2, mm_to_m(lips.hinge_mm)])
+    direction = np.array([0.0, -side * math.cos(a), -math.sin(a)])  # inward and down
+    half = np.array([mm_to_m(lips.span_mm) / 2, reach / 2, mm_to_m(lips.thickness_mm) / 2])
+    return hinge, direction * reach / 2, half, math.atan2(direction[2], direction[1])
 
 
 def slot_spec(slot: SlotType, friction: float = 0.5):
     """A spec holding one static body ``"slot"`` with the channel's boxes (slot frame), and for a
-    clip its lips: bodies ``lip_left`` / ``lip_right`` with slide joints ``lip_left_slide`` / ``lip_right_slide``
-    (0 at rest against the stop, positive towards the wall, m)."""
+    clip its lips: bodies ``lip_left`` / ``lip_right`` with hinges ``lip_left_hinge`` / ``lip_right_hinge``
+    (0 at rest against the stop, positive swinging the tip down towards the wall, rad)."""
     import mujoco
 
     from nailkit.sim.scene import friction_coefficients
 
     spec = mujoco.MjSpec()
+    spec.compiler.degree = False  # the lips' hinge range and spring reference are in rad
     body = spec.worldbody.add_body(name="slot")
     for name, centre, half in slot_boxes_m(slot):
         body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=centre.tolist(), size=half.tolist(),
@@ -96,15 +95,18 @@ def _add_lip(slot_body, slot: SlotType, label: str, side: int) -> None:
     from nailkit.sim.scene import friction_coefficients
 
     lips = slot.lips
-    centre, half, tilt = lip_box_m(slot, side)
-    lip = slot_body.add_body(name=f"lip_{label}")
-    joint = lip.add_joint(name=f"lip_{label}_slide", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0.0, float(side), 0.0])
-    joint.range = [0.0, mm_to_m(lips.protrusion_mm)]
+    hinge, centre, half, tilt = lip_pose_m(slot, side)
+    reach = mm_to_m(lips.reach_mm)
+    stiffness = lips.stiffness_n_per_m * reach ** 2          # N m/rad, from the tip's N/m
+    lip = slot_body.add_body(name=f"lip_{label}", pos=hinge.tolist())
+    # positive angle swings the tip down towards the wall; 0 is the stop
+    joint = lip.add_joint(name=f"lip_{label}_hinge", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[float(side), 0.0, 0.0])
+    joint.range = [0.0, math.radians(90.0 - lips.angle_deg)]
     joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
-    joint.stiffness = [lips.stiffness_n_per_m, 0.0, 0.0]  # linear spring (MuJoCo 4: polynomial coefficients)
-    joint.springref = -mm_to_m(lips.preload_mm)
-    joint.damping = [lips.damping_n_s_per_m, 0.0, 0.0]
-    joint.armature = LIP_ARMATURE_KG
+    joint.stiffness = [stiffness, 0.0, 0.0]  # linear spring (MuJoCo 4: polynomial coefficients)
+    joint.springref = -lips.rest_force_n * reach / stiffness
+    joint.damping = [lips.damping_n_s_per_m * reach ** 2, 0.0, 0.0]
+    joint.armature = LIP_TIP_MASS_KG * reach ** 2
     joint.solref_limit = list(LIP_STOP_SOLREF)
     lip.add_geom(name=f"lip_{label}", type=mujoco.mjtGeom.mjGEOM_BOX, pos=centre.tolist(), size=half.tolist(),
                  quat=[math.cos(tilt / 2), math.sin(tilt / 2), 0.0, 0.0], mass=LIP_MASS_KG,
