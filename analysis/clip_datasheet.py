@@ -72,7 +72,8 @@ def measure(kinds: tuple[str, ...], rig: RigSettings) -> list[dict]:
             rows.append({
                 "slot": slot.name, "kind": slot.kind, "cable": cable.name, "diameter_mm": cable.diameter_mm,
                 "rest_gap_mm": round(slot.rest_gap_mm, 2),
-                "lip_line_mm": round(slot.lips.height_mm if slot.lips else slot.wall_height_mm, 2), "insertion_n": round(float(inserted.peak_force_n), 3),
+                "lip_line_mm": round(slot.lips.height_mm if slot.lips else slot.wall_height_mm, 2),
+                "insertion_n": round(float(inserted.peak_force_n), 3),
                 "seated": bool(inserted.seated), "pullout_n": None if pulled is None else round(pulled, 3),
                 "tight_squeeze_n": round(squeeze, 2), "nail_push_n": round(push, 2),
                 "retains": bool(pulled is None or pulled >= RETENTION_MIN_N),
@@ -91,8 +92,8 @@ def _line(row: dict) -> str:
             f"{'yes' if row['retains'] else 'no':>7} {'yes' if row['insertable'] else 'no':>6}")
 
 
-HEADER = (f"{'slot':<10} {'kind':<5} {'cable':<16} {'D mm':>5} {'gap':>5} {'line':>5} {'in N':>7} {'seated':>6} {'out N':>7} "
-          f"{'push N':>7} {'retains':>7} {'insert':>6}")
+HEADER = (f"{'slot':<10} {'kind':<5} {'cable':<16} {'D mm':>5} {'gap':>5} {'line':>5} {'in N':>7} {'seated':>6} "
+          f"{'out N':>7} {'push N':>7} {'retains':>7} {'insert':>6}")
 
 
 def _csv(rows: list[dict]) -> str:

@@ -125,8 +125,8 @@ class SlotType:
             return (f"the lips' rest gap {self.rest_gap_mm:.2f} mm does not retain a {cable_diameter_mm:g} mm cable "
                     f"(needs a cable of >= {self.rest_gap_mm + RETAIN_OVERLAP_MM:.2f} mm)")
         if self.lips is not None and self.base_thickness_mm + cable_diameter_mm >= self.lips.height_mm:
-            return (f"the lip line at {self.lips.height_mm:.1f} mm is below the top of a seated {cable_diameter_mm:g} mm "
-                    f"cable ({self.base_thickness_mm + cable_diameter_mm:g} mm)")
+            return (f"the lip line at {self.lips.height_mm:.1f} mm is below the top of a seated "
+                    f"{cable_diameter_mm:g} mm cable ({self.base_thickness_mm + cable_diameter_mm:g} mm)")
         return None
 
     def validate(self) -> "SlotType":

@@ -47,7 +47,8 @@ def test_catalogue_kinds_and_every_cable_has_a_retaining_clip():
 
 def test_catalogue_loads_a_clip_and_refuses_bad_kinds_naming_the_field(tmp_path):
     slot = slot_catalogue(_catalogue(tmp_path))["snap-test"]
-    assert slot.kind == "clip" and slot.lips.stiffness_n_per_m == 30.0 and slot.rest_gap_mm == pytest.approx(2.0, abs=1e-3)
+    assert slot.kind == "clip" and slot.lips.stiffness_n_per_m == 30.0
+    assert slot.rest_gap_mm == pytest.approx(2.0, abs=1e-3)
     assert slot.lips.height_mm == pytest.approx(20.0 - 3.4641 / 2 - 0.4 * 0.75 ** 0.5)
     with pytest.raises(DesignError, match=r"snap-test\.kind.*open, clip"):
         slot_catalogue(_catalogue(tmp_path, kind="latch"))
@@ -123,3 +124,9 @@ def test_a_clip_refuses_cables_too_wide_for_its_channel_or_too_thin_for_its_lips
     assert snap.fits(6.0) and snap.fit_problem(6.0) is None
     assert "too narrow" in snap.fit_problem(7.0)
     assert "rest gap" in snap.fit_problem(4.0) and load_slot("clip-8mm").fits(4.0)
+
+
+def test_a_clip_refuses_a_cable_whose_seated_top_would_stand_above_its_lip_line(tmp_path):
+    low = slot_catalogue(_catalogue(tmp_path, lip_hinge_mm=12.5))["snap-test"]  # lip line 10.4 mm, floor 5 mm
+    assert "lip line" in low.fit_problem(6.0)
+    assert slot_catalogue(_catalogue(tmp_path))["snap-test"].fits(6.0)
