@@ -19,7 +19,7 @@ from nailkit.errors import DesignError, InputFileError, PlanningError
 from nailkit.geometry.design import default_design, design_names, load_design
 from nailkit.model.tight import TightModel
 from nailkit.planning.frames import tool_rotation
-from nailkit.planning.hand import flat_pad_parameters
+from nailkit.planning.hand import flat_pad_parameters, pinch_force_n, tight_stroke_mm
 from nailkit.planning.pick_and_place import place_yaw, plan_pick_and_place
 from nailkit.planning.plan import PickAndPlacePlan, Plan, plan_from_dict, plan_from_json
 from nailkit.planning.settings import PickAndPlaceSettings, PlannerSettings
@@ -109,12 +109,48 @@ def test_pinch_squeezes_at_least_the_smallest_settable_force():
         design = load_design(name)
         for cable_name in cable_catalogue():
             cable = load_cable(cable_name)
-            hand = flat_pad_parameters(design, cable, 0.2, PickAndPlaceSettings())
+            hand = flat_pad_parameters(design, cable, 0.2, 0.05, PickAndPlaceSettings())
             model = TightModel.for_cable(cable, design.span_mm, design.gripper.force_max_n)
             force, _ = model.squeeze_force_n(hand.tight_stroke_mm, cable.diameter_mm)
             assert hand.tight_stroke_mm < cable.diameter_mm
             assert design.gripper.force_min_n <= float(force) == hand.tight_force_n <= design.gripper.force_max_n
             assert hand.open_stroke_mm == pytest.approx(cable.diameter_mm + 10.0)  # flat pads: D_c + 2 x 5 mm
+
+
+def test_pinch_is_sized_by_the_carry_rule_of_the_settings_docstring(design):
+    """F = k [P / (2 mu) + M / (mu L_jaw / 2) + P], P = rho_l g L (1 + a / g), M = rho_l g L^2 / 8 + 3 EI h / L^2."""
+    settings = PickAndPlaceSettings()
+    hose = load_cable("pvc-hose-20mm")
+    length, drop, jaw = 0.25, 0.07, 0.027  # the shipped design's jaw: its 27 mm fingertip pad
+    w = 0.185 * 9.80665
+    pull = w * length * (1 + settings.carry_acceleration_m_s2 / 9.80665)
+    moment = w * length**2 / 8 + 3 * hose.bending_stiffness_nm2 * drop / length**2
+    expected = settings.pinch_safety_factor * (pull / (2 * settings.mu) + moment / (settings.mu * jaw / 2) + pull)
+    assert pinch_force_n(design, hose, length, drop, settings) == pytest.approx(expected, rel=1e-12)
+    assert 50 < expected  # the stiff hose's bending, not its weight, sets it: far above the weight-only sizing
+    assert tight_stroke_mm(design, hose, length, settings)[1] == pytest.approx(design.gripper.force_min_n)  # weight: 10 N
+    held = flat_pad_parameters(design, hose, length, drop, settings)
+    assert held.tight_force_n == pytest.approx(design.gripper.force_max_n)  # clipped into the gripper's range
+    light = flat_pad_parameters(design, load_cable("usb-4mm"), length, drop, settings)
+    assert light.tight_force_n == pytest.approx(design.gripper.force_min_n)  # a light limp cable: the least settable force
+    stiffer = [pinch_force_n(design, hose, length, h, settings) for h in (0.0, 0.05, 0.1)]
+    assert stiffer == sorted(stiffer) and stiffer[0] < stiffer[-1]  # a higher carry bends the held stretch more
+
+
+def test_plan_squeeze_grows_with_the_carry_height(design):
+    task, strict = straight_task(), PickAndPlaceSettings(pinch_safety_factor=20.0)  # above the 10 N floor
+    low = plan_pick_and_place(task, design, USB6, 1, strict)
+    high = plan_pick_and_place(task, design, USB6, 1, replace(strict, carry_clearance_m=0.1))
+    assert high.carry_height_m > low.carry_height_m and high.hand.tight_force_n > low.hand.tight_force_n
+    drop = low.carry_height_m - low.hold_depth_m - low.table_height_m - USB6.diameter_mm / 2000
+    assert low.hand.tight_force_n == pytest.approx(
+        pinch_force_n(design, USB6, low.node_arc_m - low.anchor_arc_m, drop, strict), rel=1e-6)
+    assert low.hand.tight_force_n > design.gripper.force_min_n
+
+
+def test_pinch_safety_factor_below_one_is_refused():
+    with pytest.raises(DesignError, match="pinch_safety_factor"):
+        PickAndPlaceSettings(pinch_safety_factor=0.5).validate()
 
 
 def test_pads_stay_just_above_the_table_and_every_waypoint_above_it(design):

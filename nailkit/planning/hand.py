@@ -22,8 +22,10 @@ inside (their tips reach R_i inward from each jaw plane).
 
 The pick-and-place baseline holds the cable with **flat pads** instead (no nails: the
 simulated hand's ``pads="flat"``, one flat face per jaw on its jaw plane, reaching h_g below the
-TCP as the nail tips do): open d = D_c + 2 clearance (nothing reaches inward), and a tight
-pinch sized as above (:class:`FlatPadParameters`).
+TCP as the nail tips do): open d = D_c + 2 clearance (nothing reaches inward), and a pinch
+sized for its own carry (:func:`pinch_force_n`, the rule and its units in
+:class:`~nailkit.planning.settings.PickAndPlaceSettings`), squeezed to the stroke of that force as
+above (:class:`FlatPadParameters`).
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from nailkit.model.contact import stroke_for_angle_mm
 from nailkit.model.force import cable_weight_n, parallel_force_n
 from nailkit.model.grasp import SLACK, grasp_state
 from nailkit.model.tight import TightModel
-from nailkit.units import m_to_mm, mm_to_m
+from nailkit.units import GRAVITY, m_to_mm, mm_to_m
 
 
 class _Figures:
@@ -118,11 +120,30 @@ def slack_stroke_mm(inner_radius_mm: float, cable_diameter_mm: float, settings) 
 
 def tight_stroke_mm(design, cable, lifted_length_m: float, settings) -> tuple[float, float]:
     """(stroke mm, squeeze N) of the tight grasp (module docstring)."""
-    gripper = design.gripper
     weight = cable_weight_n(linear_density_g_per_m=cable.linear_density_g_per_m,
                             lifted_length_mm=m_to_mm(max(lifted_length_m, 1e-3)))
-    wanted = settings.tight_safety_factor * float(parallel_force_n(weight, settings.mu))
-    force = min(max(wanted, gripper.force_min_n), gripper.force_max_n)
+    return stroke_for_force(design, cable, settings.tight_safety_factor * float(parallel_force_n(weight, settings.mu)))
+
+
+def pinch_force_n(design, cable, lifted_length_m: float, drop_m: float, settings) -> float:
+    """The flat pads' squeeze per jaw holding the lifted stretch through the carry, before the gripper's range, N.
+
+    The rule and its units: :class:`~nailkit.planning.settings.PickAndPlaceSettings` (``lifted_length_m``: the
+    cable from the anchor to the pinch, m; ``drop_m``: the pinched centre's height above the cable resting on the
+    table while carrying, m)."""
+    length, drop = max(float(lifted_length_m), 1e-3), max(float(drop_m), 0.0)
+    w = cable.linear_density_g_per_m * 1e-3 * GRAVITY
+    pull = w * length * (1.0 + settings.carry_acceleration_m_s2 / GRAVITY)
+    moment = w * length**2 / 8 + 3 * cable.bending_stiffness_nm2 * drop / length**2
+    torque_arm = mm_to_m(jaw_length_mm(design)) / 2
+    return settings.pinch_safety_factor * (pull / (2 * settings.mu) + moment / (settings.mu * torque_arm) + pull)
+
+
+def stroke_for_force(design, cable, wanted_n: float) -> tuple[float, float]:
+    """(stroke mm, squeeze N): the squeeze ``wanted_n`` held inside the gripper's force range [force_min_n,
+    force_max_n], and the stroke below D_c at which the cable's squeeze model gives it (never less)."""
+    gripper = design.gripper
+    force = min(max(wanted_n, gripper.force_min_n), gripper.force_max_n)
     model = TightModel.for_cable(cable, design.span_mm, gripper.force_max_n)
     stroke = cable.diameter_mm - float(model.compression_for_force_mm(force, cable.diameter_mm))
     achieved = float(model.squeeze_force_n(stroke, cable.diameter_mm)[0])
@@ -183,10 +204,11 @@ def flat_open_footprint(design, cable_diameter_mm: float, settings) -> tuple[flo
     return opened, mm_to_m(footprint_radius_mm(design, opened))
 
 
-def flat_pad_parameters(design, cable, lifted_length_m: float, settings) -> FlatPadParameters:
-    """The :class:`FlatPadParameters` of ``design``'s gripper with flat pads pinching ``cable``."""
+def flat_pad_parameters(design, cable, lifted_length_m: float, drop_m: float, settings) -> FlatPadParameters:
+    """The :class:`FlatPadParameters` of ``design``'s gripper with flat pads pinching ``cable`` for a carry lifting
+    ``lifted_length_m`` of it with the pinch ``drop_m`` above its rest on the table (m; :func:`pinch_force_n`)."""
     opened, r_g = flat_open_footprint(design, cable.diameter_mm, settings)
-    tight, force = tight_stroke_mm(design, cable, lifted_length_m, settings)
+    tight, force = stroke_for_force(design, cable, pinch_force_n(design, cable, lifted_length_m, drop_m, settings))
     return FlatPadParameters(
         jaw_length_m=mm_to_m(jaw_length_mm(design)),
         pad_depth_m=nail_height_m(design),

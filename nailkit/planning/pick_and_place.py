@@ -44,9 +44,10 @@ not turned round on itself (a fold).
 **Primitives.** *grasp* (mode tight: open D_c + 2 x jaw clearance above the node, down, close
 to the pinch stroke, lift), *place* (up to the carry height, travel above P turning to the
 place yaw, down), *release* (open, up by ``approach_height_m``). The pinch stroke is below
-D_c by the Hertz compression of the squeeze max(force_min_n, tight_safety_factor x N_p),
-within the gripper's force range (N_p for the cable from the anchor to the grasped node):
-at least the gripper's smallest settable force. One grasp per slot.
+D_c by the compression of the cable's squeeze model at the squeeze sized for the carry
+(:class:`~nailkit.planning.settings.PickAndPlaceSettings`: the held stretch's weight, inertia,
+bending moment and pull across the jaws, from the anchor to the grasped node at the carry height,
+times the safety factor), within the gripper's force range. One grasp per slot.
 """
 
 from __future__ import annotations
@@ -150,7 +151,7 @@ def plan_pick_and_place(task, design, cable, slot_index: int, settings: PickAndP
                 f"shorter than the {taut:.3f} m it needs taut to be placed"
             )
         g = len(arcs) - 1
-    hand = flat_pad_parameters(design, cable, arcs[g] - s_a, settings)
+    hand = flat_pad_parameters(design, cable, arcs[g] - s_a, carry_z - hold - table_z - d_c / 2, settings)
     node, direction = task.node_array[g], task.direction_array[g]
     yaw = line_yaw(direction)
     primitives = [

@@ -96,11 +96,28 @@ class PlannerSettings:
 
 @dataclass(frozen=True)
 class PickAndPlaceSettings(PlannerSettings):
-    """The pick-and-place baseline's settings: the planner's speeds, heights, clearances and squeeze
-    sizing (inherited, one default each) plus the baseline's own three.
+    """The pick-and-place baseline's settings: the planner's speeds, heights, clearances, mu and safety
+    factor (inherited, one default each) plus the baseline's own seven.
 
     Of the inherited fields it uses delta_m (pad-to-slot clearance along the axis), the speeds,
-    approach_height_m, lift_m, jaw_clearance_mm, mu and tight_safety_factor.
+    approach_height_m, lift_m, jaw_clearance_mm and mu.
+
+    **The squeeze** (``planning.hand.pinch_force_n``): per jaw, from the catalogue cable's linear density
+    rho_l (kg/m) and bending stiffness EI (N m^2), the held stretch from the anchor to the pinch, of length
+    L (m, along the perceived chain), the pinched centre's drop h (m) above the cable's rest on the table at
+    the carry height (from the perceived table and diameter), the jaw length L_jaw along the cable (m), the
+    pad friction mu and the safety factor k = ``pinch_safety_factor``:
+
+        F = k [ P / (2 mu) + M / (mu L_jaw / 2) + P ]   (N)
+
+    with P = rho_l g L (1 + a / g) the stretch's weight and its inertia at the carry's acceleration
+    a = ``carry_acceleration_m_s2`` (N; two pads share it along their faces), M = rho_l g L^2 / 8
+    + 3 EI h / L^2 the bending moment at the pads of a stretch clamped level in them and resting at the
+    anchor, under its weight and pushed down by h at its end (N m; the pads turn the cable in their plane
+    against the friction torque mu F L_jaw / 4 of each jaw's line contact), and the last P the pull across
+    the jaws that a force-limited pair takes off its weaker jaw. F is then held inside the gripper's
+    settable force range [force_min_n, force_max_n] (the 2F-140: 10-125 N). The nails' tight squeeze
+    (single grasp) is not this rule: k x N_p, the weight alone (``PlannerSettings.tight_safety_factor``).
     """
 
     pad_table_clearance_m: float = 0.001
@@ -110,9 +127,22 @@ class PickAndPlaceSettings(PlannerSettings):
     """Height of the pads' bottom edge above the highest slot wall top while carrying, m."""
     slack_fraction: float = 0.05
     """Cable allowed beyond the taut length from the anchor to the grasped point, as a fraction of it, in (0, 1)."""
+    pinch_safety_factor: float = 5.0
+    """k of the squeeze rule (class docstring): the squeeze over the load it is sized for, dimensionless."""
+    observe_margin_px: float = 20.0
+    """The observation after a carry stays at the fixed pose while the cable expected there (the previous perception's
+    chain, carried with the plan's pinch) lies at least this far inside its image; else it is re-centred on it, px
+    (``routing.view``)."""
+    observe_max_shift_m: float = 0.20
+    """Largest horizontal shift of a re-centred observation pose from the fixed one, m."""
+    carry_acceleration_m_s2: float = 2.0
+    """Largest acceleration of the pinched cable the squeeze is sized for in the carry (the arm's tool, with the
+    wrist turn), m/s^2 (class docstring)."""
 
     def validate(self) -> "PickAndPlaceSettings":
         super().validate()
+        if self.pinch_safety_factor < 1:
+            raise DesignError("pinch_safety_factor", self.pinch_safety_factor, "must be at least 1")
         if self.slack_fraction >= 1:
             raise DesignError("slack_fraction", self.slack_fraction, "must be below 1")
         return self
