@@ -13,7 +13,9 @@ range), set once per plan as a real gripper is: slack and tight mode differ in s
 Pick-and-place (the same arm and gripper with flat pads instead of the nails): for slot j = 1..K
 observe, perceive, plan slot j, pinch (the jaws' force limit set to the plan's squeeze, at least
 the gripper's smallest settable force, as above, and commanded below the cable so they squeeze with it),
-place, release; the next observation pose is the retreat; one grasp per slot.
+place, release; one grasp per slot. The next observation follows the cable (:mod:`nailkit.routing.view`): the
+fixed observation pose, re-centred on the previously perceived chain as the plan carried it when the fixed pose
+would cut it (perception's and the plan's figures only).
 The score reads the truth only: the settled flex vertices and the slots; it is also taken at the end
 of every phase (the record's ``phase_trace``, :mod:`nailkit.routing.trace`), which names the phase
 an A or B failure happened in. An error of
@@ -37,6 +39,7 @@ from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialMetrics, TrialR
 from nailkit.routing.score import TrialEvent, slot_floors_m
 from nailkit.routing.settings import RoutingSettings
 from nailkit.routing.trace import phase_state
+from nailkit.routing.view import carried_chain, observation_pose
 from nailkit.sim.robots import ROBOTS, UR10
 from nailkit.units import m_to_mm
 
@@ -173,13 +176,35 @@ class _Observer:
         self.frames = 0
         self.last = None
 
-    def observe(self):
-        """Move to the observation pose, render, perceive; returns the Perception."""
+    def pose_joints(self, expected_m=None, settings=None):
+        """Joint angles of the observation: the fixed pose, or that pose re-centred on ``expected_m`` (N, 3), where
+        perception and the plan expect the cable (:mod:`nailkit.routing.view`), if the fixed one would cut it and the
+        arm reaches the re-centred one (``settings``: the :class:`~nailkit.planning.settings.PickAndPlaceSettings`
+        whose observe_margin_px and observe_max_shift_m apply; only with ``expected_m``)."""
+        from nailkit.errors import ExecutionError
+        from nailkit.sim.camera import CameraPose, observation_camera
+        from nailkit.sim.ik import camera_pose_joints
+
+        fixed = CameraPose()
+        if expected_m is None:
+            return self.q_observe
+        pose = observation_pose(fixed, lambda p: observation_camera(p, self.scene.intrinsics), expected_m,
+                                settings.observe_margin_px, settings.observe_max_shift_m)
+        if pose == fixed:
+            return self.q_observe
+        try:
+            return camera_pose_joints(self.scene.kinematics, observation_camera(pose, self.scene.intrinsics),
+                                      self.q_observe)
+        except ExecutionError:
+            return self.q_observe
+
+    def observe(self, expected_m=None, settings=None):
+        """Move to the observation pose (:meth:`pose_joints`), render, perceive; returns the Perception."""
         from nailkit.camera_model import CameraModel
         from nailkit.perception.pipeline import perceive
         from nailkit.sim.ik import CAMERA_SITE
 
-        self.executor.move_joints(self.q_observe, "observe")
+        self.executor.move_joints(self.pose_joints(expected_m, settings), "observe")
         data = self.scene.data
         frame = self.scene.world.degrade(self.renderer.render(data), self.frames)
         self.frames += 1
@@ -252,14 +277,19 @@ def set_gripper_force(scene, plan) -> None:
 
 def _route_pick_and_place(config: TrialConfig, observer: _Observer, executor, design, cable, out: Path | None) -> None:
     """Per slot j = 1..K: observe, perceive, plan slot j, pinch at the plan's squeeze, place, release."""
-    from nailkit.planning.pick_and_place import plan_pick_and_place
+    from nailkit.planning.pick_and_place import chain, plan_pick_and_place
 
+    expected = None  # the first observation: the fixed pose
     for j in range(1, config.n_slots + 1):
-        plan = plan_pick_and_place(observer.observe().config, design, cable, j, config.settings.pick_and_place)
+        task = observer.observe(expected, config.settings.pick_and_place).config
+        plan = plan_pick_and_place(task, design, cable, j, config.settings.pick_and_place)
         _write_plan(out, f"_slot{j}", plan, observer)
         set_gripper_force(executor.scene, plan)
         command = squeeze_command_mm(executor.scene, plan.hand.tight_stroke_mm, plan.hand.tight_force_n)
         executor.run_sequence(pinch_sequence(plan.routing, plan.hand.tight_stroke_mm, command))
+        grasp, place = plan.routing.primitives[0], plan.routing.primitives[1]
+        expected = carried_chain(chain(task), plan.node_index, grasp.position_m[:2], grasp.yaw_rad,
+                                 place.position_m[:2], place.yaw_rad)
 
 
 _ROUTES = {SINGLE_GRASP: _route_single_grasp, PICK_AND_PLACE: _route_pick_and_place}

@@ -1,0 +1,66 @@
+"""Where the wrist camera looks for the next observation: the fixed observation pose, or that pose re-centred
+on where the cable is expected to lie (world frame, m).
+
+The expected cable is perception's, never the simulator's: the previously perceived node chain (fixed end first),
+with the nodes beyond the grasped one moved rigidly with the pinch from its grasp pose to its place pose
+(:func:`carried_chain`, the carry dragging the free end; the real free end, rubbing on the table, lies between the
+two). When the fixed camera sees every expected point at least ``margin_px`` inside its image
+(``PickAndPlaceSettings.observe_margin_px``), the observation
+stays at the fixed pose; otherwise the camera keeps its height and viewing direction and is shifted across the
+table so that its target lies at the centre of the expected points' bounding box (:func:`recentred_pose`), by at
+most ``max_shift_m`` (``observe_max_shift_m``, within the arm's reach; the caller falls back to the fixed pose when the IK fails).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from nailkit.errors import DesignError
+
+
+def carried_chain(chain_m, grasp_node: int, grasp_xy, grasp_yaw_rad: float, place_xy, place_yaw_rad: float) -> np.ndarray:
+    """``chain_m`` (N, 3; row 0 the fixed end, row k node k) with the rows past ``grasp_node`` (1-based node index)
+    turned about the grasp point by the wrist turn and moved with it onto the place point (x, y only), m."""
+    chain = np.array(chain_m, dtype=float)
+    turn = float(place_yaw_rad) - float(grasp_yaw_rad)
+    c, s = math.cos(turn), math.sin(turn)
+    rest = chain[grasp_node + 1:, :2] - np.asarray(grasp_xy, dtype=float)[None, :]
+    chain[grasp_node + 1:, :2] = rest @ np.array([[c, s], [-s, c]]) + np.asarray(place_xy, dtype=float)[None, :]
+    return chain
+
+
+def sees_all(camera, points_m, margin_px: float) -> bool:
+    """True if every point (N, 3) lies in front of ``camera`` and at least ``margin_px`` inside its image."""
+    points = np.asarray(points_m, dtype=float)
+    if not np.all(camera.to_camera(points)[:, 2] > 0):
+        return False
+    uv = camera.project(points)
+    k = camera.intrinsics
+    return bool(np.all((uv[:, 0] >= margin_px) & (uv[:, 0] <= k.width - 1 - margin_px)
+                       & (uv[:, 1] >= margin_px) & (uv[:, 1] <= k.height - 1 - margin_px)))
+
+
+def recentred_pose(pose, points_m, max_shift_m: float):
+    """``pose`` (a :class:`~nailkit.sim.camera.CameraPose`) shifted horizontally so that its target lies at the centre
+    of the points' (N, 3) xy bounding box, the shift clipped to ``max_shift_m`` (m)."""
+    if not (math.isfinite(max_shift_m) and max_shift_m > 0):
+        raise DesignError("max_shift_m", max_shift_m, "must be a finite number > 0")
+    xy = np.asarray(points_m, dtype=float)[:, :2]
+    shift = (xy.min(axis=0) + xy.max(axis=0)) / 2 - np.asarray(pose.target_m[:2], dtype=float)
+    norm = float(np.linalg.norm(shift))
+    if norm > max_shift_m:
+        shift *= max_shift_m / norm
+    move = np.array([shift[0], shift[1], 0.0])
+    return replace(pose, eye_m=tuple((np.asarray(pose.eye_m) + move).tolist()),
+                   target_m=tuple((np.asarray(pose.target_m) + move).tolist()))
+
+
+def observation_pose(pose, camera_of, points_m, margin_px: float, max_shift_m: float):
+    """The pose to observe from: ``pose`` if ``camera_of(pose)`` (a CameraModel) sees every expected point at least
+    ``margin_px`` inside its image (or there are none), else :func:`recentred_pose` (shift at most ``max_shift_m``)."""
+    if points_m is None or len(points_m) == 0 or sees_all(camera_of(pose), points_m, margin_px):
+        return pose
+    return recentred_pose(pose, points_m, max_shift_m)

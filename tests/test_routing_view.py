@@ -1,0 +1,69 @@
+"""The observation after a carry follows the cable: the fixed pose re-centred on the expected (perceived) chain."""
+
+import math
+
+import numpy as np
+import pytest
+
+from nailkit.errors import DesignError
+from nailkit.planning.settings import PickAndPlaceSettings
+from nailkit.routing.view import carried_chain, observation_pose, recentred_pose, sees_all
+from nailkit.sim.camera import CameraPose, observation_camera
+
+MARGIN_PX = PickAndPlaceSettings().observe_margin_px
+SHIFT_M = PickAndPlaceSettings().observe_max_shift_m
+
+
+def _dragged_chain() -> np.ndarray:
+    """A cable from the fixed end at (-0.3, 0.15) running to (0.25, 0.445), m: the extent (y = 152..445 mm) a
+    14 mm rope had after two carries of the baseline (docs/experiments/rubber-pads.md), on a 3 mm-high table line."""
+    t = np.linspace(0.0, 1.0, 60)
+    return np.column_stack([-0.3 + 0.55 * t, 0.15 + 0.295 * np.sin(t * math.pi / 2), np.full_like(t, 0.007)])
+
+
+def test_the_fixed_pose_cuts_the_dragged_cable_and_the_recentred_pose_sees_it_whole():
+    chain, fixed = _dragged_chain(), CameraPose()
+    assert not sees_all(observation_camera(fixed), chain, MARGIN_PX)
+    pose = observation_pose(fixed, observation_camera, chain, MARGIN_PX, SHIFT_M)
+    assert pose != fixed and pose.eye_m[2] == fixed.eye_m[2]  # the same height, shifted across the table
+    assert np.subtract(pose.eye_m, pose.target_m) == pytest.approx(np.subtract(fixed.eye_m, fixed.target_m))
+    assert sees_all(observation_camera(pose), chain, MARGIN_PX)
+
+
+def test_a_cable_the_fixed_pose_sees_keeps_the_fixed_pose():
+    chain = _dragged_chain() * np.array([0.5, 0.3, 1.0])  # well inside the view
+    assert observation_pose(CameraPose(), observation_camera, chain, MARGIN_PX, SHIFT_M) == CameraPose()
+    assert observation_pose(CameraPose(), observation_camera, None, MARGIN_PX, SHIFT_M) == CameraPose()
+
+
+def test_the_shift_is_clipped_to_the_reach():
+    far = np.array([[2.0, 0.0, 0.0], [2.2, 0.0, 0.0]])
+    pose = recentred_pose(CameraPose(), far, 0.3)
+    assert np.linalg.norm(np.subtract(pose.target_m, CameraPose().target_m)) == pytest.approx(0.3)
+    assert pose.target_m[1] == pytest.approx(0.0)
+    with pytest.raises(DesignError, match="max_shift_m"):
+        recentred_pose(CameraPose(), far, 0.0)
+
+
+def test_carried_chain_moves_the_nodes_past_the_grasp_with_the_pinch():
+    chain = np.column_stack([np.arange(5) * 0.1, np.zeros(5), np.full(5, 0.003)])  # fixed end, nodes 1..4
+    moved = carried_chain(chain, 2, (0.2, 0.0), 0.0, (0.2, 0.3), math.pi / 2)  # node 2 picked, turned by 90 deg
+    np.testing.assert_allclose(moved[:3], chain[:3])  # up to the grasped node: as perceived
+    np.testing.assert_allclose(moved[3:, :2], [[0.2, 0.4], [0.2, 0.5]], atol=1e-12)  # turned with the wrist, moved
+    np.testing.assert_allclose(moved[:, 2], chain[:, 2])
+
+
+@pytest.mark.parametrize("direction", [(1, 0), (-1, 0), (0, 1), (0, -1)])
+def test_the_arm_reaches_the_observation_pose_shifted_by_the_largest_shift(direction):
+    """The UR10-like arm on its default base puts the wrist camera at the fixed pose shifted by the baseline's
+    observe_max_shift_m in each direction (the trial's IK, from the fixed pose's joints)."""
+    from nailkit.sim.ik import CAMERA_SITE, ArmKinematics, camera_pose_joints, rotation_angle
+
+    kin, shift = ArmKinematics(), SHIFT_M
+    fixed = CameraPose()
+    target = np.add(fixed.target_m, [shift * direction[0], shift * direction[1], 0.0])
+    pose = recentred_pose(fixed, np.array([target, target]), shift)
+    camera = observation_camera(pose)
+    q = camera_pose_joints(kin, camera, camera_pose_joints(kin, observation_camera(fixed)))
+    pos, rot = kin.site_pose(q, CAMERA_SITE)
+    assert np.linalg.norm(pos - camera.t) < 1e-4 and rotation_angle(rot, camera.R) < 1e-3
