@@ -7,10 +7,11 @@ import pytest
 
 from nailkit.errors import DesignError
 from nailkit.planning.settings import PickAndPlaceSettings
-from nailkit.routing.view import carried_chain, observation_pose, recentred_pose, sees_all
+from nailkit.routing.view import carried_chain, expected_points, observation_pose, recentred_pose, sees_all
 from nailkit.sim.camera import CameraPose, observation_camera
 
-MARGIN_PX = PickAndPlaceSettings().observe_margin_px
+MARGIN_PX = 20.0
+"""A margin inside the image border, px."""
 SHIFT_M = PickAndPlaceSettings().observe_max_shift_m
 
 
@@ -24,16 +25,26 @@ def _dragged_chain() -> np.ndarray:
 def test_the_fixed_pose_cuts_the_dragged_cable_and_the_recentred_pose_sees_it_whole():
     chain, fixed = _dragged_chain(), CameraPose()
     assert not sees_all(observation_camera(fixed), chain, MARGIN_PX)
-    pose = observation_pose(fixed, observation_camera, chain, MARGIN_PX, SHIFT_M)
+    pose = observation_pose(fixed, chain, SHIFT_M)
     assert pose != fixed and pose.eye_m[2] == fixed.eye_m[2]  # the same height, shifted across the table
     assert np.subtract(pose.eye_m, pose.target_m) == pytest.approx(np.subtract(fixed.eye_m, fixed.target_m))
     assert sees_all(observation_camera(pose), chain, MARGIN_PX)
 
 
-def test_a_cable_the_fixed_pose_sees_keeps_the_fixed_pose():
-    chain = _dragged_chain() * np.array([0.5, 0.3, 1.0])  # well inside the view
-    assert observation_pose(CameraPose(), observation_camera, chain, MARGIN_PX, SHIFT_M) == CameraPose()
-    assert observation_pose(CameraPose(), observation_camera, None, MARGIN_PX, SHIFT_M) == CameraPose()
+def test_the_first_observation_keeps_the_fixed_pose_and_a_centred_cable_keeps_it_too():
+    assert observation_pose(CameraPose(), None, SHIFT_M) == CameraPose()
+    centred = np.array([[-0.2, -0.1, 0.003], [0.2, 0.1, 0.003]])  # bounding box centred on the fixed target
+    assert observation_pose(CameraPose(), centred, SHIFT_M) == CameraPose()
+
+
+def test_the_expected_cable_is_the_perceived_chain_and_its_carried_copy():
+    chain = _dragged_chain()
+    carried = carried_chain(chain, 30, chain[30, :2], 0.0, chain[30, :2] + [0.0, -0.4], 0.0)
+    points = expected_points(chain, carried)
+    assert points.shape == (2 * len(chain), 3)
+    pose = observation_pose(CameraPose(), points, SHIFT_M)
+    assert sees_all(observation_camera(pose), points, MARGIN_PX)  # both: where it lay and where the carry drags it
+    assert not sees_all(observation_camera(CameraPose()), points, MARGIN_PX)
 
 
 def test_the_shift_is_clipped_to_the_reach():

@@ -97,7 +97,7 @@ class PlannerSettings:
 @dataclass(frozen=True)
 class PickAndPlaceSettings(PlannerSettings):
     """The pick-and-place baseline's settings: the planner's speeds, heights, clearances, mu and safety
-    factor (inherited, one default each) plus the baseline's own seven.
+    factor (inherited, one default each) plus the baseline's own six.
 
     Of the inherited fields it uses delta_m (pad-to-slot clearance along the axis), the speeds,
     approach_height_m, lift_m, jaw_clearance_mm and mu.
@@ -129,12 +129,9 @@ class PickAndPlaceSettings(PlannerSettings):
     """Cable allowed beyond the taut length from the anchor to the grasped point, as a fraction of it, in (0, 1)."""
     pinch_safety_factor: float = 5.0
     """k of the squeeze rule (class docstring): the squeeze over the load it is sized for, dimensionless."""
-    observe_margin_px: float = 20.0
-    """The observation after a carry stays at the fixed pose while the cable expected there (the previous perception's
-    chain, carried with the plan's pinch) lies at least this far inside its image; else it is re-centred on it, px
-    (``routing.view``)."""
     observe_max_shift_m: float = 0.20
-    """Largest horizontal shift of a re-centred observation pose from the fixed one, m."""
+    """Largest horizontal shift of the observation pose after a carry from the fixed one, m: it is re-centred on the
+    previous perception's chain and that chain as the plan carried it (``routing.view``)."""
     carry_acceleration_m_s2: float = 2.0
     """Largest acceleration of the pinched cable the squeeze is sized for in the carry (the arm's tool, with the
     wrist turn), m/s^2 (class docstring)."""

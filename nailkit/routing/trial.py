@@ -14,8 +14,8 @@ Pick-and-place (the same arm and gripper with flat pads instead of the nails): f
 observe, perceive, plan slot j, pinch (the jaws' force limit set to the plan's squeeze, at least
 the gripper's smallest settable force, as above, and commanded below the cable so they squeeze with it),
 place, release; one grasp per slot. The next observation follows the cable (:mod:`nailkit.routing.view`): the
-fixed observation pose, re-centred on the previously perceived chain as the plan carried it when the fixed pose
-would cut it (perception's and the plan's figures only).
+fixed observation pose re-centred on the previously perceived chain and that chain as the plan carried it
+(perception's and the plan's figures only).
 The score reads the truth only: the settled flex vertices and the slots; it is also taken at the end
 of every phase (the record's ``phase_trace``, :mod:`nailkit.routing.trace`), which names the phase
 an A or B failure happened in. An error of
@@ -39,7 +39,7 @@ from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialMetrics, TrialR
 from nailkit.routing.score import TrialEvent, slot_floors_m
 from nailkit.routing.settings import RoutingSettings
 from nailkit.routing.trace import phase_state
-from nailkit.routing.view import carried_chain, observation_pose
+from nailkit.routing.view import carried_chain, expected_points, observation_pose
 from nailkit.sim.robots import ROBOTS, UR10
 from nailkit.units import m_to_mm
 
@@ -178,9 +178,8 @@ class _Observer:
 
     def pose_joints(self, expected_m=None, settings=None):
         """Joint angles of the observation: the fixed pose, or that pose re-centred on ``expected_m`` (N, 3), where
-        perception and the plan expect the cable (:mod:`nailkit.routing.view`), if the fixed one would cut it and the
-        arm reaches the re-centred one (``settings``: the :class:`~nailkit.planning.settings.PickAndPlaceSettings`
-        whose observe_margin_px and observe_max_shift_m apply; only with ``expected_m``)."""
+        perception and the plan expect the cable (:mod:`nailkit.routing.view`), if the arm reaches it (``settings``:
+        the :class:`~nailkit.planning.settings.PickAndPlaceSettings` whose observe_max_shift_m applies)."""
         from nailkit.errors import ExecutionError
         from nailkit.sim.camera import CameraPose, observation_camera
         from nailkit.sim.ik import camera_pose_joints
@@ -188,8 +187,7 @@ class _Observer:
         fixed = CameraPose()
         if expected_m is None:
             return self.q_observe
-        pose = observation_pose(fixed, lambda p: observation_camera(p, self.scene.intrinsics), expected_m,
-                                settings.observe_margin_px, settings.observe_max_shift_m)
+        pose = observation_pose(fixed, expected_m, settings.observe_max_shift_m)
         if pose == fixed:
             return self.q_observe
         try:
@@ -288,8 +286,8 @@ def _route_pick_and_place(config: TrialConfig, observer: _Observer, executor, de
         command = squeeze_command_mm(executor.scene, plan.hand.tight_stroke_mm, plan.hand.tight_force_n)
         executor.run_sequence(pinch_sequence(plan.routing, plan.hand.tight_stroke_mm, command))
         grasp, place = plan.routing.primitives[0], plan.routing.primitives[1]
-        expected = carried_chain(chain(task), plan.node_index, grasp.position_m[:2], grasp.yaw_rad,
-                                 place.position_m[:2], place.yaw_rad)
+        expected = expected_points(chain(task), carried_chain(chain(task), plan.node_index, grasp.position_m[:2],
+                                                              grasp.yaw_rad, place.position_m[:2], place.yaw_rad))
 
 
 _ROUTES = {SINGLE_GRASP: _route_single_grasp, PICK_AND_PLACE: _route_pick_and_place}

@@ -1,14 +1,14 @@
 """Where the wrist camera looks for the next observation: the fixed observation pose, or that pose re-centred
 on where the cable is expected to lie (world frame, m).
 
-The expected cable is perception's, never the simulator's: the previously perceived node chain (fixed end first),
-with the nodes beyond the grasped one moved rigidly with the pinch from its grasp pose to its place pose
-(:func:`carried_chain`, the carry dragging the free end; the real free end, rubbing on the table, lies between the
-two). When the fixed camera sees every expected point at least ``margin_px`` inside its image
-(``PickAndPlaceSettings.observe_margin_px``), the observation
-stays at the fixed pose; otherwise the camera keeps its height and viewing direction and is shifted across the
-table so that its target lies at the centre of the expected points' bounding box (:func:`recentred_pose`), by at
-most ``max_shift_m`` (``observe_max_shift_m``, within the arm's reach; the caller falls back to the fixed pose when the IK fails).
+The expected cable is perception's and the plan's, never the simulator's: the previously perceived node chain (fixed
+end first) together with that chain as the plan carried it, the nodes beyond the grasped one moved rigidly with the
+pinch from its grasp pose to its place pose (:func:`carried_chain`: the carry drags the free end; the real free end,
+rubbing on the table, lies somewhere between the two). The camera keeps its height and viewing direction and is
+shifted across the table so that its target lies at the centre of the expected points' bounding box
+(:func:`recentred_pose`), by at most ``max_shift_m`` (``PickAndPlaceSettings.observe_max_shift_m``, within the
+arm's reach; the caller falls back to the fixed pose when the IK fails). The first observation, with nothing
+expected yet, is the fixed pose.
 """
 
 from __future__ import annotations
@@ -58,9 +58,13 @@ def recentred_pose(pose, points_m, max_shift_m: float):
                    target_m=tuple((np.asarray(pose.target_m) + move).tolist()))
 
 
-def observation_pose(pose, camera_of, points_m, margin_px: float, max_shift_m: float):
-    """The pose to observe from: ``pose`` if ``camera_of(pose)`` (a CameraModel) sees every expected point at least
-    ``margin_px`` inside its image (or there are none), else :func:`recentred_pose` (shift at most ``max_shift_m``)."""
-    if points_m is None or len(points_m) == 0 or sees_all(camera_of(pose), points_m, margin_px):
+def expected_points(chain_m, carried_m) -> np.ndarray:
+    """Where the next observation expects the cable: the perceived chain and its carried copy, (2N, 3), m."""
+    return np.vstack([np.asarray(chain_m, dtype=float), np.asarray(carried_m, dtype=float)])
+
+
+def observation_pose(pose, points_m, max_shift_m: float):
+    """The pose to observe from: ``pose`` with nothing expected (None or no points), else :func:`recentred_pose`."""
+    if points_m is None or len(points_m) == 0:
         return pose
     return recentred_pose(pose, points_m, max_shift_m)
