@@ -18,11 +18,10 @@ SLIP_MM = 3.0
 QUICK = "usb-6mm"
 """The one cable carried in the quick suite (today's one-box pad with the cable's contact loses it)."""
 CREEPING_ROPES_MM = {"nylon-rope-14mm": 4.0, "nylon-rope-20mm": 4.0, "nylon-rope-24mm": 4.0}
-"""The thick braided ropes, held through the carry (no loss) at the planner's squeeze (27, 112 and 125 N) but
-creeping 3.1-3.5 mm along (20, 24 mm) or 3.1 mm out of the pinch (14 mm) meanwhile: their bound, mm. More squeeze
-does not take it below SLIP_MM: the 20 mm rope slips 3.24 mm at 100 N and 3.19 mm at 112 N, the 24 mm rope 3.47 mm
-at 100 N and 3.48 mm at the gripper's maximum 125 N (docs/experiments/pick-and-place-squeeze.md). A limit of the flat
-pads on these ropes as simulated, stated, not hidden: the bound fails if the creep grows."""
+"""The thick braided ropes, held through the carry (no loss) at the planner's squeeze (asked 27, 112 and 125 N; the
+simulated jaw servo delivers about 30-60 N of it) but creeping 3.1-3.5 mm along (20, 24 mm) or 3.1 mm out of the
+pinch (14 mm) meanwhile: their measured bound, mm (docs/experiments/pick-and-place-squeeze.md). A limit of the
+baseline's flat pads on these ropes as simulated, stated, not hidden: the bound fails if the creep grows."""
 
 
 def _case(name: str):
