@@ -78,3 +78,27 @@ def test_the_arm_reaches_the_observation_pose_shifted_by_the_largest_shift(direc
     q = camera_pose_joints(kin, camera, camera_pose_joints(kin, observation_camera(fixed)))
     pos, rot = kin.site_pose(q, CAMERA_SITE)
     assert np.linalg.norm(pos - camera.t) < 1e-4 and rotation_angle(rot, camera.R) < 1e-3
+
+
+def test_a_real_render_from_the_recentred_pose_is_taken_where_the_view_asked():
+    """The routing scene's arm at the IK joints of a re-centred pose: MuJoCo's wrist camera renders from that pose
+    (within 1 mm, 0.1 deg), and its depth image sees the table around the new target."""
+    from nailkit.geometry.design import default_design
+    from nailkit.sim.arm import set_joint_state
+    from nailkit.sim.camera import RgbdRenderer
+    from nailkit.sim.ik import camera_pose_joints, rotation_angle, wrist_camera_model
+    from nailkit.sim.routing_scene import WRIST_CAMERA, SceneSettings, build_routing_scene
+    from nailkit.sim.scenario import scenario_set
+
+    scene = build_routing_scene(scenario_set("routing-smoke")[0], default_design(), SceneSettings(pads="flat"))
+    expected = np.array([[0.05, 0.05, 0.003], [0.35, 0.25, 0.003]])  # bounding box centred at (0.2, 0.15)
+    pose = observation_pose(CameraPose(), expected, SHIFT_M)
+    camera = observation_camera(pose, scene.intrinsics)
+    q = camera_pose_joints(scene.kinematics, camera, camera_pose_joints(scene.kinematics, observation_camera()))
+    set_joint_state(scene.model, scene.data, q)
+    with RgbdRenderer(scene.model, wrist_camera_model(scene.kinematics, q, scene.intrinsics), WRIST_CAMERA) as renderer:
+        frame = renderer.render(scene.data)
+    assert np.linalg.norm(frame.camera.t - camera.t) < 1e-3 and rotation_angle(frame.camera.R, camera.R) < math.radians(0.1)
+    centre = frame.depth_m[200:280, 280:360]
+    along = np.linalg.norm(np.subtract(pose.eye_m, pose.target_m))
+    assert np.median(centre) == pytest.approx(along, abs=0.03)  # the table (top at z = 0) at the new target
