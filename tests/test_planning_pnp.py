@@ -128,11 +128,12 @@ def test_pinch_is_sized_by_the_carry_rule_of_the_settings_docstring(design):
     expected = settings.pinch_safety_factor * (pull / (2 * settings.mu) + moment / (settings.mu * jaw / 2) + pull)
     assert pinch_force_n(design, hose, length, drop, settings) == pytest.approx(expected, rel=1e-12)
     assert 50 < expected  # the stiff hose's bending, not its weight, sets it: far above the weight-only sizing
-    assert tight_stroke_mm(design, hose, length, settings)[1] == pytest.approx(design.gripper.force_min_n)  # weight: 10 N
+    weight_only = tight_stroke_mm(design, hose, length, settings)[1]
+    assert weight_only == pytest.approx(design.gripper.force_min_n)  # the weight alone: 10 N
     held = flat_pad_parameters(design, hose, length, drop, settings)
     assert held.tight_force_n == pytest.approx(design.gripper.force_max_n)  # clipped into the gripper's range
     light = flat_pad_parameters(design, load_cable("usb-4mm"), length, drop, settings)
-    assert light.tight_force_n == pytest.approx(design.gripper.force_min_n)  # a light limp cable: the least settable force
+    assert light.tight_force_n == pytest.approx(design.gripper.force_min_n)  # light and limp: the least force
     stiffer = [pinch_force_n(design, hose, length, h, settings) for h in (0.0, 0.05, 0.1)]
     assert stiffer == sorted(stiffer) and stiffer[0] < stiffer[-1]  # a higher carry bends the held stretch more
 

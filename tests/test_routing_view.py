@@ -98,7 +98,8 @@ def test_a_real_render_from_the_recentred_pose_is_taken_where_the_view_asked():
     set_joint_state(scene.model, scene.data, q)
     with RgbdRenderer(scene.model, wrist_camera_model(scene.kinematics, q, scene.intrinsics), WRIST_CAMERA) as renderer:
         frame = renderer.render(scene.data)
-    assert np.linalg.norm(frame.camera.t - camera.t) < 1e-3 and rotation_angle(frame.camera.R, camera.R) < math.radians(0.1)
+    assert np.linalg.norm(frame.camera.t - camera.t) < 1e-3
+    assert rotation_angle(frame.camera.R, camera.R) < math.radians(0.1)
     centre = frame.depth_m[200:280, 280:360]
     along = np.linalg.norm(np.subtract(pose.eye_m, pose.target_m))
     assert np.median(centre) == pytest.approx(along, abs=0.03)  # the table (top at z = 0) at the new target

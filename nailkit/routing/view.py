@@ -21,7 +21,8 @@ import numpy as np
 from nailkit.errors import DesignError
 
 
-def carried_chain(chain_m, grasp_node: int, grasp_xy, grasp_yaw_rad: float, place_xy, place_yaw_rad: float) -> np.ndarray:
+def carried_chain(chain_m, grasp_node: int, grasp_xy, grasp_yaw_rad: float, place_xy,
+                  place_yaw_rad: float) -> np.ndarray:
     """``chain_m`` (N, 3; row 0 the fixed end, row k node k) with the rows past ``grasp_node`` (1-based node index)
     turned about the grasp point by the wrist turn and moved with it onto the place point (x, y only), m."""
     chain = np.array(chain_m, dtype=float)
