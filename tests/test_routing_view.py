@@ -1,0 +1,105 @@
+"""The observation after a carry follows the cable: the fixed pose re-centred on the expected (perceived) chain."""
+
+import math
+
+import numpy as np
+import pytest
+
+from nailkit.errors import DesignError
+from nailkit.planning.settings import PickAndPlaceSettings
+from nailkit.routing.view import carried_chain, expected_points, observation_pose, recentred_pose, sees_all
+from nailkit.sim.camera import CameraPose, observation_camera
+
+MARGIN_PX = 20.0
+"""A margin inside the image border, px."""
+SHIFT_M = PickAndPlaceSettings().observe_max_shift_m
+
+
+def _dragged_chain() -> np.ndarray:
+    """A cable from the fixed end at (-0.3, 0.15) running to (0.25, 0.445), m: the extent (y = 152..445 mm) a
+    14 mm rope had after two carries of the baseline (docs/experiments/rubber-pads.md), on a 3 mm-high table line."""
+    t = np.linspace(0.0, 1.0, 60)
+    return np.column_stack([-0.3 + 0.55 * t, 0.15 + 0.295 * np.sin(t * math.pi / 2), np.full_like(t, 0.007)])
+
+
+def test_the_fixed_pose_cuts_the_dragged_cable_and_the_recentred_pose_sees_it_whole():
+    chain, fixed = _dragged_chain(), CameraPose()
+    assert not sees_all(observation_camera(fixed), chain, MARGIN_PX)
+    pose = observation_pose(fixed, chain, SHIFT_M)
+    assert pose != fixed and pose.eye_m[2] == fixed.eye_m[2]  # the same height, shifted across the table
+    assert np.subtract(pose.eye_m, pose.target_m) == pytest.approx(np.subtract(fixed.eye_m, fixed.target_m))
+    assert sees_all(observation_camera(pose), chain, MARGIN_PX)
+
+
+def test_the_first_observation_keeps_the_fixed_pose_and_a_centred_cable_keeps_it_too():
+    assert observation_pose(CameraPose(), None, SHIFT_M) == CameraPose()
+    centred = np.array([[-0.2, -0.1, 0.003], [0.2, 0.1, 0.003]])  # bounding box centred on the fixed target
+    assert observation_pose(CameraPose(), centred, SHIFT_M) == CameraPose()
+
+
+def test_the_expected_cable_is_the_perceived_chain_and_its_carried_copy():
+    chain = _dragged_chain()
+    carried = carried_chain(chain, 30, chain[30, :2], 0.0, chain[30, :2] + [0.0, -0.4], 0.0)
+    points = expected_points(chain, carried)
+    assert points.shape == (2 * len(chain), 3)
+    pose = observation_pose(CameraPose(), points, SHIFT_M)
+    assert sees_all(observation_camera(pose), points, MARGIN_PX)  # both: where it lay and where the carry drags it
+    assert not sees_all(observation_camera(CameraPose()), points, MARGIN_PX)
+
+
+def test_the_shift_is_clipped_to_the_reach():
+    far = np.array([[2.0, 0.0, 0.0], [2.2, 0.0, 0.0]])
+    pose = recentred_pose(CameraPose(), far, 0.3)
+    assert np.linalg.norm(np.subtract(pose.target_m, CameraPose().target_m)) == pytest.approx(0.3)
+    assert pose.target_m[1] == pytest.approx(0.0)
+    with pytest.raises(DesignError, match="max_shift_m"):
+        recentred_pose(CameraPose(), far, 0.0)
+
+
+def test_carried_chain_moves_the_nodes_past_the_grasp_with_the_pinch():
+    chain = np.column_stack([np.arange(5) * 0.1, np.zeros(5), np.full(5, 0.003)])  # fixed end, nodes 1..4
+    moved = carried_chain(chain, 2, (0.2, 0.0), 0.0, (0.2, 0.3), math.pi / 2)  # node 2 picked, turned by 90 deg
+    np.testing.assert_allclose(moved[:3], chain[:3])  # up to the grasped node: as perceived
+    np.testing.assert_allclose(moved[3:, :2], [[0.2, 0.4], [0.2, 0.5]], atol=1e-12)  # turned with the wrist, moved
+    np.testing.assert_allclose(moved[:, 2], chain[:, 2])
+
+
+@pytest.mark.parametrize("direction", [(1, 0), (-1, 0), (0, 1), (0, -1)])
+def test_the_arm_reaches_the_observation_pose_shifted_by_the_largest_shift(direction):
+    """The UR10-like arm on its default base puts the wrist camera at the fixed pose shifted by the baseline's
+    observe_max_shift_m in each direction (the trial's IK, from the fixed pose's joints)."""
+    from nailkit.sim.ik import CAMERA_SITE, ArmKinematics, camera_pose_joints, rotation_angle
+
+    kin, shift = ArmKinematics(), SHIFT_M
+    fixed = CameraPose()
+    target = np.add(fixed.target_m, [shift * direction[0], shift * direction[1], 0.0])
+    pose = recentred_pose(fixed, np.array([target, target]), shift)
+    camera = observation_camera(pose)
+    q = camera_pose_joints(kin, camera, camera_pose_joints(kin, observation_camera(fixed)))
+    pos, rot = kin.site_pose(q, CAMERA_SITE)
+    assert np.linalg.norm(pos - camera.t) < 1e-4 and rotation_angle(rot, camera.R) < 1e-3
+
+
+def test_a_real_render_from_the_recentred_pose_is_taken_where_the_view_asked():
+    """The routing scene's arm at the IK joints of a re-centred pose: MuJoCo's wrist camera renders from that pose
+    (within 1 mm, 0.1 deg), and its depth image sees the table around the new target."""
+    from nailkit.geometry.design import default_design
+    from nailkit.sim.arm import set_joint_state
+    from nailkit.sim.camera import RgbdRenderer
+    from nailkit.sim.ik import camera_pose_joints, rotation_angle, wrist_camera_model
+    from nailkit.sim.routing_scene import WRIST_CAMERA, SceneSettings, build_routing_scene
+    from nailkit.sim.scenario import scenario_set
+
+    scene = build_routing_scene(scenario_set("routing-smoke")[0], default_design(), SceneSettings(pads="flat"))
+    expected = np.array([[0.05, 0.05, 0.003], [0.35, 0.25, 0.003]])  # bounding box centred at (0.2, 0.15)
+    pose = observation_pose(CameraPose(), expected, SHIFT_M)
+    camera = observation_camera(pose, scene.intrinsics)
+    q = camera_pose_joints(scene.kinematics, camera, camera_pose_joints(scene.kinematics, observation_camera()))
+    set_joint_state(scene.model, scene.data, q)
+    with RgbdRenderer(scene.model, wrist_camera_model(scene.kinematics, q, scene.intrinsics), WRIST_CAMERA) as renderer:
+        frame = renderer.render(scene.data)
+    assert np.linalg.norm(frame.camera.t - camera.t) < 1e-3
+    assert rotation_angle(frame.camera.R, camera.R) < math.radians(0.1)
+    centre = frame.depth_m[200:280, 280:360]
+    along = np.linalg.norm(np.subtract(pose.eye_m, pose.target_m))
+    assert np.median(centre) == pytest.approx(along, abs=0.03)  # the table (top at z = 0) at the new target
