@@ -94,3 +94,13 @@ def test_overlay_leaves_no_pyplot_state(tmp_path):
               "print(code, 'matplotlib.pyplot' in sys.modules, raw() is backend)")  # raw rcParams: reading them may import pyplot
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     assert done.stdout.split()[-3:] == ["0", "False", "True"] and overlay.exists()
+
+
+def test_the_default_scene_is_the_one_route_runs(report):
+    """perceive and route draw a seed's world from the same declared layout (paper, retaining clips)."""
+    from nailkit.sim.scenario import DEFAULT_LAYOUT, declared_layout
+
+    slots = json.loads(report[1])["truth"]["slots"]
+    layout = declared_layout(DEFAULT_LAYOUT).scenario(21, "pvc-hose-14mm", 2, "l515").layout()
+    assert [s["type"] for s in slots] == [p.slot_type for p in layout.slots]
+    assert np.allclose([s["centre_m"][:2] for s in slots], [p.centre_xy_m for p in layout.slots], atol=1e-9)

@@ -112,11 +112,11 @@ def perception_section(ctx: DemoContext) -> list[str]:
     """One seeded routing scene seen by the RGB-D camera, perceived into a task configuration."""
     from nailkit.perception.overlay import write_overlay
     from nailkit.routing.observe import perceive_scene, report_lines
-    from nailkit.sim.scenario import Scenario
+    from nailkit.sim.scenario import DEFAULT_LAYOUT, declared_layout
 
     folder = ctx.out_dir / "perception"
     folder.mkdir(parents=True, exist_ok=True)
-    scenario = Scenario(seed=DEMO_SEED, cable=DEMO_CABLE, n_slots=3, noise="l515").validate()
+    scenario = declared_layout(DEFAULT_LAYOUT).scenario(DEMO_SEED, DEMO_CABLE, 3, "l515")  # the routing trials' scene
     observed = perceive_scene(scenario)
     write_overlay(folder / "overlay.png", observed.frame.rgb, observed.frame.camera, observed.perception.config)
     return ["== routing world and RGB-D perception", *report_lines(observed), f"overlay: {folder / 'overlay.png'}"]

@@ -16,9 +16,11 @@ def add_arguments(parser) -> None:
     from nailkit.flags import count, out_path, seed
     from nailkit.limits import MAX_TASK_NODES
     from nailkit.perception.cable import CableSettings
-    from nailkit.sim.scenario import Scenario
+    from nailkit.sim.scenario import DEFAULT_LAYOUT, Scenario
 
     parser.add_argument("--seed", type=seed, required=True, help="scenario seed (same seed, same world)")
+    parser.add_argument("--layout", default=DEFAULT_LAYOUT,
+                        help=f"a declared layout of sim/scenarios.toml (default: {DEFAULT_LAYOUT}, as nailkit route)")
     parser.add_argument("--cable", help=f"cable catalogue name (default: {Scenario.cable})")
     parser.add_argument("--slots", type=count(), help=f"number of slots K, 1-4 (default: {Scenario.n_slots})")
     parser.add_argument("--noise", help=f"depth noise model: none or l515 (default: {Scenario.noise})")
@@ -44,10 +46,11 @@ def run(args) -> int:
     from nailkit.flags import apply
     from nailkit.perception.pipeline import PerceptionSettings
     from nailkit.routing.observe import perceive_scene, report_dict, report_lines
-    from nailkit.sim.scenario import Scenario
+    from nailkit.sim.scenario import Scenario, declared_layout
 
     overlay = _check_overlay_path(args.overlay)
-    scenario = apply(Scenario(seed=args.seed), args, SCENARIO).validate()
+    chosen = apply(Scenario(seed=args.seed), args, SCENARIO).validate()
+    scenario = declared_layout(args.layout).scenario(chosen.seed, chosen.cable, chosen.n_slots, chosen.noise)
     settings = PerceptionSettings()
     settings = dataclasses.replace(settings, cable=apply(settings.cable, args, {"nodes": "n_nodes"}))
     settings.cable.validate()
