@@ -12,22 +12,23 @@ from pathlib import Path
 
 from nailkit.errors import DesignError
 from nailkit.limits import MAX_BENCH_TRIALS
-from nailkit.sim.robots import ROBOTS, UR10
+from nailkit.sim.robots import ROBOTS
 
-DEFAULT_STRATEGIES = "single-grasp,pick-and-place"
-NOISE = "l515"
-"""Depth-noise model of every benchmark scene (the L515 of the paper)."""
 DESIGN_FOLDER = "design"
 
 
 def add_arguments(parser) -> None:
+    from nailkit.routing.trial import STRATEGIES, BenchSettings, TrialConfig
+
+    strategies = ",".join(STRATEGIES)
     parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
     parser.add_argument("--cables", default="all", help="all, or catalogue names separated by commas (default: all)")
     parser.add_argument("--trials", type=int, default=5, help="trials (seeds) per cable and strategy (default: 5)")
     parser.add_argument("--seed-base", type=int, default=1, help="first seed; trial n uses seed S + n (default: 1)")
-    parser.add_argument("--slots", type=int, default=3, help="slots K of every scene, 1-4 (default: 3)")
-    parser.add_argument("--strategies", default=DEFAULT_STRATEGIES, help=f"comma-separated (default: {DEFAULT_STRATEGIES})")
-    parser.add_argument("--robot", default=UR10, choices=ROBOTS,
+    parser.add_argument("--slots", type=int, default=BenchSettings.n_slots,
+                        help=f"slots K of every scene, 1-4 (default: {BenchSettings.n_slots})")
+    parser.add_argument("--strategies", default=strategies, help=f"comma-separated (default: {strategies})")
+    parser.add_argument("--robot", default=TrialConfig.robot, choices=ROBOTS,
                         help="robot: ur10 (default, the UR10-like arm) or floating (the hand on a mocap weld, without the arm)")
     parser.add_argument("--workers", type=int, default=1, help="parallel trials (default: 1)")
     parser.add_argument("--executor", default="local", choices=("local", "ray"),
@@ -117,12 +118,12 @@ def run(args) -> int:
     for strategy in strategies:
         TrialConfig(seed=args.seed_base, n_slots=args.slots, robot=args.robot, strategy=strategy,
                     settings=routing).validate()
-    Scenario(seed=args.seed_base, cable=cables[0], n_slots=args.slots, noise=NOISE).validate()
+    Scenario(seed=args.seed_base, cable=cables[0], n_slots=args.slots, noise=TrialConfig.noise).validate()
     design, ref = trial_design(args.design)
     check_routable(design, cables, strategies)  # a pair the nails cannot hold is a bad input, not a C failure
     settings = BenchSettings(n_slots=args.slots, design=args.design, routing=routing)
     seeds = range(args.seed_base, args.seed_base + args.trials)
-    tasks = make_tasks(ref, cables, seeds, strategies, args.robot, NOISE)
+    tasks = make_tasks(ref, cables, seeds, strategies, args.robot, TrialConfig.noise)  # the L515 of the paper
     with bench_folder(args.out) as out:  # one benchmark at a time in OUT
         try:
             result = run_routing_benchmark(out, tasks, settings, executor=args.executor, workers=args.workers,

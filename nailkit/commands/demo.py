@@ -112,11 +112,12 @@ def perception_section(ctx: DemoContext) -> list[str]:
     """One seeded routing scene seen by the RGB-D camera, perceived into a task configuration."""
     from nailkit.perception.overlay import write_overlay
     from nailkit.routing.observe import perceive_scene, report_lines
+    from nailkit.routing.trial import TrialConfig
     from nailkit.sim.scenario import Scenario
 
     folder = ctx.out_dir / "perception"
     folder.mkdir(parents=True, exist_ok=True)
-    scenario = Scenario(seed=DEMO_SEED, cable=DEMO_CABLE, n_slots=3, noise="l515").validate()
+    scenario = Scenario(seed=DEMO_SEED, cable=DEMO_CABLE, n_slots=DEMO_SLOTS, noise=TrialConfig.noise).validate()
     observed = perceive_scene(scenario)
     write_overlay(folder / "overlay.png", observed.frame.rgb, observed.frame.camera, observed.perception.config)
     return ["== routing world and RGB-D perception", *report_lines(observed), f"overlay: {folder / 'overlay.png'}"]
@@ -135,7 +136,7 @@ def routing_section(ctx: DemoContext) -> list[str]:
         (folder / sub).mkdir(parents=True, exist_ok=True)
     _, ref = trial_design(None)
     lines, records = ["== routing trials (UR10-like arm, wrist-camera perception, MuJoCo)"], []
-    for task in make_tasks(ref, [DEMO_CABLE], [DEMO_SEED], STRATEGIES, "ur10", "l515"):
+    for task in make_tasks(ref, [DEMO_CABLE], [DEMO_SEED], STRATEGIES, TrialConfig.robot, TrialConfig.noise):
         stem = Path(task.file_name).stem
         what = f"routing: {task.strategy} trial ({DEMO_CABLE}, seed {DEMO_SEED}, {DEMO_SLOTS} slots)"
         with ctx.steps.step(what) as done:

@@ -5,21 +5,26 @@ from __future__ import annotations
 from pathlib import Path
 
 from nailkit.errors import InputFileError
-from nailkit.sim.robots import ROBOTS, UR10
+from nailkit.sim.robots import ROBOTS
 
 
 def add_arguments(parser) -> None:
     from nailkit.flags import out_path, seed
+    from nailkit.routing.trial import STRATEGIES, TrialConfig
 
     parser.add_argument("--seed", type=seed, required=True, help="scenario seed (same seed, same trial)")
-    parser.add_argument("--cable", default="usb-6mm", help="cable catalogue name (default: usb-6mm)")
-    parser.add_argument("--slots", type=int, default=3, help="number of slots K, 1-4 (default: 3)")
+    parser.add_argument("--cable", default=TrialConfig.cable,
+                        help=f"cable catalogue name (default: {TrialConfig.cable})")
+    parser.add_argument("--slots", type=int, default=TrialConfig.n_slots,
+                        help=f"number of slots K, 1-4 (default: {TrialConfig.n_slots})")
     parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
-    parser.add_argument("--robot", default=UR10, choices=ROBOTS,
+    parser.add_argument("--robot", default=TrialConfig.robot, choices=ROBOTS,
                         help="robot: ur10 (default, the UR10-like arm) or floating (the hand on a mocap weld, without the arm)")
-    parser.add_argument("--strategy", default="single-grasp", choices=("single-grasp", "pick-and-place"),
-                        help="single-grasp (the nails) or pick-and-place (the flat-pad baseline; default single-grasp)")
-    parser.add_argument("--noise", default="l515", help="depth noise model: none or l515 (default: l515)")
+    parser.add_argument("--strategy", default=TrialConfig.strategy, choices=STRATEGIES,
+                        help=f"single-grasp (the nails) or pick-and-place (the flat-pad baseline; "
+                             f"default {TrialConfig.strategy})")
+    parser.add_argument("--noise", default=TrialConfig.noise,
+                        help=f"depth noise model: none or l515 (default: {TrialConfig.noise})")
     parser.add_argument("--json", action="store_true", help="print the trial record as one JSON object")
     parser.add_argument("--video", type=out_path, metavar="FILE.mp4|FILE.gif", help="render the trial from the overview camera")
     parser.add_argument("--out", type=out_path, metavar="DIR", help="keep plan.json, perception.png, top_view.png and record.json in DIR")

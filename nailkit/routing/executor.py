@@ -30,7 +30,6 @@ is checked against it, :attr:`Executor.tension_overruns`); and the grasps used.
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -42,12 +41,15 @@ from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.planning.plan import Sequence
 from nailkit.routing.reference import SmoothedReference
 from nailkit.routing.score import TrialEvent
-from nailkit.sim.arm_control import ArmTracker, TrackerSettings, settled
+from nailkit.sim.arm_control import SETTLE, ArmTracker, TrackerSettings, settled
 from nailkit.sim.control import step_until
 from nailkit.sim.floating import FloatingTracker
 from nailkit.sim.robots import UR10
 from nailkit.sim.routing_scene import RoutingScene
 
+MOVE_SETTLE_SPEED_RAD_S = 0.02
+"""A segment move has arrived once every joint is slower than this, rad/s (looser than the arm's
+:data:`~nailkit.sim.arm_control.SETTLE`'s ``speed_rad_s``)."""
 
 @dataclass(frozen=True)
 class ExecutorSettings:
@@ -63,7 +65,7 @@ class ExecutorSettings:
     """No jaw contact with the cable for this long while the plan holds it: grasp lost, s."""
     time_limit_s: float = 240.0
     """Simulated time budget of a whole trial, s."""
-    settle_position_m: float = 0.002
+    settle_position_m: float = SETTLE.position_m
     """A segment move has arrived when the TCP is this close to its target, m ..."""
     stroke_tolerance_mm: float = 1.0
     """... and the jaws this close to their commanded stroke, mm."""
@@ -267,7 +269,7 @@ class Executor:
         data, s = self.scene.data, self.settings
         def arrived_now() -> bool:
             jaws = self.stroke_mm is None or abs(self.scene.hand.stroke_mm(data) - self.stroke_mm) <= s.stroke_tolerance_mm
-            return jaws and settled(self.tracker, data, s.settle_position_m, math.radians(1.0), 0.02)
+            return jaws and settled(self.tracker, data, s.settle_position_m, SETTLE.orientation_rad, MOVE_SETTLE_SPEED_RAD_S)
 
         arrived = self._step(context, until=arrived_now, duration_s=s.move_timeout_s)
         if not arrived:

@@ -41,6 +41,7 @@ from nailkit.routing.settings import RoutingSettings
 from nailkit.routing.trace import phase_state
 from nailkit.routing.view import carried_chain, expected_points, observation_pose
 from nailkit.sim.robots import ROBOTS, UR10
+from nailkit.sim.scenario import Scenario
 from nailkit.units import m_to_mm
 
 STRATEGIES = (SINGLE_GRASP, PICK_AND_PLACE)
@@ -54,9 +55,9 @@ class TrialConfig:
 
     seed: int
     """Scenario seed (layout and sensor noise)."""
-    cable: str = "usb-6mm"
+    cable: str = Scenario.cable
     """Cable catalogue name."""
-    n_slots: int = 3
+    n_slots: int = Scenario.n_slots
     """Number of slots K."""
     design: str | None = None
     """Nail design TOML path or shipped name (None: the shipped default design)."""
@@ -133,7 +134,7 @@ def trial_design(name_or_path: str | None):
 class BenchSettings:
     """What every trial of a benchmark shares (for :func:`bench_trial`)."""
 
-    n_slots: int = 3
+    n_slots: int = TrialConfig.n_slots
     """Slots K of every scene."""
     design: str | None = None
     """Design TOML path or shipped name (None: the shipped default); the tasks' design hash must be its."""

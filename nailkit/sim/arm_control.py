@@ -40,6 +40,22 @@ from nailkit.sim.scene import PhysicsSettings, add_table, new_spec
 
 
 @dataclass(frozen=True)
+class SettleTolerance:
+    """When the arm has arrived: the TCP this close to its target and every joint slower than this."""
+
+    position_m: float = 0.002
+    """TCP position error, m."""
+    orientation_rad: float = math.radians(1.0)
+    """TCP orientation error, rad."""
+    speed_rad_s: float = 0.01
+    """Fastest joint, rad/s."""
+
+
+SETTLE = SettleTolerance()
+"""The arm's settle tolerances (:func:`settled`, :func:`track`; the executor's moves take their pose tolerances)."""
+
+
+@dataclass(frozen=True)
 class TrackerSettings:
     """Rates, speed limits and failure thresholds of the arm tracker (SI)."""
 
@@ -423,9 +439,9 @@ def run_until(
 def settled(
     tracker: ArmTracker,
     data: mujoco.MjData,
-    position_m: float = 0.002,
-    orientation_rad: float = math.radians(1.0),
-    speed_rad_s: float = 0.01,
+    position_m: float = SETTLE.position_m,
+    orientation_rad: float = SETTLE.orientation_rad,
+    speed_rad_s: float = SETTLE.speed_rad_s,
 ) -> bool:
     """True if the reference has converged and the simulated TCP is within tolerance and at rest."""
     return (tracker.converged() and tracker.error().within(position_m, orientation_rad)
@@ -437,9 +453,9 @@ def track(
     data: mujoco.MjData,
     tracker: ArmTracker,
     waypoints: Sequence[tuple[Sequence[float], float]],
-    position_m: float = 0.002,
-    orientation_rad: float = math.radians(1.0),
-    speed_rad_s: float = 0.01,
+    position_m: float = SETTLE.position_m,
+    orientation_rad: float = SETTLE.orientation_rad,
+    speed_rad_s: float = SETTLE.speed_rad_s,
     timeout_s: float = 10.0,
 ) -> list[PoseError]:
     """Visit each (TCP position m, yaw rad) waypoint in turn, settling at each; returns the settled errors."""
