@@ -30,9 +30,9 @@ from nailkit.cables import cable_catalogue  # noqa: E402
 from nailkit.errors import NailkitError  # noqa: E402
 from nailkit.routing.bench import TrialTask, bench_folder, make_tasks  # noqa: E402
 from nailkit.routing.benchmark import run_routing_benchmark  # noqa: E402
-from nailkit.routing.record import SINGLE_GRASP  # noqa: E402
+from nailkit.planning.plan import SINGLE_GRASP, STRATEGIES  # noqa: E402
 from nailkit.routing.tables import REASON_LETTERS  # noqa: E402
-from nailkit.routing.trial import STRATEGIES, BenchSettings, trial_design  # noqa: E402
+from nailkit.routing.trial import BenchSettings, trial_design  # noqa: E402
 from nailkit.sim.robots import ROBOTS, UR10  # noqa: E402
 from nailkit.sim.scenario import scenario_set  # noqa: E402
 

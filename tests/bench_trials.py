@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from nailkit.routing.bench import PICK_AND_PLACE, TrialTask
+from nailkit.planning.plan import PICK_AND_PLACE
+from nailkit.routing.bench import TrialTask
 from nailkit.routing.record import TrialMetrics, TrialRecord, make_record
 from nailkit.routing.score import ScoreSettings
 from nailkit.routing.trace import phase_state

@@ -23,7 +23,6 @@ from bench_trials import CALLS_ENV, KILLING_SEED, RAISING_SEED, seeded_trial
 from nailkit.errors import DesignError, InputFileError, MissingExtraError
 from nailkit.routing.bench import (
     CRASH_KIND,
-    PICK_AND_PLACE,
     TrialTask,
     make_tasks,
     pin_settings,
@@ -32,7 +31,8 @@ from nailkit.routing.bench import (
     task_of,
     trials_dir,
 )
-from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialRecord
+from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP
+from nailkit.routing.record import DesignRef, TrialRecord
 from nailkit.routing.score import OTHER
 
 TESTS = Path(__file__).resolve().parent

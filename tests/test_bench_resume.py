@@ -29,7 +29,8 @@ from nailkit.routing.bench import (
     trials_dir,
 )
 from nailkit.routing.benchmark import pinned_settings, trial_config
-from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialRecord
+from nailkit.planning.plan import SINGLE_GRASP
+from nailkit.routing.record import DesignRef, TrialRecord
 from nailkit.routing.trial import BenchSettings, bench_config
 
 DESIGN = DesignRef("test-design", hashlib.sha256(b"test-design").hexdigest())

@@ -14,8 +14,9 @@ from PIL import Image
 from bench_trials import laid_record
 from nailkit.cables import PaperResult, cable_catalogue
 from nailkit.errors import DesignError
-from nailkit.routing.bench import PICK_AND_PLACE, failure_record, make_tasks
-from nailkit.routing.record import SINGLE_GRASP, DesignRef
+from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP
+from nailkit.routing.bench import failure_record, make_tasks
+from nailkit.routing.record import DesignRef
 from nailkit.routing.tables import (
     FIGURES,
     UNKNOWN_PHASE,

@@ -17,8 +17,9 @@ from bench_trials import laid_record
 from provenance_checks import NAMED, assert_names_versions
 from nailkit.catalogue import shipped_dir
 from nailkit.geometry.export import read_manifest
-from nailkit.routing.bench import PICK_AND_PLACE, make_tasks
-from nailkit.routing.record import SINGLE_GRASP, DesignRef
+from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP
+from nailkit.routing.bench import make_tasks
+from nailkit.routing.record import DesignRef
 from nailkit.routing.bench_figures import distribution_figure, shared_bins, sweep_figure
 from nailkit.routing.report import KEYFRAMES, MEDIA_FOLDER, task_stem, write_report
 from nailkit.routing.tables import cable_table, squeeze_grasps_figure, success_figure, sweep_points

@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from nailkit import __version__
-from nailkit.routing.bench import PICK_AND_PLACE, SETTINGS_FILE
-from nailkit.routing.record import SINGLE_GRASP
+from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP
+from nailkit.routing.bench import SETTINGS_FILE
 from nailkit.routing.results import (
     BEGIN,
     END,

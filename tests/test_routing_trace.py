@@ -62,7 +62,8 @@ def test_a_record_round_trips_its_trace_and_refuses_one_that_does_not_fit_its_sl
     from bench_trials import laid_record
     from nailkit.errors import InputFileError
     from nailkit.routing.bench import make_tasks
-    from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialRecord
+    from nailkit.planning.plan import SINGLE_GRASP
+    from nailkit.routing.record import DesignRef, TrialRecord
 
     task = make_tasks(DesignRef("hand-made", "ab" * 32), ["usb-6mm"], [1], [SINGLE_GRASP], "ur10", "l515")[0]
     record = laid_record(task, offset_m=0.003)  # misses every slot: blamed on the first insert

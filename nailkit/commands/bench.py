@@ -18,7 +18,8 @@ DESIGN_FOLDER = "design"
 
 
 def add_arguments(parser) -> None:
-    from nailkit.routing.trial import STRATEGIES, BenchSettings, TrialConfig
+    from nailkit.planning.plan import STRATEGIES
+    from nailkit.routing.trial import BenchSettings, TrialConfig
 
     strategies = ",".join(STRATEGIES)
     parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
@@ -107,7 +108,8 @@ def run(args) -> int:
     from nailkit.routing.results import write_results
     from nailkit.routing.tables import TABLE_MD, write_tables
     from nailkit.sim.scenario import Scenario
-    from nailkit.routing.trial import STRATEGIES, BenchSettings, TrialConfig, trial_design
+    from nailkit.planning.plan import STRATEGIES
+    from nailkit.routing.trial import BenchSettings, TrialConfig, trial_design
 
     from nailkit.routing.settings import RoutingSettings, load_routing_settings
 

@@ -128,7 +128,8 @@ def routing_section(ctx: DemoContext) -> list[str]:
     from nailkit.routing.bench import TRIALS_FOLDER, make_tasks
     from nailkit.routing.report import MEDIA_FOLDER, write_report
     from nailkit.routing.tables import write_tables
-    from nailkit.routing.trial import STRATEGIES, TrialConfig, run_trial, trial_design
+    from nailkit.planning.plan import STRATEGIES
+    from nailkit.routing.trial import TrialConfig, run_trial, trial_design
     from nailkit.routing.record import summary_text
 
     folder = ctx.out_dir / "routing"

@@ -9,13 +9,13 @@ from nailkit.units import m_to_mm, mm_to_m
 
 
 def add_arguments(parser) -> None:
-    from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP
+    from nailkit.planning.plan import SINGLE_GRASP, STRATEGIES
     from nailkit.flags import out_path
     from nailkit.planning.settings import PlannerSettings
 
     parser.add_argument("--task", required=True, metavar="TASK.json",
                         help="a 'nailkit perceive --json' output (its estimate is used) or an object with the estimate keys")
-    parser.add_argument("--strategy", choices=(SINGLE_GRASP, PICK_AND_PLACE), default=SINGLE_GRASP,
+    parser.add_argument("--strategy", choices=STRATEGIES, default=SINGLE_GRASP,
                         help="single-grasp (the nails, every slot) or pick-and-place (the flat-pad baseline, one slot; default single-grasp)")
     parser.add_argument("--slot", type=int, metavar="J",
                         help="pick-and-place: the slot to place, 1-based, in routing order (default 1)")

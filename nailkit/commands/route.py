@@ -10,7 +10,8 @@ from nailkit.sim.robots import ROBOTS
 
 def add_arguments(parser) -> None:
     from nailkit.flags import out_path, seed
-    from nailkit.routing.trial import STRATEGIES, TrialConfig
+    from nailkit.planning.plan import STRATEGIES
+    from nailkit.routing.trial import TrialConfig
 
     parser.add_argument("--seed", type=seed, required=True, help="scenario seed (same seed, same trial)")
     parser.add_argument("--cable", default=TrialConfig.cable,

@@ -30,6 +30,9 @@ PLAN_SCHEMA = "nailkit.plan/1"
 """Schema name and version of the plan JSON."""
 SINGLE_GRASP, PICK_AND_PLACE = "single-grasp", "pick-and-place"
 """The planner strategies (the JSON's ``strategy``; a document without it is single-grasp)."""
+STRATEGIES = (SINGLE_GRASP, PICK_AND_PLACE)
+"""Every strategy, in the order tables and benchmarks list them (the one home of the names: planning and routing
+import them from here)."""
 
 Vec3 = tuple[float, float, float]
 

@@ -62,12 +62,11 @@ from nailkit.errors import DesignError, InputFileError, MissingExtraError, Nailk
 from nailkit.files import atomic_write, json_safe, sweep_stale_files
 from nailkit.interrupts import SIGNALS, deferred, handled
 from nailkit.provenance import code_revision, package_version
-from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialRecord
+from nailkit.planning.plan import STRATEGIES
+from nailkit.routing.record import DesignRef, TrialRecord
 from nailkit.routing.score import OTHER, ScoreSettings
 from nailkit.sim.robots import ROBOTS
 
-PICK_AND_PLACE = "pick-and-place"
-STRATEGIES = (SINGLE_GRASP, PICK_AND_PLACE)
 EXECUTORS = ("local", "ray")
 TRIALS_FOLDER = "trials"
 SETTINGS_FILE = "bench.json"

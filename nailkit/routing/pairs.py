@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from nailkit.routing.record import SINGLE_GRASP
+from nailkit.planning.plan import SINGLE_GRASP
 
 
 def check_routable(design, cable_names: Iterable[str], strategies: Iterable[str]) -> None:

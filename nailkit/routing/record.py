@@ -23,6 +23,7 @@ import numpy as np
 
 from nailkit.errors import DesignError, InputFileError
 from nailkit.files import atomic_write, json_safe
+from nailkit.planning.plan import SINGLE_GRASP
 from nailkit.provenance import provenance
 from nailkit.routing.score import FAILURE_REASONS, Score, ScoreSettings, TrialEvent, score, slot_floors_m
 from nailkit.routing.trace import PhaseState, blame, slot_story
@@ -33,7 +34,6 @@ if TYPE_CHECKING:
 
 SCHEMA_VERSION = 4
 """Version of the record's JSON layout; bump it when a key changes meaning."""
-SINGLE_GRASP = "single-grasp"
 
 
 @dataclass(frozen=True)

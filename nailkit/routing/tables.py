@@ -31,8 +31,9 @@ import numpy as np
 from nailkit.cables import CableType, PaperResult, cable_catalogue
 from nailkit.errors import DesignError, NailkitError
 from nailkit.files import staged_folder
-from nailkit.routing.bench import CRASH_KIND, STRATEGIES
-from nailkit.routing.record import SINGLE_GRASP, TrialRecord
+from nailkit.planning.plan import SINGLE_GRASP, STRATEGIES
+from nailkit.routing.bench import CRASH_KIND
+from nailkit.routing.record import TrialRecord
 from nailkit.routing.score import FOLDED, MISALIGNED, OTHER
 from nailkit.units import m_to_mm
 

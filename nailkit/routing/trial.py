@@ -34,8 +34,8 @@ from pathlib import Path
 import numpy as np
 
 from nailkit.errors import DesignError, PerceptionError, PlanningError
-from nailkit.planning.plan import PICK_AND_PLACE, Sequence
-from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialMetrics, TrialRecord, make_record
+from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP, STRATEGIES, Sequence
+from nailkit.routing.record import DesignRef, TrialMetrics, TrialRecord, make_record
 from nailkit.routing.score import TrialEvent, slot_floors_m
 from nailkit.routing.settings import RoutingSettings
 from nailkit.routing.trace import phase_state
@@ -44,7 +44,6 @@ from nailkit.sim.robots import ROBOTS, UR10
 from nailkit.sim.scenario import Scenario
 from nailkit.units import m_to_mm
 
-STRATEGIES = (SINGLE_GRASP, PICK_AND_PLACE)
 SETTLE_AFTER_S = 1.0
 """Time the cable settles after the retreat, before scoring, s."""
 
