@@ -195,7 +195,7 @@ def _catalogue_diameter_m(cable: str) -> float:
         return math.nan
 
 
-def run_trial(trial_fn: TrialFn, task: TrialTask) -> TrialRecord:
+def record_or_failure(trial_fn: TrialFn, task: TrialTask) -> TrialRecord:
     """``trial_fn(task)``, with an exception (or a record of another task) turned into a failure record."""
     start = time.perf_counter()
     try:
@@ -505,7 +505,7 @@ def _pool_run(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Iterat
     def submit(task: TrialTask) -> None:
         try:
             with _spawning():
-                running[pool.submit(run_trial, trial_fn, task)] = task
+                running[pool.submit(record_or_failure, trial_fn, task)] = task
         except cf.process.BrokenProcessPool:
             unstarted.append(task)
 
@@ -579,7 +579,7 @@ def _run_ray(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Iterato
         address = os.environ.get("RAY_ADDRESS") or None
         local = {} if address else {"num_cpus": workers, "runtime_env": {"env_vars": {"PYTHONPATH": _python_path()}}}
         ray.init(address=address, include_dashboard=False, log_to_driver=False, configure_logging=False, **local)
-    remote = ray.remote(num_cpus=1, max_retries=0)(run_trial)
+    remote = ray.remote(num_cpus=1, max_retries=0)(record_or_failure)
     finished = False
     try:
         fn_ref = ray.put(trial_fn)
