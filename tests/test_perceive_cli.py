@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import json
 import subprocess
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 
 from nailkit.cli import main
+from nailkit.sim.world import SlotTruth
 
 
 @pytest.fixture(scope="module")
@@ -32,6 +34,7 @@ def test_json_is_one_object_with_truth_estimate_and_timing(report):
     assert {"truth", "estimate", "timing_ms"} <= set(data)
     truth, estimate = data["truth"], data["estimate"]
     assert len(truth["slots"]) == len(estimate["slots"]) == 2
+    assert all(set(slot) == {f.name for f in dataclasses.fields(SlotTruth)} for slot in truth["slots"])  # record's keys
     for slot in truth["slots"] + estimate["slots"]:
         assert len(slot["centre_m"]) == 3 and np.linalg.norm(slot["axis"]) == pytest.approx(1.0)
     assert np.array(truth["centreline_m"]).shape[1] == 3 and np.array(estimate["centreline_m"]).shape[1] == 3

@@ -87,9 +87,10 @@ class WorldTruth:
         return np.array([s.axis for s in self.slots]).reshape(-1, 3)
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (metres, world frame)."""
+        """JSON-ready dict (metres, world frame); each slot under its :class:`SlotTruth` field names, as in a
+        trial record's ``slots_truth``."""
         return {
-            "slots": [{"type": s.slot_type, "centre_m": list(s.centre_m), "axis": list(s.axis), "length_m": s.length_m,
+            "slots": [{"slot_type": s.slot_type, "centre_m": list(s.centre_m), "axis": list(s.axis), "length_m": s.length_m,
                        "width_m": s.width_m, "inner_width_m": s.inner_width_m, "height_m": s.height_m}
                       for s in self.slots],
             "fixed_end_m": list(self.fixed_end_m),
