@@ -12,6 +12,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from nailkit.catalogue import build_entries, lookup, shipped_dir, table_catalogue
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError
@@ -199,3 +201,28 @@ def _slot_from_row(name: str, row: dict) -> SlotType:
 def load_slot(name: str, path: str | Path | None = None) -> SlotType:
     """One slot type by name (unknown names list the known ones)."""
     return lookup("slot", slot_catalogue(path), name)
+
+
+# --- footprint geometry (one home: the planner, the layout sampler, the scorer and the figures use these) -----------
+
+def slot_radius_m(length_m: float, width_m: float) -> float:
+    """R_s: half the diagonal of a slot's length x (outer) width footprint, m."""
+    return 0.5 * float(np.hypot(length_m, width_m))
+
+
+def footprint_frame(centre_m, axis) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A slot footprint's centre (2,), unit axis (2,) and unit lateral (2,, the axis turned +90 deg) on the table,
+    from its centre and channel axis (only their x, y count), m."""
+    direction = np.array([axis[0], axis[1]], dtype=float)
+    norm = np.linalg.norm(direction)
+    if not norm > 0:
+        raise DesignError("slot axis", tuple(axis), "must have a horizontal component")
+    direction /= norm
+    return np.array([centre_m[0], centre_m[1]], dtype=float), direction, np.array([-direction[1], direction[0]])
+
+
+def footprint_outline_m(centre_m, axis, length_m: float, width_m: float) -> np.ndarray:
+    """The closed outline (5, 2) of a ``length_m`` x ``width_m`` footprint about ``centre_m`` along ``axis``, m."""
+    centre, along, lateral = footprint_frame(centre_m, axis)
+    return np.array([centre + a * length_m / 2 * along + b * width_m / 2 * lateral
+                     for a, b in ((1, 1), (-1, 1), (-1, -1), (1, -1), (1, 1))])

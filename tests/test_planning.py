@@ -17,7 +17,8 @@ from nailkit.planning.frames import line_yaw, nearest_line_yaw, tool_rotation
 from nailkit.planning.hand import footprint_radius_mm, hand_parameters, slack_stroke_mm
 from nailkit.planning.inputs import check_cable_fits, task_from_document
 from nailkit.planning.plan import Plan
-from nailkit.planning.preprocess import plan_adjustments, preprocess, slot_radius_m
+from nailkit.planning.preprocess import plan_adjustments, preprocess
+from nailkit.slots import slot_radius_m
 from nailkit.planning.primitives import APPROACH, TRAVEL, Insert, segment_duration
 from nailkit.planning.settings import PlannerSettings
 from nailkit.planning.single_grasp import _insert, guide_points, held_stretch_excess_m, plan_single_grasp, slot_offsets

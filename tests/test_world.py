@@ -205,7 +205,8 @@ def _planner_finds_nodes_in_circles(scenario: Scenario, layout) -> set[bool]:
     (20 equally spaced along the initial cable) inside a collision circle?"""
     from nailkit.geometry.design import design_names, load_design
     from nailkit.planning.hand import footprint_radius_mm, open_stroke_mm
-    from nailkit.planning.preprocess import nodes_inside, slot_radius_m
+    from nailkit.planning.preprocess import nodes_inside
+    from nailkit.slots import slot_radius_m
     from nailkit.planning.settings import PlannerSettings
     from nailkit.polyline import resample_uniform
 

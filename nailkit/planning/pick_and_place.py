@@ -61,7 +61,8 @@ from nailkit.planning.frames import line_yaw
 from nailkit.planning.hand import flat_open_footprint, flat_pad_parameters, jaw_length_mm, nail_height_m
 from nailkit.planning.inputs import check_cable_fits, check_task
 from nailkit.planning.plan import PickAndPlacePlan, Sequence
-from nailkit.planning.preprocess import planar_distances, slot_radius_m
+from nailkit.planning.preprocess import planar_distances
+from nailkit.slots import slot_radius_m
 from nailkit.planning.primitives import Grasp, Place, Release, timed_waypoints
 from nailkit.planning.settings import PickAndPlaceSettings
 from nailkit.planning.single_grasp import table_axes, table_height_m

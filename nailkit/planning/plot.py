@@ -14,8 +14,8 @@ import numpy as np
 from nailkit.figure_text import wrap_title
 from nailkit.planning.pick_and_place import chain
 from nailkit.planning.plan import PICK_AND_PLACE
-from nailkit.planning.preprocess import slot_radius_m
 from nailkit.polyline import arc_lengths
+from nailkit.slots import footprint_outline_m, slot_radius_m
 from nailkit.units import m_to_mm
 
 PATH_COLOURS = {"grasp": "tab:blue", "offset": "tab:olive", "guide": "tab:green", "insert": "tab:red",
@@ -23,16 +23,6 @@ PATH_COLOURS = {"grasp": "tab:blue", "offset": "tab:olive", "guide": "tab:green"
 """Line colour of each primitive's path."""
 TITLE_CHARS = 85
 """Title line width of the top views (10-11 in wide, legend beside, 10 pt), characters."""
-
-
-def _slot_outline(slot) -> np.ndarray:
-    """Footprint corners (5, 2) of a slot, closed, m."""
-    axis = np.array(slot.axis[:2]) / np.hypot(*slot.axis[:2])
-    across = np.array([-axis[1], axis[0]])
-    centre = np.array(slot.centre_m[:2])
-    half_l, half_w = slot.length_m / 2, slot.width_m / 2
-    corners = [centre + sl * half_l * axis + sw * half_w * across for sl, sw in ((1, 1), (-1, 1), (-1, -1), (1, -1), (1, 1))]
-    return np.array(corners)
 
 
 def _draw_paths(ax, sequence, style: str, labelled: set) -> None:
@@ -93,7 +83,7 @@ def plan_figure(plan, task):
 def _draw_task(ax, task) -> None:
     """Slots (footprint, name, axis arrow), the node chain and the fixed end."""
     for j, slot in enumerate(task.slots, start=1):
-        outline = m_to_mm(_slot_outline(slot))
+        outline = m_to_mm(footprint_outline_m(slot.centre_m, slot.axis, slot.length_m, slot.width_m))
         ax.fill(outline[:, 0], outline[:, 1], color="0.75", ec="0.3", lw=1.0, label="slot" if j == 1 else None)
         cx, cy = m_to_mm(slot.centre_m[:2])
         ax.annotate(f"S{j}", (cx, cy), textcoords="offset points", xytext=(6, -12), fontsize=9)

@@ -18,11 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nailkit.errors import PlanningError
-
-
-def slot_radius_m(length_m: float, width_m: float) -> float:
-    """R_s: half the diagonal of the slot footprint, m."""
-    return 0.5 * float(np.hypot(length_m, width_m))
+from nailkit.slots import slot_radius_m
 
 
 def planar_distances(points_m, centres_m) -> np.ndarray:

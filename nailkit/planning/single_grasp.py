@@ -49,7 +49,8 @@ from nailkit.planning.cable_shape import hermite_curve, insert_pose
 from nailkit.planning.hand import hand_parameters
 from nailkit.planning.inputs import check_cable_fits, check_task
 from nailkit.planning.plan import Plan, Sequence
-from nailkit.planning.preprocess import preprocess, slot_radius_m
+from nailkit.planning.preprocess import preprocess
+from nailkit.slots import slot_radius_m
 from nailkit.planning.primitives import Adjust, Grasp, Guide, Insert, Offset, Release, timed_waypoints
 from nailkit.planning.settings import PlannerSettings
 from nailkit.planning.voting import vote_grasp_node

@@ -54,6 +54,7 @@ from scipy.spatial import cKDTree
 
 from nailkit.errors import DesignError
 from nailkit.polyline import arc_lengths, oriented_centreline, resample_uniform
+from nailkit.slots import footprint_frame
 from nailkit.tolerances import TOL
 from nailkit.units import m_to_mm, mm_to_m, rad_to_deg
 
@@ -242,14 +243,8 @@ class Score:
 
 def _slot_frame(slot: "SlotTruth") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Origin on the table (3,) and unit axis u and lateral v (3,) of a slot (horizontal)."""
-    axis = np.array([slot.axis[0], slot.axis[1], 0.0], dtype=float)
-    norm = np.linalg.norm(axis)
-    if not norm > 0:
-        raise DesignError("slot axis", tuple(slot.axis), "must have a horizontal component")
-    axis /= norm
-    lateral = np.array([-axis[1], axis[0], 0.0])
-    origin = np.array([slot.centre_m[0], slot.centre_m[1], 0.0], dtype=float)
-    return origin, axis, lateral
+    centre, axis, lateral = footprint_frame(slot.centre_m, slot.axis)
+    return np.append(centre, 0.0), np.append(axis, 0.0), np.append(lateral, 0.0)
 
 
 def _local(points: np.ndarray, slot: "SlotTruth") -> np.ndarray:

@@ -35,7 +35,7 @@ from nailkit.limits import MAX_SEED
 from nailkit.polyline import polyline_length, routing_directions
 from nailkit.cables import CableType, load_cable
 from nailkit.sim.camera import DepthNoise
-from nailkit.slots import SlotType, load_slot, slot_catalogue
+from nailkit.slots import SlotType, load_slot, slot_catalogue, slot_radius_m
 from nailkit.units import mm_to_m
 
 NO_NOISE = "none"
@@ -533,7 +533,7 @@ def _sample_curve(start_xy: np.ndarray, yaw0: float, length: float, n_points: in
 def collision_circle_m(placement: SlotPlacement, margin_mm: float) -> float:
     """Radius of a slot's collision circle: footprint half-diagonal (R_s) + ``margin_mm`` (R_g), m."""
     slot = load_slot(placement.slot_type)
-    return math.hypot(mm_to_m(slot.length_mm), mm_to_m(slot.outer_width_mm)) / 2 + mm_to_m(margin_mm)
+    return slot_radius_m(mm_to_m(slot.length_mm), mm_to_m(slot.outer_width_mm)) + mm_to_m(margin_mm)
 
 
 def slot_gap_m(points_xy: np.ndarray, placement: SlotPlacement) -> float:

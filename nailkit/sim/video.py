@@ -35,6 +35,7 @@ from nailkit.figure_text import wrap_title
 from nailkit.files import atomic_path, check_folder
 from nailkit.polyline import arc_lengths, oriented_centreline
 from nailkit.sim.camera import add_camera
+from nailkit.slots import footprint_frame, footprint_outline_m
 from nailkit.tolerances import TOL
 
 if TYPE_CHECKING:
@@ -266,13 +267,9 @@ def write_top_view(path: str | Path, slots: Sequence["SlotTruth"], centreline_m,
 
 def _draw_slot(ax, slot: "SlotTruth", number: int) -> None:
     """A slot's outline and channel walls, labelled with its number."""
-    axis = np.array([slot.axis[0], slot.axis[1]], dtype=float)
-    axis /= np.linalg.norm(axis)
-    lateral = np.array([-axis[1], axis[0]])
-    centre = np.asarray(slot.centre_m[:2], dtype=float)
+    centre, axis, lateral = footprint_frame(slot.centre_m, slot.axis)
     half = slot.length_m / 2
-    outline = np.array([centre + a * half * axis + b * slot.width_m / 2 * lateral
-                        for a, b in ((1, 1), (-1, 1), (-1, -1), (1, -1), (1, 1))]) * 1e3
+    outline = footprint_outline_m(slot.centre_m, slot.axis, slot.length_m, slot.width_m) * 1e3
     ax.plot(outline[:, 0], outline[:, 1], "-", color="0.55", lw=0.9)
     for side in (1, -1):  # the channel walls' inner faces
         wall = np.array([centre + a * half * axis + side * slot.inner_width_m / 2 * lateral for a in (1, -1)]) * 1e3
