@@ -15,7 +15,7 @@ from nailkit.figure_text import wrap_title
 from nailkit.planning.pick_and_place import chain
 from nailkit.planning.plan import PICK_AND_PLACE
 from nailkit.polyline import arc_lengths
-from nailkit.slots import footprint_outline_m, slot_radius_m
+from nailkit.slots import footprint_frame, footprint_outline_m, slot_radius_m
 from nailkit.units import m_to_mm
 
 PATH_COLOURS = {"grasp": "tab:blue", "offset": "tab:olive", "guide": "tab:green", "insert": "tab:red",
@@ -125,15 +125,13 @@ def pick_and_place_figure(plan, task):
     top.scatter(*anchor[:2], marker="D", s=50, color="tab:cyan", ec="k", zorder=5, label="anchor A_j")
     top.scatter(*nodes[node, :2], marker="*", s=260, color="gold", ec="k", zorder=6, label=f"grasp N{plan.node_index}")
     slot = task.slots[plan.slot - 1]
-    axis = np.array(slot.axis[:2]) / np.hypot(*slot.axis[:2])
+    _, axis, _ = footprint_frame(slot.centre_m, slot.axis)
     place = m_to_mm(np.array(plan.place_point_m))
     entry = m_to_mm(np.array(slot.centre_m[:2]) - slot.length_m / 2 * axis)
     top.plot([entry[0], place[0]], [entry[1], place[1]], ":", color="tab:orange", lw=2, label="cable as placed (axis)")
     top.scatter(*place[:2], marker="P", s=90, color="tab:orange", ec="k", zorder=6, label="place point P")
     half_along = plan.hand.jaw_length_m / 2
-    half_across = np.sqrt(plan.hand.r_g_m**2 - half_along**2)
-    jaws = np.array(plan.place_point_m[:2]) + np.array(
-        [sl * half_along * axis + sw * half_across * np.array([-axis[1], axis[0]]) for sl, sw in ((1, 1), (-1, 1), (-1, -1), (1, -1), (1, 1))])
+    jaws = footprint_outline_m(plan.place_point_m, axis, 2 * half_along, 2 * np.sqrt(plan.hand.r_g_m**2 - half_along**2))
     top.plot(*m_to_mm(jaws).T, "-", color="tab:orange", lw=1.0, label="open jaws at the release")
     _draw_paths(top, plan.routing, "-", set())
     inside = "" if plan.grasp_clear else " (inside a circle)"
