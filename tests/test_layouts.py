@@ -21,7 +21,6 @@ from nailkit.sim.scenario import (
     DEFAULT_LAYOUT,
     LayoutRules,
     Scenario,
-    Workspace,
     collision_circle_m,
     declared_layout,
     declared_layouts,

@@ -278,7 +278,7 @@ def test_pick_and_place_properties(task, j):
 
 # --- CLI ----------------------------------------------------------------------------------------
 
-def test_cli_pick_and_place_of_a_perceive_output(perceived, tmp_path):
+def test_cli_pick_and_place_of_a_perceive_output(perceived, tmp_path):  # noqa: F811 (the fixture)
     plot, script = tmp_path / "pnp.png", tmp_path / "pnp.script"
     for j in (1, 2, 3):
         code, text = _run(["plan", "--task", str(perceived), "--strategy", "pick-and-place", "--slot", str(j), "--json",

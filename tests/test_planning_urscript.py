@@ -6,7 +6,6 @@ import math
 import re
 
 import numpy as np
-import pytest
 from scipy.spatial.transform import Rotation
 from test_planning_tasks import line_task
 

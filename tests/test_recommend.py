@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from nailkit.cables import cable_catalogue, load_cable
+from nailkit.cables import cable_catalogue
 from nailkit.cli import main
 from nailkit.errors import DesignError
 from nailkit.geometry.design import design_from_dict, load_design, load_gripper

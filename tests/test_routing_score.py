@@ -91,7 +91,8 @@ def test_reversed_centreline_is_oriented_by_the_fixed_end():
 
 def test_same_stretches_in_the_wrong_order_are_misaligned_out_of_order():
     # over the top to slot 2, around the outside back to slot 1, then slot 3: no crossing, no fold
-    t = lambda x, y: np.array([x, y, TABLE_Z])
+    def t(x, y):
+        return np.array([x, y, TABLE_Z])
     way = [FIXED, t(0.03, 0.0), t(0.06, 0.12), t(0.20, 0.12), *through(SLOTS[1]), t(0.42, 0.12), t(0.58, 0.10),
            t(0.58, -0.08), t(0.05, -0.08), t(0.0, -0.03), *through(SLOTS[0]), *through(SLOTS[2]), t(0.50, -0.01)]
     result = score(smooth(way), SLOTS, D, FIXED)
@@ -103,7 +104,8 @@ def test_same_stretches_in_the_wrong_order_are_misaligned_out_of_order():
 
 
 def test_one_slot_missed_is_misaligned_naming_the_slot():
-    beside = lambda j: through(SLOTS[j], z=TABLE_Z, lateral=0.03) if j == 1 else None
+    def beside(j):
+        return through(SLOTS[j], z=TABLE_Z, lateral=0.03) if j == 1 else None
     result = score(routed_cable(modify=beside), SLOTS, D, FIXED)
     assert not result.success and result.failure_reason == MISALIGNED
     assert result.failure.kind == "missed_slot" and result.failure.evidence["slot"] == 2
@@ -116,7 +118,8 @@ def test_one_slot_missed_is_misaligned_naming_the_slot():
 
 
 def test_cable_resting_on_the_wall_tops_is_not_inside():
-    on_top = lambda j: through(SLOTS[j], z=SLOTS[j].height_m + R) if j == 2 else None
+    def on_top(j):
+        return through(SLOTS[j], z=SLOTS[j].height_m + R) if j == 2 else None
     result = score(routed_cable(modify=on_top), SLOTS, D, FIXED)
     assert result.failure_reason == MISALIGNED and result.failure.evidence["slot"] == 3
     assert result.slots[2].inside_fraction == 0.0 and result.slots[2].lateral_offset_mm == pytest.approx(0.0, abs=1e-6)
@@ -124,11 +127,13 @@ def test_cable_resting_on_the_wall_tops_is_not_inside():
 
 def test_lateral_offset_and_the_wall_clearance():
     inner_gap_mm = SLOT.inner_width_mm / 2 - 1000 * R  # 1 mm between the cable and each wall
-    shifted = lambda j: through(SLOTS[j], lateral=mm_to_m(0.8 * inner_gap_mm)) if j == 0 else None
+    def shifted(j):
+        return through(SLOTS[j], lateral=mm_to_m(0.8 * inner_gap_mm)) if j == 0 else None
     result = score(routed_cable(modify=shifted), SLOTS, D, FIXED)
     assert result.success and result.slots[0].lateral_offset_mm == pytest.approx(0.8 * inner_gap_mm, abs=1e-6)
     beyond_mm = 1000 * ScoreSettings().tolerance_m(R) + 0.5  # into the wall beyond the penetration allowance
-    into_wall = lambda j: through(SLOTS[j], lateral=mm_to_m(-inner_gap_mm - beyond_mm)) if j == 0 else None
+    def into_wall(j):
+        return through(SLOTS[j], lateral=mm_to_m(-inner_gap_mm - beyond_mm)) if j == 0 else None
     result = score(routed_cable(modify=into_wall), SLOTS, D, FIXED)
     assert not result.slots[0].routed and result.failure.evidence["slot"] == 1
 
@@ -347,7 +352,8 @@ def test_settled_world_cable_on_the_table_is_misaligned(settled_world):
 def rotate_scene(slots, cable, angle: float, shift):
     c, s = math.cos(angle), math.sin(angle)
     rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-    move = lambda p: rot @ np.asarray(p, dtype=float) + [shift[0], shift[1], 0.0]
+    def move(p):
+        return rot @ np.asarray(p, dtype=float) + [shift[0], shift[1], 0.0]
     new_slots = [dataclasses.replace(t, centre_m=tuple(move(t.centre_m)), axis=tuple(rot @ np.asarray(t.axis)))
                  for t in slots]
     return new_slots, np.asarray(cable) @ rot.T + [shift[0], shift[1], 0.0], move(FIXED)

@@ -1,7 +1,6 @@
 """The pick-and-place baseline's flat pads: their own contact, and a hold through its pinch, lift and carry at the
 planner's carry-sized squeeze."""
 
-import mujoco
 import pytest
 
 from nailkit.cables import cable_catalogue

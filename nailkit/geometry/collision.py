@@ -83,7 +83,7 @@ def collision_boxes(
         CollisionBox(
             center_mm=(float(cx), float(cy), 0.5 * width_mm),
             angle_rad=float(a),
-            half_size_mm=(0.5 * float(l), 0.5 * float(h), 0.5 * width_mm),
+            half_size_mm=(0.5 * float(length), 0.5 * float(h), 0.5 * width_mm),
         )
-        for (cx, cy), a, l, h in zip(centers, tangent_angle, chord, depth)
+        for (cx, cy), a, length, h in zip(centers, tangent_angle, chord, depth)
     ]

@@ -24,7 +24,7 @@ units (mm, deg) and catalogue names. Noise models and scenario sets live in
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
