@@ -52,10 +52,14 @@ def bench_in_routing_world(seed: int, count: int) -> None:
     started, started_cpu = time.perf_counter(), time.process_time()
     errors = track(model, data, tracker, waypoints, timeout_s=20.0)
     wall, cpu = time.perf_counter() - started, time.process_time() - started_cpu
-    print(f"routing world seed {seed} (nv {model.nv}, flex cable, no hand), {count} waypoints at 0.3 m: settled error "
-          f"max {max(e.position_m for e in errors) * 1e3:.3f} mm, {math.degrees(max(e.orientation_rad for e in errors)):.3f} deg; "
-          f"simulated {data.time:.1f} s in {wall:.1f} s wall ({cpu:.1f} s CPU): real-time factor {data.time / wall:.2f} wall, "
-          f"{data.time / cpu:.2f} CPU")
+    print(
+        f"routing world seed {seed} (nv {model.nv}, flex cable, no hand), {count} waypoints at 0.3 m: settled error "
+        f"max {max(e.position_m for e in errors) * 1e3:.3f} mm, "
+        f"{math.degrees(max(e.orientation_rad for e in errors)):.3f} deg; "
+        f"simulated {data.time:.1f} s in {wall:.1f} s wall ({cpu:.1f} s CPU): real-time factor {data.time / wall:.2f} "
+        "wall, "
+        f"{data.time / cpu:.2f} CPU"
+    )
 
 
 def main() -> None:
@@ -113,9 +117,13 @@ def main() -> None:
     print(f"peak joint speed / limit: {np.round(peak_speed / limit, 3).tolist()}")
     print(f"IK + control time per control step: {percentiles(ik_times, 'ms', 1e3)} "
           f"(mean {np.mean(ik_times) * 1e3:.3f} ms, {len(ik_times)} steps)")
-    print(f"first control step of a segment (with the offline IK of its end pose): {percentiles(start_times, 'ms', 1e3)}")
-    print(f"simulated {data.time:.1f} s in {wall:.1f} s wall ({cpu:.1f} s CPU): real-time factor {data.time / wall:.1f} "
-          f"wall, {data.time / cpu:.1f} CPU with IK and bookkeeping, {data.time / physics_cpu:.1f} CPU physics only")
+    print(
+        f"first control step of a segment (with the offline IK of its end pose): {percentiles(start_times, 'ms', 1e3)}"
+    )
+    print(
+        f"simulated {data.time:.1f} s in {wall:.1f} s wall ({cpu:.1f} s CPU): real-time factor {data.time / wall:.1f} "
+        f"wall, {data.time / cpu:.1f} CPU with IK and bookkeeping, {data.time / physics_cpu:.1f} CPU physics only"
+    )
     if args.world_waypoints:
         bench_in_routing_world(args.seed + 1, args.world_waypoints)
 

@@ -76,7 +76,10 @@ def main() -> None:
 
     print(f"imports (cadquery, trimesh, manifold3d): {time.perf_counter() - start:.2f} s")
     design = load_design(args.design)
-    for label, bench in (("build 2+1 parts + STL/STEP/3MF", parts_and_files), ("full nail set (+ d_min, printability, manifest)", full_set)):
+    for label, bench in (
+        ("build 2+1 parts + STL/STEP/3MF", parts_and_files),
+        ("full nail set (+ d_min, printability, manifest)", full_set),
+    ):
         first = _timed(lambda: bench(design))
         rest = [_timed(lambda: bench(design)) for _ in range(max(1, args.runs - 2))]
         wall, cpu = statistics.median(r[0] for r in rest), statistics.median(r[1] for r in rest)

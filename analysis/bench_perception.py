@@ -86,18 +86,27 @@ def summarise(rows: list[dict]) -> dict:
     fixed = m_to_mm([r["score"]["fixed_end_error_m"] for r in ok])
     total = np.array([r["timing_ms"]["total"] for r in ok])
     stats = {
-        "scenes": len(rows), "perceived": len(ok), "slots": int(len(centre)),
-        "slot centre median mm": float(np.median(centre)), "slot centre p95 mm": float(np.percentile(centre, 95)),
+        "scenes": len(rows),
+        "perceived": len(ok),
+        "slots": int(len(centre)),
+        "slot centre median mm": float(np.median(centre)),
+        "slot centre p95 mm": float(np.percentile(centre, 95)),
         "slot centre max mm": float(centre.max()),
-        "slot axis median deg": float(np.median(axis)), "slot axis p95 deg": float(np.percentile(axis, 95)),
+        "slot axis median deg": float(np.median(axis)),
+        "slot axis p95 deg": float(np.percentile(axis, 95)),
         "slot axis max deg": float(axis.max()),
-        "node mean distance median mm": float(np.median(node)), "node mean distance p95 mm": float(np.percentile(node, 95)),
-        "node mean distance max mm": float(node.max()), "node max distance max mm": float(node_max.max()),
+        "node mean distance median mm": float(np.median(node)),
+        "node mean distance p95 mm": float(np.percentile(node, 95)),
+        "node mean distance max mm": float(node.max()),
+        "node max distance max mm": float(node_max.max()),
         "ordered scenes": int(sum(r["score"]["ordered"] for r in ok)),
-        "length error median %": float(np.median(length)), "length error p95 %": float(np.percentile(length, 95)),
+        "length error median %": float(np.median(length)),
+        "length error p95 %": float(np.percentile(length, 95)),
         "length error max %": float(length.max()),
-        "fixed end error median mm": float(np.median(fixed)), "fixed end error max mm": float(fixed.max()),
-        "perception median ms": float(np.median(total)), "perception p95 ms": float(np.percentile(total, 95)),
+        "fixed end error median mm": float(np.median(fixed)),
+        "fixed end error max mm": float(fixed.max()),
+        "perception median ms": float(np.median(total)),
+        "perception p95 ms": float(np.percentile(total, 95)),
         "perception max ms": float(total.max()),
         "perception CPU median ms": float(np.median([r["cpu_ms"] for r in ok])),
         "render median ms": float(np.median([r["render_ms"] for r in rows])),
@@ -123,8 +132,11 @@ def print_summary(group: str, stats: dict, rows: list[dict]) -> None:
     for r in rows:
         if "error" in r:
             print(f"  FAILED seed {r['scenario']['seed']} ({r['scenario']['cable']}): {r['error']}")
-    checks = {**{k: stats[k] <= v for k, v in TARGETS.items()},
-              "all perceived": stats["perceived"] == stats["scenes"], "all ordered": stats["ordered scenes"] == stats["perceived"]}
+    checks = {
+        **{k: stats[k] <= v for k, v in TARGETS.items()},
+        "all perceived": stats["perceived"] == stats["scenes"],
+        "all ordered": stats["ordered scenes"] == stats["perceived"],
+    }
     print("  targets: " + ", ".join(f"{k} {'PASS' if v else 'MISS'}" for k, v in checks.items()))
 
 

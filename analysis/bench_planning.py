@@ -88,7 +88,10 @@ def main() -> None:
     args = parser.parse_args()
     design = load_design(args.design)
     rows = []
-    print(f"{'seed':>5} {'cable':<16} {'K':>2} {'noise':<5} {'plan ms':>8} {'json ms':>8} {'node':>4} {'adjust':>6} {'wps':>4} {'route s':>7} {'p&p ms':>7} p&p unplanned")
+    print(
+        f"{'seed':>5} {'cable':<16} {'K':>2} {'noise':<5} {'plan ms':>8} {'json ms':>8} {'node':>4} {'adjust':>6} "
+        f"{'wps':>4} {'route s':>7} {'p&p ms':>7} p&p unplanned"
+    )
     for scenario in scenario_set(args.set):
         row = run_task(scenario, design, args.repeat)
         rows.append(row)
@@ -104,11 +107,16 @@ def main() -> None:
     print(f"\nplanned {len(planned)} of {len(rows)} tasks ({len(failed)} errors); "
           f"with adjust steps: {sum(1 for r in rows if r.get('adjust'))}")
     pnp = np.array([r["pnp_ms"] for r in rows if "pnp_ms" in r])
-    print(f"pick-and-place: planned {pnp.size} tasks; slots not planned: {sum(len(r.get('pnp_failed', ())) for r in rows)}")
+    print(
+        f"pick-and-place: planned {pnp.size} tasks; slots not planned: "
+        f"{sum(len(r.get('pnp_failed', ())) for r in rows)}"
+    )
     for name, times in (("single-grasp", planned), ("pick-and-place (per slot)", pnp)):
         if times.size:
-            print(f"{name} planning time: median {np.median(times):.3f} ms, p95 {np.percentile(times, 95):.3f} ms, "
-                  f"max {times.max():.3f} ms; target < {TARGET_MS:g} ms: {'PASS' if times.max() < TARGET_MS else 'MISS'}")
+            print(
+                f"{name} planning time: median {np.median(times):.3f} ms, p95 {np.percentile(times, 95):.3f} ms, "
+                f"max {times.max():.3f} ms; target < {TARGET_MS:g} ms: {'PASS' if times.max() < TARGET_MS else 'MISS'}"
+            )
 
 
 if __name__ == "__main__":

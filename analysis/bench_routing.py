@@ -53,8 +53,11 @@ def main() -> None:
     parser.add_argument("--strategies", nargs="*", default=[SINGLE_GRASP], choices=STRATEGIES,
                         help="strategies (default: single-grasp)")
     parser.add_argument("--robots", nargs="*", default=[UR10], choices=ROBOTS, help="robots (default: ur10)")
-    parser.add_argument("--scenario-set", help="run the scenes of this scenario set of sim/scenarios.toml (their seeds, "
-                        "cables, slots, noise and layout rules) instead of seeds x cables")
+    parser.add_argument(
+        "--scenario-set",
+        help="run the scenes of this scenario set of sim/scenarios.toml (their seeds, "
+        "cables, slots, noise and layout rules) instead of seeds x cables",
+    )
     parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--out", type=Path, required=True, help="benchmark folder (records in OUT/trials)")
     args = parser.parse_args()
@@ -63,7 +66,9 @@ def main() -> None:
         scenes = scenario_set(args.scenario_set)
         slots = {scene.n_slots for scene in scenes}
         if len(slots) != 1:
-            parser.error(f"--scenario-set {args.scenario_set}: its scenes have {sorted(slots)} slots; one count is needed")
+            parser.error(
+                f"--scenario-set {args.scenario_set}: its scenes have {sorted(slots)} slots; one count is needed"
+            )
         args.slots = slots.pop()
         tasks = [TrialTask(design, scene.cable, scene.seed, strategy, robot, scene.noise).validate()
                  for robot in args.robots for strategy in args.strategies for scene in scenes]
@@ -81,10 +86,20 @@ def main() -> None:
     by_cable = defaultdict(list)
     for task, record in zip(tasks, result.records):
         by_cable[(task.cable, task.strategy, task.robot)].append(record)
-        reason = "ok" if record.success else f"{REASON_LETTERS[record.failure_reason]} {record.failure_detail.get('text', '')}"
-        print(f"{task.cable:16s} {task.strategy:14s} {task.robot:8s} seed {task.seed:3d}: {record.slots_routed}/{args.slots} slots, "
-              f"{record.wall_time_s:6.1f} s wall, RTF {record.real_time_factor:.2f} | {reason}")
-    print(f"\n{'cable':16s} {'strategy':14s} {'robot':8s} {'success':>8s} {'A':>3s} {'B':>3s} {'C':>3s} {'wall s':>7s} {'RTF':>5s}")
+        reason = (
+            "ok"
+            if record.success
+            else f"{REASON_LETTERS[record.failure_reason]} {record.failure_detail.get('text', '')}"
+        )
+        print(
+            f"{task.cable:16s} {task.strategy:14s} {task.robot:8s} seed {task.seed:3d}: "
+            f"{record.slots_routed}/{args.slots} slots, "
+            f"{record.wall_time_s:6.1f} s wall, RTF {record.real_time_factor:.2f} | {reason}"
+        )
+    print(
+        f"\n{'cable':16s} {'strategy':14s} {'robot':8s} {'success':>8s} {'A':>3s} {'B':>3s} {'C':>3s} {'wall s':>7s} "
+        f"{'RTF':>5s}"
+    )
     total = Counter()
     for (cable, strategy, robot), records in by_cable.items():
         reasons = Counter(REASON_LETTERS[r.failure_reason] for r in records if not r.success)
@@ -94,10 +109,16 @@ def main() -> None:
         total["n"] += len(records)
         wall = sum(r.wall_time_s for r in records) / len(records)
         rtf = sum(r.sim_time_s for r in records) / sum(r.wall_time_s for r in records)
-        print(f"{cable:16s} {strategy:14s} {robot:8s} {ok:>3d}/{len(records):<4d} {reasons['A']:3d} {reasons['B']:3d} {reasons['C']:3d} "
-              f"{wall:7.1f} {rtf:5.2f}")
-    print(f"{'all':16s} {'':14s} {'':8s} {total['ok']:>3d}/{total['n']:<4d} {total['A']:3d} {total['B']:3d} {total['C']:3d}"
-          f"   ({result.ran} run, {result.skipped} kept, {time.perf_counter() - started:.0f} s in all)")
+        print(
+            f"{cable:16s} {strategy:14s} {robot:8s} {ok:>3d}/{len(records):<4d} {reasons['A']:3d} {reasons['B']:3d} "
+            f"{reasons['C']:3d} "
+            f"{wall:7.1f} {rtf:5.2f}"
+        )
+    print(
+        f"{'all':16s} {'':14s} {'':8s} {total['ok']:>3d}/{total['n']:<4d} {total['A']:3d} {total['B']:3d} "
+        f"{total['C']:3d}"
+        f"   ({result.ran} run, {result.skipped} kept, {time.perf_counter() - started:.0f} s in all)"
+    )
     if len(args.robots) > 1:
         compare_robots(tasks, result.records, args.robots)
 

@@ -77,9 +77,12 @@ def bench_contacts(design) -> None:
     steps = round(result.sim_time_s / settings.timestep_s)
     step_s = (result.wall_time_s - sum(fast_s) - sum(walk_s)) / steps
     fast, walk = statistics.mean(fast_s), statistics.mean(walk_s)
-    print(f"per-jaw contact forces over {len(fast_s)} steps of the flex pickup (mean {statistics.mean(counts):.0f} contacts): "
-          f"numpy {1e6 * fast:.0f} us, mj_contactForce walk {1e6 * walk:.0f} us per call, speed-up {walk / fast:.1f}x; "
-          f"mj_step and the rest {1e6 * step_s:.0f} us per step")
+    print(
+        f"per-jaw contact forces over {len(fast_s)} steps of the flex pickup (mean {statistics.mean(counts):.0f} "
+        "contacts): "
+        f"numpy {1e6 * fast:.0f} us, mj_contactForce walk {1e6 * walk:.0f} us per call, speed-up {walk / fast:.1f}x; "
+        f"mj_step and the rest {1e6 * step_s:.0f} us per step"
+    )
 
 
 def main() -> None:

@@ -34,7 +34,10 @@ def main() -> None:
         best = rec.best if rec is not None else None
         print(f"{name}: {len(cables)} cables ({', '.join(c.name for c in cables)}), "
               f"{len(result.paths)} files in {time.perf_counter() - start:.1f} s")
-        print(f"  design R_i = {design.inner_radius_mm:g} mm: worst robust half-window {result.design_margin_steps:.3g} steps")
+        print(
+            f"  design R_i = {design.inner_radius_mm:g} mm: worst robust half-window {result.design_margin_steps:.3g} "
+            "steps"
+        )
         if best is not None:
             print(f"  {'recommended' if rec.choice else 'best compromise'} R_i = {best.inner_radius_mm:g} mm, "
                   f"R_o = {best.outer_radius_mm:g} mm, t_tip = {best.tip_thickness_mm:g} mm: worst robust half-window "

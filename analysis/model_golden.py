@@ -99,7 +99,9 @@ def hertz_line_load(delta: Decimal, d_c: Decimal, e_mod: Decimal, nu: Decimal) -
     return (lo + hi) / 2
 
 
-def squeeze_force(d_c: Decimal, d: Decimal, e_mod: Decimal, nu: Decimal, construction: str, extra) -> tuple[Decimal, bool]:
+def squeeze_force(
+    d_c: Decimal, d: Decimal, e_mod: Decimal, nu: Decimal, construction: str, extra
+) -> tuple[Decimal, bool]:
     delta = d_c - d
     if construction == "hollow":
         bore = Decimal(str(extra))

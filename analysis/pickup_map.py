@@ -79,13 +79,17 @@ def plot(rows: list[dict], cables, path: Path) -> None:
     names = [c.name for c in cables]
     fig = Figure(figsize=(13, 4.8))
     axes = fig.subplots(1, 2, sharey=False)
-    for ax, (sweep_name, label) in zip(axes, (("tip_thickness_mm", "tip thickness t_tip [mm]"), ("outer_radius_mm", "outer radius R_o [mm]"))):
+    for ax, (sweep_name, label) in zip(
+        axes, (("tip_thickness_mm", "tip thickness t_tip [mm]"), ("outer_radius_mm", "outer radius R_o [mm]"))
+    ):
         values = sorted({r[sweep_name] for r in rows if r["sweep"] == sweep_name})
         grid = np.full((len(values), len(names)), np.nan)
         for r in rows:
             if r["sweep"] == sweep_name:
                 grid[values.index(r[sweep_name]), names.index(r["cable"])] = OUTCOMES.index(r["outcome"])
-        ax.imshow(grid, cmap=ListedColormap(COLOURS), vmin=-0.5, vmax=len(OUTCOMES) - 0.5, aspect="auto", origin="lower")
+        ax.imshow(
+            grid, cmap=ListedColormap(COLOURS), vmin=-0.5, vmax=len(OUTCOMES) - 0.5, aspect="auto", origin="lower"
+        )
         for i, value in enumerate(values):
             for j in range(len(names)):
                 if not np.isnan(grid[i, j]):
@@ -102,8 +106,20 @@ def plot(rows: list[dict], cables, path: Path) -> None:
         fig.savefig(tmp, format="png", dpi=120)
 
 
-COMPARE_FIELDS = ("cable", "nails_success", "nails_holding_n", "nails_model_n_c", "nails_peak_n", "nails_penetration_mm",
-                  "flat_min_force_n", "flat_n_p", "flat_ratio", "flat_peak_n", "flat_penetration_mm", "squeeze_ratio")
+COMPARE_FIELDS = (
+    "cable",
+    "nails_success",
+    "nails_holding_n",
+    "nails_model_n_c",
+    "nails_peak_n",
+    "nails_penetration_mm",
+    "flat_min_force_n",
+    "flat_n_p",
+    "flat_ratio",
+    "flat_peak_n",
+    "flat_penetration_mm",
+    "squeeze_ratio",
+)
 
 
 def compare(design, cables, settings: PickupSettings) -> list[dict]:
@@ -129,10 +145,14 @@ def compare(design, cables, settings: PickupSettings) -> list[dict]:
             "squeeze_ratio": nails.holding_normal_force_n / search.min_force_n,
         }
         rows.append(row)
-        print(f"{cable.name:<16} {'ok' if nails.success else 'FAIL':>6} {row['nails_holding_n']:8.4f} {row['nails_model_n_c']:8.4f} "
-              f"{row['nails_peak_n']:7.3f} {row['nails_penetration_mm']:7.3f} | {row['flat_min_force_n']:8.4f} "
-              f"{row['flat_n_p']:8.4f} {row['flat_ratio']:6.3f} {row['flat_peak_n']:7.3f} {row['flat_penetration_mm']:7.3f} | "
-              f"{row['squeeze_ratio']:10.3f}")
+        print(
+            f"{cable.name:<16} {'ok' if nails.success else 'FAIL':>6} {row['nails_holding_n']:8.4f} "
+            f"{row['nails_model_n_c']:8.4f} "
+            f"{row['nails_peak_n']:7.3f} {row['nails_penetration_mm']:7.3f} | {row['flat_min_force_n']:8.4f} "
+            f"{row['flat_n_p']:8.4f} {row['flat_ratio']:6.3f} {row['flat_peak_n']:7.3f} "
+            f"{row['flat_penetration_mm']:7.3f} | "
+            f"{row['squeeze_ratio']:10.3f}"
+        )
     return rows
 
 

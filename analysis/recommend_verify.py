@@ -22,7 +22,9 @@ from nailkit.model.recommend_files import report_lines
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--lengths", type=float, nargs="+", default=[1000.0, 600.0], help="verification cable lengths, mm")
+    parser.add_argument(
+        "--lengths", type=float, nargs="+", default=[1000.0, 600.0], help="verification cable lengths, mm"
+    )
     parser.add_argument("--design", help="also verify this shipped design (2F-140) at its own set points")
     parser.add_argument("--skip-sim", action="store_true", help="recommendations only")
     args = parser.parse_args()
@@ -40,14 +42,22 @@ def main() -> None:
     designs = [("recommended", rec.design("robotiq-2f140-recommended"), rec.best.fits)]
     if args.design:
         design = load_design(args.design)
-        designs.append((args.design, design, cable_fits(design.inner_radius_mm, cables, rec.step_mm, design.max_stroke_mm,
-                                                        rec.settings)))
+        designs.append(
+            (
+                args.design,
+                design,
+                cable_fits(design.inner_radius_mm, cables, rec.step_mm, design.max_stroke_mm, rec.settings),
+            )
+        )
     for label, design, fits in designs:
         fits = [f for f in fits if f.half_window_steps > 0]  # a cable without a band has no set point to try
         for length in args.lengths:
             start = time.perf_counter()
             rows = verify_design(design, fits, cables, cable_length_mm=length)
-            print(f"== {label} (R_i {design.inner_radius_mm:g} mm), {length:g} mm cable, {time.perf_counter() - start:.0f} s")
+            print(
+                f"== {label} (R_i {design.inner_radius_mm:g} mm), {length:g} mm cable, "
+                f"{time.perf_counter() - start:.0f} s"
+            )
             print("\n".join(verify_lines(rows)))
 
 

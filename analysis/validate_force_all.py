@@ -52,14 +52,20 @@ def band_rows(rows):
 
 def print_band_table(title: str, results) -> None:
     print(f"\n== {title}")
-    print(f"{'design':<24}{'D_c':>5}  {'band':<13}{'rows':>5}{'fail':>5}  {'max|rel_err|':>12}  {'at theta':>8}  {'max|dtheta|':>11}  verdict")
+    print(
+        f"{'design':<24}{'D_c':>5}  {'band':<13}{'rows':>5}{'fail':>5}  {'max|rel_err|':>12}  {'at theta':>8}  "
+        f"{'max|dtheta|':>11}  verdict"
+    )
     for (name, d_c), result in results.items():
         for band, tol, n, failed, rel, dtheta, at in band_rows(result.rows):
             if tol is None:
                 verdict = "(no tolerance)"
             else:
                 verdict = "pass" if failed == 0 and rel <= tol and dtheta <= 0.5 else "FAIL"
-            print(f"{name:<24}{d_c:>5g}  {band:<13}{n:>5}{failed:>5}  {100 * rel:>11.3f}%  {at:>8.2f}  {dtheta:>10.3f}°  {verdict}")
+            print(
+                f"{name:<24}{d_c:>5g}  {band:<13}{n:>5}{failed:>5}  {100 * rel:>11.3f}%  {at:>8.2f}  {dtheta:>10.3f}°  "
+                f"{verdict}"
+            )
 
 
 def acceptance(step_deg: float, count: int) -> None:
@@ -72,7 +78,9 @@ def acceptance(step_deg: float, count: int) -> None:
                     continue
                 cable = cable_for_diameter(d_c)
                 if grid == "dense":
-                    results[name, d_c] = validate_force(design, cable, strokes_mm=theta_grid_strokes(design, d_c, step_deg))
+                    results[name, d_c] = validate_force(
+                        design, cable, strokes_mm=theta_grid_strokes(design, d_c, step_deg)
+                    )
                 else:
                     results[name, d_c] = validate_force(design, cable, count=count)
         print_band_table(f"rigid frictionless cable, {label}: {time.perf_counter() - started:.0f} s", results)
@@ -90,7 +98,10 @@ def study(title: str, design, d_c: float, variants: dict, step_deg: float) -> No
 
 def friction_runs(design, count: int) -> None:
     print(f"\n== rigid cable with friction ({design.name}, D_c 6 mm, {count} strokes)")
-    print(f"{'mu':>5}  {'d':>7}  {'theta':>6}  {'N_model':>8}  {'N_A':>8}  {'N_B':>8}  {'rel_A':>7}  {'rel_B':>7}  {'mean':>7}  {'sum Fz/W':>8}")
+    print(
+        f"{'mu':>5}  {'d':>7}  {'theta':>6}  {'N_model':>8}  {'N_A':>8}  {'N_B':>8}  {'rel_A':>7}  {'rel_B':>7}  "
+        f"{'mean':>7}  {'sum Fz/W':>8}"
+    )
     for mu in (0.2, 0.5):
         result = validate_force(design, cable_for_diameter(6.0), count=count, settings=ValidationSettings(friction=mu))
         for r in result.rows:
@@ -105,17 +116,30 @@ def friction_runs(design, count: int) -> None:
 
 def flex_runs(design, count: int) -> None:
     print(f"\n== flexible (flexcomp) cable hanging free in the fixture ({design.name}, {count} strokes)")
-    cases = (("usb-6mm", 100.0, 0.0), ("nylon-rope-4mm", 100.0, 0.0), ("nylon-rope-4mm", 300.0, 0.0), ("nylon-rope-4mm", 300.0, 0.5))
+    cases = (
+        ("usb-6mm", 100.0, 0.0),
+        ("nylon-rope-4mm", 100.0, 0.0),
+        ("nylon-rope-4mm", 300.0, 0.0),
+        ("nylon-rope-4mm", 300.0, 0.5),
+    )
     for cable_name, length, mu in cases:
         cable = load_cable(cable_name)
-        settings = ValidationSettings(cable_model="flex", cable_length_mm=length, friction=mu, settle_max_s=4.0, rest_speed_m_s=1e-4)
+        settings = ValidationSettings(
+            cable_model="flex", cable_length_mm=length, friction=mu, settle_max_s=4.0, rest_speed_m_s=1e-4
+        )
         started = time.perf_counter()
         result = validate_force(design, cable, count=count, settings=settings)
-        print(f"  {cable_name} (E {cable.youngs_modulus_mpa:g} MPa), L {length:g} mm, mu {mu:g}: {time.perf_counter() - started:.0f} s")
+        print(
+            f"  {cable_name} (E {cable.youngs_modulus_mpa:g} MPa), L {length:g} mm, mu {mu:g}: "
+            f"{time.perf_counter() - started:.0f} s"
+        )
         for r in result.rows:
             if r.ok:
-                print(f"    d {r.stroke_mm:6.2f}  theta model {r.theta_model_deg:5.1f} sim {r.theta_sim_deg:5.1f}  "
-                      f"N_A {100 * r.rel_err_a:+6.1f}%  N_B {100 * r.rel_err_b:+6.1f}%  sum Fz/W {r.vertical_sum_N / r.weight_N:.4f}")
+                print(
+                    f"    d {r.stroke_mm:6.2f}  theta model {r.theta_model_deg:5.1f} sim {r.theta_sim_deg:5.1f}  "
+                    f"N_A {100 * r.rel_err_a:+6.1f}%  N_B {100 * r.rel_err_b:+6.1f}%  sum Fz/W "
+                    f"{r.vertical_sum_N / r.weight_N:.4f}"
+                )
             else:
                 print(f"    d {r.stroke_mm:6.2f}  failed: {r.reason}")
 

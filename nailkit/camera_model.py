@@ -98,8 +98,11 @@ class CameraModel:
     @classmethod
     def at_pose(cls, intrinsics: Intrinsics, position_m, rotation) -> "CameraModel":
         """A camera with its optical centre at ``position_m`` (m) and world-from-camera ``rotation`` (3 x 3)."""
-        return cls(intrinsics, tuple(tuple(float(v) for v in row) for row in np.asarray(rotation, dtype=float).reshape(3, 3)),
-                   tuple(float(v) for v in np.asarray(position_m, dtype=float).reshape(3)))
+        return cls(
+            intrinsics,
+            tuple(tuple(float(v) for v in row) for row in np.asarray(rotation, dtype=float).reshape(3, 3)),
+            tuple(float(v) for v in np.asarray(position_m, dtype=float).reshape(3)),
+        )
 
     @classmethod
     def looking_at(cls, intrinsics: Intrinsics, eye_m, target_m, up_hint=(0.0, 1.0, 0.0)) -> "CameraModel":

@@ -82,7 +82,9 @@ def table_catalogue(kind: str, path: Path) -> dict[str, dict[str, Any]]:
     return data
 
 
-def build_entries(kind: str, path: Path, rows: dict[str, Any], build: Callable[[str, dict[str, Any]], T]) -> dict[str, T]:
+def build_entries(
+    kind: str, path: Path, rows: dict[str, Any], build: Callable[[str, dict[str, Any]], T]
+) -> dict[str, T]:
     """``{name: build(name, row)}`` over the tables of a catalogue file.
 
     A missing or malformed field becomes an :class:`InputFileError` naming the file, the

@@ -25,13 +25,16 @@ COMMANDS: dict[str, str] = {
     "validate-force": "compare simulated contact forces with the model over the slack window",
     "pickup": "simulate picking a cable off the table with nails or flat pads",
     "perceive": "render a seeded routing scene and estimate slots and cable from RGB-D",
-    "plan": "routing plan of a perceived task (single-grasp, or the pick-and-place baseline one slot at a time): JSON, URScript, plot",
+    "plan": "routing plan of a perceived task (single-grasp, or the pick-and-place baseline one slot at a time): "
+    "JSON, URScript, plot",
     "route": "end-to-end routing trial in MuJoCo (UR10-like arm; single-grasp or pick-and-place), scored from truth",
     "bench": "routing benchmark over cables, seeds and strategies (resumable, parallel): tables, figures, HTML report",
 }
 
 
-MUJOCO_COMMANDS = frozenset({"demo", "export-mjcf", "validate-force", "pickup", "perceive", "recommend", "route", "bench"})
+MUJOCO_COMMANDS = frozenset(
+    {"demo", "export-mjcf", "validate-force", "pickup", "perceive", "recommend", "route", "bench"}
+)
 """Commands that simulate or render with MuJoCo."""
 
 
@@ -74,7 +77,9 @@ def _start_mujoco() -> None:
     try:
         import mujoco  # noqa: F401
     except (ImportError, RuntimeError, OSError) as exc:
-        raise SimulationError(f"MuJoCo cannot start ({exc}); MUJOCO_GL selects its renderer: egl, osmesa or glfw") from None
+        raise SimulationError(
+            f"MuJoCo cannot start ({exc}); MUJOCO_GL selects its renderer: egl, osmesa or glfw"
+        ) from None
 
 
 def main(argv: list[str] | None = None) -> int:

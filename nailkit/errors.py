@@ -58,7 +58,8 @@ class InputFileError(NailkitError):
 
 
 class GeometryError(NailkitError):
-    """The CAD kernel or a mesh operation failed on a part's geometry (a face without triangulation, a mesh that is not a closed 2-manifold)."""
+    """The CAD kernel or a mesh operation failed on a part's geometry (a face without triangulation, a mesh that is not
+    a closed 2-manifold)."""
 
 
 class SimulationError(NailkitError):

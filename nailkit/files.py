@@ -90,7 +90,9 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     path = check_folder(path)
     sweep_stale_files(path.parent, path.name)
     try:
-        handle, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+        handle, tmp_name = tempfile.mkstemp(
+            prefix=f".{path.name}.{os.getpid()}.", suffix=f".tmp{path.suffix}", dir=path.parent
+        )
     except OSError as exc:
         raise InputFileError(f"{path}: cannot write: {exc.strerror or exc}") from None
     os.close(handle)
@@ -182,7 +184,9 @@ def _swappable(out_dir: Path) -> Path:
         raise InputFileError(f"{out_dir}: is the current folder or holds it; an output folder is replaced as a whole, "
                              "name a folder of its own")
     if os.path.ismount(out_dir):
-        raise InputFileError(f"{out_dir}: is a mount point; an output folder is replaced as a whole, name a folder inside it")
+        raise InputFileError(
+            f"{out_dir}: is a mount point; an output folder is replaced as a whole, name a folder inside it"
+        )
     mode = out_dir.stat().st_mode
     if not (mode & stat.S_IWUSR and os.access(out_dir, os.W_OK)):  # root may write anyway: the mode says no
         raise InputFileError(f"{out_dir}: is read-only (mode {stat.S_IMODE(mode):04o}); make it writable or name "

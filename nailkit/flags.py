@@ -119,7 +119,8 @@ def names(text: str) -> tuple[str, ...]:
 
 
 def apply(settings, args: argparse.Namespace, fields: Mapping[str, str]):
-    """``settings`` with ``fields`` (flag dest -> dataclass field) replaced where the flag was given (lists as tuples)."""
+    """``settings`` with ``fields`` (flag dest -> dataclass field) replaced where the flag was given (lists as
+    tuples)."""
     given = {field: getattr(args, dest) for dest, field in fields.items() if getattr(args, dest) is not None}
     return dataclasses.replace(settings, **{k: tuple(v) if isinstance(v, list) else v for k, v in given.items()})
 

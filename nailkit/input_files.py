@@ -51,4 +51,6 @@ def read_input_text(path: str | Path, expected: str, label: str | None = None) -
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise InputFileError(f"{path if label is None else label}: not {expected}: byte {exc.start} is not UTF-8 text") from None
+        raise InputFileError(
+            f"{path if label is None else label}: not {expected}: byte {exc.start} is not UTF-8 text"
+        ) from None

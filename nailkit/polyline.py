@@ -81,7 +81,9 @@ def routing_directions(fixed_end_m, centres_m) -> np.ndarray:
 
     At slot j it is S_{j+1} - S_{j-1} (with S_0 the fixed end); at the last slot S_K - S_{K-1}.
     """
-    points = np.vstack([np.asarray(fixed_end_m, dtype=float)[None, :3], np.asarray(centres_m, dtype=float).reshape(-1, 3)])
+    points = np.vstack(
+        [np.asarray(fixed_end_m, dtype=float)[None, :3], np.asarray(centres_m, dtype=float).reshape(-1, 3)]
+    )
     k = len(points) - 1
     ahead = np.minimum(np.arange(1, k + 1) + 1, k)
     directions = points[ahead] - points[np.arange(k)]

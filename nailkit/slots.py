@@ -138,8 +138,11 @@ class SlotType:
             raise DesignError(f"slot {self.name}.base_thickness_mm", self.base_thickness_mm,
                               f"must be below wall_height_mm = {self.wall_height_mm}")
         if self.length_mm < 1.4 * self.outer_width_mm:
-            raise DesignError(f"slot {self.name}.length_mm", self.length_mm,
-                              f"must be >= 1.4 x outer width = {1.4 * self.outer_width_mm:g} (channel axis = major axis)")
+            raise DesignError(
+                f"slot {self.name}.length_mm",
+                self.length_mm,
+                f"must be >= 1.4 x outer width = {1.4 * self.outer_width_mm:g} (channel axis = major axis)",
+            )
         if self.kind not in SLOT_KINDS:
             raise DesignError(f"slot {self.name}.kind", self.kind, f"must be one of {', '.join(SLOT_KINDS)}")
         if (self.kind == "clip") != (self.lips is not None):

@@ -64,8 +64,14 @@ def laid_record(task: TrialTask, offset_m: float = 0.0, folded: bool = False, sq
     truth = WorldTruth(slots=_slots(), centreline_m=points, fixed_end_m=tuple(points[0]),
                        cable_length_m=0.4, cable_diameter_m=DIAMETER_M)
     grasps = 3 if task.strategy == PICK_AND_PLACE else 1
-    metrics = TrialMetrics(n_grasps=grasps, peak_squeeze_N=squeeze_n, peak_jaw_force_N=squeeze_n + 1.0, peak_tension_N=1.0, sim_time_s=2.0,
-                           wall_time_s=0.01)
+    metrics = TrialMetrics(
+        n_grasps=grasps,
+        peak_squeeze_N=squeeze_n,
+        peak_jaw_force_N=squeeze_n + 1.0,
+        peak_tension_N=1.0,
+        sim_time_s=2.0,
+        wall_time_s=0.01,
+    )
     floors = [floor] * len(truth.slots)
     putting_in = "place" if task.strategy == PICK_AND_PLACE else "insert"
     trace = [phase_state(phase, t, points, truth, floors, ScoreSettings())  # laid so from the first insert on

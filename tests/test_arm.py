@@ -13,7 +13,16 @@ import pytest
 
 from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.sim.arm import (
-    ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, MUJOCO_CAMERA_QUAT_IN_MOUNT, ArmSettings, BasePlacement, add_arm, dh_flange_pose, flange_frame,
+    ARM_PREFIX,
+    CAMERA_MOUNT,
+    FLANGE,
+    LINK_NAMES,
+    MUJOCO_CAMERA_QUAT_IN_MOUNT,
+    ArmSettings,
+    BasePlacement,
+    add_arm,
+    dh_flange_pose,
+    flange_frame,
     payload_spec,
 )
 from nailkit.sim.arm_control import ArmTracker, TrackerSettings, arm_scene, run_until, track
@@ -113,7 +122,9 @@ def test_an_arm_too_far_away_cannot_reach_the_far_corners():
 
 def _workspace_path() -> list[tuple[tuple[float, float, float], float]]:
     yaws = np.radians([0.0, 90.0, -45.0, 170.0, -120.0])
-    return [(target, float(yaws[k % len(yaws)])) for k, target in enumerate(workspace_targets(Workspace(), (0.03, 0.3)))]
+    return [
+        (target, float(yaws[k % len(yaws)])) for k, target in enumerate(workspace_targets(Workspace(), (0.03, 0.3)))
+    ]
 
 
 def _robot_world(robot: str, payload_kg: float):

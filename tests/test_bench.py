@@ -216,7 +216,9 @@ def test_ray_gives_the_same_records_as_the_local_pool(monkeypatch):
     for a, b in zip(local.records, ray.records):
         if a.seed == KILLING_SEED:
             assert a.failure_reason == b.failure_reason == OTHER
-            assert "worker process died" in a.failure_detail["text"] and "worker process died" in b.failure_detail["text"]
+            assert (
+                "worker process died" in a.failure_detail["text"] and "worker process died" in b.failure_detail["text"]
+            )
             continue
         a, b = comparable(a), comparable(b)
         if a["failure_detail"] and a["failure_detail"]["kind"] == CRASH_KIND:  # traceback paths differ per worker

@@ -20,8 +20,22 @@ from nailkit.cli import main
 @pytest.mark.slow
 def test_tiny_benchmark_writes_its_outputs_and_a_rerun_skips_finished_trials(tmp_path, capsys):
     out = tmp_path / "bench"
-    argv = ["bench", "--cables", "usb-6mm", "--trials", "1", "--slots", "2", "--strategies", "single-grasp,pick-and-place",
-            "--workers", "1", "--out", str(out), "--no-progress"]
+    argv = [
+        "bench",
+        "--cables",
+        "usb-6mm",
+        "--trials",
+        "1",
+        "--slots",
+        "2",
+        "--strategies",
+        "single-grasp,pick-and-place",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
     assert main(argv) == 0
     first = capsys.readouterr().out
     assert "2 trials (2 run, 0 kept)" in first
@@ -53,8 +67,20 @@ def test_tiny_benchmark_writes_its_outputs_and_a_rerun_skips_finished_trials(tmp
 @pytest.mark.slow
 def test_sigint_keeps_the_finished_trials_stops_the_workers_and_a_rerun_resumes(tmp_path, capsys):
     out = tmp_path / "bench"
-    argv = ["bench", "--cables", "usb-6mm,pvc-hose-14mm", "--trials", "1", "--slots", "2", "--strategies", "pick-and-place",
-            "--out", str(out), "--no-progress"]
+    argv = [
+        "bench",
+        "--cables",
+        "usb-6mm,pvc-hose-14mm",
+        "--trials",
+        "1",
+        "--slots",
+        "2",
+        "--strategies",
+        "pick-and-place",
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
     root = Path(__file__).resolve().parents[1]
     # stderr is a pipe the workers inherit: communicate() returns only once every worker is gone
     proc = subprocess.Popen([sys.executable, "-m", "nailkit", *argv], cwd=root, stderr=subprocess.PIPE, text=True,
@@ -78,7 +104,9 @@ def test_a_folder_of_another_benchmark_is_refused(tmp_path, capsys):
     out = tmp_path / "bench"
     out.mkdir()
     (out / "bench.json").write_text(json.dumps({"n_slots": 4, "design": None, "noise": "l515"}))
-    assert main(["bench", "--cables", "usb-6mm", "--trials", "1", "--slots", "2", "--out", str(out), "--no-progress"]) == 2
+    assert (
+        main(["bench", "--cables", "usb-6mm", "--trials", "1", "--slots", "2", "--out", str(out), "--no-progress"]) == 2
+    )
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "n_slots" in err
     assert not (out / "trials").exists()

@@ -160,7 +160,9 @@ def test_uncatalogued_cables_get_their_own_rows():
 def test_catalogue_holds_the_papers_table_one():
     catalogue = cable_catalogue()
     stiff = [c.paper for c in catalogue.values() if c.rigidity != "low"]
-    assert len(stiff) == 7 and sum(p.success for p in stiff) == 31 and sum(p.trials for p in stiff) == 35  # the text's 31/35
+    assert (
+        len(stiff) == 7 and sum(p.success for p in stiff) == 31 and sum(p.trials for p in stiff) == 35
+    )  # the text's 31/35
     assert catalogue["nylon-rope-8mm"].paper == PaperResult(1, 5, 3, 1)
 
 

@@ -66,8 +66,10 @@ def violations(subpackage: str, forbidden, root: Path = PACKAGE) -> list[str]:
 def test_the_import_reader_sees_lazy_and_relative_imports(tmp_path):
     root = tmp_path / "nailkit"
     (root / "sim").mkdir(parents=True)
-    (root / "sim" / "probe.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import nailkit.routing\n"
-                                           "def f():\n    from ..perception import pipeline\n    import mujoco.viewer\n")
+    (root / "sim" / "probe.py").write_text(
+        "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import nailkit.routing\n"
+        "def f():\n    from ..perception import pipeline\n    import mujoco.viewer\n"
+    )
     assert violations("sim", FORBIDDEN["sim"], root) == ["nailkit.sim.probe imports nailkit.perception",
                                                          "nailkit.sim.probe imports nailkit.perception.pipeline"]
     assert violations("sim", ("mujoco",), root) == ["nailkit.sim.probe imports mujoco.viewer"]
@@ -80,7 +82,9 @@ def test_subpackage_keeps_its_import_boundary(subpackage):
 
 def test_library_modules_never_import_the_command_layer():
     top = [p for p in PACKAGE.glob("*.py") if p.name not in ("cli.py", "__main__.py")]
-    assert [f"{module_name(p)} imports {n}" for p in top for n in imported_modules(p) if _matches(n, "nailkit.commands")] == []
+    assert [
+        f"{module_name(p)} imports {n}" for p in top for n in imported_modules(p) if _matches(n, "nailkit.commands")
+    ] == []
 
 
 def test_commands_call_the_library_not_each_other():

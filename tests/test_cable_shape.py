@@ -36,7 +36,8 @@ def test_anchor_on_the_axis_keeps_the_papers_pose():
 def test_an_anchor_off_the_axis_is_compensated(anchor, direction, within_m):
     paper = insert_pose(anchor, direction, **{**SLOT, "max_shift_m": 0.0, "max_turn_rad": 0.0})
     pose = insert_pose(anchor, direction, **SLOT)
-    # the paper's pose bends the predicted cable across the channel (> 2.5 mm off its centreline); the fit straightens it
+    # the paper's pose bends the predicted cable across the channel (> 2.5 mm off its centreline); the fit straightens
+    # it
     assert paper.residual_m > 0.0025
     assert pose.residual_m < min(within_m, 0.6 * paper.residual_m)
     assert abs(pose.shift_m) <= SLOT["max_shift_m"] + 1e-9 and abs(pose.turn_rad) <= SLOT["max_turn_rad"] + 1e-9

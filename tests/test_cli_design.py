@@ -26,7 +26,9 @@ def _without_table(toml: str, table: str, first_line: str) -> str:
 
 
 def _nailkit(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "nailkit", *args], cwd=cwd, capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "nailkit", *args], cwd=cwd, capture_output=True, text=True, timeout=300
+    )
 
 
 def _one_line_error(result: subprocess.CompletedProcess, fragment: str) -> str:
@@ -47,10 +49,19 @@ def _one_line_error(result: subprocess.CompletedProcess, fragment: str) -> str:
         (DEFAULT_TOML.replace("outer_radius_mm = 20.7", "outer_radius_mm = 10.0"), "outer_radius_mm = 10.0"),
         (DEFAULT_TOML.replace("tip_thickness_mm = 1.2", "tip_thickness_mm = 0.5"), "two nozzle widths"),
         (DEFAULT_TOML.replace("[nail]\n", "[nails]\n"), "unknown key 'nails'; did you mean 'nail'?"),
-        (DEFAULT_TOML.replace("diameter_range_mm = [4.0, 24.0]", "diameter_range_mm = 4"), "cable_diameter_range_mm = 4: needs"),
-        (DEFAULT_TOML.replace("printer_volume_mm = [220.0, 220.0, 250.0]", "printer_volume_mm = 5"), "printer_volume_mm = 5: needs"),
+        (
+            DEFAULT_TOML.replace("diameter_range_mm = [4.0, 24.0]", "diameter_range_mm = 4"),
+            "cable_diameter_range_mm = 4: needs",
+        ),
+        (
+            DEFAULT_TOML.replace("printer_volume_mm = [220.0, 220.0, 250.0]", "printer_volume_mm = 5"),
+            "printer_volume_mm = 5: needs",
+        ),
         (_without_table(DEFAULT_TOML, "nail", "nail = 5"), "[nail] must be a table, got 5"),
-        (DEFAULT_TOML.replace("inner_radius_mm = 14.5", 'inner_radius_mm = "13"'), "inner_radius_mm = '13': must be a finite number"),
+        (
+            DEFAULT_TOML.replace("inner_radius_mm = 14.5", 'inner_radius_mm = "13"'),
+            "inner_radius_mm = '13': must be a finite number",
+        ),
     ],
 )
 def test_bad_design_files_give_one_line_and_write_nothing(tmp_path, toml, fragment):
@@ -97,7 +108,22 @@ def test_check_bad_input_is_one_line_exit_2(tmp_path):
 @pytest.mark.slow
 def test_design_writes_the_set_and_prints_the_manifest(tmp_path, capsys):
     out = tmp_path / "set"
-    assert main(["design", str(shipped_design_path("robotiq-2f85-small")), "--out", str(out), "--format", "stl,3mf", "--stroke", "6", "--json"]) == 0
+    assert (
+        main(
+            [
+                "design",
+                str(shipped_design_path("robotiq-2f85-small")),
+                "--out",
+                str(out),
+                "--format",
+                "stl,3mf",
+                "--stroke",
+                "6",
+                "--json",
+            ]
+        )
+        == 0
+    )
     manifest = json.loads(capsys.readouterr().out)
     assert manifest["design"]["name"] == "robotiq-2f85-small"
     assert manifest["assembly"]["file"] == "assembly_d6mm.stl"
@@ -123,7 +149,10 @@ def test_check_reports_pass_and_fail(tmp_path, capsys):
     assert "printable" in text and "FAIL" not in text and "-x axis down" in text
     plate = trimesh.creation.box((30.0, 30.0, 0.5))
     (tmp_path / "plate.stl").write_bytes(stl_bytes(plate.vertices, plate.faces))
-    assert main(["check", str(tmp_path / "plate.stl"), "--nozzle", "0.4", "--printer-volume", "20", "20", "20", "--json"]) == 1
+    assert (
+        main(["check", str(tmp_path / "plate.stl"), "--nozzle", "0.4", "--printer-volume", "20", "20", "20", "--json"])
+        == 1
+    )
     report = json.loads(capsys.readouterr().out)
     assert not report["checks"]["min_wall"]["passed"] and not report["checks"]["fits_printer"]["passed"]
     assert report["checks"]["watertight"]["passed"]

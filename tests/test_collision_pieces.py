@@ -65,7 +65,9 @@ def test_a_box_moved_into_the_cable_space_is_caught(design):
     part = _part(design)
     box = collision_boxes(Profile.from_design(design), design.width_mm, 0.4, design.mount_thickness_mm)[100]
     shift = 0.05 * box.inner_face_normal()
-    moved = CollisionBox((box.center_mm[0] + shift[0], box.center_mm[1] + shift[1], box.center_mm[2]), box.angle_rad, box.half_size_mm)
+    moved = CollisionBox(
+        (box.center_mm[0] + shift[0], box.center_mm[1] + shift[1], box.center_mm[2]), box.angle_rad, box.half_size_mm
+    )
     face_area = 4 * box.half_size_mm[0] * box.half_size_mm[2]
     assert (_box_manifold(moved) - part).volume() > 0.04 * face_area
 

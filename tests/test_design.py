@@ -68,15 +68,50 @@ def _default_toml() -> str:
 @pytest.mark.parametrize(
     "old, new, error, fragment",
     [
-        ("diameter_range_mm = [4.0, 24.0]", "diameter_range_mm = 4", DesignError, "cable_diameter_range_mm = 4: needs [smallest, largest]"),
-        ("diameter_range_mm = [4.0, 24.0]", 'diameter_range_mm = [4.0, "big"]', DesignError, "cable_diameter_range_mm[1] = 'big'"),
-        ("printer_volume_mm = [220.0, 220.0, 250.0]", "printer_volume_mm = 5", DesignError, "printer_volume_mm = 5: needs [x, y, z]"),
-        ("printer_volume_mm = [220.0, 220.0, 250.0]", "printer_volume_mm = [220.0, 220.0]", DesignError, "needs [x, y, z]"),
-        ("inner_radius_mm = 14.5", 'inner_radius_mm = "13"', DesignError, "inner_radius_mm = '13': must be a finite number > 0"),
+        (
+            "diameter_range_mm = [4.0, 24.0]",
+            "diameter_range_mm = 4",
+            DesignError,
+            "cable_diameter_range_mm = 4: needs [smallest, largest]",
+        ),
+        (
+            "diameter_range_mm = [4.0, 24.0]",
+            'diameter_range_mm = [4.0, "big"]',
+            DesignError,
+            "cable_diameter_range_mm[1] = 'big'",
+        ),
+        (
+            "printer_volume_mm = [220.0, 220.0, 250.0]",
+            "printer_volume_mm = 5",
+            DesignError,
+            "printer_volume_mm = 5: needs [x, y, z]",
+        ),
+        (
+            "printer_volume_mm = [220.0, 220.0, 250.0]",
+            "printer_volume_mm = [220.0, 220.0]",
+            DesignError,
+            "needs [x, y, z]",
+        ),
+        (
+            "inner_radius_mm = 14.5",
+            'inner_radius_mm = "13"',
+            DesignError,
+            "inner_radius_mm = '13': must be a finite number > 0",
+        ),
         ("width_mm = 8.0 ", "width_mm = true ", DesignError, "width_mm = True"),
-        ("[nail]\ninner_radius_mm = 14.5", "nail = 5\n[nailx]\ninner_radius_mm = 14.5", InputFileError, "unknown key 'nailx'; did you mean 'nail'?"),
+        (
+            "[nail]\ninner_radius_mm = 14.5",
+            "nail = 5\n[nailx]\ninner_radius_mm = 14.5",
+            InputFileError,
+            "unknown key 'nailx'; did you mean 'nail'?",
+        ),
         ('material = "PETG"\n', 'material = "PETG"\nmount = 5\n', InputFileError, "[mount] must be a table, got 5"),
-        ('gripper = "robotiq-2f140"', 'gripper = "robotiq-3f"', UnknownNameError, "unknown gripper 'robotiq-3f'; known: franka-hand"),
+        (
+            'gripper = "robotiq-2f140"',
+            'gripper = "robotiq-3f"',
+            UnknownNameError,
+            "unknown gripper 'robotiq-3f'; known: franka-hand",
+        ),
         ("width_mm = 8.0 ", "", InputFileError, "missing or malformed field 'width_mm'"),
     ],
 )

@@ -33,7 +33,9 @@ def valid_designs(draw) -> NailDesign:
     gripper = draw(st.sampled_from(GRIPPERS))
     nozzle = draw(st.sampled_from([0.25, 0.4, 0.6]))
     clearance = draw(st.floats(0.2, 2.0))
-    width = draw(st.floats(4 * nozzle, (gripper.pad_width_mm - 2 * clearance) / 3 - 1e-9))  # 3w + 2c may round past the pad
+    width = draw(
+        st.floats(4 * nozzle, (gripper.pad_width_mm - 2 * clearance) / 3 - 1e-9)
+    )  # 3w + 2c may round past the pad
     mount = draw(st.floats(2 * nozzle + 1.0, 8.0))
     r_i = draw(st.floats(3.0, min(40.0, (gripper.stroke_mm - 2 * mount) / 2 - 0.5)))
     tip = draw(st.floats(2 * nozzle, 4.0))
@@ -85,23 +87,60 @@ def _too_big_for_the_stroke(d: NailDesign, f: float) -> NailDesign:
 
 
 BAD_NUMBERS = [0.0, -1.0, math.nan, math.inf, -math.inf]
-POSITIVE_FIELDS = ["inner_radius_mm", "outer_radius_mm", "tip_thickness_mm", "width_mm", "clearance_mm", "mount_thickness_mm", "nozzle_mm"]
+POSITIVE_FIELDS = [
+    "inner_radius_mm",
+    "outer_radius_mm",
+    "tip_thickness_mm",
+    "width_mm",
+    "clearance_mm",
+    "mount_thickness_mm",
+    "nozzle_mm",
+]
 
 # (violation, expected DesignError.parameter); f in (0, 1) scales each violation.
 VIOLATIONS = [
-    (lambda d, f: dataclasses.replace(d, outer_radius_mm=d.inner_radius_mm + d.tip_thickness_mm - f * d.inner_radius_mm), "outer_radius_mm"),
+    (
+        lambda d, f: dataclasses.replace(
+            d, outer_radius_mm=d.inner_radius_mm + d.tip_thickness_mm - f * d.inner_radius_mm
+        ),
+        "outer_radius_mm",
+    ),
     (lambda d, f: dataclasses.replace(d, tip_thickness_mm=2 * d.nozzle_mm * (0.05 + 0.94 * f)), "tip_thickness_mm"),
     (lambda d, f: dataclasses.replace(d, width_mm=4 * d.nozzle_mm * (0.05 + 0.94 * f)), "width_mm"),
     (lambda d, f: dataclasses.replace(d, clearance_mm=0.01 + 0.18 * f), "clearance_mm"),
-    (lambda d, f: dataclasses.replace(d, width_mm=(d.gripper.pad_width_mm - 2 * d.clearance_mm) / 3 + 0.01 + 5 * f), "width_mm"),
-    (lambda d, f: dataclasses.replace(d, mount_thickness_mm=(2 * d.nozzle_mm + 1.0) * (0.05 + 0.94 * f)), "mount_thickness_mm"),
-    (lambda d, f: dataclasses.replace(d, cable_diameter_range_mm=(d.cable_diameter_range_mm[0], 2 * d.inner_radius_mm + 10 * f)), "inner_radius_mm"),
+    (
+        lambda d, f: dataclasses.replace(d, width_mm=(d.gripper.pad_width_mm - 2 * d.clearance_mm) / 3 + 0.01 + 5 * f),
+        "width_mm",
+    ),
+    (
+        lambda d, f: dataclasses.replace(d, mount_thickness_mm=(2 * d.nozzle_mm + 1.0) * (0.05 + 0.94 * f)),
+        "mount_thickness_mm",
+    ),
+    (
+        lambda d, f: dataclasses.replace(
+            d, cable_diameter_range_mm=(d.cable_diameter_range_mm[0], 2 * d.inner_radius_mm + 10 * f)
+        ),
+        "inner_radius_mm",
+    ),
     (_too_big_for_the_stroke, "inner_radius_mm"),
-    (lambda d, f: dataclasses.replace(d, cable_diameter_range_mm=(d.cable_diameter_range_mm[1] + 0.1 + f, d.cable_diameter_range_mm[1])), "cable_diameter_range_mm"),
-    (lambda d, f: dataclasses.replace(d, cable_diameter_range_mm=(-f, d.cable_diameter_range_mm[1])), "cable_diameter_range_mm[0]"),
+    (
+        lambda d, f: dataclasses.replace(
+            d, cable_diameter_range_mm=(d.cable_diameter_range_mm[1] + 0.1 + f, d.cable_diameter_range_mm[1])
+        ),
+        "cable_diameter_range_mm",
+    ),
+    (
+        lambda d, f: dataclasses.replace(d, cable_diameter_range_mm=(-f, d.cable_diameter_range_mm[1])),
+        "cable_diameter_range_mm[0]",
+    ),
     (lambda d, f: dataclasses.replace(d, facet_angle_deg=10.01 + 80 * f), "facet_angle_deg"),
     (lambda d, f: dataclasses.replace(d, printer_volume_mm=(220.0, -f, 250.0)), "printer_volume_mm.y"),
-    (lambda d, f: dataclasses.replace(d, gripper=dataclasses.replace(d.gripper, force_min_n=d.gripper.force_max_n + 1 + f)), "gripper.force_min_n"),
+    (
+        lambda d, f: dataclasses.replace(
+            d, gripper=dataclasses.replace(d.gripper, force_min_n=d.gripper.force_max_n + 1 + f)
+        ),
+        "gripper.force_min_n",
+    ),
     (_hole_off_the_plate, "gripper.fastening.holes_mm"),
 ]
 

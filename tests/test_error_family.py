@@ -31,7 +31,9 @@ def test_tessellating_a_degenerate_face_is_a_geometry_error():
         cad.tessellate(cq.Face.makeFromWires(collinear), 0.1, 0.5)
 
 
-@pytest.mark.parametrize("linear, angular, name", [(0.0, 0.5, "linear_tolerance_mm"), (0.1, float("nan"), "angular_tolerance_deg")])
+@pytest.mark.parametrize(
+    "linear, angular, name", [(0.0, 0.5, "linear_tolerance_mm"), (0.1, float("nan"), "angular_tolerance_deg")]
+)
 def test_tessellation_tolerances_must_be_positive(linear, angular, name):
     import cadquery as cq
 

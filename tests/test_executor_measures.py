@@ -40,7 +40,9 @@ def test_tension_check_reports_the_phases_above_their_planned_limit():
     from nailkit.planning.single_grasp import plan_single_grasp
     from nailkit.routing.executor import TensionCheck, TensionOverrun
 
-    plan = plan_single_grasp(line_task(), default_design(), load_cable("usb-6mm"), PlannerSettings(climb_tension_limit_n=12.0))
+    plan = plan_single_grasp(
+        line_task(), default_design(), load_cable("usb-6mm"), PlannerSettings(climb_tension_limit_n=12.0)
+    )
     check = TensionCheck()
     check.plan(plan.routing.primitives)
     assert check.limits_n == {"offset_2": 12.0, "offset_3": 12.0}  # the climbs from a seated slot

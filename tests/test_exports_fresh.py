@@ -70,6 +70,8 @@ def test_the_fingerprint_sees_the_fastener_catalogue(tmp_path, monkeypatch):
     shutil.copytree(shipped_dir("designs"), copy)
     fasteners = copy / "materials" / "fasteners.toml"
     fasteners.write_text(fasteners.read_text().replace("clearance_mm = 4.5", "clearance_mm = 4.8"))
-    monkeypatch.setattr(design_module, "shipped_dir", lambda folder: copy if folder == "designs" else shipped_dir(folder))
+    monkeypatch.setattr(
+        design_module, "shipped_dir", lambda folder: copy if folder == "designs" else shipped_dir(folder)
+    )
     assert {h.diameter_mm for h in fastening_holes(design)} == {4.8} != {h.diameter_mm for h in base_holes}
     assert export.inputs_digest(design, path) != base

@@ -52,4 +52,8 @@ def test_unwritable_folder_is_a_clear_error(tmp_path, monkeypatch):
 
 
 def test_json_safe_maps_nan_and_inf_to_null_and_numpy_to_python():
-    assert json_safe({"a": (1.0, math.nan), "b": np.float64(math.inf), 3: np.int64(2)}) == {"a": [1.0, None], "b": None, "3": 2}
+    assert json_safe({"a": (1.0, math.nan), "b": np.float64(math.inf), 3: np.int64(2)}) == {
+        "a": [1.0, None],
+        "b": None,
+        "3": 2,
+    }

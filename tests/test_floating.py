@@ -36,7 +36,14 @@ def test_the_weld_holds_a_load_within_a_fifth_of_a_millimetre():
     model, data, kin = floating_scene(PAYLOAD_KG)  # the payload is not gravity-compensated: the weld carries it
     tracker = FloatingTracker(model, kin)
     tracker.set_target(*_home_tcp(kin))
-    run_until(model, data, tracker, lambda: tracker.converged() and np.abs(tracker.joint_speed(data)).max() < 1e-3, 5.0, "hold")
+    run_until(
+        model,
+        data,
+        tracker,
+        lambda: tracker.converged() and np.abs(tracker.joint_speed(data)).max() < 1e-3,
+        5.0,
+        "hold",
+    )
     assert tracker.error().position_m < 2e-4
     assert problems(model, data) == []
 

@@ -37,15 +37,26 @@ def slack_point(r_i: float, fit_frac: float, d_frac: float) -> tuple[float, floa
 # --- golden values -------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("case", GOLDEN["cases"], ids=lambda c: f"{c['cable']}-R{c['inner_radius_mm']:g}-{c['mode']}-d{c['stroke_mm']:.4g}")
+@pytest.mark.parametrize(
+    "case", GOLDEN["cases"], ids=lambda c: f"{c['cable']}-R{c['inner_radius_mm']:g}-{c['mode']}-d{c['stroke_mm']:.4g}"
+)
 def test_grasp_state_reproduces_the_golden_cases(case):
     assert GOLDEN["gravity_m_s2"] == GRAVITY
-    weight = cable_weight_n(linear_density_g_per_m=case["linear_density_g_per_m"], lifted_length_mm=case["lifted_length_mm"])
+    weight = cable_weight_n(
+        linear_density_g_per_m=case["linear_density_g_per_m"], lifted_length_mm=case["lifted_length_mm"]
+    )
     tight = None
     if case["mode"] == "tight":
         tight = TightModel(case["youngs_modulus_mpa"], case["poisson"], case["gripped_length_mm"], case["force_max_n"],
                            case["construction"], case.get("bore_mm"), case.get("packing_fraction"))
-    state = grasp_state(case["stroke_mm"], case["inner_radius_mm"], case["cable_diameter_mm"], weight_n=weight, mu=case["mu"], tight=tight)
+    state = grasp_state(
+        case["stroke_mm"],
+        case["inner_radius_mm"],
+        case["cable_diameter_mm"],
+        weight_n=weight,
+        mu=case["mu"],
+        tight=tight,
+    )
     record = state.record()
     assert record["mode"] == case["mode"]
     if case["mode"] == "tight":
@@ -309,7 +320,10 @@ def test_grasp_state_uses_the_tight_model():
     assert state.ratio[1] == pytest.approx(125.0 / state.n_p_n[1])
 
 
-@pytest.mark.parametrize("field,value", [("youngs_modulus_mpa", 0.0), ("gripped_length_mm", -1.0), ("force_max_n", math.inf), ("poisson", 0.5)])
+@pytest.mark.parametrize(
+    "field,value",
+    [("youngs_modulus_mpa", 0.0), ("gripped_length_mm", -1.0), ("force_max_n", math.inf), ("poisson", 0.5)],
+)
 def test_tight_model_validation(field, value):
     args = dict(youngs_modulus_mpa=40.0, poisson=0.4, gripped_length_mm=26.0, force_max_n=125.0)
     args[field] = value

@@ -26,9 +26,22 @@ def force_json(capsys, *argv) -> dict:
 
 
 def test_force_without_lifted_length_assumes_the_default_and_says_so(capsys):
-    given = force_json(capsys, "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "20", "--linear-density", "30",
-                       "--lifted-length", "300")
-    assumed = force_json(capsys, "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "20", "--linear-density", "30")
+    given = force_json(
+        capsys,
+        "--inner-radius",
+        "13",
+        "--cable-diameter",
+        "6",
+        "--stroke",
+        "20",
+        "--linear-density",
+        "30",
+        "--lifted-length",
+        "300",
+    )
+    assumed = force_json(
+        capsys, "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "20", "--linear-density", "30"
+    )
     assert assumed["n_c_N"] == given["n_c_N"] and assumed["n_c_N"] is not None
     assert any("L = 300 mm assumed" in note for note in assumed["notes"])
 
@@ -36,7 +49,9 @@ def test_force_without_lifted_length_assumes_the_default_and_says_so(capsys):
 def test_force_json_slack_matches_the_api(capsys):
     report = force_json(capsys, "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "20",
                         "--lifted-length", "300", "--linear-density", "38", "--mu", "0.4")
-    state = grasp_state(20.0, 13.0, 6.0, weight_n=cable_weight_n(linear_density_g_per_m=38, lifted_length_mm=300), mu=0.4)
+    state = grasp_state(
+        20.0, 13.0, 6.0, weight_n=cable_weight_n(linear_density_g_per_m=38, lifted_length_mm=300), mu=0.4
+    )
     assert report["mode"] == "slack"
     assert report["theta_deg"] == pytest.approx(float(state.theta_deg))
     assert report["n_c_N"] == pytest.approx(float(state.n_c_n))
@@ -92,8 +107,14 @@ def test_force_text_report_names_the_mode_forces_and_crossover(capsys):
         (["--inner-radius", "13", "--cable-diameter", "6", "--stroke", "20", "--mu", "0"], "--mu: '0'"),
         (["--inner-radius", "13", "--cable-diameter", "6", "--stroke", "20", "--mu", "1.6"], "mu"),
         (["--inner-radius", "13", "--cable-diameter", "6", "--stroke", "20", "--mass", "-3"], "--mass: '-3'"),
-        (["--inner-radius", "13", "--cable-diameter", "6", "--stroke", "20", "--mass", "3", "--linear-density", "3"], "not allowed"),
-        (["--inner-radius", "13", "--design", "robotiq-2f140-default", "--cable-diameter", "6", "--stroke", "20"], "not allowed"),
+        (
+            ["--inner-radius", "13", "--cable-diameter", "6", "--stroke", "20", "--mass", "3", "--linear-density", "3"],
+            "not allowed",
+        ),
+        (
+            ["--inner-radius", "13", "--design", "robotiq-2f140-default", "--cable-diameter", "6", "--stroke", "20"],
+            "not allowed",
+        ),
         (["--inner-radius", "13", "--cable-diameter", "6"], "--stroke"),
         (["--inner-radius", "x", "--cable-diameter", "6", "--stroke", "20"], "--inner-radius: 'x': not a number"),
         (["--inner-radius", "13", "--cable", "no-such-cable", "--stroke", "20"], "known:"),
@@ -136,7 +157,9 @@ def test_sweep_cli_text_and_json(tmp_path, capsys):
     out = capsys.readouterr().out
     assert out.count("\n") == 1
     report = json.loads(out)
-    assert report["recommendation"]["recommendation"]["inner_radius_mm"] == 14.0 and report["gripper"] == "robotiq-2f140"
+    assert (
+        report["recommendation"]["recommendation"]["inner_radius_mm"] == 14.0 and report["gripper"] == "robotiq-2f140"
+    )
 
 
 @pytest.mark.parametrize(

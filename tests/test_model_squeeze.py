@@ -38,7 +38,9 @@ def test_hollow_hose_is_linear_then_flagged_then_capped_when_the_bore_closes():
     model = TightModel.for_cable(load_cable("pvc-hose-14mm"), SPAN, 125.0)
     strokes = np.array([13.5, 13.0, 12.0, 11.0, 5.0, 3.9])
     squeeze = model.squeeze(strokes, 14.0)
-    assert squeeze.force_n[1] == pytest.approx(2 * squeeze.force_n[0]) and squeeze.force_n[2] == pytest.approx(4 * squeeze.force_n[0])
+    assert squeeze.force_n[1] == pytest.approx(2 * squeeze.force_n[0]) and squeeze.force_n[2] == pytest.approx(
+        4 * squeeze.force_n[0]
+    )
     # validity: delta <= 10 % of the mean diameter 12 mm
     assert squeeze.within_validity.tolist() == [True, True, False, False, False, False]
     assert squeeze.capped.tolist() == [False, False, False, False, False, True]  # delta 10.1 > bore 10: walls meet
@@ -61,7 +63,11 @@ def test_braided_rope_follows_the_elastic_foundation_estimate_and_caps_when_pack
     small, double = (float(model.squeeze(14.0 - delta, 14.0).force_n) for delta in (0.5, 1.0))
     assert double / small == pytest.approx(2**1.5)
     packed = 14.0 * (1 - 0.65 / CLOSE_PACKING)  # about 3.97 mm
-    inside, beyond = TightModel.for_cable(rope, SPAN, 1e6).squeeze(np.array([14.0 - 0.99 * packed, 14.0 - 1.01 * packed]), 14.0).capped
+    inside, beyond = (
+        TightModel.for_cable(rope, SPAN, 1e6)
+        .squeeze(np.array([14.0 - 0.99 * packed, 14.0 - 1.01 * packed]), 14.0)
+        .capped
+    )
     assert not inside and beyond
 
 
@@ -72,8 +78,10 @@ def test_solid_hertz_validity_ends_at_a_contact_width_of_0_3_r():
     assert not squeeze.capped.any()
 
 
-@pytest.mark.parametrize("construction,field,value", [("hollow", "bore_mm", None), ("braided", "packing_fraction", 0.95),
-                                                      ("woven", "construction", "woven")])
+@pytest.mark.parametrize(
+    "construction,field,value",
+    [("hollow", "bore_mm", None), ("braided", "packing_fraction", 0.95), ("woven", "construction", "woven")],
+)
 def test_construction_needs_its_figures(construction, field, value):
     kwargs = {"bore_mm": 10.0, "packing_fraction": 0.6, field: value, "construction": construction}
     with pytest.raises(DesignError) as info:
@@ -110,4 +118,6 @@ def test_compression_for_a_force_inverts_the_squeeze(name):
     model = TightModel.for_cable(cable, SPAN, 1e6)
     for force in (2.0, 10.0, 40.0):
         delta = float(model.compression_for_force_mm(force, cable.diameter_mm))
-        assert float(model.squeeze(cable.diameter_mm - delta, cable.diameter_mm).force_n) == pytest.approx(force, rel=1e-9)
+        assert float(model.squeeze(cable.diameter_mm - delta, cable.diameter_mm).force_n) == pytest.approx(
+            force, rel=1e-9
+        )

@@ -40,7 +40,10 @@ def test_json_is_one_object_with_truth_estimate_and_timing(report):
     assert np.array(truth["centreline_m"]).shape[1] == 3 and np.array(estimate["centreline_m"]).shape[1] == 3
     nodes = np.array(estimate["nodes"])
     assert nodes.shape == (20, 3) and np.abs(nodes).max() < 1.0  # metres, on the table
-    true_centres, estimated = np.array([s["centre_m"] for s in truth["slots"]]), np.array([s["centre_m"] for s in estimate["slots"]])
+    true_centres, estimated = (
+        np.array([s["centre_m"] for s in truth["slots"]]),
+        np.array([s["centre_m"] for s in estimate["slots"]]),
+    )
     assert np.linalg.norm(true_centres - estimated, axis=1).max() < 0.006
     assert estimate["cable_length_m"] == pytest.approx(truth["cable_length_m"], rel=0.03)
     assert {"plane", "segmentation", "cable", "slots", "total", "render"} <= set(data["timing_ms"])
@@ -91,9 +94,11 @@ def test_seed_is_required(capsys):
 def test_overlay_leaves_no_pyplot_state(tmp_path):
     """The overlay is drawn on a bare matplotlib Figure: pyplot is never imported, the backend never switched."""
     overlay = tmp_path / "scene.png"
-    script = ("import sys, matplotlib; raw = lambda: dict.get(matplotlib.rcParams, 'backend'); backend = raw(); "
-              "from nailkit.cli import main; "
-              f"code = main(['perceive', '--seed', '4', '--slots', '1', '--overlay', {str(overlay)!r}]); "
-              "print(code, 'matplotlib.pyplot' in sys.modules, raw() is backend)")  # raw rcParams: reading them may import pyplot
+    script = (
+        "import sys, matplotlib; raw = lambda: dict.get(matplotlib.rcParams, 'backend'); backend = raw(); "
+        "from nailkit.cli import main; "
+        f"code = main(['perceive', '--seed', '4', '--slots', '1', '--overlay', {str(overlay)!r}]); "
+        "print(code, 'matplotlib.pyplot' in sys.modules, raw() is backend)"
+    )  # raw rcParams: reading them may import pyplot
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     assert done.stdout.split()[-3:] == ["0", "False", "True"] and overlay.exists()

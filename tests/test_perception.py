@@ -36,7 +36,9 @@ def scenes():
     for scenario in QUICK:
         world = build_world(scenario)
         frame = world.observe()
-        perception = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), world.clamp_rgb, n_slots=scenario.n_slots)
+        perception = perceive(
+            frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), world.clamp_rgb, n_slots=scenario.n_slots
+        )
         out.append((scenario, world, frame, perception, score_world(perception.config, world.truth)))
     return out
 
@@ -91,7 +93,9 @@ def test_timing_is_reported_per_stage(scenes):
 
 def test_perception_is_deterministic(scenes):
     scenario, _, frame, perception, _ = scenes[-1]
-    again = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb, n_slots=scenario.n_slots)
+    again = perceive(
+        frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb, n_slots=scenario.n_slots
+    )
     assert again.config == perception.config
 
 
@@ -131,7 +135,9 @@ def test_cable_leaving_the_view_is_reported(scenes):
 def test_border_margin_zero_checks_nothing_and_margins_count_pixels(scenes):
     scenario, _, frame, perception, _ = scenes[0]
     settings = PerceptionSettings(cable=CableSettings(border_margin_px=0))
-    again = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb, settings=settings)
+    again = perceive(
+        frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb, settings=settings
+    )
     assert again.config == perception.config
     mask = np.zeros((10, 12), dtype=bool)
     mask[2, 5] = True
@@ -151,7 +157,14 @@ def test_missing_fixed_end_marker_is_reported(scenes):
 def test_missing_slot_is_reported(scenes):
     scenario, _, frame, _, _ = scenes[0]
     with pytest.raises(PerceptionError, match=f"{scenario.n_slots} slots visible, {scenario.n_slots + 1} expected"):
-        perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb, n_slots=scenario.n_slots + 1)
+        perceive(
+            frame.rgb,
+            frame.depth_m,
+            frame.camera,
+            _segmenter(scenario),
+            scenario.clamp_rgb,
+            n_slots=scenario.n_slots + 1,
+        )
 
 
 def test_slot_cut_by_the_image_border_is_reported(scenes):
@@ -207,7 +220,9 @@ def test_camera_model_projects_its_back_projection():
 
 def test_known_slots_are_reported_as_given_and_the_cable_is_still_perceived(scenes):
     scenario, _, frame, perception, _ = scenes[0]
-    moved = tuple(dataclasses.replace(s, centre_m=tuple(np.add(s.centre_m, (0.01, 0.0, 0.0)))) for s in perception.config.slots)
+    moved = tuple(
+        dataclasses.replace(s, centre_m=tuple(np.add(s.centre_m, (0.01, 0.0, 0.0)))) for s in perception.config.slots
+    )
     again = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb,
                      n_slots=scenario.n_slots, known_slots=moved)
     np.testing.assert_allclose([s.centre_m for s in again.config.slots], [s.centre_m for s in moved])

@@ -69,7 +69,14 @@ def test_vote_grasp_node_from_geometry():
     # D = 0.3, 0.2, 0.1 -> D_norm 0, 0.5, 1; line angles 0, 36 (direction reversed), 72 deg -> Theta_norm 1, 0.6, 0.2.
     # Scores: N1 = t, N2 = 0.5 + 0.1 t, N3 = 1 - 0.8 t: N3 wins t <= 0.54 (28 votes), N1 t >= 0.56 (22), N2 never.
     s1, o1 = (0.0, 0.0, 0.01), (1.0, 0.0, 0.0)
-    nodes = [(-0.3, 0.0, 0.01), (-0.2, 0.0, 0.01), (0.0, -0.1, 0.01), (0.1, -0.2, 0.01), (0.2, -0.3, 0.01), (0.3, -0.3, 0.01)]
+    nodes = [
+        (-0.3, 0.0, 0.01),
+        (-0.2, 0.0, 0.01),
+        (0.0, -0.1, 0.01),
+        (0.1, -0.2, 0.01),
+        (0.2, -0.3, 0.01),
+        (0.3, -0.3, 0.01),
+    ]
     a36, a72 = math.radians(36), math.radians(72)
     directions = [(1, 0, 0), (-math.cos(a36), -math.sin(a36), 0), (math.cos(a72), math.sin(a72), 0)] + [(1, 0, 0)] * 3
     table = vote_grasp_node(nodes, directions, 0.6, (-0.35, 0.0, 0.01), s1, o1)
@@ -109,7 +116,9 @@ def test_fixed_end_is_never_the_adjust_node_and_a_node_on_the_centre_moves_acros
 
 
 def test_adjust_rounds_run_out():
-    task = task_from([slot(-0.15, 0.0)], [(-0.3, 0.0, 0.003), (-0.16, 0.01, 0.003), (0.0, 0.0, 0.003), (0.1, 0.0, 0.003)])
+    task = task_from(
+        [slot(-0.15, 0.0)], [(-0.3, 0.0, 0.003), (-0.16, 0.01, 0.003), (0.0, 0.0, 0.003), (0.1, 0.0, 0.003)]
+    )
     first = preprocess(task, 0.037, adjust_round=0, max_rounds=3)
     assert first.adjustments and not first.clear
     last = preprocess(task, 0.037, adjust_round=3, max_rounds=3)
@@ -171,7 +180,9 @@ def test_offsets_and_guide_points_by_hand():
 
 def test_insert_arc_by_hand():
     # Centre (0, 0, 0), start (0.3, 0, 0.4): r = 0.5; down to z = 0.3: ends at (0.4, 0, 0.3).
-    arc = Insert(slot=1, stroke_mm=5.0, centre_m=(0.0, 0.0, 0.0), start_m=(0.3, 0.0, 0.4), end_height_m=0.3, arc_step_deg=1.0)
+    arc = Insert(
+        slot=1, stroke_mm=5.0, centre_m=(0.0, 0.0, 0.0), start_m=(0.3, 0.0, 0.4), end_height_m=0.3, arc_step_deg=1.0
+    )
     points = arc.arc_points()
     np.testing.assert_allclose(points[-1], (0.4, 0.0, 0.3), atol=1e-12)
     step = math.degrees(math.atan2(0.4, 0.3) - math.atan2(0.3, 0.4))
@@ -187,7 +198,9 @@ def test_growing_insert_arc_by_hand():
     np.testing.assert_allclose(points[0], (0.3, 0.0, 0.4), atol=1e-15)
     np.testing.assert_allclose(points[-1], (math.sqrt(0.52**2 - 0.09), 0.0, 0.3), atol=1e-12)
     phi = np.arctan2(points[:, 2], points[:, 0])
-    np.testing.assert_allclose(np.linalg.norm(points, axis=1), 0.5 + 0.02 * (phi[0] - phi) / (phi[0] - phi[-1]), atol=1e-12)
+    np.testing.assert_allclose(
+        np.linalg.norm(points, axis=1), 0.5 + 0.02 * (phi[0] - phi) / (phi[0] - phi[-1]), atol=1e-12
+    )
 
 
 def test_held_stretch_excess_is_the_s_curves_length_beyond_its_span():
@@ -224,16 +237,26 @@ def test_insert_radius_grows_by_the_held_stretchs_excess(design):
 
 def test_a_level_stretch_leaves_the_circle():
     # G_j level with its centre: no S, no excess, the paper's circle
-    insert = _insert(1, np.array([0.0, 0.0, 0.04]), np.array([0.2, 0.0, 0.04]), 0.02, SimpleNamespace(tight_stroke_mm=5.0),
-                     PlannerSettings())
+    insert = _insert(
+        1,
+        np.array([0.0, 0.0, 0.04]),
+        np.array([0.2, 0.0, 0.04]),
+        0.02,
+        SimpleNamespace(tight_stroke_mm=5.0),
+        PlannerSettings(),
+    )
     assert insert.radius_growth_m == pytest.approx(0.0, abs=1e-12)
     np.testing.assert_allclose(np.linalg.norm(insert.arc_points() - insert.centre_m, axis=1), 0.2, rtol=1e-12)
 
 
 def test_segment_duration_takes_the_slowest_axis():
     a = (np.zeros(3), 0.0, 10.0, TRAVEL)
-    assert segment_duration(a, (np.array([0.1, 0, 0]), 0.0, 10.0, TRAVEL), {TRAVEL: 0.1}, 1.0, 50.0) == pytest.approx(1.0)
-    assert segment_duration(a, (np.array([0.1, 0, 0]), 2.0, 10.0, TRAVEL), {TRAVEL: 0.1}, 1.0, 50.0) == pytest.approx(2.0)
+    assert segment_duration(a, (np.array([0.1, 0, 0]), 0.0, 10.0, TRAVEL), {TRAVEL: 0.1}, 1.0, 50.0) == pytest.approx(
+        1.0
+    )
+    assert segment_duration(a, (np.array([0.1, 0, 0]), 2.0, 10.0, TRAVEL), {TRAVEL: 0.1}, 1.0, 50.0) == pytest.approx(
+        2.0
+    )
     assert segment_duration(a, (np.zeros(3), 0.0, 35.0, APPROACH), {APPROACH: 0.05}, 1.0, 50.0) == pytest.approx(0.5)
 
 
@@ -278,8 +301,10 @@ def test_every_primitive_records_its_mode_and_stroke(design):
 
 
 def test_plan_json_round_trip_with_adjust_steps(design):
-    task = task_from([slot(-0.15, 0.0), slot(0.0, 0.0)],
-                     [(-0.3, 0.0, 0.003), (-0.2, -0.02, 0.003), (-0.15, -0.03, 0.003), (-0.05, -0.1, 0.003), (0.1, -0.1, 0.003)])
+    task = task_from(
+        [slot(-0.15, 0.0), slot(0.0, 0.0)],
+        [(-0.3, 0.0, 0.003), (-0.2, -0.02, 0.003), (-0.15, -0.03, 0.003), (-0.05, -0.1, 0.003), (0.1, -0.1, 0.003)],
+    )
     plan = plan_single_grasp(task, design, USB6)
     assert plan.adjust_steps and [p.name for p in plan.adjust_steps[0].primitives] == ["grasp", "adjust", "release"]
     data = plan.to_dict()
@@ -350,7 +375,9 @@ def test_waypoints_interpolate_linearly_between_their_times(design):
     assert (state.yaw, state.stroke, primitive) == (w.yaw_rad[n], w.stroke_mm[n], w.primitive[n])
     middle, primitive = w.at(0.5 * (w.t_s[n] + w.t_s[n + 1]))
     np.testing.assert_allclose(middle.position, 0.5 * (np.add(w.position_m[n], w.position_m[n + 1])), atol=1e-12)
-    assert middle.stroke == pytest.approx(0.5 * (w.stroke_mm[n] + w.stroke_mm[n + 1])) and primitive == w.primitive[n + 1]
+    assert (
+        middle.stroke == pytest.approx(0.5 * (w.stroke_mm[n] + w.stroke_mm[n + 1])) and primitive == w.primitive[n + 1]
+    )
 
 
 def test_the_climb_after_an_insert_stops_short_of_the_next_slot():

@@ -29,7 +29,8 @@ USB6 = load_cable("usb-6mm")
 
 
 def straight_task(axis=(1.0, 0.0, 0.0)) -> object:
-    """One clip-8mm slot at (-0.15, 0.05) (axis ``axis``); a straight cable along y = 0, nodes every 20 mm from the fixed end."""
+    """One clip-8mm slot at (-0.15, 0.05) (axis ``axis``); a straight cable along y = 0, nodes every 20 mm from the
+    fixed end."""
     x = np.arange(31) * 0.02 - 0.3
     nodes = np.column_stack([x, np.zeros_like(x), np.full_like(x, 0.003)])
     return task_from([slot(-0.15, 0.05, axis=axis)], nodes)
@@ -49,7 +50,9 @@ def test_grasp_node_and_placement_by_hand(design):
     np.testing.assert_allclose(plan.place_point_m, (-0.15 + b, 0.05, 0.011), atol=1e-15)
     hold = 0.0157 + 0.001 - 0.003  # pinched centre below the TCP: h_g + pad clearance - D_c / 2
     carry = 0.022 + 0.030 + 0.0157  # pad bottoms 30 mm above the wall tops
-    assert plan.hold_depth_m == pytest.approx(hold, abs=1e-15) and plan.carry_height_m == pytest.approx(carry, abs=1e-15)
+    assert plan.hold_depth_m == pytest.approx(hold, abs=1e-15) and plan.carry_height_m == pytest.approx(
+        carry, abs=1e-15
+    )
     laid = math.sqrt(0.13**2 + 0.05**2 + 0.008**2) + 0.020 + b  # fixed end -> slot entry, then along the channel to P
     carried = math.sqrt((0.15 + b) ** 2 + 0.05**2 + (carry - hold - 0.003) ** 2)  # fixed end -> P at the carry height
     assert carried > laid and plan.taut_length_m == pytest.approx(carried, rel=1e-12)
@@ -223,7 +226,9 @@ def _expected_target(task, design, j: int, settings) -> tuple[float, float, floa
     entry = np.array([*(centre[:2] - s.length_m / 2 * axes[j - 1]), centre[2]])
     laid = np.linalg.norm(entry - a) + s.length_m / 2 + b
     clear, radius = settings.pad_table_clearance_m, USB6.diameter_mm / 2e3  # table at z = 0
-    carried_z = max(max(x.height_m for x in task.slots) + settings.carry_clearance_m, clear + settings.lift_m) - clear + radius
+    carried_z = (
+        max(max(x.height_m for x in task.slots) + settings.carry_clearance_m, clear + settings.lift_m) - clear + radius
+    )
     carried = np.linalg.norm(np.array([*(centre[:2] + b * axes[j - 1]), carried_z]) - a)
     taut = max(laid, carried)
     return s_a, taut, s_a + (1 + settings.slack_fraction) * taut
@@ -268,7 +273,9 @@ def test_pick_and_place_properties(task, j):
     axis = np.array(slot_j.axis[:2]) / np.linalg.norm(slot_j.axis[:2])
     offset = np.subtract(plan.place_point_m[:2], slot_j.centre_m[:2])
     assert abs(axis[0] * offset[1] - axis[1] * offset[0]) < 1e-12  # on the slot axis
-    assert np.dot(offset, axis) - plan.hand.jaw_length_m / 2 - slot_j.length_m / 2 == pytest.approx(settings.delta_m, abs=1e-12)
+    assert np.dot(offset, axis) - plan.hand.jaw_length_m / 2 - slot_j.length_m / 2 == pytest.approx(
+        settings.delta_m, abs=1e-12
+    )
     grasp, place, _ = plan.routing.primitives
     v, turn = task.direction_array[g][:2], place.yaw_rad - grasp.yaw_rad  # the wrist turn takes V onto +O_j
     np.testing.assert_allclose(np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]]) @ v

@@ -66,7 +66,9 @@ def random_tasks(draw) -> TaskConfig:
     sizes = [dict(CLIP), dict(length_m=0.054, width_m=0.028, height_m=0.032, inner_width_m=0.018)]
     dims = [sizes[int(rng.integers(2))] for _ in range(k)]
     centres3 = np.array([[c[0], c[1], d["height_m"] / 2] for c, d in zip(centres, dims)])
-    angles = rng.uniform(-math.pi / 4, math.pi / 4, k) + np.arctan2(*(np.diff(np.vstack([fixed[:2], centres]), axis=0).T[::-1]))
+    angles = rng.uniform(-math.pi / 4, math.pi / 4, k) + np.arctan2(
+        *(np.diff(np.vstack([fixed[:2], centres]), axis=0).T[::-1])
+    )
     axes = orient_along_route(np.column_stack([np.cos(angles), np.sin(angles), np.zeros(k)]), fixed, centres3)
     slots = [SlotEstimate(centre_m=tuple(c), axis=tuple(a), **d) for c, a, d in zip(centres3, axes, dims)]
     return task_from(slots, nodes, fixed_end=fixed)

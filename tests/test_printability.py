@@ -126,7 +126,11 @@ def test_bounding_box_against_the_printer_volume():
     assert not check_mesh(long_bar).check("fits_printer").passed
     # Either way round on the bed: 200 x 210 fits 220 x 220, a 230 mm edge does not.
     assert check_mesh(_box((200.0, 210.0, 5.0))).check("fits_printer").passed
-    assert check_mesh(_box((300.0, 10.0, 10.0)), PrintLimits(printer_volume_mm=(320.0, 20.0, 20.0))).check("fits_printer").passed
+    assert (
+        check_mesh(_box((300.0, 10.0, 10.0)), PrintLimits(printer_volume_mm=(320.0, 20.0, 20.0)))
+        .check("fits_printer")
+        .passed
+    )
 
 
 def test_orientation_puts_a_t_shape_on_its_flat_top():

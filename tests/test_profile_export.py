@@ -133,7 +133,9 @@ def test_nail_slabs_and_holes_are_where_the_layout_says(exported):
         zs = np.unique(np.round(below[:, 2], 6))
         from nailkit.geometry.layout import jaw_slots
 
-        expected = sorted({round(v, 6) for s in jaw_slots(design.width_mm, design.clearance_mm, jaw) for v in (s.z0_mm, s.z1_mm)})
+        expected = sorted(
+            {round(v, 6) for s in jaw_slots(design.width_mm, design.clearance_mm, jaw) for v in (s.z0_mm, s.z1_mm)}
+        )
         assert list(zs) == expected
     # Each hole leaves a ring of vertices at its drill radius around its centre on the back face.
     mesh = trimesh.load_mesh(out / "jaw_a.stl")
@@ -156,7 +158,9 @@ def test_step_and_3mf_hold_the_same_part(exported):
         mesh = trimesh.Trimesh(v, f)
         assert mesh.is_watertight and mesh.volume == pytest.approx(volume, rel=1e-6)
         assert mesh.bounds[0][2] == pytest.approx(0.0, abs=1e-5)  # the build transform puts it on the bed
-        assert mesh.extents[2] == pytest.approx(manifest["parts"][name]["printability"]["orientation"]["height_mm"], abs=1e-3)
+        assert mesh.extents[2] == pytest.approx(
+            manifest["parts"][name]["printability"]["orientation"]["height_mm"], abs=1e-3
+        )
 
 
 def test_manifest_lists_every_file_with_its_hash(exported):

@@ -101,7 +101,10 @@ def test_resolution_comes_from_the_gripper_profile():
     assert load_gripper("robotiq-2f140").stroke_resolution_mm == pytest.approx(140 / 255)
     assert load_gripper("robotiq-2f85").stroke_resolution_mm == pytest.approx(85 / 255)
     coarse = dataclasses.replace(load_gripper("robotiq-2f140"), stroke_resolution_mm=2.0)
-    assert recommend(coarse, PAPER_CABLES).choice.inner_radius_mm > recommend(load_gripper("robotiq-2f140"), PAPER_CABLES).choice.inner_radius_mm
+    assert (
+        recommend(coarse, PAPER_CABLES).choice.inner_radius_mm
+        > recommend(load_gripper("robotiq-2f140"), PAPER_CABLES).choice.inner_radius_mm
+    )
 
 
 def test_the_written_toml_is_a_valid_design_of_the_choice(rec140, tmp_path):
@@ -135,10 +138,12 @@ def test_figure_is_written(rec140, tmp_path):
 
 
 def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys):
-    for argv, needle in ((["--gripper", "nope", "--cables", "usb-4mm"], "known"),
-                         (["--gripper", "robotiq-2f140", "--cables", "usb-4mm,nope"], "known"),
-                         (["--gripper", "robotiq-2f140", "--cables", ","], "cables"),
-                         (["--gripper", "robotiq-2f140", "--cables", "usb-4mm", "--diameter-tolerance", "0.7"], "diameter_tolerance")):
+    for argv, needle in (
+        (["--gripper", "nope", "--cables", "usb-4mm"], "known"),
+        (["--gripper", "robotiq-2f140", "--cables", "usb-4mm,nope"], "known"),
+        (["--gripper", "robotiq-2f140", "--cables", ","], "cables"),
+        (["--gripper", "robotiq-2f140", "--cables", "usb-4mm", "--diameter-tolerance", "0.7"], "diameter_tolerance"),
+    ):
         assert main(["recommend", *argv, "--out", str(tmp_path / "o")]) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and needle in err

@@ -40,7 +40,9 @@ def test_clamped_end_is_pinned_to_the_world(design):
     bodies = model.flex_vertbodyid[start:start + model.flex_vertnum[flex]]
     assert bodies[0] == 0 and bodies[1] == 0  # the first edge belongs to the world: clamped
     assert np.all(bodies[2:] > 0)
-    loose = _build_scene(design, load_cable("usb-6mm"), "nails", dataclasses.replace(settings, clamp_first_end=False), hand)
+    loose = _build_scene(
+        design, load_cable("usb-6mm"), "nails", dataclasses.replace(settings, clamp_first_end=False), hand
+    )
     assert np.all(loose.model.flex_vertbodyid > 0)
 
 

@@ -72,7 +72,11 @@ def _specials(tmp_path: Path) -> dict[str, Path]:
     sock = socket.socket(socket.AF_UNIX)
     sock.bind(str(tmp_path / "sock.xml"))
     sock.close()  # the socket file stays
-    return {"character device": tmp_path / "full.script", "FIFO": tmp_path / "fifo.png", "socket": tmp_path / "sock.xml"}
+    return {
+        "character device": tmp_path / "full.script",
+        "FIFO": tmp_path / "fifo.png",
+        "socket": tmp_path / "sock.xml",
+    }
 
 
 def _still_special(path: Path) -> bool:
@@ -185,7 +189,9 @@ def test_a_recommend_name_is_a_plain_file_stem(tmp_path, capsys, monkeypatch, na
     work = tmp_path / "a" / "b"
     work.mkdir(parents=True)
     monkeypatch.chdir(work)
-    err = _refused(capsys, "recommend", "--gripper", "robotiq-2f140", "--cables", "usb-6mm", "--out", "r", "--name", name)
+    err = _refused(
+        capsys, "recommend", "--gripper", "robotiq-2f140", "--cables", "usb-6mm", "--out", "r", "--name", name
+    )
     assert "--name" in err and "must be a plain file stem" in err
     assert sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*")) == ["a", "a/b"]
 
@@ -213,7 +219,9 @@ def test_a_cable_the_nails_cannot_cradle_is_refused_before_simulating(tmp_path, 
 
 
 def test_force_checks_a_poisson_ratio_it_does_not_use(capsys):
-    err = _refused(capsys, "force", "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "5", "--cable-poisson", "0.7")
+    err = _refused(
+        capsys, "force", "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "5", "--cable-poisson", "0.7"
+    )
     assert "--cable-poisson: '0.7': must lie in [0, 0.5)" in err
 
 

@@ -92,10 +92,13 @@ def test_an_unknown_design_key_is_refused_with_the_close_known_key(tmp_path, cap
 
 
 def test_a_bad_value_of_a_flag_the_run_does_not_use_is_refused(capsys):
-    err = _refused(capsys, "force", "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "10", "--lifted-length", "-300")
+    err = _refused(
+        capsys, "force", "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "10", "--lifted-length", "-300"
+    )
     assert "--lifted-length: '-300': must be a finite number > 0" in err
-    assert "--cable-poisson" in _refused(capsys, "force", "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "10",
-                                         "--cable-poisson", "nan")
+    assert "--cable-poisson" in _refused(
+        capsys, "force", "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "10", "--cable-poisson", "nan"
+    )
 
 
 @pytest.mark.parametrize("argv", [
@@ -152,11 +155,19 @@ def test_validation_strokes_beyond_the_cap_are_refused_up_front(capsys):
     assert "must be at most 200 (MAX_VALIDATION_STROKES)" in err
 
 
-@pytest.mark.parametrize("command, required, settings, table", [
-    ("pickup", ["--design", "d", "--cable", "c"], "nailkit.sim.pickup:PickupSettings", "SETTINGS"),
-    ("validate-force", ["--design", "d", "--cable-diameter", "6"], "nailkit.sim.force_validation:ValidationSettings", "SETTINGS"),
-    ("perceive", ["--seed", "1"], "nailkit.sim.scenario:Scenario", "SCENARIO"),
-])
+@pytest.mark.parametrize(
+    "command, required, settings, table",
+    [
+        ("pickup", ["--design", "d", "--cable", "c"], "nailkit.sim.pickup:PickupSettings", "SETTINGS"),
+        (
+            "validate-force",
+            ["--design", "d", "--cable-diameter", "6"],
+            "nailkit.sim.force_validation:ValidationSettings",
+            "SETTINGS",
+        ),
+        ("perceive", ["--seed", "1"], "nailkit.sim.scenario:Scenario", "SCENARIO"),
+    ],
+)
 def test_flags_not_given_leave_the_dataclass_defaults(command, required, settings, table):
     import importlib
 

@@ -30,11 +30,17 @@ def test_the_window_mean_ramps_the_velocity_and_lags_half_a_window():
     times = np.linspace(0.0, 2.4, 2401)
     velocity = np.gradient([x(t) for t in times], times)
     assert np.abs(np.diff(velocity)).max() < 1.01 * 0.1 / 0.2 * 0.001  # no jump: acceleration at most dv / window
-    assert velocity[(times > 0.21) & (times < 0.99)] == pytest.approx(0.1, rel=1e-6)  # the plan's speed between the ramps
+    assert velocity[(times > 0.21) & (times < 0.99)] == pytest.approx(
+        0.1, rel=1e-6
+    )  # the plan's speed between the ramps
     assert velocity[(times > 1.21) & (times < 1.9)] == pytest.approx(0.0, abs=1e-9)
     state, index = ref.at(ref.end_s)
     assert ref.end_s == pytest.approx(2.2)
-    assert state.position == pytest.approx([0.1, 0.0, 0.1]) and state.yaw == pytest.approx(1.0) and state.stroke == pytest.approx(7.0)
+    assert (
+        state.position == pytest.approx([0.1, 0.0, 0.1])
+        and state.yaw == pytest.approx(1.0)
+        and state.stroke == pytest.approx(7.0)
+    )
     assert index == 1 and ref.at(1.05)[1] == 0  # the primitive of the plan half a window back
 
 
@@ -61,7 +67,9 @@ def test_the_arm_stops_a_fast_turning_move_without_overshoot():
     tracker = ArmTracker(model, kin)
     start, end = np.array([0.0, 0.25, 0.06]), np.array([0.17, 0.25, 0.06])
     tracker.set_target(start, 0.0)
-    run_until(model, data, tracker, lambda: tracker.segment_done and tracker.error().position_m < 2e-3, 15.0, "to the start")
+    run_until(
+        model, data, tracker, lambda: tracker.segment_done and tracker.error().position_m < 2e-3, 15.0, "to the start"
+    )
     ref = SmoothedReference(_move_and_stop(start, end, 0.0, 1.7, 1.7, 0.8), 0.2)
     t0, tcp = data.time, []
 

@@ -305,7 +305,9 @@ def test_score_is_robust_to_resampling():
     for variant in (resample_uniform(cable, 0.0007), flex_like):
         other = score(variant, SLOTS, D, FIXED)
         assert other.success == base.success and other.slots_routed == base.slots_routed
-        assert [s.inside_fraction for s in other.slots] == pytest.approx([s.inside_fraction for s in base.slots], abs=0.02)
+        assert [s.inside_fraction for s in other.slots] == pytest.approx(
+            [s.inside_fraction for s in base.slots], abs=0.02
+        )
     pin, _ = hairpin(FIXED)
     assert score(resample_uniform(pin, 0.002), SLOTS, D, FIXED).failure_reason == FOLDED
 
@@ -370,9 +372,15 @@ def test_score_is_invariant_to_moving_the_scene_in_the_table_plane(name, angle, 
     base = score(SCENES[name], SLOTS, D, FIXED)
     slots, cable, fixed = rotate_scene(SLOTS, SCENES[name], angle, (dx, dy))
     moved = score(cable, slots, D, fixed)
-    assert (moved.success, moved.failure_reason, moved.slots_routed) == (base.success, base.failure_reason, base.slots_routed)
+    assert (moved.success, moved.failure_reason, moved.slots_routed) == (
+        base.success,
+        base.failure_reason,
+        base.slots_routed,
+    )
     assert [s.inside_fraction for s in moved.slots] == pytest.approx([s.inside_fraction for s in base.slots], abs=1e-6)
-    assert [s.lateral_offset_mm for s in moved.slots] == pytest.approx([s.lateral_offset_mm for s in base.slots], abs=1e-4)
+    assert [s.lateral_offset_mm for s in moved.slots] == pytest.approx(
+        [s.lateral_offset_mm for s in base.slots], abs=1e-4
+    )
     assert [f.arc_length_m for f in moved.folds] == pytest.approx([f.arc_length_m for f in base.folds], abs=1e-6)
 
 
@@ -397,9 +405,29 @@ def test_record_json_round_trip_rescores_to_the_same_result(case, tmp_path):
     path = tmp_path / "trial.json"
     record.write(path)
     values = json.loads(path.read_text())
-    for key in ("seed", "cable", "design", "robot", "strategy", "success", "failure_reason", "failure_detail",
-                "failure_primitive", "slots_routed", "n_grasps", "peak_squeeze_N", "peak_jaw_force_N", "peak_tension_N", "sim_time_s",
-                "wall_time_s", "real_time_factor", "per_slot", "final_centreline_m", "slots_truth", "schema_version"):
+    for key in (
+        "seed",
+        "cable",
+        "design",
+        "robot",
+        "strategy",
+        "success",
+        "failure_reason",
+        "failure_detail",
+        "failure_primitive",
+        "slots_routed",
+        "n_grasps",
+        "peak_squeeze_N",
+        "peak_jaw_force_N",
+        "peak_tension_N",
+        "sim_time_s",
+        "wall_time_s",
+        "real_time_factor",
+        "per_slot",
+        "final_centreline_m",
+        "slots_truth",
+        "schema_version",
+    ):
         assert key in values, key
     assert values["peak_tension_N"] is None and values["real_time_factor"] == 1.5  # NaN -> null
     assert set(values["per_slot"][0]) >= {"inside_fraction", "lateral_offset_mm"}

@@ -34,7 +34,9 @@ def test_a_slot_never_routed_is_blamed_on_its_insert_or_place():
 
 
 def test_a_fold_is_blamed_on_the_phase_it_lasted_from():
-    flicker = states(("guide_1", (0,), True), ("insert_1", (0,), False), ("release_1", (0,), True), ("settle", (0,), True))
+    flicker = states(
+        ("guide_1", (0,), True), ("insert_1", (0,), False), ("release_1", (0,), True), ("settle", (0,), True)
+    )
     assert blame(flicker, Failure(FOLDED, "turn", "turns")) == "release_1"
     assert blame(ROUTE, Failure(FOLDED, "turn", "turns")) == "release_2"
 

@@ -43,8 +43,13 @@ def test_contact_settings_reach_every_geom_and_the_flex():
     spec = new_spec(PhysicsSettings(integrator="discrete"))
     add_table(spec, friction=0.7)
     add_rigid_cable(spec, load_cable("usb-6mm"), 0.1, pos_m=(0, 0, 0.05), contact=contact)
-    add_flex_cable(spec, load_cable("usb-6mm"), np.array([[0, 0.1 + 0.01 * i, 0.01] for i in range(3)]), contact=contact,
-                   name="rope")
+    add_flex_cable(
+        spec,
+        load_cable("usb-6mm"),
+        np.array([[0, 0.1 + 0.01 * i, 0.01] for i in range(3)]),
+        contact=contact,
+        name="rope",
+    )
     model = spec.compile()
     expected = [0.7, TORSIONAL_FRICTION, ROLLING_FRICTION]
     for geom in ("table", "cable_geom"):
@@ -95,7 +100,9 @@ def test_mean_inclination_weights_the_jaws_by_normal_force():
     at_30, at_60 = jaw(1.0, 1.0, math.tan(math.radians(30))), jaw(3.0, -1.0, math.tan(math.radians(60)))
     assert mean_inclination_deg({"A": at_30, "B": at_60}) == pytest.approx(0.25 * 30 + 0.75 * 60)
     assert mean_inclination_deg({"A": at_30, "B": jaw(0.0, 1.0, 0.0)}) == pytest.approx(30.0)
-    assert math.isnan(mean_inclination_deg({"A": jaw(0.0, 1.0, 1.0), "B": jaw(0.0, 1.0, 0.0)}))  # np.average: ZeroDivisionError
+    assert math.isnan(
+        mean_inclination_deg({"A": jaw(0.0, 1.0, 1.0), "B": jaw(0.0, 1.0, 0.0)})
+    )  # np.average: ZeroDivisionError
 
 
 @pytest.mark.parametrize("value", [0.0, -4.0, math.nan, math.inf, True])

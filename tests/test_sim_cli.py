@@ -50,8 +50,20 @@ def test_export_mjcf_writes_a_loadable_fixture_with_the_planes_at_0_and_d(capsys
 def test_export_mjcf_bad_stroke_is_one_line_and_writes_nothing(tmp_path):
     out = tmp_path / "scene.xml"
     result = subprocess.run(
-        [sys.executable, "-m", "nailkit", "export-mjcf", "--design", "robotiq-2f140-default", "--stroke", "-3", "--out", str(out)],
-        capture_output=True, text=True,
+        [
+            sys.executable,
+            "-m",
+            "nailkit",
+            "export-mjcf",
+            "--design",
+            "robotiq-2f140-default",
+            "--stroke",
+            "-3",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
     )
     assert result.returncode == 2
     assert result.stderr.count("\n") == 1 and "--stroke: '-3'" in result.stderr and "Traceback" not in result.stderr
@@ -66,7 +78,15 @@ def test_validate_force_json_and_plot(capsys, tmp_path):
     data = json.loads(text)
     assert len(data["rows"]) == 3
     for row in data["rows"]:
-        assert {"stroke_mm", "theta_model_deg", "theta_sim_deg", "n_model_N", "n_sim_a_N", "n_sim_b_N", "rel_err"} <= set(row)
+        assert {
+            "stroke_mm",
+            "theta_model_deg",
+            "theta_sim_deg",
+            "n_model_N",
+            "n_sim_a_N",
+            "n_sim_b_N",
+            "rel_err",
+        } <= set(row)
         assert abs(row["rel_err"]) <= 0.01
     assert data["settings"]["cable_diameter_mm"] == 6.0 and data["settings"]["friction"] == 0.0
     assert data["summary"]["theta>=20"]["pass"] is True
@@ -74,7 +94,9 @@ def test_validate_force_json_and_plot(capsys, tmp_path):
 
 
 def test_validate_force_table_and_bad_diameter(capsys):
-    code, text, _ = _run(capsys, "validate-force", "--design", "robotiq-2f85-small", "--cable-diameter", "4", "--strokes", "2")
+    code, text, _ = _run(
+        capsys, "validate-force", "--design", "robotiq-2f85-small", "--cable-diameter", "4", "--strokes", "2"
+    )
     assert code == 0 and "rel_err" in text and "pass" in text
     code, _, err = _run(capsys, "validate-force", "--design", "robotiq-2f85-small", "--cable-diameter", "16")
     assert code == 2 and err.count("\n") == 1 and "cable_diameter_mm" in err
@@ -93,8 +115,23 @@ def test_pickup_json_nails_and_flat_force(capsys):
     nails = json.loads(text)
     assert code == 0 and nails["success"] is True and nails["gripper"] == "nails"
     assert nails["holding_normal_force_n"] == pytest.approx(nails["model_force_n"], rel=0.05)
-    code, text, _ = _run(capsys, "pickup", "--design", "robotiq-2f140-default", "--cable", "usb-6mm", "--gripper", "flat",
-                         "--cable-model", "rigid", "--length", "100", "--force", "0.001", "--json")
+    code, text, _ = _run(
+        capsys,
+        "pickup",
+        "--design",
+        "robotiq-2f140-default",
+        "--cable",
+        "usb-6mm",
+        "--gripper",
+        "flat",
+        "--cable-model",
+        "rigid",
+        "--length",
+        "100",
+        "--force",
+        "0.001",
+        "--json",
+    )
     flat = json.loads(text)
     assert code == 1 and flat["success"] is False and flat["reason"]
 
@@ -116,10 +153,12 @@ def test_pickup_bad_size_or_force_is_one_line_exit_2(capsys, argv, message):
 def test_validation_plot_leaves_no_pyplot_state(tmp_path):
     """The figure is a bare matplotlib Figure: pyplot is never imported, the backend never switched."""
     plot = tmp_path / "force.svg"
-    script = ("import sys, matplotlib; raw = lambda: dict.get(matplotlib.rcParams, 'backend'); backend = raw(); "
-              "from nailkit.cli import main; "
-              "code = main(['validate-force', '--design', 'robotiq-2f140-default', '--cable-diameter', '6', "
-              f"'--strokes', '2', '--plot', {str(plot)!r}]); "
-              "print(code, 'matplotlib.pyplot' in sys.modules, raw() is backend)")  # raw rcParams: reading them may import pyplot
+    script = (
+        "import sys, matplotlib; raw = lambda: dict.get(matplotlib.rcParams, 'backend'); backend = raw(); "
+        "from nailkit.cli import main; "
+        "code = main(['validate-force', '--design', 'robotiq-2f140-default', '--cable-diameter', '6', "
+        f"'--strokes', '2', '--plot', {str(plot)!r}]); "
+        "print(code, 'matplotlib.pyplot' in sys.modules, raw() is backend)"
+    )  # raw rcParams: reading them may import pyplot
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     assert done.stdout.split()[-3:] == ["0", "False", "True"] and plot.read_text().lstrip().startswith("<?xml")

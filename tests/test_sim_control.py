@@ -58,7 +58,9 @@ def test_step_until_raises_naming_the_context_on_nan(box, tmp_path, monkeypatch)
         if data.time > 0.05:
             data.ctrl[0] = np.nan
 
-    with pytest.raises(SimulationError, match=r"dropping the test box: simulation failed at t = .*(non-finite|mjWARN)") as info:
+    with pytest.raises(
+        SimulationError, match=r"dropping the test box: simulation failed at t = .*(non-finite|mjWARN)"
+    ) as info:
         step_until(model, data, "dropping the test box", duration_s=1.0, check_every=5, before_step=poison)
     assert info.value.problems
     assert data.time < 0.1  # caught within a few checks, not at the end

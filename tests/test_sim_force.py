@@ -55,7 +55,10 @@ def test_fixture_nails_lie_on_the_inner_arcs_in_the_world_frame(shipped_design, 
         assert corners[:, 2].min() == pytest.approx(-r_i, abs=1e-6)  # the tip's inner point
         plane_x = 0.0 if jaw == "A" else stroke_mm
         assert np.abs(corners[:, 0] - plane_x).min() < 1e-9  # tangent to the jaw plane at O
-        slabs = {(round(s.z0_mm - span / 2, 6), round(s.z1_mm - span / 2, 6)) for s in jaw_slots(design.width_mm, design.clearance_mm, jaw)}
+        slabs = {
+            (round(s.z0_mm - span / 2, 6), round(s.z1_mm - span / 2, 6))
+            for s in jaw_slots(design.width_mm, design.clearance_mm, jaw)
+        }
         found = {(round(lo, 6), round(hi, 6)) for lo, hi in zip(corners[::4, 1], corners[3::4, 1])}
         assert {tuple(sorted(f)) for f in found} == slabs  # cable axis along y, span centred on y = 0
 

@@ -28,7 +28,8 @@ BASE_QUAT = [np.cos(np.pi / 6), 0.0, np.sin(np.pi / 6), 0.0]
 
 
 def _hand_on_a_body(design, pads="nails", settings=HandSettings(), block_half_width_mm=None):
-    """A static body ``base`` (tilted) with the hand attached on an identity frame, optionally a block between the jaws."""
+    """A static body ``base`` (tilted) with the hand attached on an identity frame, optionally a block between the
+    jaws."""
     spec = new_spec()
     spec.option.gravity = [0.0, 0.0, -9.81]
     base = spec.worldbody.add_body(name="base", pos=[0.1, -0.2, 0.5], quat=BASE_QUAT)

@@ -127,7 +127,9 @@ def test_bad_pickup_inputs_name_the_parameter(design):
         PickupSettings(cable_length_mm=1e9).validate()
     with pytest.raises(DesignError, match="flex_segment_mm.*1000 flex vertices"):
         PickupSettings(cable_length_mm=1000.0, flex_segment_mm=0.5).validate()
-    PickupSettings(cable_model="rigid", cable_length_mm=1000.0, flex_segment_mm=0.5).validate()  # no flex: no vertex cap
+    PickupSettings(
+        cable_model="rigid", cable_length_mm=1000.0, flex_segment_mm=0.5
+    ).validate()  # no flex: no vertex cap
 
 
 def test_a_max_closing_speed_softens_the_closing_transient_of_the_nails(design):

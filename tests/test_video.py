@@ -116,7 +116,9 @@ def test_the_overview_camera_sees_the_whole_workspace_past_the_arm():
             target = np.array([x, y, 0.0])
             direction = target - eye
             mujoco.mj_ray(model, data, eye, direction / np.linalg.norm(direction), None, 1, -1, hit)
-            assert hit[0] >= 0 and model.geom_bodyid[hit[0]] not in arm_bodies, f"the arm hides the table at ({x:.2f}, {y:.2f})"
+            assert hit[0] >= 0 and model.geom_bodyid[hit[0]] not in arm_bodies, (
+                f"the arm hides the table at ({x:.2f}, {y:.2f})"
+            )
     corners = np.array([[x, y, 0.0] for x in ws.x_range_m for y in ws.y_range_m])
     uv = overview_camera().project(corners)
     assert np.all((uv >= 0) & (uv < DEFAULT_SIZE_PX)), "the workspace is not all in the frame"

@@ -79,16 +79,24 @@ def test_attached_slot_stands_on_the_table_at_its_pose():
         geom = model.geom(f"slot1_{name}")
         assert np.allclose(geom.size, half)
         assert np.allclose(data.geom_xpos[geom.id], np.array([0.1, -0.05, 0]) + rot @ centre, atol=1e-9)
-    tops = [data.geom_xpos[model.geom(f"slot1_{w}").id][2] + model.geom(f"slot1_{w}").size[2] for w in ("wall_left", "wall_right")]
+    tops = [
+        data.geom_xpos[model.geom(f"slot1_{w}").id][2] + model.geom(f"slot1_{w}").size[2]
+        for w in ("wall_left", "wall_right")
+    ]
     assert np.allclose(tops, mm_to_m(slot.wall_height_mm))
-    gap = np.linalg.norm(data.geom_xpos[model.geom("slot1_wall_left").id] - data.geom_xpos[model.geom("slot1_wall_right").id])
+    gap = np.linalg.norm(
+        data.geom_xpos[model.geom("slot1_wall_left").id] - data.geom_xpos[model.geom("slot1_wall_right").id]
+    )
     assert gap == pytest.approx(mm_to_m(slot.inner_width_mm + slot.wall_thickness_mm))
 
 
 # --- scenarios -----------------------------------------------------------------------------
 
 def test_same_seed_same_layout_and_different_seeds_differ():
-    a, b = Scenario(seed=11, cable="pvc-hose-14mm", n_slots=3).layout(), Scenario(seed=11, cable="pvc-hose-14mm", n_slots=3).layout()
+    a, b = (
+        Scenario(seed=11, cable="pvc-hose-14mm", n_slots=3).layout(),
+        Scenario(seed=11, cable="pvc-hose-14mm", n_slots=3).layout(),
+    )
     assert a == b
     c = Scenario(seed=12, cable="pvc-hose-14mm", n_slots=3).layout()
     assert a.slots != c.slots and a.cable_points_m != c.cable_points_m
@@ -131,7 +139,8 @@ def _slot_gap(points: np.ndarray, slot) -> float:
 
 
 def _assert_layout_promises(scenario: Scenario):
-    """Slot order, spacing and axes, and the cable's length, self-clearance, slot clearance and visibility; the layout."""
+    """Slot order, spacing and axes, and the cable's length, self-clearance, slot clearance and visibility; the
+    layout."""
     rules, layout, camera = scenario.rules, scenario.layout(), observation_camera()
     fixed = np.array(layout.fixed_end_m)
     centres = np.array([[*s.centre_xy_m, 0.0] for s in layout.slots])
@@ -218,7 +227,11 @@ def _planner_finds_nodes_in_circles(scenario: Scenario, layout) -> set[bool]:
     for design in map(load_design, design_names()):
         low, high = design.cable_diameter_range_mm
         if low <= cable.diameter_mm <= high:
-            r_g = mm_to_m(footprint_radius_mm(design, open_stroke_mm(design, cable.diameter_mm, PlannerSettings().jaw_clearance_mm)))
+            r_g = mm_to_m(
+                footprint_radius_mm(
+                    design, open_stroke_mm(design, cable.diameter_mm, PlannerSettings().jaw_clearance_mm)
+                )
+            )
             seen.add(bool(nodes_inside(nodes, centres, [r + r_g for r in r_s])))
     return seen
 
@@ -244,8 +257,12 @@ def test_routing_paper_set_has_the_papers_cables_near_scenes_and_turning_slots()
                                                     ("routing-aligned-wide", 1.5, (0.19, 0.26))])
 def test_routing_aligned_sets_turn_their_slots_gently(name, scale, spacing_m):
     scenes = scenario_set(name)
-    assert {s.cable for s in scenes} == {"usb-6mm", "pvc-hose-14mm", "nylon-rope-8mm"} and {s.n_slots for s in scenes} == {3}
-    assert scenes[0].rules == dataclasses.replace(LayoutRules(), axis_spread_deg=0.0, route_turn_deg=20.0, slot_step_scale=scale)
+    assert {s.cable for s in scenes} == {"usb-6mm", "pvc-hose-14mm", "nylon-rope-8mm"} and {
+        s.n_slots for s in scenes
+    } == {3}
+    assert scenes[0].rules == dataclasses.replace(
+        LayoutRules(), axis_spread_deg=0.0, route_turn_deg=20.0, slot_step_scale=scale
+    )
     turns, gaps = [], []
     for scenario in scenes:
         layout = _assert_layout_promises(scenario)
@@ -281,7 +298,9 @@ def test_routing_smoke_set_has_a_near_and_a_clear_scene_and_is_reproducible():
 ])
 def test_bad_routing_set_rules_name_the_key(tmp_path, text, field):
     path = tmp_path / "scenarios.toml"
-    path.write_text('[set.x]\nseed0 = 1\nscenes = 2\ncables = ["usb-6mm"]\nslots = [2]\nnoise = ["none"]\n' + text + "\n")
+    path.write_text(
+        '[set.x]\nseed0 = 1\nscenes = 2\ncables = ["usb-6mm"]\nslots = [2]\nnoise = ["none"]\n' + text + "\n"
+    )
     with pytest.raises(DesignError, match=field):
         scenario_sets(path)
 
@@ -338,7 +357,9 @@ def test_world_truth_matches_the_compiled_slots(world):
 
 def test_world_spec_is_composable():
     def probe(spec):
-        spec.worldbody.add_body(name="probe", pos=[0, 0, 0.3]).add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01, 0, 0])
+        spec.worldbody.add_body(name="probe", pos=[0, 0, 0.3]).add_geom(
+            type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01, 0, 0]
+        )
 
     bare = build_world(Scenario(seed=5, n_slots=1), parts=[probe], include_cable=False)
     assert bare.model.body("probe").id > 0 and bare.model.nflex == 0 and len(bare.truth.centreline_m) == 0

@@ -22,19 +22,34 @@ def add_arguments(parser) -> None:
     from nailkit.routing.trial import BenchSettings, TrialConfig
 
     strategies = ",".join(STRATEGIES)
-    parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
+    parser.add_argument(
+        "--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)"
+    )
     parser.add_argument("--cables", default="all", help="all, or catalogue names separated by commas (default: all)")
     parser.add_argument("--trials", type=int, default=5, help="trials (seeds) per cable and strategy (default: 5)")
     parser.add_argument("--seed-base", type=int, default=1, help="first seed; trial n uses seed S + n (default: 1)")
     parser.add_argument("--slots", type=int, default=BenchSettings.n_slots,
                         help=f"slots K of every scene, 1-4 (default: {BenchSettings.n_slots})")
     parser.add_argument("--strategies", default=strategies, help=f"comma-separated (default: {strategies})")
-    parser.add_argument("--robot", default=TrialConfig.robot, choices=ROBOTS,
-                        help="robot: ur10 (default, the UR10-like arm) or floating (the hand on a mocap weld, without the arm)")
+    parser.add_argument(
+        "--robot",
+        default=TrialConfig.robot,
+        choices=ROBOTS,
+        help="robot: ur10 (default, the UR10-like arm) or floating (the hand on a mocap weld, without the arm)",
+    )
     parser.add_argument("--workers", type=int, default=1, help="parallel trials (default: 1)")
-    parser.add_argument("--executor", default="local", choices=("local", "ray"),
-                        help="local process pool or a Ray cluster (RAY_ADDRESS, else a local instance; extra nailkit[ray])")
-    parser.add_argument("--out", metavar="DIR", default="bench", help="benchmark folder (default: ./bench); re-runs skip finished trials")
+    parser.add_argument(
+        "--executor",
+        default="local",
+        choices=("local", "ray"),
+        help="local process pool or a Ray cluster (RAY_ADDRESS, else a local instance; extra nailkit[ray])",
+    )
+    parser.add_argument(
+        "--out",
+        metavar="DIR",
+        default="bench",
+        help="benchmark folder (default: ./bench); re-runs skip finished trials",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--settings", metavar="FILE.toml",
                         help="the variant every trial runs: a routing settings TOML or a shipped variant's name "
@@ -60,7 +75,11 @@ def bench_cables(text: str) -> list[str]:
 
 
 def check_counts(args, n_cables: int, n_strategies: int) -> None:
-    for flag, value, low in (("--trials", args.trials, 1), ("--seed-base", args.seed_base, 0), ("--workers", args.workers, 1)):
+    for flag, value, low in (
+        ("--trials", args.trials, 1),
+        ("--seed-base", args.seed_base, 0),
+        ("--workers", args.workers, 1),
+    ):
         if value < low:
             raise DesignError(flag, value, f"must be >= {low}")
     total = args.trials * n_cables * n_strategies
@@ -76,7 +95,9 @@ def export_for_report(design, design_arg: str | None, out: Path) -> Path:
 
     folder = out / DESIGN_FOLDER
     if read_manifest(folder) is None:
-        export_design(design, folder, ExportOptions(formats=("stl",)), design_toml=design_path(design_arg or design.name))
+        export_design(
+            design, folder, ExportOptions(formats=("stl",)), design_toml=design_path(design_arg or design.name)
+        )
     return folder
 
 

@@ -49,12 +49,16 @@ def check_mesh_file(path: Path) -> None:
 
 
 def stl_problem(data: bytes) -> str | None:
-    """Why ``data`` is neither a binary STL (84-byte header, 50 bytes per triangle) nor an ASCII one; None if it is one."""
+    """Why ``data`` is neither a binary STL (84-byte header, 50 bytes per triangle) nor an ASCII one; None if it is
+    one."""
     count = int.from_bytes(data[80:84], "little") if len(data) >= 84 else None
     if count is not None and len(data) == 84 + 50 * count:
         return None  # binary, whatever its header says
-    binary = (f"{len(data)} bytes is too short for a binary STL" if count is None else
-              f"as binary, its header announces {count} triangles ({84 + 50 * count} bytes) but it has {len(data)} bytes")
+    binary = (
+        f"{len(data)} bytes is too short for a binary STL"
+        if count is None
+        else f"as binary, its header announces {count} triangles ({84 + 50 * count} bytes) but it has {len(data)} bytes"
+    )
     if not data.lstrip().startswith(b"solid"):
         return f"{binary}, and it is not ASCII STL (which starts with 'solid')"
     try:
@@ -73,7 +77,10 @@ def report_lines(path: Path, report) -> list[str]:
     for c in report.checks:
         value = f"{c.value:.3f}" if isinstance(c.value, float) else str(c.value)
         lines.append(f"  {'PASS' if c.passed else 'FAIL'}  {c.name:<12} {value:>12}   {c.limit}")
-    lines.append(f"  recommended orientation: {o.down} axis down, {o.height_mm:.1f} mm tall, {o.overhang_area_mm2:.1f} mm^2 overhang")
+    lines.append(
+        f"  recommended orientation: {o.down} axis down, {o.height_mm:.1f} mm tall, {o.overhang_area_mm2:.1f} mm^2 "
+        "overhang"
+    )
     if report.min_wall_at_mm is not None:
         x, y, z = report.min_wall_at_mm
         lines.append(f"  thinnest wall at ({x:.2f}, {y:.2f}, {z:.2f}) mm")

@@ -124,7 +124,8 @@ def perception_section(ctx: DemoContext) -> list[str]:
 
 
 def routing_section(ctx: DemoContext) -> list[str]:
-    """One single-grasp and one pick-and-place trial (UR10-like arm) with videos, their tables and report, in ``routing/``."""
+    """One single-grasp and one pick-and-place trial (UR10-like arm) with videos, their tables and report, in
+    ``routing/``."""
     from nailkit.routing.bench import TRIALS_FOLDER, make_tasks
     from nailkit.routing.report import MEDIA_FOLDER, write_report
     from nailkit.routing.tables import write_tables

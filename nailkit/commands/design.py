@@ -14,11 +14,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from nailkit.geometry.export import ExportOptions
 
     parser.add_argument("design", nargs="?", help="design TOML file, or the name of a shipped design")
-    parser.add_argument("--out", type=out_path, help="output folder (with --all-shipped: default the repository's exports/)")
-    parser.add_argument("--format", type=lambda text: names(text.lower()), help=f"comma-separated part formats (default {','.join(ExportOptions.formats)})")
-    parser.add_argument("--stroke", type=positive, metavar="MM", help="stroke of the assembly preview, mm (default: smallest cable diameter)")
+    parser.add_argument(
+        "--out", type=out_path, help="output folder (with --all-shipped: default the repository's exports/)"
+    )
+    parser.add_argument(
+        "--format",
+        type=lambda text: names(text.lower()),
+        help=f"comma-separated part formats (default {','.join(ExportOptions.formats)})",
+    )
+    parser.add_argument(
+        "--stroke",
+        type=positive,
+        metavar="MM",
+        help="stroke of the assembly preview, mm (default: smallest cable diameter)",
+    )
     parser.add_argument("--json", action="store_true", help="print the manifest as JSON")
-    parser.add_argument("--all-shipped", action="store_true", help="regenerate every shipped design, one subfolder each")
+    parser.add_argument(
+        "--all-shipped", action="store_true", help="regenerate every shipped design, one subfolder each"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -28,7 +41,9 @@ def run(args: argparse.Namespace) -> int:
     if args.all_shipped == (args.design is not None):
         raise NailkitError("give either a DESIGN (TOML file or shipped name) or --all-shipped")
     options = apply(ExportOptions(), args, {"format": "formats", "stroke": "stroke_mm"}).validate()
-    manifests = _export_all_shipped(args.out, options) if args.all_shipped else _export_one(args.design, args.out, options)
+    manifests = (
+        _export_all_shipped(args.out, options) if args.all_shipped else _export_one(args.design, args.out, options)
+    )
     if args.json:
         print(json.dumps(manifests if args.all_shipped else manifests[next(iter(manifests))], indent=2))
         return 0

@@ -13,10 +13,16 @@ def add_arguments(parser) -> None:
     from nailkit.limits import MIN_FACET_ANGLE_DEG
 
     parser.add_argument("--design", required=True, metavar="D.toml", help="design TOML file or shipped design name")
-    parser.add_argument("--stroke", type=positive, required=True, metavar="MM", help="stroke d: separation of the jaw planes")
+    parser.add_argument(
+        "--stroke", type=positive, required=True, metavar="MM", help="stroke d: separation of the jaw planes"
+    )
     parser.add_argument("--out", type=out_path, required=True, metavar="scene.xml", help="MJCF file to write")
-    parser.add_argument("--facet-angle", type=facet_angle, metavar="DEG",
-                        help=f"facet angle of the collision boxes, at least {MIN_FACET_ANGLE_DEG:g} (default: the design's)")
+    parser.add_argument(
+        "--facet-angle",
+        type=facet_angle,
+        metavar="DEG",
+        help=f"facet angle of the collision boxes, at least {MIN_FACET_ANGLE_DEG:g} (default: the design's)",
+    )
 
 
 def run(args) -> int:
@@ -27,5 +33,8 @@ def run(args) -> int:
 
     design = load_design(args.design)
     path = export_fixture(design, args.stroke, args.out, ValidationSettings(facet_angle_deg=args.facet_angle))
-    print(f"wrote {path}: {design.name} at stroke {args.stroke:g} mm (jaw A plane x = 0, jaw B plane x = {mm_to_m(args.stroke):g} m)")
+    print(
+        f"wrote {path}: {design.name} at stroke {args.stroke:g} mm (jaw A plane x = 0, jaw B plane x = "
+        f"{mm_to_m(args.stroke):g} m)"
+    )
     return 0

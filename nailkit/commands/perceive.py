@@ -22,9 +22,17 @@ def add_arguments(parser) -> None:
     parser.add_argument("--cable", help=f"cable catalogue name (default: {Scenario.cable})")
     parser.add_argument("--slots", type=count(), help=f"number of slots K, 1-4 (default: {Scenario.n_slots})")
     parser.add_argument("--noise", help=f"depth noise model: none or l515 (default: {Scenario.noise})")
-    parser.add_argument("--nodes", type=count(MAX_TASK_NODES, "MAX_TASK_NODES"), help=f"number of cable nodes Q (default: {CableSettings.n_nodes})")
-    parser.add_argument("--json", action="store_true", help="print one JSON object: scenario, camera, truth, estimate, score, timing_ms")
-    parser.add_argument("--overlay", type=out_path, metavar="FILE.png", help="write the detections drawn over the RGB image")
+    parser.add_argument(
+        "--nodes",
+        type=count(MAX_TASK_NODES, "MAX_TASK_NODES"),
+        help=f"number of cable nodes Q (default: {CableSettings.n_nodes})",
+    )
+    parser.add_argument(
+        "--json", action="store_true", help="print one JSON object: scenario, camera, truth, estimate, score, timing_ms"
+    )
+    parser.add_argument(
+        "--overlay", type=out_path, metavar="FILE.png", help="write the detections drawn over the RGB image"
+    )
 
 
 def _check_overlay_path(path: Path | None) -> Path | None:

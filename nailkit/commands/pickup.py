@@ -12,7 +12,12 @@ import json
 import math
 
 
-SETTINGS = {"cable_model": "cable_model", "length": "cable_length_mm", "friction": "friction", "theta": "grasp_theta_deg"}
+SETTINGS = {
+    "cable_model": "cable_model",
+    "length": "cable_length_mm",
+    "friction": "friction",
+    "theta": "grasp_theta_deg",
+}
 """Flag dest -> PickupSettings field."""
 
 
@@ -22,13 +27,24 @@ def add_arguments(parser) -> None:
 
     parser.add_argument("--design", required=True, metavar="D.toml", help="design TOML file or shipped design name")
     parser.add_argument("--cable", required=True, metavar="NAME", help="catalogue cable (sim/cables.toml)")
-    parser.add_argument("--gripper", choices=("nails", "flat"), default="nails", help="the design's nails (default) or flat pads")
-    parser.add_argument("--cable-model", choices=CABLE_MODELS, help=f"flexcomp cable or rigid capsule (default {S.cable_model})")
+    parser.add_argument(
+        "--gripper", choices=("nails", "flat"), default="nails", help="the design's nails (default) or flat pads"
+    )
+    parser.add_argument(
+        "--cable-model", choices=CABLE_MODELS, help=f"flexcomp cable or rigid capsule (default {S.cable_model})"
+    )
     parser.add_argument("--length", type=positive, metavar="MM", help=f"cable length (default {S.cable_length_mm:g})")
-    parser.add_argument("--friction", type=positive, metavar="MU", help=f"friction of every contact (default {S.friction:g})")
+    parser.add_argument(
+        "--friction", type=positive, metavar="MU", help=f"friction of every contact (default {S.friction:g})"
+    )
     parser.add_argument("--theta", type=positive, metavar="DEG",
                         help=f"nails: grasp at the stroke of this model contact angle (default {S.grasp_theta_deg:g})")
-    parser.add_argument("--force", type=positive, metavar="N", help="with --gripper flat only: one pickup at this closing force per jaw instead of the search")
+    parser.add_argument(
+        "--force",
+        type=positive,
+        metavar="N",
+        help="with --gripper flat only: one pickup at this closing force per jaw instead of the search",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -41,7 +57,9 @@ def run(args) -> int:
     from nailkit.sim.report import flat_search_lines, pickup_lines
 
     if args.force is not None and args.gripper != "flat":
-        raise DesignError("--force", args.force, "applies only with --gripper flat (the nails close to the stroke of --theta)")
+        raise DesignError(
+            "--force", args.force, "applies only with --gripper flat (the nails close to the stroke of --theta)"
+        )
     design = load_design(args.design)
     cable = load_cable(args.cable)
     settings = apply(PickupSettings(), args, SETTINGS).validate()

@@ -13,22 +13,45 @@ def add_arguments(parser) -> None:
     from nailkit.flags import out_path
     from nailkit.planning.settings import PlannerSettings
 
-    parser.add_argument("--task", required=True, metavar="TASK.json",
-                        help="a 'nailkit perceive --json' output (its estimate is used) or an object with the estimate keys")
-    parser.add_argument("--strategy", choices=STRATEGIES, default=SINGLE_GRASP,
-                        help="single-grasp (the nails, every slot) or pick-and-place (the flat-pad baseline, one slot; default single-grasp)")
+    parser.add_argument(
+        "--task",
+        required=True,
+        metavar="TASK.json",
+        help="a 'nailkit perceive --json' output (its estimate is used) or an object with the estimate keys",
+    )
+    parser.add_argument(
+        "--strategy",
+        choices=STRATEGIES,
+        default=SINGLE_GRASP,
+        help="single-grasp (the nails, every slot) or pick-and-place "
+        "(the flat-pad baseline, one slot; default single-grasp)",
+    )
     parser.add_argument("--slot", type=int, metavar="J",
                         help="pick-and-place: the slot to place, 1-based, in routing order (default 1)")
-    parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
-    parser.add_argument("--cable", metavar="NAME", help="cable catalogue name (default: the perceive output's scenario cable)")
-    parser.add_argument("--delta", type=float, metavar="MM",
-                        help=f"redundancy tolerance delta of the offsets, mm (default {m_to_mm(PlannerSettings().delta_m):g})")
+    parser.add_argument(
+        "--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)"
+    )
+    parser.add_argument(
+        "--cable", metavar="NAME", help="cable catalogue name (default: the perceive output's scenario cable)"
+    )
+    parser.add_argument(
+        "--delta",
+        type=float,
+        metavar="MM",
+        help=f"redundancy tolerance delta of the offsets, mm (default {m_to_mm(PlannerSettings().delta_m):g})",
+    )
     parser.add_argument("--adjust-round", type=int, default=0, metavar="N",
                         help="single-grasp: adjust rounds already executed before this task was perceived (default 0)")
     parser.add_argument("--json", action="store_true", help="print the plan as one JSON object")
-    parser.add_argument("--urscript", type=out_path, metavar="FILE.script", help="write the plan as URScript (untested on hardware)")
-    parser.add_argument("--plot", type=out_path, metavar="FILE.png",
-                        help="write the top view: slots, circles, votes, G_j, paths (pick-and-place: grasp, place, heights)")
+    parser.add_argument(
+        "--urscript", type=out_path, metavar="FILE.script", help="write the plan as URScript (untested on hardware)"
+    )
+    parser.add_argument(
+        "--plot",
+        type=out_path,
+        metavar="FILE.png",
+        help="write the top view: slots, circles, votes, G_j, paths (pick-and-place: grasp, place, heights)",
+    )
 
 
 def read_task_file(path: str):
@@ -59,16 +82,22 @@ def _votes_text(vote) -> str:
 
 def summary_text(plan) -> str:
     pre, vote, hand = plan.preprocessing, plan.vote, plan.hand
-    lines = [f"plan {plan.schema}: design {plan.design}, cable {plan.cable}, {len(plan.g_m) - 1} slots",
-             f"  grasp N{vote.node_index} of {_votes_text(vote)}",
-             f"  strokes: open {hand.open_stroke_mm:.2f} mm, slack {hand.slack_stroke_mm:.2f} mm "
-             f"(theta {hand.slack_theta_deg:.1f} deg), tight {hand.tight_stroke_mm:.3f} mm ({hand.tight_force_n:.1f} N)",
-             f"  R_g {m_to_mm(pre.r_g_m):.1f} mm, R_c " + ", ".join(f"{m_to_mm(r):.1f}" for r in pre.collision_radius_m) + " mm"]
+    lines = [
+        f"plan {plan.schema}: design {plan.design}, cable {plan.cable}, {len(plan.g_m) - 1} slots",
+        f"  grasp N{vote.node_index} of {_votes_text(vote)}",
+        f"  strokes: open {hand.open_stroke_mm:.2f} mm, slack {hand.slack_stroke_mm:.2f} mm "
+        f"(theta {hand.slack_theta_deg:.1f} deg), tight {hand.tight_stroke_mm:.3f} mm ({hand.tight_force_n:.1f} N)",
+        f"  R_g {m_to_mm(pre.r_g_m):.1f} mm, R_c "
+        + ", ".join(f"{m_to_mm(r):.1f}" for r in pre.collision_radius_m)
+        + " mm",
+    ]
     if pre.clear:
         lines.append("  preprocessing: every node is outside every collision circle")
     else:
-        lines.append(f"  preprocessing: {len(pre.inside)} node(s) inside circles; {len(pre.adjustments)} adjust step(s) "
-                     f"(round {pre.adjust_round}), then perceive again and re-plan")
+        lines.append(
+            f"  preprocessing: {len(pre.inside)} node(s) inside circles; {len(pre.adjustments)} adjust step(s) "
+            f"(round {pre.adjust_round}), then perceive again and re-plan"
+        )
     for a in pre.adjustments:
         lines.append(f"    slot {a.slot}: closest N{a.closest_node}, grasp N{a.adjust_node}, move "
                      f"({m_to_mm(a.translation_m[0]):.1f}, {m_to_mm(a.translation_m[1]):.1f}) mm")
@@ -80,17 +109,23 @@ def summary_text(plan) -> str:
 def pick_and_place_text(plan) -> str:
     hand = plan.hand
     names = " ".join(p.name for p in plan.routing.primitives)
-    return "\n".join([
-        f"plan {plan.schema} (pick-and-place): design {plan.design} with flat pads, cable {plan.cable}, slot {plan.slot} of {plan.n_slots}",
-        f"  grasp N{plan.node_index} at {m_to_mm(plan.node_arc_m - plan.anchor_arc_m):.0f} mm of cable past the anchor "
-        f"(taut {m_to_mm(plan.taut_length_m):.0f} mm + {plan.settings.slack_fraction:.0%} slack; anchor "
-        f"{m_to_mm(plan.anchor_offset_m):.1f} mm off the chain; "
-        f"{'clear of every slot' if plan.grasp_clear else 'INSIDE a slot collision circle'})",
-        f"  place {m_to_mm(plan.beyond_m):.1f} mm beyond S{plan.slot} along its axis, cable centre at "
-        f"{m_to_mm(plan.place_point_m[2] - plan.table_height_m):.1f} mm; carry TCP at {m_to_mm(plan.carry_height_m):.1f} mm",
-        f"  strokes: open {hand.open_stroke_mm:.2f} mm, pinch {hand.tight_stroke_mm:.3f} mm ({hand.tight_force_n:.1f} N)",
-        f"  routing: {names}; {len(plan.routing.waypoints)} waypoints, {plan.routing.duration_s:.1f} s",
-    ])
+    return "\n".join(
+        [
+            f"plan {plan.schema} (pick-and-place): design {plan.design} with flat pads, cable {plan.cable}, slot "
+            f"{plan.slot} of {plan.n_slots}",
+            f"  grasp N{plan.node_index} at {m_to_mm(plan.node_arc_m - plan.anchor_arc_m):.0f} mm of cable past the "
+            "anchor "
+            f"(taut {m_to_mm(plan.taut_length_m):.0f} mm + {plan.settings.slack_fraction:.0%} slack; anchor "
+            f"{m_to_mm(plan.anchor_offset_m):.1f} mm off the chain; "
+            f"{'clear of every slot' if plan.grasp_clear else 'INSIDE a slot collision circle'})",
+            f"  place {m_to_mm(plan.beyond_m):.1f} mm beyond S{plan.slot} along its axis, cable centre at "
+            f"{m_to_mm(plan.place_point_m[2] - plan.table_height_m):.1f} mm; carry TCP at "
+            f"{m_to_mm(plan.carry_height_m):.1f} mm",
+            f"  strokes: open {hand.open_stroke_mm:.2f} mm, pinch {hand.tight_stroke_mm:.3f} mm "
+            f"({hand.tight_force_n:.1f} N)",
+            f"  routing: {names}; {len(plan.routing.waypoints)} waypoints, {plan.routing.duration_s:.1f} s",
+        ]
+    )
 
 
 def make_plan(args, task, design, cable):
@@ -114,7 +149,9 @@ def make_plan(args, task, design, cable):
     from nailkit.planning.single_grasp import plan_single_grasp
 
     if args.slot is not None:
-        raise DesignError("--slot", args.slot, "applies to --strategy pick-and-place only (single-grasp routes every slot)")
+        raise DesignError(
+            "--slot", args.slot, "applies to --strategy pick-and-place only (single-grasp routes every slot)"
+        )
     settings = PlannerSettings() if args.delta is None else replace(PlannerSettings(), delta_m=mm_to_m(args.delta))
     return plan_single_grasp(task, design, cable, settings, adjust_round=args.adjust_round)
 

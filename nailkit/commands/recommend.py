@@ -27,17 +27,41 @@ def add_arguments(parser) -> None:
     from nailkit.flags import file_stem, out_path, positive
 
     parser.add_argument("--gripper", required=True, metavar="NAME", help="gripper profile (designs/grippers/)")
-    parser.add_argument("--cables", required=True, metavar="NAME,...", help="catalogue cables the nail must serve (sim/cables.toml)")
-    parser.add_argument("--material", metavar="M", help="print material (designs/materials/materials.toml; default the design default)")
-    parser.add_argument("--name", type=file_stem, metavar="NAME", help="design name, the TOML's stem (default GRIPPER-recommended)")
-    parser.add_argument("--out", type=out_path, default="out/recommend", metavar="DIR", help="output folder (default %(default)s)")
-    parser.add_argument("--diameter-tolerance", type=positive, metavar="X", help="relative cable diameter tolerance +- (default 0.05)")
-    parser.add_argument("--stroke-steps", type=positive, metavar="N", help="set-point error to absorb, position steps each way (default 1)")
+    parser.add_argument(
+        "--cables", required=True, metavar="NAME,...", help="catalogue cables the nail must serve (sim/cables.toml)"
+    )
+    parser.add_argument(
+        "--material", metavar="M", help="print material (designs/materials/materials.toml; default the design default)"
+    )
+    parser.add_argument(
+        "--name", type=file_stem, metavar="NAME", help="design name, the TOML's stem (default GRIPPER-recommended)"
+    )
+    parser.add_argument(
+        "--out", type=out_path, default="out/recommend", metavar="DIR", help="output folder (default %(default)s)"
+    )
+    parser.add_argument(
+        "--diameter-tolerance", type=positive, metavar="X", help="relative cable diameter tolerance +- (default 0.05)"
+    )
+    parser.add_argument(
+        "--stroke-steps",
+        type=positive,
+        metavar="N",
+        help="set-point error to absorb, position steps each way (default 1)",
+    )
     parser.add_argument("--positioning-error", type=positive, metavar="MM", help="lateral approach error (default 5)")
-    parser.add_argument("--min-safety-factor", type=positive, metavar="X", help="least envelope safety factor (default 2)")
+    parser.add_argument(
+        "--min-safety-factor", type=positive, metavar="X", help="least envelope safety factor (default 2)"
+    )
     parser.add_argument("--mu", type=positive, metavar="X", help="flat-pad friction the nail must beat (default 0.7)")
-    parser.add_argument("--verify", action="store_true", help="pick every cable up in simulation at its set point (slow)")
-    parser.add_argument("--verify-length", type=positive, metavar="MM", help="cable length of the --verify pickups, >= 600 (default 1000)")
+    parser.add_argument(
+        "--verify", action="store_true", help="pick every cable up in simulation at its set point (slow)"
+    )
+    parser.add_argument(
+        "--verify-length",
+        type=positive,
+        metavar="MM",
+        help="cable length of the --verify pickups, >= 600 (default 1000)",
+    )
     parser.add_argument("--json", action="store_true", help="print recommendation.json instead of the report")
 
 
@@ -78,15 +102,20 @@ def run(args) -> int:
         from nailkit.sim.verify import verify_design, verify_lines
 
         design = rec.design(name)
-        progress = (lambda row: print(f"  verified {row.cable}: {'ok' if row.success else row.reason}", file=sys.stderr)) \
-            if sys.stderr.isatty() else None
+        progress = (
+            (lambda row: print(f"  verified {row.cable}: {'ok' if row.success else row.reason}", file=sys.stderr))
+            if sys.stderr.isatty()
+            else None
+        )
         length = {} if args.verify_length is None else {"cable_length_mm": args.verify_length}
         rows = verify_design(design, rec.best.fits, rec.cables, progress=progress, **length)
         lines = verify_lines(rows)
     if rec.best is None:
         print("\n".join(report_lines(rec, name)))
         return 1
-    paths = write_recommendation(rec, args.out, name, description=_description(rec), verify_rows=rows, verify_lines=lines)
+    paths = write_recommendation(
+        rec, args.out, name, description=_description(rec), verify_rows=rows, verify_lines=lines
+    )
     if args.json:
         print(json.dumps(json.loads((paths[0].parent / JSON_NAME).read_text()), allow_nan=False))
     else:
@@ -99,4 +128,6 @@ def run(args) -> int:
 def _description(rec) -> str:
     low, high = min(c.diameter_mm for c in rec.cables), max(c.diameter_mm for c in rec.cables)
     verdict = "recommended" if rec.choice is not None else "best compromise"
-    return f"2+1 nail set for the {rec.gripper.display_name}, cables {low:g}-{high:g} mm ({verdict} by nailkit recommend)"
+    return (
+        f"2+1 nail set for the {rec.gripper.display_name}, cables {low:g}-{high:g} mm ({verdict} by nailkit recommend)"
+    )

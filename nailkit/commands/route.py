@@ -1,4 +1,5 @@
-"""``nailkit route``: one end-to-end routing trial in MuJoCo (single-grasp or pick-and-place), scored from simulator truth."""
+"""``nailkit route``: one end-to-end routing trial in MuJoCo (single-grasp or pick-and-place), scored from simulator
+truth."""
 
 from __future__ import annotations
 
@@ -18,17 +19,30 @@ def add_arguments(parser) -> None:
                         help=f"cable catalogue name (default: {TrialConfig.cable})")
     parser.add_argument("--slots", type=int, default=TrialConfig.n_slots,
                         help=f"number of slots K, 1-4 (default: {TrialConfig.n_slots})")
-    parser.add_argument("--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)")
-    parser.add_argument("--robot", default=TrialConfig.robot, choices=ROBOTS,
-                        help="robot: ur10 (default, the UR10-like arm) or floating (the hand on a mocap weld, without the arm)")
+    parser.add_argument(
+        "--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)"
+    )
+    parser.add_argument(
+        "--robot",
+        default=TrialConfig.robot,
+        choices=ROBOTS,
+        help="robot: ur10 (default, the UR10-like arm) or floating (the hand on a mocap weld, without the arm)",
+    )
     parser.add_argument("--strategy", default=TrialConfig.strategy, choices=STRATEGIES,
                         help=f"single-grasp (the nails) or pick-and-place (the flat-pad baseline; "
                              f"default {TrialConfig.strategy})")
     parser.add_argument("--noise", default=TrialConfig.noise,
                         help=f"depth noise model: none or l515 (default: {TrialConfig.noise})")
     parser.add_argument("--json", action="store_true", help="print the trial record as one JSON object")
-    parser.add_argument("--video", type=out_path, metavar="FILE.mp4|FILE.gif", help="render the trial from the overview camera")
-    parser.add_argument("--out", type=out_path, metavar="DIR", help="keep plan.json, perception.png, top_view.png and record.json in DIR")
+    parser.add_argument(
+        "--video", type=out_path, metavar="FILE.mp4|FILE.gif", help="render the trial from the overview camera"
+    )
+    parser.add_argument(
+        "--out",
+        type=out_path,
+        metavar="DIR",
+        help="keep plan.json, perception.png, top_view.png and record.json in DIR",
+    )
     parser.add_argument("--settings", metavar="FILE.toml",
                         help="the variant: a routing settings TOML or a shipped variant's name (sim/variants; "
                              "default: the built-in settings, layout paper)")

@@ -29,7 +29,9 @@ def axis(text: str, flag: str) -> tuple[float, ...]:
             raise DesignError(flag, text, "expected START:STOP:STEP")
         start, stop, step = parts
         if step > 0 and stop >= start and math.isfinite(stop - start):  # else inclusive_range says why
-            check_count(flag, math.floor((stop - start) / step) + 1, MAX_SWEEP_GRID_ROWS, "MAX_SWEEP_GRID_ROWS", "points")
+            check_count(
+                flag, math.floor((stop - start) / step) + 1, MAX_SWEEP_GRID_ROWS, "MAX_SWEEP_GRID_ROWS", "points"
+            )
         return tuple(float(v) for v in inclusive_range(start, stop, step, flag))
     return tuple(parts)
 
@@ -44,23 +46,50 @@ def add_arguments(parser) -> None:
     from nailkit.model.recommend import RecommendSettings as R
     from nailkit.model.study import SweepConfig as S
 
-    parser.add_argument("--design", metavar="D.toml",
-                        help="base design (gripper, stroke range, figure-1 nail, strength shape); default: the shipped default design")
+    parser.add_argument(
+        "--design",
+        metavar="D.toml",
+        help="base design (gripper, stroke range, figure-1 nail, strength shape); default: the shipped default design",
+    )
     parser.add_argument("--gripper", metavar="NAME", help="use this gripper profile instead of the design's")
-    parser.add_argument("--inner-radius", metavar="START:STOP:STEP", help=f"R_i axis, mm (default {default_text(S.inner_radii_mm, axis=True)})")
+    parser.add_argument(
+        "--inner-radius",
+        metavar="START:STOP:STEP",
+        help=f"R_i axis, mm (default {default_text(S.inner_radii_mm, axis=True)})",
+    )
     parser.add_argument("--cable-diameter", metavar="START:STOP:STEP",
                         help=f"D_c axis, mm (default {default_text(S.cable_diameters_mm, axis=True)})")
-    parser.add_argument("--stroke-step", type=positive, metavar="MM", help=f"stroke spacing of grid.csv (default {default_text(S.stroke_step_mm)})")
+    parser.add_argument(
+        "--stroke-step",
+        type=positive,
+        metavar="MM",
+        help=f"stroke spacing of grid.csv (default {default_text(S.stroke_step_mm)})",
+    )
     parser.add_argument("--mu", type=positive, nargs="+", metavar="X",
                         help=f"friction values (default {default_text(S.mus)}; the recommendation takes the largest)")
     parser.add_argument("--cables", type=names, metavar="NAME,...",
                         help="catalogue cables of the set (default: those within the design's cable diameter range)")
-    parser.add_argument("--lifted-length", type=positive, metavar="MM", help=f"lifted cable length L (default {default_text(S.lifted_length_mm)})")
-    parser.add_argument("--set-point-margin", type=non_negative, metavar="MM",
-                        help=f"keep stroke set points this far inside 2 R_i (default {default_text(S.set_point_margin_mm)})")
-    parser.add_argument("--min-safety-factor", type=positive, metavar="X",
-                        help=f"smallest envelope safety factor of the recommended nail (default {default_text(R.min_safety_factor)})")
-    parser.add_argument("--out", type=out_path, default=DEFAULT_OUT, metavar="DIR", help="output folder (default %(default)s)")
+    parser.add_argument(
+        "--lifted-length",
+        type=positive,
+        metavar="MM",
+        help=f"lifted cable length L (default {default_text(S.lifted_length_mm)})",
+    )
+    parser.add_argument(
+        "--set-point-margin",
+        type=non_negative,
+        metavar="MM",
+        help=f"keep stroke set points this far inside 2 R_i (default {default_text(S.set_point_margin_mm)})",
+    )
+    parser.add_argument(
+        "--min-safety-factor",
+        type=positive,
+        metavar="X",
+        help=f"smallest envelope safety factor of the recommended nail (default {default_text(R.min_safety_factor)})",
+    )
+    parser.add_argument(
+        "--out", type=out_path, default=DEFAULT_OUT, metavar="DIR", help="output folder (default %(default)s)"
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--json", action="store_true", help="print the recommendation as one JSON object")
 

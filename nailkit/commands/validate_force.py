@@ -9,7 +9,12 @@ from __future__ import annotations
 import json
 
 
-SETTINGS = {"cable": "cable_model", "friction": "friction", "length": "cable_length_mm", "facet_angle": "facet_angle_deg"}
+SETTINGS = {
+    "cable": "cable_model",
+    "friction": "friction",
+    "length": "cable_length_mm",
+    "facet_angle": "facet_angle_deg",
+}
 """Flag dest -> ValidationSettings field."""
 
 
@@ -24,14 +29,32 @@ def add_arguments(parser) -> None:
     parser.add_argument("--design", required=True, metavar="D.toml", help="design TOML file or shipped design name")
     parser.add_argument("--cable-diameter", type=positive, required=True, metavar="MM",
                         help="cable diameter D_c (the catalogue cable of that diameter, else the nearest one rescaled)")
-    parser.add_argument("--strokes", type=count(MAX_VALIDATION_STROKES, "MAX_VALIDATION_STROKES"), metavar="N",
-                        help=f"strokes evenly inside the slack window (default {strokes}, at most {MAX_VALIDATION_STROKES})")
-    parser.add_argument("--cable", choices=("rigid", "flex"), help=f"rigid capsule or flexcomp cable (default {S.cable_model})")
-    parser.add_argument("--friction", type=non_negative, metavar="MU", help=f"friction coefficient (default {S.friction:g}: frictionless)")
+    parser.add_argument(
+        "--strokes",
+        type=count(MAX_VALIDATION_STROKES, "MAX_VALIDATION_STROKES"),
+        metavar="N",
+        help=f"strokes evenly inside the slack window (default {strokes}, at most {MAX_VALIDATION_STROKES})",
+    )
+    parser.add_argument(
+        "--cable", choices=("rigid", "flex"), help=f"rigid capsule or flexcomp cable (default {S.cable_model})"
+    )
+    parser.add_argument(
+        "--friction",
+        type=non_negative,
+        metavar="MU",
+        help=f"friction coefficient (default {S.friction:g}: frictionless)",
+    )
     parser.add_argument("--length", type=positive, metavar="MM", help=f"cable length L (default {S.cable_length_mm:g})")
-    parser.add_argument("--facet-angle", type=facet_angle, metavar="DEG", help="facet angle of the collision boxes (default: the design's)")
+    parser.add_argument(
+        "--facet-angle",
+        type=facet_angle,
+        metavar="DEG",
+        help="facet angle of the collision boxes (default: the design's)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object (settings, summary, rows)")
-    parser.add_argument("--plot", type=out_path, metavar="FILE", help="write a figure overlaying model and simulation (PNG/PDF/SVG)")
+    parser.add_argument(
+        "--plot", type=out_path, metavar="FILE", help="write a figure overlaying model and simulation (PNG/PDF/SVG)"
+    )
 
 
 def run(args) -> int:

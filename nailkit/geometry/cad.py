@@ -113,7 +113,9 @@ def fastening_holes(design: NailDesign, settings: CadSettings = CadSettings()) -
     fast, t = design.gripper.fastening, design.mount_thickness_mm
     if fast.kind == "clearance":
         cb_depth = t - min(settings.counterbore_floor_mm, 0.5 * t)
-        make = dict(depth_mm=t, counterbore_diameter_mm=fast.screw_size().head_diameter_mm, counterbore_depth_mm=cb_depth)
+        make = dict(
+            depth_mm=t, counterbore_diameter_mm=fast.screw_size().head_diameter_mm, counterbore_depth_mm=cb_depth
+        )
     else:
         make = dict(depth_mm=t - min(settings.insert_skin_mm, 0.5 * t))
     z_lo, z_hi = pad_z_range(design)
@@ -131,7 +133,11 @@ def fastening_holes(design: NailDesign, settings: CadSettings = CadSettings()) -
                 f"a {2 * hole.outer_radius_mm:g} mm hole needs {margin:g} mm of plate to the pad edge",
             )
         for j, other in enumerate(holes[:i]):
-            gap = math.hypot(hole.z_mm - other.z_mm, hole.y_mm - other.y_mm) - hole.outer_radius_mm - other.outer_radius_mm
+            gap = (
+                math.hypot(hole.z_mm - other.z_mm, hole.y_mm - other.y_mm)
+                - hole.outer_radius_mm
+                - other.outer_radius_mm
+            )
             if gap < margin:
                 raise DesignError(
                     "gripper.fastening.holes_mm",
@@ -190,7 +196,9 @@ def _hole_tool(hole: Hole, t: float):
         base = cq.Vector(-t - _OVERCUT_MM, hole.y_mm, hole.z_mm)
         drill = cq.Solid.makeCylinder(0.5 * hole.diameter_mm, t + 2 * _OVERCUT_MM, base, along)
         cb_base = cq.Vector(-hole.counterbore_depth_mm, hole.y_mm, hole.z_mm)
-        cbore = cq.Solid.makeCylinder(0.5 * hole.counterbore_diameter_mm, hole.counterbore_depth_mm + _OVERCUT_MM, cb_base, along)
+        cbore = cq.Solid.makeCylinder(
+            0.5 * hole.counterbore_diameter_mm, hole.counterbore_depth_mm + _OVERCUT_MM, cb_base, along
+        )
         return drill.fuse(cbore)
     base = cq.Vector(-t - _OVERCUT_MM, hole.y_mm, hole.z_mm)
     return cq.Solid.makeCylinder(0.5 * hole.diameter_mm, hole.depth_mm + _OVERCUT_MM, base, along)
@@ -247,7 +255,9 @@ def tessellate(solid, linear_tolerance_mm: float, angular_tolerance_deg: float) 
         trsf = location.Transformation()
         offset = len(points)
         points.extend(mesh.Node(i).Transformed(trsf).Coord() for i in range(1, mesh.NbNodes() + 1))
-        tri = np.array([mesh.Triangle(i).Get() for i in range(1, mesh.NbTriangles() + 1)], dtype=np.int64).reshape(-1, 3)
+        tri = np.array([mesh.Triangle(i).Get() for i in range(1, mesh.NbTriangles() + 1)], dtype=np.int64).reshape(
+            -1, 3
+        )
         tri = tri - 1 + offset
         blocks.append(tri[:, [0, 2, 1]] if face.Orientation() == TopAbs_REVERSED else tri)
     vertices = np.array(points, dtype=float).reshape(-1, 3)

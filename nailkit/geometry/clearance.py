@@ -127,12 +127,15 @@ def clearance(design: NailDesign, part_a, part_b, settings: ClearanceSettings = 
 
     The scan runs from the usable stroke down to the full close (pads touching).
     """
-    result = find_d_min(part_a, part_b, design.span_mm, design.max_stroke_mm, -2.0 * design.mount_thickness_mm, settings)
+    result = find_d_min(
+        part_a, part_b, design.span_mm, design.max_stroke_mm, -2.0 * design.mount_thickness_mm, settings
+    )
     d_lo = design.cable_diameter_range_mm[0]
     if d_lo <= result.d_min_mm:
         raise DesignError(
             "cable_diameter_range_mm[0]",
             d_lo,
-            f"must exceed d_min = {result.d_min_mm:.2f} mm, the smallest stroke at which the jaw parts do not intersect",
+            f"must exceed d_min = {result.d_min_mm:.2f} mm, the smallest stroke at which the jaw parts do not "
+            "intersect",
         )
     return result

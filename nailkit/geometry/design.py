@@ -138,7 +138,9 @@ class GripperProfile:
                 raise DesignError("gripper.stroke_resolution_mm", self.stroke_resolution_mm,
                                   f"must be below the stroke {self.stroke_mm:g}")
         if not 0 <= self.force_min_n <= self.force_max_n:
-            raise DesignError("gripper.force_min_n", self.force_min_n, f"must lie in [0, force_max_n={self.force_max_n}]")
+            raise DesignError(
+                "gripper.force_min_n", self.force_min_n, f"must lie in [0, force_max_n={self.force_max_n}]"
+            )
         self.fastening.validate("gripper.fastening")
         for z, y in self.fastening.holes_mm:
             if abs(z) >= self.pad_width_mm / 2 or not 0 < y < self.pad_height_mm:
@@ -222,11 +224,15 @@ class NailDesign:
         if t < 2 * self.nozzle_mm:
             raise DesignError("tip_thickness_mm", t, f"must be at least two nozzle widths = {2 * self.nozzle_mm:g}")
         if self.width_mm < 4 * self.nozzle_mm:
-            raise DesignError("width_mm", self.width_mm, f"must be at least four nozzle widths = {4 * self.nozzle_mm:g}")
+            raise DesignError(
+                "width_mm", self.width_mm, f"must be at least four nozzle widths = {4 * self.nozzle_mm:g}"
+            )
         if self.clearance_mm < 0.2:
             raise DesignError("clearance_mm", self.clearance_mm, "must be at least 0.2 so printed nails do not rub")
         if self.mount_thickness_mm < 2 * self.nozzle_mm + 1.0:
-            raise DesignError("mount_thickness_mm", self.mount_thickness_mm, f"must be at least {2 * self.nozzle_mm + 1.0:g}")
+            raise DesignError(
+                "mount_thickness_mm", self.mount_thickness_mm, f"must be at least {2 * self.nozzle_mm + 1.0:g}"
+            )
         if self.facet_angle_deg > 10:
             raise DesignError("facet_angle_deg", self.facet_angle_deg, "must be at most 10")
         if self.span_mm > self.gripper.pad_width_mm:
@@ -241,7 +247,9 @@ class NailDesign:
         if d_hi < d_lo:
             raise DesignError("cable_diameter_range_mm", [d_lo, d_hi], "must be [smallest, largest]")
         if 2 * r_i <= d_hi:
-            raise DesignError("inner_radius_mm", r_i, f"2*inner_radius_mm must exceed the largest cable diameter {d_hi:g}")
+            raise DesignError(
+                "inner_radius_mm", r_i, f"2*inner_radius_mm must exceed the largest cable diameter {d_hi:g}"
+            )
         if self.max_stroke_mm <= 2 * r_i:
             raise DesignError(
                 "inner_radius_mm", r_i, f"2*inner_radius_mm must be below the usable stroke {self.max_stroke_mm:g}"

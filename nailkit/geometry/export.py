@@ -3,7 +3,8 @@
 :func:`build_nail_set` makes every file in memory (parts, clearance, printability,
 manifest); :func:`export_design` then writes the whole set into a temporary folder and moves
 it into place only once every file is written (:func:`nailkit.files.staged_folder`), so an
-error leaves an earlier export untouched and an invalid design writes nothing. The file formats are :mod:`nailkit.geometry.formats`; the
+error leaves an earlier export untouched and an invalid design writes nothing. The file formats are
+:mod:`nailkit.geometry.formats`; the
 same inputs and library versions give byte-identical part files (the manifest also names the
 code revision and library versions that made them, :func:`nailkit.provenance.provenance`). Lengths are mm, masses g.
 
@@ -110,7 +111,8 @@ class NailSet:
 
 
 def write_files(out_dir: Path, files: dict[str, bytes], replaces: set[str] = frozenset()) -> list[Path]:
-    """Write the whole set into ``out_dir``: every file, or on a failure or interrupt none (``out_dir`` stays as it was).
+    """Write the whole set into ``out_dir``: every file, or on a failure or interrupt none (``out_dir`` stays as it
+    was).
 
     The files are written into a staging folder that takes the place of ``out_dir`` once all
     succeeded (:func:`nailkit.files.staged_folder`); files named in ``replaces`` are dropped,
@@ -182,7 +184,9 @@ def assembly_name(stroke_mm: float) -> str:
     return f"assembly_d{stroke_mm:g}mm.stl"
 
 
-def build_nail_set(design: NailDesign, options: ExportOptions = ExportOptions(), design_toml: Path | None = None) -> NailSet:
+def build_nail_set(
+    design: NailDesign, options: ExportOptions = ExportOptions(), design_toml: Path | None = None
+) -> NailSet:
     """Validate, build, check and serialise a design's nail set, all in memory (no files written)."""
     import trimesh
 
@@ -212,10 +216,13 @@ def build_nail_set(design: NailDesign, options: ExportOptions = ExportOptions(),
         files.update(part_files)
 
     profile = Profile.from_design(design)
-    nail_v, nail_f = cad.tessellate(cad.nail_solid(profile, design.width_mm, options.cad), tess.linear_tolerance_mm, tess.angular_tolerance_deg)
+    nail_v, nail_f = cad.tessellate(
+        cad.nail_solid(profile, design.width_mm, options.cad), tess.linear_tolerance_mm, tess.angular_tolerance_deg
+    )
     files[PROFILE_NAIL] = stl_bytes(nail_v, nail_f, "nail_profile_frame")
     parts["nail_profile_frame"] = {
-        "role": "reference: one nail alone in the profile frame (x >= 0, z in [0, width]), for verification; not a printable part",
+        "role": "reference: one nail alone in the profile frame (x >= 0, z in [0, width]), for verification; "
+        "not a printable part",
         "files": {"stl": PROFILE_NAIL},
         **_mesh_entry(trimesh.Trimesh(nail_v, nail_f, process=False), design.material.density_g_cm3),
     }
@@ -230,11 +237,14 @@ def build_nail_set(design: NailDesign, options: ExportOptions = ExportOptions(),
         "frames": {
             "part": "x toward the opposite jaw from the jaw plane x = 0, y up from the pad's bottom edge, "
             "z along the cable axis with the nail span in [0, span]; mm",
-            "profile": "origin at the tangent point of the inner arc and the jaw plane; x toward the opposite jaw, y up, z along the cable; mm",
+            "profile": "origin at the tangent point of the inner arc and the jaw plane; x toward the opposite jaw, "
+            "y up, z along the cable; mm",
             "assembly": "jaw A's part frame; jaw B turned half a revolution about x = d/2, z = span/2",
         },
         "fastening": _fastening_entry(design, holes),
-        "notes": _notes(design, holes, [p["print_orientation"]["down"] for p in parts.values() if "print_orientation" in p]),
+        "notes": _notes(
+            design, holes, [p["print_orientation"]["down"] for p in parts.values() if "print_orientation" in p]
+        ),
         "clearance": {
             "d_min_mm": _r(gap.d_min_mm, 3),
             "max_stroke_mm": _r(gap.max_stroke_mm, 3),
@@ -252,7 +262,9 @@ def build_nail_set(design: NailDesign, options: ExportOptions = ExportOptions(),
         "provenance": provenance(),
     }
     files[REPORT] = ("\n".join(summary_lines(manifest)) + "\n").encode()
-    manifest["files"] = {name: {"sha256": hashlib.sha256(data).hexdigest(), "bytes": len(data)} for name, data in sorted(files.items())}
+    manifest["files"] = {
+        name: {"sha256": hashlib.sha256(data).hexdigest(), "bytes": len(data)} for name, data in sorted(files.items())
+    }
     text = json.dumps(manifest, indent=2) + "\n"
     files[MANIFEST] = text.encode()
     return NailSet(files=files, manifest=json.loads(text))  # plain JSON types, as on disk
@@ -305,7 +317,9 @@ def _printable_part(jaw: str, solid, mesh, design: NailDesign, formats, limits) 
     return files, entry
 
 
-def _assembly_mesh(meshes: dict[str, tuple[np.ndarray, np.ndarray]], stroke_mm: float, span_mm: float) -> tuple[np.ndarray, np.ndarray]:
+def _assembly_mesh(
+    meshes: dict[str, tuple[np.ndarray, np.ndarray]], stroke_mm: float, span_mm: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Both jaw parts placed in the common frame at a stroke: (vertices, faces)."""
     vertices, faces, offset = [], [], 0
     for jaw, (v, f) in meshes.items():
@@ -380,7 +394,8 @@ def summary_lines(manifest: dict) -> list[str]:
     d = manifest["design"]
     gap = manifest["clearance"]
     lines = [
-        f"design {d['name']}: {d['gripper']['display_name']}, R_i {d['inner_radius_mm']:g} mm, R_o {d['outer_radius_mm']:g} mm, "
+        f"design {d['name']}: {d['gripper']['display_name']}, R_i {d['inner_radius_mm']:g} mm, R_o "
+        f"{d['outer_radius_mm']:g} mm, "
         f"tip {d['tip_thickness_mm']:g} mm, nails {d['width_mm']:g} mm wide, clearance {d['clearance_mm']:g} mm, "
         f"{d['material']['name']}, cables {d['cable_diameter_range_mm'][0]:g}-{d['cable_diameter_range_mm'][1]:g} mm",
         f"d_min {gap['d_min_mm']:.2f} mm (parts never intersect from there to the {gap['max_stroke_mm']:g} mm stroke; "

@@ -101,8 +101,12 @@ def read_3mf(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         mesh = None if obj is None else obj.find("m:mesh", ns)
         if mesh is None:
             raise InputFileError(f"{path}: build item {item.get('objectid')!r} is not a mesh object")
-        v = np.array([[float(e.get(k)) for k in "xyz"] for e in mesh.iterfind("m:vertices/m:vertex", ns)]).reshape(-1, 3)
-        f = np.array([[int(e.get(k)) for k in ("v1", "v2", "v3")] for e in mesh.iterfind("m:triangles/m:triangle", ns)]).reshape(-1, 3)
+        v = np.array([[float(e.get(k)) for k in "xyz"] for e in mesh.iterfind("m:vertices/m:vertex", ns)]).reshape(
+            -1, 3
+        )
+        f = np.array(
+            [[int(e.get(k)) for k in ("v1", "v2", "v3")] for e in mesh.iterfind("m:triangles/m:triangle", ns)]
+        ).reshape(-1, 3)
         if item.get("transform"):
             m = np.array([float(x) for x in item.get("transform").split()]).reshape(4, 3)
             v = v @ m[:3] + m[3]
@@ -138,7 +142,10 @@ def step_bytes(solid, name: str) -> bytes:
     from OCP.TCollection import TCollection_HAsciiString
 
     writer = STEPControl_Writer()  # defines the STEP settings; the unit is read at transfer and write
-    with _occt_setting(Interface_Static, "write.step.unit", "MM"), tempfile.TemporaryDirectory(prefix="nailkit-step-") as tmp:
+    with (
+        _occt_setting(Interface_Static, "write.step.unit", "MM"),
+        tempfile.TemporaryDirectory(prefix="nailkit-step-") as tmp,
+    ):
         if writer.Transfer(solid.wrapped, STEPControl_AsIs) != IFSelect_RetDone:
             raise NailkitError(f"STEP export of {name}: OCCT could not translate the shape")
         header = APIHeaderSection_MakeHeader(writer.Model())

@@ -224,7 +224,9 @@ def load_mesh(path: str | Path):
 # --- wall thickness ----------------------------------------------------------------------------
 
 
-def _moller_trumbore(tri: np.ndarray, origins: np.ndarray, dirs: np.ndarray, t_min: float) -> tuple[np.ndarray, np.ndarray]:
+def _moller_trumbore(
+    tri: np.ndarray, origins: np.ndarray, dirs: np.ndarray, t_min: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Nearest hit distance (R,) and triangle index (R,) of rays against triangles (T, 3, 3)."""
     e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
     p = np.cross(dirs[:, None, :], e2[None, :, :])
@@ -242,7 +244,9 @@ def _moller_trumbore(tri: np.ndarray, origins: np.ndarray, dirs: np.ndarray, t_m
     return t[np.arange(len(t)), index], index
 
 
-def first_hits(triangles: np.ndarray, origins: np.ndarray, dirs: np.ndarray, max_distance: float) -> tuple[np.ndarray, np.ndarray]:
+def first_hits(
+    triangles: np.ndarray, origins: np.ndarray, dirs: np.ndarray, max_distance: float
+) -> tuple[np.ndarray, np.ndarray]:
     """First triangle each ray meets within ``max_distance``: distances (inf if none) and indices (-1).
 
     Rays are grouped by a grid of cells ``max_distance`` wide; each group is tested against
@@ -351,9 +355,26 @@ def check_mesh(mesh, limits: PrintLimits = PrintLimits()) -> PrintabilityReport:
         CheckResult("watertight", watertight, watertight, "closed, consistently wound surface"),
         CheckResult("single_body", bodies == 1, bodies, "exactly 1 body"),
         CheckResult("volume", volume > 0, volume, "> 0 mm^3 (needs a watertight mesh)"),
-        CheckResult("min_wall", watertight and min_wall >= limits.min_wall_mm, min_wall, f">= {limits.min_wall_mm:g} mm ({limits.wall_nozzles:g} x {limits.nozzle_mm:g} mm nozzle; needs a watertight mesh)"),
-        CheckResult("fits_printer", _fits(extents, limits.printer_volume_mm), float(max(extents)), f"within {bx:g} x {by:g} x {bz:g} mm, {orientation.down} down"),
-        CheckResult("overhang", fraction <= limits.overhang_area_fraction, orientation.overhang_area_mm2, f"<= {100 * limits.overhang_area_fraction:g} % of the surface steeper than {limits.overhang_angle_deg:g} deg, {orientation.down} down"),
+        CheckResult(
+            "min_wall",
+            watertight and min_wall >= limits.min_wall_mm,
+            min_wall,
+            f">= {limits.min_wall_mm:g} mm ({limits.wall_nozzles:g} x {limits.nozzle_mm:g} mm nozzle; needs a "
+            "watertight mesh)",
+        ),
+        CheckResult(
+            "fits_printer",
+            _fits(extents, limits.printer_volume_mm),
+            float(max(extents)),
+            f"within {bx:g} x {by:g} x {bz:g} mm, {orientation.down} down",
+        ),
+        CheckResult(
+            "overhang",
+            fraction <= limits.overhang_area_fraction,
+            orientation.overhang_area_mm2,
+            f"<= {100 * limits.overhang_area_fraction:g} % of the surface steeper than {limits.overhang_angle_deg:g} "
+            f"deg, {orientation.down} down",
+        ),
     )
     lo, hi = mesh.bounds
     return PrintabilityReport(

@@ -58,7 +58,9 @@ def save(fig, stem: Path) -> list[Path]:
     return paths
 
 
-def plot_force_curves(curves: list[ForceCurve], *, title: str, release_stroke_mm: float, force_max_n: float | None, stem: Path) -> list[Path]:
+def plot_force_curves(
+    curves: list[ForceCurve], *, title: str, release_stroke_mm: float, force_max_n: float | None, stem: Path
+) -> list[Path]:
     """Figure 1: N_c(d) (solid, slack), squeeze force (dotted, tight) and N_p (dashed) per cable."""
     from matplotlib.lines import Line2D
 
@@ -168,7 +170,9 @@ def plot_per_mu(inner_radii, diameters, mus, values, *, label: str, title: str, 
     return save(fig, stem)
 
 
-def plot_strength(strength, *, title: str, min_safety_factor: float, design_point: tuple[float, float], stem: Path) -> list[Path]:
+def plot_strength(
+    strength, *, title: str, min_safety_factor: float, design_point: tuple[float, float], stem: Path
+) -> list[Path]:
     """Figure 5: root depth and envelope safety factor vs R_o, one line per t_tip."""
     fig = _figure(11.0, 4.6)
     depth_ax, sf_ax = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
@@ -205,7 +209,9 @@ class NailMark:
     """Its robust margin for the cable set, position steps."""
 
 
-def plot_recommendation(rec, *, marks: list[NailMark], strength, stem: Path, printable_outer_mm: float | None = None) -> list[Path]:
+def plot_recommendation(
+    rec, *, marks: list[NailMark], strength, stem: Path, printable_outer_mm: float | None = None
+) -> list[Path]:
     """Robust margin vs nail height (the Pareto view), per-cable margins vs R_i, strength vs R_o and t_tip.
 
     ``rec`` is a :class:`~nailkit.model.recommend.Recommendation`; ``strength`` the
@@ -227,13 +233,22 @@ def plot_recommendation(rec, *, marks: list[NailMark], strength, stem: Path, pri
     for (label, mask), colour, marker in zip(groups.items(), ("tab:green", "tab:orange", "tab:red", "0.5"), "o^sx"):
         mask = np.asarray(mask, bool)
         if mask.any():
-            pareto.scatter(heights[mask], np.maximum(margins[mask], 0.05), s=14, color=colour, marker=marker, label=label, zorder=2)
+            pareto.scatter(
+                heights[mask], np.maximum(margins[mask], 0.05), s=14, color=colour, marker=marker, label=label, zorder=2
+            )
     pareto.plot(heights, np.maximum(margins, 0.05), color="0.7", lw=0.8, zorder=1)
     pareto.axhline(need, color="k", ls="--", lw=1.0, label=f"required: +-{need:g} step")
     best = rec.best
     if best is not None:
-        pareto.scatter([best.nail_height_mm], [best.worst_half_window_steps], s=160, marker="*", color="tab:blue", zorder=3,
-                       label=("recommended" if rec.choice is not None else "best compromise") + f" R_i {best.inner_radius_mm:g}")
+        pareto.scatter(
+            [best.nail_height_mm],
+            [best.worst_half_window_steps],
+            s=160,
+            marker="*",
+            color="tab:blue",
+            zorder=3,
+            label=("recommended" if rec.choice is not None else "best compromise") + f" R_i {best.inner_radius_mm:g}",
+        )
     for k, mark in enumerate(marks):
         pareto.scatter([mark.inner_radius_mm + mark.tip_thickness_mm], [max(mark.worst_half_window_steps, 0.05)], s=70,
                        marker="D", facecolor="none", edgecolor=f"C{(k + 4) % 10}", lw=1.5, zorder=3,
@@ -241,8 +256,11 @@ def plot_recommendation(rec, *, marks: list[NailMark], strength, stem: Path, pri
     pareto.set_yscale("log")
     pareto.set_xlabel("nail height h_g = R_i + t_tip (mm)")
     pareto.set_ylabel("robust margin: worst cable's half-window (position steps)")
-    pareto.set_title("smaller nail (left) vs robust set point (up); the first green point is the pick\n"
-                     "a larger nail adds margin it does not need and costs h_g (routing offsets, R_g, mass)", fontsize=9)
+    pareto.set_title(
+        "smaller nail (left) vs robust set point (up); the first green point is the pick\n"
+        "a larger nail adds margin it does not need and costs h_g (routing offsets, R_g, mass)",
+        fontsize=9,
+    )
     pareto.grid(True, which="both", alpha=0.25)
     pareto.legend(fontsize=7, loc="lower right")
 
@@ -264,15 +282,22 @@ def plot_recommendation(rec, *, marks: list[NailMark], strength, stem: Path, pri
     per_cable.set_yscale("log")
     per_cable.set_xlabel("inner radius R_i (mm)")
     per_cable.set_ylabel("half-window (position steps)")
-    per_cable.set_title(f"per cable: band sin(theta) >= {settings.mu + settings.sin_margin:g}, theta <= "
-                        f"{settings.max_contact_angle_deg:g} deg, D +-{100 * settings.diameter_tolerance:g} %", fontsize=9)
+    per_cable.set_title(
+        f"per cable: band sin(theta) >= {settings.mu + settings.sin_margin:g}, theta <= "
+        f"{settings.max_contact_angle_deg:g} deg, D +-{100 * settings.diameter_tolerance:g} %",
+        fontsize=9,
+    )
     per_cable.grid(True, which="both", alpha=0.25)
     per_cable.legend(fontsize=7, loc="lower right")
 
     if strength is not None and best is not None:
         for j, tip in enumerate(strength.tip_thicknesses_mm):
-            sf_ax.plot(strength.outer_radii_mm, strength.safety_factor[:, j], color=f"C{j % 10}", label=f"t_tip = {tip:g} mm")
-        sf_ax.axhline(settings.min_safety_factor, color="k", ls="--", lw=1.0, label=f"minimum {settings.min_safety_factor:g}")
+            sf_ax.plot(
+                strength.outer_radii_mm, strength.safety_factor[:, j], color=f"C{j % 10}", label=f"t_tip = {tip:g} mm"
+            )
+        sf_ax.axhline(
+            settings.min_safety_factor, color="k", ls="--", lw=1.0, label=f"minimum {settings.min_safety_factor:g}"
+        )
         if printable_outer_mm is not None:
             sf_ax.axvspan(strength.outer_radii_mm[0], printable_outer_mm, color="tab:red", alpha=0.12,
                           label=f"needs support nails-up (R_o < {printable_outer_mm:.1f})")
@@ -283,6 +308,9 @@ def plot_recommendation(rec, *, marks: list[NailMark], strength, stem: Path, pri
     sf_ax.set_xlabel("outer radius R_o (mm)")
     sf_ax.set_ylabel("envelope safety factor")
     sf_ax.grid(True, which="both", alpha=0.25)
-    fig.suptitle(f"{rec.gripper.display_name}: usable stroke {rec.max_stroke_mm:g} mm, position step {rec.step_mm:.3g} mm, "
-                 f"{len(rec.cables)} cables", fontsize=10)
+    fig.suptitle(
+        f"{rec.gripper.display_name}: usable stroke {rec.max_stroke_mm:g} mm, position step {rec.step_mm:.3g} mm, "
+        f"{len(rec.cables)} cables",
+        fontsize=10,
+    )
     return save(fig, stem)

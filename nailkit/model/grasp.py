@@ -144,7 +144,9 @@ class GraspState:
     @cached_property
     def cos_theta(self) -> np.ndarray:
         """cos(theta) = (R_i - d/2) / (R_i - R_c) in slack, NaN elsewhere."""
-        return np.broadcast_to(slack_cos_theta(self.stroke_mm, self.inner_radius_mm, self.cable_diameter_mm), self.shape)
+        return np.broadcast_to(
+            slack_cos_theta(self.stroke_mm, self.inner_radius_mm, self.cable_diameter_mm), self.shape
+        )
 
     @cached_property
     def cable_center_mm(self) -> np.ndarray:

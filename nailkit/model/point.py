@@ -69,7 +69,9 @@ def lifted_weight_n(query: ForceQuery, notes: list[str]) -> float | None:
     """The lifted weight m g (N) from a mass or a linear density and length; None (noted) if neither."""
     if query.mass_g is not None:
         if query.lifted_length_mm is not None:
-            raise DesignError("lifted_length_mm", query.lifted_length_mm, "not used with --mass (the mass is the lifted mass)")
+            raise DesignError(
+                "lifted_length_mm", query.lifted_length_mm, "not used with --mass (the mass is the lifted mass)"
+            )
         return cable_weight_n(mass_g=query.mass_g)
     density = query.linear_density_g_per_m
     if density is None:
@@ -91,7 +93,9 @@ def tight_model(query: ForceQuery, notes: list[str]) -> TightModel | None:
     taken as a solid cylinder.
     """
     cable, gripper = query.cable, query.resolved_gripper
-    modulus = query.cable_modulus_mpa if query.cable_modulus_mpa is not None else getattr(cable, "youngs_modulus_mpa", None)
+    modulus = (
+        query.cable_modulus_mpa if query.cable_modulus_mpa is not None else getattr(cable, "youngs_modulus_mpa", None)
+    )
     poisson = query.cable_poisson if query.cable_poisson is not None else getattr(cable, "poisson", DEFAULT_POISSON)
     length = query.gripped_length_mm if query.gripped_length_mm is not None else getattr(query.design, "span_mm", None)
     missing = [flag for flag, value in (("--cable-modulus or --cable", modulus), ("--gripper", gripper),
@@ -101,7 +105,9 @@ def tight_model(query: ForceQuery, notes: list[str]) -> TightModel | None:
         return None
     if cable is None:
         return TightModel(modulus, poisson, length, gripper.force_max_n)
-    return TightModel(modulus, poisson, length, gripper.force_max_n, cable.construction, cable.bore_mm, cable.packing_fraction)
+    return TightModel(
+        modulus, poisson, length, gripper.force_max_n, cable.construction, cable.bore_mm, cable.packing_fraction
+    )
 
 
 def _squeeze_entry(model: TightModel | None, report: dict, notes: list[str]) -> dict | None:
@@ -119,7 +125,10 @@ def _squeeze_entry(model: TightModel | None, report: dict, notes: list[str]) -> 
     }
     notes.append(f"squeeze force: an estimate ({model.model_name})")
     if capped:
-        notes.append(f"squeeze force capped at the gripper's force limit {model.force_max_n:g} N: the jaws stall at a larger stroke")
+        notes.append(
+            f"squeeze force capped at the gripper's force limit {model.force_max_n:g} N: the jaws stall at a larger "
+            "stroke"
+        )
     elif not valid:
         notes.append("squeeze force outside the model's validity range (see nailkit.model.tight): a rough figure")
     return entry

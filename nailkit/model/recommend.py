@@ -84,7 +84,9 @@ class RecommendSettings:
 
     def validate(self) -> "RecommendSettings":
         if not 0 < self.mu + self.sin_margin < math.sin(math.radians(self.max_contact_angle_deg)):
-            raise DesignError("mu", self.mu, f"mu + sin_margin must lie in (0, sin({self.max_contact_angle_deg:g} deg))")
+            raise DesignError(
+                "mu", self.mu, f"mu + sin_margin must lie in (0, sin({self.max_contact_angle_deg:g} deg))"
+            )
         if not 0 < self.max_contact_angle_deg < 90:
             raise DesignError("max_contact_angle_deg", self.max_contact_angle_deg, "must lie in (0, 90)")
         if not 0 <= self.diameter_tolerance < 0.5:
@@ -143,8 +145,12 @@ def template_table(gripper: GripperProfile, cables, settings: RecommendSettings,
 
 def design_table(template: dict, inner_radius_mm: float, outer_radius_mm: float, tip_thickness_mm: float) -> dict:
     """The template with the nail radii set."""
-    nail = {"inner_radius_mm": inner_radius_mm, "outer_radius_mm": outer_radius_mm, "tip_thickness_mm": tip_thickness_mm,
-            **template["nail"]}
+    nail = {
+        "inner_radius_mm": inner_radius_mm,
+        "outer_radius_mm": outer_radius_mm,
+        "tip_thickness_mm": tip_thickness_mm,
+        **template["nail"],
+    }
     return {**template, "nail": nail}
 
 
@@ -160,14 +166,18 @@ def robust_window_mm(inner_radius_mm, cable_diameter_mm, settings: RecommendSett
     return r2 - (r2 - d_c * (1 + tol)) * cos_lo, r2 - (r2 - d_c * (1 - tol)) * cos_hi
 
 
-def approach_clearance_mm(inner_radius_mm, cable_diameter_mm, max_stroke_mm: float, settings: RecommendSettings) -> np.ndarray:
+def approach_clearance_mm(
+    inner_radius_mm, cable_diameter_mm, max_stroke_mm: float, settings: RecommendSettings
+) -> np.ndarray:
     """Spare opening of the open jaws over the cable, its tolerance and the positioning error, mm."""
     d_c = np.asarray(cable_diameter_mm, dtype=float)
     return (max_stroke_mm - 2.0 * np.asarray(inner_radius_mm, dtype=float)
             - d_c * (1 + settings.diameter_tolerance) - 2.0 * settings.positioning_error_mm)
 
 
-def radius_limits_mm(cable_diameter_mm, step_mm: float, max_stroke_mm: float, settings: RecommendSettings) -> tuple[np.ndarray, np.ndarray]:
+def radius_limits_mm(
+    cable_diameter_mm, step_mm: float, max_stroke_mm: float, settings: RecommendSettings
+) -> tuple[np.ndarray, np.ndarray]:
     """(least R_i of a robust window, largest R_i of the approach clearance) per cable, mm."""
     d_c = np.asarray(cable_diameter_mm, dtype=float)
     cos_lo, cos_hi = settings.band_cosines
@@ -221,7 +231,9 @@ class CableFit:
         return {**self.__dict__, "window_mm": list(self.window_mm), "ok": self.ok}
 
 
-def cable_fits(inner_radius_mm: float, cables, step_mm: float, max_stroke_mm: float, settings: RecommendSettings) -> tuple[CableFit, ...]:
+def cable_fits(
+    inner_radius_mm: float, cables, step_mm: float, max_stroke_mm: float, settings: RecommendSettings
+) -> tuple[CableFit, ...]:
     """:class:`CableFit` of every cable at one R_i."""
     fits = []
     for cable in cables:
@@ -229,7 +241,11 @@ def cable_fits(inner_radius_mm: float, cables, step_mm: float, max_stroke_mm: fl
         lo, hi = (float(v) for v in robust_window_mm(inner_radius_mm, d_c, settings))
         half = (hi - lo) / (2 * step_mm)
         set_point = 0.5 * (lo + hi)
-        theta = math.degrees(math.acos((2 * inner_radius_mm - set_point) / (2 * inner_radius_mm - d_c))) if half > 0 else math.nan
+        theta = (
+            math.degrees(math.acos((2 * inner_radius_mm - set_point) / (2 * inner_radius_mm - d_c)))
+            if half > 0
+            else math.nan
+        )
         clearance = float(approach_clearance_mm(inner_radius_mm, d_c, max_stroke_mm, settings))
         fits.append(CableFit(
             cable=cable.name, diameter_mm=d_c, window_mm=(lo, hi), set_point_mm=set_point, theta_deg=theta,
@@ -326,19 +342,29 @@ def strongest_enough(r_i: float, case: StrengthCase, settings: RecommendSettings
     grows with R_o: the nail thickens everywhere); if no tip passes, the thickest tip at the
     largest R_o is returned with ``passes`` False.
     """
-    offsets = inclusive_range(settings.outer_radius_step_mm, settings.outer_offset_max_mm, settings.outer_radius_step_mm)
+    offsets = inclusive_range(
+        settings.outer_radius_step_mm, settings.outer_offset_max_mm, settings.outer_radius_step_mm
+    )
     printable = printable_outer_radius_mm(r_i, case.overhang_angle_deg)
     for nozzles in sorted(settings.tip_nozzles):
         tip = round(nozzles * case.nozzle_mm, 6)
         radii = r_i + tip + offsets
         radii = radii[radii >= printable] if (radii >= printable).any() else radii[-1:]
-        passes = [case.safety_factor(r_i, float(r_o), tip) >= settings.min_safety_factor for r_o in (radii[0], radii[-1])]
+        passes = [
+            case.safety_factor(r_i, float(r_o), tip) >= settings.min_safety_factor for r_o in (radii[0], radii[-1])
+        ]
         if not passes[1]:
             continue
-        lo, hi = (-1, 0) if passes[0] else (0, len(radii) - 1)  # radii[hi] passes; radii[lo] fails (or lies before the grid)
+        lo, hi = (
+            (-1, 0) if passes[0] else (0, len(radii) - 1)
+        )  # radii[hi] passes; radii[lo] fails (or lies before the grid)
         while hi - lo > 1:
             mid = (lo + hi) // 2
-            lo, hi = (lo, mid) if case.safety_factor(r_i, float(radii[mid]), tip) >= settings.min_safety_factor else (mid, hi)
+            lo, hi = (
+                (lo, mid)
+                if case.safety_factor(r_i, float(radii[mid]), tip) >= settings.min_safety_factor
+                else (mid, hi)
+            )
         r_o = round(float(radii[hi]), 6)
         return tip, r_o, case.safety_factor(r_i, r_o, tip), True
     tip = round(max(settings.tip_nozzles) * case.nozzle_mm, 6)
@@ -384,11 +410,15 @@ class Recommendation:
         k_app = int(np.argmin(self.approach_radius_mm))
         win, app = float(self.window_radius_mm[k_win]), float(self.approach_radius_mm[k_app])
         if win > app:
-            lines.append(f"no nail fits: {self.cables[k_win].name} needs R_i >= {win:.2f} mm for a robust window of "
-                         f"+-{self.settings.stroke_steps:g} steps, but {self.cables[k_app].name} allows R_i <= {app:.2f} mm "
-                         f"for the approach clearance ({self.gripper.display_name}: usable stroke {self.max_stroke_mm:g} mm)")
+            lines.append(
+                f"no nail fits: {self.cables[k_win].name} needs R_i >= {win:.2f} mm for a robust window of "
+                f"+-{self.settings.stroke_steps:g} steps, but {self.cables[k_app].name} allows R_i <= {app:.2f} mm "
+                f"for the approach clearance ({self.gripper.display_name}: usable stroke {self.max_stroke_mm:g} mm)"
+            )
         else:
-            lines.append("no nail fits: the geometric limits overlap, but no nail in that range passes the strength check")
+            lines.append(
+                "no nail fits: the geometric limits overlap, but no nail in that range passes the strength check"
+            )
         return lines
 
     def design(self, name: str, candidate: Candidate | None = None, description: str = "") -> NailDesign:
@@ -413,9 +443,12 @@ class Recommendation:
             "stroke_step_mm": self.step_mm,
             "found": self.choice is not None,
             "recommendation": best.as_dict() if best is not None else None,
-            "problems": self.why_none() + (best.problems(self.settings) if best is not None and self.choice is None else []),
-            "radius_limits_mm": {c.name: [float(w), float(a)] for c, w, a in
-                                 zip(self.cables, self.window_radius_mm, self.approach_radius_mm)},
+            "problems": self.why_none()
+            + (best.problems(self.settings) if best is not None and self.choice is None else []),
+            "radius_limits_mm": {
+                c.name: [float(w), float(a)]
+                for c, w, a in zip(self.cables, self.window_radius_mm, self.approach_radius_mm)
+            },
         }
 
 
@@ -459,8 +492,10 @@ def recommend(gripper: GripperProfile, cables, settings: RecommendSettings = Rec
 
 def heaviest_weight_n(cables, settings: RecommendSettings) -> float:
     """Weight of the heaviest cable over the lifted length, N: the strength check's load."""
-    return max(cable_weight_n(linear_density_g_per_m=c.linear_density_g_per_m, lifted_length_mm=settings.lifted_length_mm)
-               for c in cables)
+    return max(
+        cable_weight_n(linear_density_g_per_m=c.linear_density_g_per_m, lifted_length_mm=settings.lifted_length_mm)
+        for c in cables
+    )
 
 
 def _base_design(template: dict, largest_mm: float) -> NailDesign:

@@ -63,18 +63,24 @@ def report_lines(rec: Recommendation, name: str, verify_lines: list[str] | None 
     s = rec.settings
     lines = [
         f"{rec.gripper.display_name}: usable stroke {rec.max_stroke_mm:g} mm, position step {rec.step_mm:.3g} mm; "
-        f"{len(rec.cables)} cables; band sin(theta) >= {s.mu + s.sin_margin:g} and theta <= {s.max_contact_angle_deg:g} deg "
-        f"over +-{s.stroke_steps:g} step and D +-{100 * s.diameter_tolerance:g} %; approach error {s.positioning_error_mm:g} mm; "
+        f"{len(rec.cables)} cables; band sin(theta) >= {s.mu + s.sin_margin:g} and theta <= "
+        f"{s.max_contact_angle_deg:g} deg "
+        f"over +-{s.stroke_steps:g} step and D +-{100 * s.diameter_tolerance:g} %; approach error "
+        f"{s.positioning_error_mm:g} mm; "
         f"safety factor >= {s.min_safety_factor:g}",
     ]
     best = rec.best
     if best is None:
         return lines + rec.why_none()
     verdict = "recommended" if rec.choice is not None else "no nail serves every cable; best compromise"
-    lines.append(f"{verdict} ({name}): R_i {best.inner_radius_mm:g} mm, R_o {best.outer_radius_mm:g} mm, "
-                 f"t_tip {best.tip_thickness_mm:g} mm, nail height h_g {best.nail_height_mm:g} mm, "
-                 f"safety factor {best.safety_factor:.2f}, worst robust half-window {best.worst_half_window_steps:.2f} steps")
-    lines.append(f"{'cable':<17}{'set point':>10}{'theta':>7}{'band (mm)':>17}{'+-steps':>9}{'slack steps':>12}{'approach':>10}")
+    lines.append(
+        f"{verdict} ({name}): R_i {best.inner_radius_mm:g} mm, R_o {best.outer_radius_mm:g} mm, "
+        f"t_tip {best.tip_thickness_mm:g} mm, nail height h_g {best.nail_height_mm:g} mm, "
+        f"safety factor {best.safety_factor:.2f}, worst robust half-window {best.worst_half_window_steps:.2f} steps"
+    )
+    lines.append(
+        f"{'cable':<17}{'set point':>10}{'theta':>7}{'band (mm)':>17}{'+-steps':>9}{'slack steps':>12}{'approach':>10}"
+    )
     for f in best.fits:
         band = f"{f.window_mm[0]:.2f}-{f.window_mm[1]:.2f}"
         theta = f"{f.theta_deg:.1f}" if math.isfinite(f.theta_deg) else "-"
@@ -104,8 +110,12 @@ def write_recommendation(rec: Recommendation, out_dir: str | Path, name: str, *,
     step = rec.settings.outer_radius_step_mm
     tips = sorted({round(n * design.nozzle_mm, 6) for n in rec.settings.tip_nozzles})
     strength = strength_map(
-        best.inner_radius_mm, best.inner_radius_mm + min(tips) + inclusive_range(step, rec.settings.outer_offset_max_mm, step),
-        tips, width_mm=design.width_mm, weight_n=heaviest_weight_n(rec.cables, rec.settings), force_max_n=rec.gripper.force_max_n,
+        best.inner_radius_mm,
+        best.inner_radius_mm + min(tips) + inclusive_range(step, rec.settings.outer_offset_max_mm, step),
+        tips,
+        width_mm=design.width_mm,
+        weight_n=heaviest_weight_n(rec.cables, rec.settings),
+        force_max_n=rec.gripper.force_max_n,
         yield_strength_mpa=design.material.yield_strength_mpa,
     )
     header = [f"Written by nailkit recommend for the {rec.gripper.display_name} and the cables "

@@ -112,7 +112,9 @@ def grasp_load_n(theta_rad, weight_n: float, force_max_n: float) -> np.ndarray:
         return np.minimum(w / (2 * np.sin(theta)), f_max / np.cos(theta))
 
 
-def envelope_stress(profile: Profile, width_mm: float, weight_n: float, force_max_n: float, n_angles: int = 181) -> NailStress:
+def envelope_stress(
+    profile: Profile, width_mm: float, weight_n: float, force_max_n: float, n_angles: int = 181
+) -> NailStress:
     """Worst :func:`nail_stress` over contact angles 0..90 deg under :func:`grasp_load_n`.
 
     ``weight_n`` is the heaviest lifted cable's weight (multiply it by a load factor for

@@ -84,7 +84,9 @@ class SweepConfig:
             require_positive_array(name, getattr(self, name))
         require_positive_array("stroke_step_mm", self.stroke_step_mm)
         if self.stroke_step_mm > self.strokes.max_mm:
-            raise DesignError("stroke_step_mm", self.stroke_step_mm, f"must not exceed the largest stroke {self.strokes.max_mm:g} mm")
+            raise DesignError(
+                "stroke_step_mm", self.stroke_step_mm, f"must not exceed the largest stroke {self.strokes.max_mm:g} mm"
+            )
         require_positive_array("lifted_length_mm", self.lifted_length_mm)
         low, high = (list(self.outer_radius_span_mm) + [None, None])[:2]
         if len(self.outer_radius_span_mm) != 2 or not low <= high:
@@ -113,7 +115,9 @@ class SweepConfig:
 
     def weight_n(self, cable) -> float:
         """Weight of ``lifted_length_mm`` of ``cable``, N."""
-        return cable_weight_n(linear_density_g_per_m=cable.linear_density_g_per_m, lifted_length_mm=self.lifted_length_mm)
+        return cable_weight_n(
+            linear_density_g_per_m=cable.linear_density_g_per_m, lifted_length_mm=self.lifted_length_mm
+        )
 
 
 @dataclass(frozen=True)
@@ -150,7 +154,9 @@ def write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence], *, te
 def _grid_rows(config: SweepConfig, progress: bool):
     from tqdm import tqdm
 
-    strokes = sweep.inclusive_range(config.stroke_step_mm, config.strokes.max_mm, config.stroke_step_mm, "stroke_step_mm")
+    strokes = sweep.inclusive_range(
+        config.stroke_step_mm, config.strokes.max_mm, config.stroke_step_mm, "stroke_step_mm"
+    )
     d_c = np.asarray(config.cable_diameters_mm)[:, None, None]
     d = strokes[None, :, None]
     mu = np.asarray(config.mus)[None, None, :]
@@ -301,8 +307,12 @@ def _write_sweep(config: SweepConfig, out: Path, progress: bool) -> SweepResult:
              + ([(rec.best.inner_radius_mm, "recommended")] if rec and rec.best else [])}
     where = f"{design.gripper.display_name}, strokes {strokes.min_mm:g}-{strokes.max_mm:g} mm"
     paths += figures.plot_force_curves(
-        curves, release_stroke_mm=2 * design.inner_radius_mm, force_max_n=design.gripper.force_max_n, stem=out / "fig1_force_curves",
-        title=f"{design.name}: R_i = {design.inner_radius_mm:g} mm, lifted length L = {config.lifted_length_mm:g} mm, mu = {mu_design:g}",
+        curves,
+        release_stroke_mm=2 * design.inner_radius_mm,
+        force_max_n=design.gripper.force_max_n,
+        stem=out / "fig1_force_curves",
+        title=f"{design.name}: R_i = {design.inner_radius_mm:g} mm, lifted length L = {config.lifted_length_mm:g} mm, "
+        f"mu = {mu_design:g}",
     )
     r_axis, d_axis = np.asarray(config.inner_radii_mm), np.asarray(config.cable_diameters_mm)
     paths += figures.plot_slack_window(r_axis, d_axis, maps["slack_window_mm"][..., 0], title=f"Slack window, {where}",
@@ -312,13 +322,24 @@ def _write_sweep(config: SweepConfig, out: Path, progress: bool) -> SweepResult:
                                        f"{config.set_point_margin_mm:g} mm inside 2 R_i), {where}",
                                  marks=marks, stem=out / "fig3_best_ratio", cmap="magma_r", log=True,
                                  contour=1.0)
-    paths += figures.plot_per_mu(r_axis, d_axis, config.mus, maps["crossover_stroke_mm"], label="crossover stroke d* (mm)",
-                                 title=f"Crossover stroke d* (sin theta = mu): above it the nail needs less force, {where}",
-                                 marks=marks, stem=out / "fig4_crossover", cmap="cividis")
+    paths += figures.plot_per_mu(
+        r_axis,
+        d_axis,
+        config.mus,
+        maps["crossover_stroke_mm"],
+        label="crossover stroke d* (mm)",
+        title=f"Crossover stroke d* (sin theta = mu): above it the nail needs less force, {where}",
+        marks=marks,
+        stem=out / "fig4_crossover",
+        cmap="cividis",
+    )
     paths += figures.plot_strength(
-        strength, min_safety_factor=config.recommend.min_safety_factor, design_point=(design.outer_radius_mm, design.tip_thickness_mm),
-        title=f"{design.name}: R_i = {design.inner_radius_mm:g} mm, {design.material.name}, width {design.width_mm:g} mm, "
-              f"gripper limit {design.gripper.force_max_n:g} N, heaviest cable {heaviest:.2g} N",
+        strength,
+        min_safety_factor=config.recommend.min_safety_factor,
+        design_point=(design.outer_radius_mm, design.tip_thickness_mm),
+        title=f"{design.name}: R_i = {design.inner_radius_mm:g} mm, {design.material.name}, "
+        f"width {design.width_mm:g} mm, "
+        f"gripper limit {design.gripper.force_max_n:g} N, heaviest cable {heaviest:.2g} N",
         stem=out / "fig5_strength",
     )
     return SweepResult(recommendation=rec, paths=paths, design_margin_steps=own, report=report)

@@ -105,13 +105,17 @@ def compression_mm(line_load, cable_diameter_mm, youngs_modulus_mpa, poisson) ->
 
 def hertz_half_width_mm(line_load, cable_diameter_mm, youngs_modulus_mpa, poisson) -> np.ndarray:
     """Hertz contact half-width a = sqrt(4 P R / (pi E*)), mm."""
-    p, d_c, e_mod, nu = (np.asarray(v, dtype=float) for v in (line_load, cable_diameter_mm, youngs_modulus_mpa, poisson))
+    p, d_c, e_mod, nu = (
+        np.asarray(v, dtype=float) for v in (line_load, cable_diameter_mm, youngs_modulus_mpa, poisson)
+    )
     return np.sqrt(4.0 * p * (d_c / 2) * (1.0 - nu**2) / (math.pi * e_mod))
 
 
 def ring_line_load_n_per_mm(compression_mm, cable_diameter_mm, bore_mm, youngs_modulus_mpa) -> np.ndarray:
     """Hollow cable: line load P (N/mm) that shortens the loaded diameter by ``compression_mm`` (linear ring)."""
-    delta, d_o, d_i, e_mod = (np.asarray(v, dtype=float) for v in (compression_mm, cable_diameter_mm, bore_mm, youngs_modulus_mpa))
+    delta, d_o, d_i, e_mod = (
+        np.asarray(v, dtype=float) for v in (compression_mm, cable_diameter_mm, bore_mm, youngs_modulus_mpa)
+    )
     wall = (d_o - d_i) / 2
     mean_radius = (d_o + d_i) / 4
     wall_modulus = e_mod * d_o**4 / (d_o**4 - d_i**4)
@@ -164,7 +168,9 @@ class TightModel:
             raise DesignError("construction", self.construction, f"must be one of {CONSTRUCTIONS}")
         if self.construction == "hollow":
             require_positive_array("bore_mm", self.bore_mm if self.bore_mm is not None else math.nan)
-        if self.construction == "braided" and not (self.packing_fraction is not None and 0 < self.packing_fraction < CLOSE_PACKING):
+        if self.construction == "braided" and not (
+            self.packing_fraction is not None and 0 < self.packing_fraction < CLOSE_PACKING
+        ):
             raise DesignError("packing_fraction", self.packing_fraction, f"must lie in (0, {CLOSE_PACKING:.3f})")
 
     @classmethod

@@ -289,8 +289,11 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
     geodesic = csgraph.dijkstra(graph, directed=False, indices=sources, min_only=True)
     reached = np.isfinite(geodesic)
     if np.count_nonzero(~reached) > 0.05 * len(geodesic):
-        raise PerceptionError("cable", f"the cable mask breaks into pieces more than {m_to_mm(settings.bridge_gap_m):.0f} "
-                              f"mm apart ({np.count_nonzero(~reached)} of {len(geodesic)} pixels unreachable)")
+        raise PerceptionError(
+            "cable",
+            f"the cable mask breaks into pieces more than {m_to_mm(settings.bridge_gap_m):.0f} "
+            f"mm apart ({np.count_nonzero(~reached)} of {len(geodesic)} pixels unreachable)",
+        )
     axis_points, geodesic = axis_points[reached], geodesic[reached]
 
     chain = level_set_chain(axis_points, geodesic, radius, spacing, footprint, plane, camera.t, settings)

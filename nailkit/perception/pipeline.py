@@ -101,8 +101,10 @@ def order_slots(slots: list[SlotEstimate], fixed_end_m: np.ndarray) -> tuple[Slo
     order = np.argsort(np.linalg.norm((centres - fixed_end_m)[:, :2], axis=1))
     ordered = [slots[i] for i in order]
     axes = orient_along_route([s.axis for s in ordered], fixed_end_m, centres[order])
-    return tuple(SlotEstimate(s.centre_m, tuple(float(v) for v in a), s.length_m, s.width_m, s.height_m, s.inner_width_m)
-                 for s, a in zip(ordered, axes))
+    return tuple(
+        SlotEstimate(s.centre_m, tuple(float(v) for v in a), s.length_m, s.width_m, s.height_m, s.inner_width_m)
+        for s, a in zip(ordered, axes)
+    )
 
 
 def perceive(rgb: np.ndarray, depth_m: np.ndarray, camera: CameraModel, cable_segmenter: Segmenter,

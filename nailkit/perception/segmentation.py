@@ -4,7 +4,8 @@
 the background by colour): a pixel belongs to the object when it differs clearly from the
 background colour (the image's median colour: the table fills most of the view) and matches
 the object's reference colour up to shading and highlights (dichromatic reflection: a scaled
-reference plus a bounded white specular part, with saturated channels allowed). Morphological refinement closes seams, fills small holes and drops specks.
+reference plus a bounded white specular part, with saturated channels allowed). Morphological refinement closes
+seams, fills small holes and drops specks.
 :class:`YoloSegmenter` plugs a YOLOv8-seg model in instead (optional extra ``yolo``).
 Colours are RGB in [0, 1].
 """

@@ -5,7 +5,8 @@ cable or clamp belongs to a slot candidate; 8-connected components (joined acros
 depth) are the slots. For each, the back-projected points are projected onto the table
 plane and PCA of the wall-top points gives the channel axis O_j (eigenvector of the largest
 eigenvalue of the two walls' pooled scatter, see :func:`wall_axis`; the wall tops are seen
-from any viewpoint, unlike the side faces and the channel floor). The footprint centre is the middle of the robust extents along
+from any viewpoint, unlike the side faces and the channel floor). The footprint centre is the middle of the robust
+extents along
 and across the axis (the centroid would be biased by the side faces a tilted camera sees);
 S_j lifts it by half the wall height. The axis sign is left to the caller (routing order).
 

@@ -82,7 +82,9 @@ class TaskConfig:
     """Table plane: normal . p = offset, m."""
 
     @classmethod
-    def build(cls, slots, fixed_end_m, nodes_m, cable_length_m, cable_diameter_m, table_normal, table_offset_m) -> "TaskConfig":
+    def build(
+        cls, slots, fixed_end_m, nodes_m, cable_length_m, cable_diameter_m, table_normal, table_offset_m
+    ) -> "TaskConfig":
         """Assemble from arrays (computes the grasp directions)."""
         nodes = np.asarray(nodes_m, dtype=float)
         return cls(

@@ -82,7 +82,8 @@ def open_stroke_mm(design, cable_diameter_mm: float, jaw_clearance_mm: float, pa
     stroke = reach + cable_diameter_mm + 2 * jaw_clearance_mm
     if stroke > design.max_stroke_mm:
         raise PlanningError(
-            f"open stroke ({pads}) = {stroke:g} mm (with {jaw_clearance_mm:g} mm jaw clearance) exceeds the usable stroke "
+            f"open stroke ({pads}) = {stroke:g} mm (with {jaw_clearance_mm:g} mm jaw clearance) exceeds the usable "
+            "stroke "
             f"{design.max_stroke_mm:g} mm of design {design.name}"
         )
     return stroke
@@ -114,7 +115,10 @@ def slack_stroke_mm(inner_radius_mm: float, cable_diameter_mm: float, settings) 
     stroke = min(max(stroke, low), high)
     state = grasp_state(stroke, inner_radius_mm, cable_diameter_mm, mu=settings.mu)
     if int(state.mode_code) != SLACK:
-        raise PlanningError(f"slack stroke {stroke:g} mm is outside the slack window [{cable_diameter_mm:g}, {2 * inner_radius_mm:g}] mm")
+        raise PlanningError(
+            f"slack stroke {stroke:g} mm is outside the slack window [{cable_diameter_mm:g}, {2 * inner_radius_mm:g}] "
+            "mm"
+        )
     return stroke, float(state.theta_deg)
 
 

@@ -98,4 +98,6 @@ def check_cable_fits(task: TaskConfig, cable_diameter_m: float) -> None:
     widths = [s.inner_width_m for s in task.slots if s.inner_width_m is not None]
     if widths and all(cable_diameter_m > w for w in widths):
         seen = ", ".join(f"{m_to_mm(w):.1f}" for w in widths)
-        raise PlanningError(f"cable diameter {m_to_mm(cable_diameter_m):.1f} mm is wider than every slot channel ({seen} mm)")
+        raise PlanningError(
+            f"cable diameter {m_to_mm(cable_diameter_m):.1f} mm is wider than every slot channel ({seen} mm)"
+        )

@@ -106,7 +106,9 @@ def _check_slot_index(slot_index, n_slots: int) -> None:
         raise DesignError("slot_index", slot_index, f"must be an integer in [1, {n_slots}] (the task's slots)")
 
 
-def plan_pick_and_place(task, design, cable, slot_index: int, settings: PickAndPlaceSettings | None = None) -> PickAndPlacePlan:
+def plan_pick_and_place(
+    task, design, cable, slot_index: int, settings: PickAndPlaceSettings | None = None
+) -> PickAndPlacePlan:
     """The :class:`PickAndPlacePlan` placing the perceived ``task``'s cable into slot ``slot_index`` (1-based).
 
     ``design`` gives the gripper and the hand sizes (its nails are not used: flat pads),
@@ -120,15 +122,21 @@ def plan_pick_and_place(task, design, cable, slot_index: int, settings: PickAndP
         raise PlanningError(f"table normal {task.table_normal} is not close to +z: the plan assumes a level table")
     d_c = mm_to_m(cable.diameter_mm)
     if not settings.pad_table_clearance_m < d_c / 2:
-        raise DesignError("pad_table_clearance_m", settings.pad_table_clearance_m,
-                          f"must be below D_c / 2 = {d_c / 2:g} m of {cable.name}: the flat pads must meet the cable below its equator")
+        raise DesignError(
+            "pad_table_clearance_m",
+            settings.pad_table_clearance_m,
+            f"must be below D_c / 2 = {d_c / 2:g} m of {cable.name}: the flat pads must meet the cable below its "
+            "equator",
+        )
     j, slot = slot_index, task.slots[slot_index - 1]
     centre, axis = task.slot_centres[j - 1], table_axes(task)[j - 1]
     table_z = table_height_m(task)
     jaw_length, h_g = mm_to_m(jaw_length_mm(design)), nail_height_m(design)
     hold = h_g + settings.pad_table_clearance_m - d_c / 2
     grasp_z = table_z + h_g + settings.pad_table_clearance_m
-    carry_z = max(table_z + max(s.height_m for s in task.slots) + settings.carry_clearance_m + h_g, grasp_z + settings.lift_m)
+    carry_z = max(
+        table_z + max(s.height_m for s in task.slots) + settings.carry_clearance_m + h_g, grasp_z + settings.lift_m
+    )
     beyond = jaw_length / 2 + slot.length_m / 2 + settings.delta_m
     place_point = centre + beyond * axis
     place_point[2] = max(centre[2], table_z + d_c / 2)
@@ -156,18 +164,49 @@ def plan_pick_and_place(task, design, cable, slot_index: int, settings: PickAndP
     node, direction = task.node_array[g], task.direction_array[g]
     yaw = line_yaw(direction)
     primitives = [
-        Grasp(slot=j, stroke_mm=hand.tight_stroke_mm, node=g + 1, position_m=(float(node[0]), float(node[1]), grasp_z),
-              yaw_rad=yaw, open_stroke_mm=hand.open_stroke_mm, approach_height_m=settings.approach_height_m,
-              lift_m=settings.lift_m, mode="tight"),
-        Place(slot=j, stroke_mm=hand.tight_stroke_mm, carry_height_m=carry_z,
-              position_m=(float(place_point[0]), float(place_point[1]), place_z), yaw_rad=place_yaw(yaw, direction, axis)),
+        Grasp(
+            slot=j,
+            stroke_mm=hand.tight_stroke_mm,
+            node=g + 1,
+            position_m=(float(node[0]), float(node[1]), grasp_z),
+            yaw_rad=yaw,
+            open_stroke_mm=hand.open_stroke_mm,
+            approach_height_m=settings.approach_height_m,
+            lift_m=settings.lift_m,
+            mode="tight",
+        ),
+        Place(
+            slot=j,
+            stroke_mm=hand.tight_stroke_mm,
+            carry_height_m=carry_z,
+            position_m=(float(place_point[0]), float(place_point[1]), place_z),
+            yaw_rad=place_yaw(yaw, direction, axis),
+        ),
         Release(slot=j, stroke_mm=hand.open_stroke_mm, lift_to_m=place_z + settings.approach_height_m),
     ]
     return PickAndPlacePlan(
-        design=design.name, cable=cable.name, settings=settings, hand=hand, slot=j, n_slots=len(task.slots),
-        anchor_m=tuple(a.tolist()), anchor_arc_m=s_a, anchor_offset_m=offset, taut_length_m=taut, target_arc_m=target,
-        node_index=g + 1, node_arc_m=float(arcs[g]), grasp_clear=bool(clear[g]), w_s_m=slot.length_m, h_s_m=slot.height_m, beyond_m=beyond,
-        place_point_m=tuple(place_point.tolist()), place_yaw_rad=primitives[1].yaw_rad, hold_depth_m=hold,
-        carry_height_m=carry_z, place_height_m=place_z, table_height_m=table_z,
+        design=design.name,
+        cable=cable.name,
+        settings=settings,
+        hand=hand,
+        slot=j,
+        n_slots=len(task.slots),
+        anchor_m=tuple(a.tolist()),
+        anchor_arc_m=s_a,
+        anchor_offset_m=offset,
+        taut_length_m=taut,
+        target_arc_m=target,
+        node_index=g + 1,
+        node_arc_m=float(arcs[g]),
+        grasp_clear=bool(clear[g]),
+        w_s_m=slot.length_m,
+        h_s_m=slot.height_m,
+        beyond_m=beyond,
+        place_point_m=tuple(place_point.tolist()),
+        place_yaw_rad=primitives[1].yaw_rad,
+        hold_depth_m=hold,
+        carry_height_m=carry_z,
+        place_height_m=place_z,
+        table_height_m=table_z,
         routing=Sequence(tuple(primitives), timed_waypoints(primitives, settings)),
     )

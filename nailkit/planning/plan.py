@@ -81,8 +81,10 @@ class Sequence:
         return cls(
             primitives=tuple(primitive_from_dict(p) for p in data["primitives"]),
             waypoints=Waypoints(
-                t_s=tuple(float(t) for t in w["t_s"]), position_m=tuple(tuple(float(x) for x in p) for p in w["position_m"]),
-                yaw_rad=tuple(float(y) for y in w["yaw_rad"]), stroke_mm=tuple(float(s) for s in w["stroke_mm"]),
+                t_s=tuple(float(t) for t in w["t_s"]),
+                position_m=tuple(tuple(float(x) for x in p) for p in w["position_m"]),
+                yaw_rad=tuple(float(y) for y in w["yaw_rad"]),
+                stroke_mm=tuple(float(s) for s in w["stroke_mm"]),
                 primitive=tuple(int(i) for i in w["primitive"]),
             ),
         )
@@ -195,17 +197,22 @@ class Plan:
                 for a in pre["adjustments"]
             )
             return cls(
-                design=data["design"], cable=data["cable"],
+                design=data["design"],
+                cable=data["cable"],
                 settings=PlannerSettings.from_dict(data["settings"]),
                 hand=HandParameters.from_dict(data["hand"]),
                 preprocessing=Preprocessing(
-                    r_s_m=tuple(pre["r_s_m"]), r_g_m=float(pre["r_g_m"]), collision_radius_m=tuple(pre["collision_radius_m"]),
-                    adjustments=adjustments, inside=tuple(tuple(p) for p in pre["inside"]),
+                    r_s_m=tuple(pre["r_s_m"]),
+                    r_g_m=float(pre["r_g_m"]),
+                    collision_radius_m=tuple(pre["collision_radius_m"]),
+                    adjustments=adjustments,
+                    inside=tuple(tuple(p) for p in pre["inside"]),
                     adjust_round=int(pre["adjust_round"]),
                 ),
                 adjust_steps=tuple(Sequence.from_dict(a) for a in pre["adjustments"]),
                 vote=VoteTable.from_dict(data["grasp"]),
-                w_s_m=tuple(data["offsets"]["w_s_m"]), h_s_m=tuple(data["offsets"]["h_s_m"]),
+                w_s_m=tuple(data["offsets"]["w_s_m"]),
+                h_s_m=tuple(data["offsets"]["h_s_m"]),
                 g_m=tuple(tuple(g) for g in data["G_m"]),
                 arc_centre_m=tuple(tuple(c) for c in data["arc_centre_m"]),
                 tcp_above_g_m=float(data["tcp_above_g_m"]),
@@ -312,16 +319,31 @@ class PickAndPlacePlan:
             _check_header(data, cls.strategy)
             grasp, place, offsets = data["grasp"], data["place"], data["offsets"]
             return cls(
-                design=data["design"], cable=data["cable"], settings=PickAndPlaceSettings.from_dict(data["settings"]),
-                hand=FlatPadParameters.from_dict(data["hand"]), slot=int(data["slot"]), n_slots=int(data["n_slots"]),
-                anchor_m=tuple(grasp["anchor_m"]), anchor_arc_m=float(grasp["anchor_arc_m"]),
-                anchor_offset_m=float(grasp["anchor_offset_m"]), taut_length_m=float(grasp["taut_length_m"]),
-                target_arc_m=float(grasp["target_arc_m"]), node_index=int(grasp["node_index"]),
-                node_arc_m=float(grasp["node_arc_m"]), grasp_clear=bool(grasp["clear"]), w_s_m=float(offsets["w_s_m"]), h_s_m=float(offsets["h_s_m"]),
-                beyond_m=float(place["beyond_m"]), place_point_m=tuple(place["point_m"]),
-                place_yaw_rad=float(place["yaw_rad"]), hold_depth_m=float(place["hold_depth_m"]),
-                carry_height_m=float(place["carry_height_m"]), place_height_m=float(place["place_height_m"]),
-                table_height_m=float(data["table_height_m"]), routing=Sequence.from_dict(data), schema=data["schema"],
+                design=data["design"],
+                cable=data["cable"],
+                settings=PickAndPlaceSettings.from_dict(data["settings"]),
+                hand=FlatPadParameters.from_dict(data["hand"]),
+                slot=int(data["slot"]),
+                n_slots=int(data["n_slots"]),
+                anchor_m=tuple(grasp["anchor_m"]),
+                anchor_arc_m=float(grasp["anchor_arc_m"]),
+                anchor_offset_m=float(grasp["anchor_offset_m"]),
+                taut_length_m=float(grasp["taut_length_m"]),
+                target_arc_m=float(grasp["target_arc_m"]),
+                node_index=int(grasp["node_index"]),
+                node_arc_m=float(grasp["node_arc_m"]),
+                grasp_clear=bool(grasp["clear"]),
+                w_s_m=float(offsets["w_s_m"]),
+                h_s_m=float(offsets["h_s_m"]),
+                beyond_m=float(place["beyond_m"]),
+                place_point_m=tuple(place["point_m"]),
+                place_yaw_rad=float(place["yaw_rad"]),
+                hold_depth_m=float(place["hold_depth_m"]),
+                carry_height_m=float(place["carry_height_m"]),
+                place_height_m=float(place["place_height_m"]),
+                table_height_m=float(data["table_height_m"]),
+                routing=Sequence.from_dict(data),
+                schema=data["schema"],
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise InputFileError(f"plan: missing or malformed field {exc}") from None

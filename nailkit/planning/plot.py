@@ -57,7 +57,9 @@ def plan_figure(plan, task):
                         vmin=0, vmax=50, ec="k", lw=0.5, zorder=4, label="candidate (colour: votes)")
     fig.colorbar(points, ax=ax, shrink=0.5, location="bottom", label="votes of 50 (candidates)")
     for n in np.flatnonzero(votes > 0):
-        ax.annotate(f"{int(votes[n])}", nodes[n, :2], textcoords="offset points", xytext=(4, 6), fontsize=7, color="0.15")
+        ax.annotate(
+            f"{int(votes[n])}", nodes[n, :2], textcoords="offset points", xytext=(4, 6), fontsize=7, color="0.15"
+        )
     chosen = nodes[plan.vote.node_index - 1]
     ax.scatter(*chosen[:2], marker="*", s=260, color="gold", ec="k", zorder=5, label=f"grasp N{plan.vote.node_index}")
     g = m_to_mm(np.array(plan.g_m))[1:]
@@ -87,7 +89,12 @@ def _draw_task(ax, task) -> None:
         ax.fill(outline[:, 0], outline[:, 1], color="0.75", ec="0.3", lw=1.0, label="slot" if j == 1 else None)
         cx, cy = m_to_mm(slot.centre_m[:2])
         ax.annotate(f"S{j}", (cx, cy), textcoords="offset points", xytext=(6, -12), fontsize=9)
-        ax.annotate("", (cx + 25 * slot.axis[0], cy + 25 * slot.axis[1]), (cx, cy), arrowprops=dict(arrowstyle="->", color="0.1", lw=1.2))
+        ax.annotate(
+            "",
+            (cx + 25 * slot.axis[0], cy + 25 * slot.axis[1]),
+            (cx, cy),
+            arrowprops=dict(arrowstyle="->", color="0.1", lw=1.2),
+        )
     nodes = m_to_mm(task.node_array)
     ax.plot(nodes[:, 0], nodes[:, 1], "-", color="0.55", lw=1.0, zorder=1)
     fixed = m_to_mm(task.fixed_end_m)
@@ -110,7 +117,13 @@ def pick_and_place_figure(plan, task):
     top, side = fig.subplots(2, 1, height_ratios=(3, 1.3))
     _draw_task(top, task)
     for j, slot in enumerate(task.slots, start=1):  # the circles the grasp node keeps out of
-        top.add_patch(_circle(m_to_mm(slot.centre_m[:2]), m_to_mm(slot_radius_m(slot.length_m, slot.width_m) + plan.hand.r_g_m), j == 1))
+        top.add_patch(
+            _circle(
+                m_to_mm(slot.centre_m[:2]),
+                m_to_mm(slot_radius_m(slot.length_m, slot.width_m) + plan.hand.r_g_m),
+                j == 1,
+            )
+        )
     nodes = m_to_mm(task.node_array)
     top.scatter(nodes[:, 0], nodes[:, 1], s=14, color="0.6", zorder=3, label="node")
     node = plan.node_index - 1
@@ -131,7 +144,9 @@ def pick_and_place_figure(plan, task):
     top.plot([entry[0], place[0]], [entry[1], place[1]], ":", color="tab:orange", lw=2, label="cable as placed (axis)")
     top.scatter(*place[:2], marker="P", s=90, color="tab:orange", ec="k", zorder=6, label="place point P")
     half_along = plan.hand.jaw_length_m / 2
-    jaws = footprint_outline_m(plan.place_point_m, axis, 2 * half_along, 2 * np.sqrt(plan.hand.r_g_m**2 - half_along**2))
+    jaws = footprint_outline_m(
+        plan.place_point_m, axis, 2 * half_along, 2 * np.sqrt(plan.hand.r_g_m**2 - half_along**2)
+    )
     top.plot(*m_to_mm(jaws).T, "-", color="tab:orange", lw=1.0, label="open jaws at the release")
     _draw_paths(top, plan.routing, "-", set())
     inside = "" if plan.grasp_clear else " (inside a circle)"
@@ -159,7 +174,9 @@ def pick_and_place_figure(plan, task):
 def _circle(centre, radius: float, labelled: bool):
     from matplotlib.patches import Circle
 
-    return Circle(centre, radius, fill=False, ls="--", ec="goldenrod", lw=1.2, label="collision circle" if labelled else None)
+    return Circle(
+        centre, radius, fill=False, ls="--", ec="goldenrod", lw=1.2, label="collision circle" if labelled else None
+    )
 
 
 def write_plan_plot(path: str | Path, plan, task) -> Path:

@@ -5,7 +5,8 @@ R_c = R_s + R_g, R_s the slot's maximum radius (half the diagonal of its length 
 footprint), R_g the gripper's footprint radius (:mod:`nailkit.planning.hand`). For each slot
 with a node inside its circle: N_i the node closest to S_j, V_a the vector from S_j towards
 N_i of length R_c, N_k the node outside every circle nearest to N_i along the chain (a tie
-goes toward the free end, which is loose; N_1 is clamped and never chosen), and the translation T = (S_j + V_a) - N_i. The
+goes toward the free end, which is loose; N_1 is clamped and never chosen), and the translation T = (S_j + V_a) -
+N_i. The
 adjust step grasps N_k, moves it by T in the table plane and releases; by the paper's
 motion-coherence assumption the nodes near N_k, N_i among them, move with it. Node indices are
 1-based.
@@ -75,7 +76,10 @@ def plan_adjustments(nodes_m, centres_m, axes, collision_radii_m) -> tuple[Adjus
         i = int(np.argmin(distances[:, j]))
         k = adjust_node(inside_any, i)
         if k is None:
-            raise PlanningError(f"every node lies inside a collision circle (slot {j + 1}: R_c = {radii[j]:.4f} m): no node to adjust by")
+            raise PlanningError(
+                f"every node lies inside a collision circle (slot {j + 1}: R_c = {radii[j]:.4f} m): no node to adjust "
+                "by"
+            )
         offset = nodes[i, :2] - centres[j, :2]
         norm = float(np.linalg.norm(offset))
         if norm == 0.0:

@@ -201,7 +201,10 @@ class Adjust(_Primitive):
 
     def targets(self, start):
         moved = start.position + np.asarray(self.translation_m, dtype=float)
-        return [(moved, start.yaw, self.stroke_mm, TRAVEL), (_up(moved, self.lower_to_m), start.yaw, self.stroke_mm, APPROACH)]
+        return [
+            (moved, start.yaw, self.stroke_mm, TRAVEL),
+            (_up(moved, self.lower_to_m), start.yaw, self.stroke_mm, APPROACH),
+        ]
 
 
 @dataclass(frozen=True)
@@ -309,7 +312,11 @@ def segment_duration(a: Target, b: Target, speeds: dict[str, float], yaw_rate: f
 
 def timed_waypoints(primitives, settings) -> Waypoints:
     """Waypoints of a primitive sequence (first at t = 0); a target equal to the last one is dropped."""
-    speeds = {TRAVEL: settings.travel_speed_m_s, APPROACH: settings.approach_speed_m_s, INSERT: settings.insert_speed_m_s}
+    speeds = {
+        TRAVEL: settings.travel_speed_m_s,
+        APPROACH: settings.approach_speed_m_s,
+        INSERT: settings.insert_speed_m_s,
+    }
     t, last, rows = 0.0, None, []
     for index, primitive in enumerate(primitives):
         state = None if last is None else ToolState(last[0], last[1], last[2])

@@ -79,11 +79,15 @@ class PlannerSettings:
             else:
                 require_positive(field.name, value)
         if self.slack_window_margin >= 0.5:
-            raise DesignError("slack_window_margin", self.slack_window_margin, "must be below 0.5 (both ends of the window)")
+            raise DesignError(
+                "slack_window_margin", self.slack_window_margin, "must be below 0.5 (both ends of the window)"
+            )
         if self.slack_angle_margin_deg >= 90:
             raise DesignError("slack_angle_margin_deg", self.slack_angle_margin_deg, "must be below 90")
         if self.arc_step_deg > 10:
-            raise DesignError("arc_step_deg", self.arc_step_deg, "must be at most 10 (the arc is tracked by linear interpolation)")
+            raise DesignError(
+                "arc_step_deg", self.arc_step_deg, "must be at most 10 (the arc is tracked by linear interpolation)"
+            )
         return self
 
     def to_dict(self) -> dict:

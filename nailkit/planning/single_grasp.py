@@ -103,8 +103,17 @@ def shaped_guide_points(task, d_h: np.ndarray, d_v: np.ndarray, footprint_radius
         return g, arc_centres, directions  # the paper's G_j = S_j + d^v + d^h
     anchor, anchor_dir = np.asarray(task.fixed_end_m, dtype=float), task.direction_array[0] * (1.0, 1.0, 0.0)
     for j, (slot, centre, axis) in enumerate(zip(task.slots, task.slot_centres, axes)):
-        pose = insert_pose(anchor[:2], anchor_dir[:2], centre[:2], axis[:2], slot.length_m, float(np.linalg.norm(d_h[j])),
-                           footprint_radius_m, settings.insert_max_shift_m, settings.insert_max_turn_rad)
+        pose = insert_pose(
+            anchor[:2],
+            anchor_dir[:2],
+            centre[:2],
+            axis[:2],
+            slot.length_m,
+            float(np.linalg.norm(d_h[j])),
+            footprint_radius_m,
+            settings.insert_max_shift_m,
+            settings.insert_max_turn_rad,
+        )
         directions[j] = (*pose.direction, 0.0)
         c = arc_centres[j] + tcp_above_g * E_Z
         end = np.array([*pose.position_xy_m, end_z])
@@ -128,9 +137,16 @@ def insert_end_height_m(table_z: float, hand, settings) -> float:
 def _grasp(node: int, slot, task, hand, grasp_z: float, settings) -> Grasp:
     point = task.node_array[node - 1]
     yaw = line_yaw(task.direction_array[node - 1])
-    return Grasp(slot=slot, stroke_mm=hand.slack_stroke_mm, node=node, position_m=(float(point[0]), float(point[1]), grasp_z),
-                 yaw_rad=yaw, open_stroke_mm=hand.open_stroke_mm, approach_height_m=settings.approach_height_m,
-                 lift_m=settings.lift_m)
+    return Grasp(
+        slot=slot,
+        stroke_mm=hand.slack_stroke_mm,
+        node=node,
+        position_m=(float(point[0]), float(point[1]), grasp_z),
+        yaw_rad=yaw,
+        open_stroke_mm=hand.open_stroke_mm,
+        approach_height_m=settings.approach_height_m,
+        lift_m=settings.lift_m,
+    )
 
 
 def held_stretch_excess_m(span_m: float, height_m: float) -> float:
@@ -154,16 +170,24 @@ def _insert(j: int, centre: np.ndarray, start: np.ndarray, end_z: float, hand, s
     radius = float(np.linalg.norm(start - centre)) + growth
     if horizontal == 0.0 or not end_z < start[2] or abs(end_z - centre[2]) > radius:
         raise PlanningError(
-            f"slot {j}: no insert arc from G_{j} at height {start[2]:.4f} m about its centre at height {centre[2]:.4f} m "
+            f"slot {j}: no insert arc from G_{j} at height {start[2]:.4f} m about its centre at height {centre[2]:.4f} "
+            "m "
             f"(radius {radius:.4f} m, horizontal {horizontal:.4f} m) down to {end_z:.4f} m"
         )
-    return Insert(slot=j, stroke_mm=hand.tight_stroke_mm, centre_m=tuple(centre.tolist()), start_m=tuple(start.tolist()),
-                  end_height_m=end_z, arc_step_deg=settings.arc_step_deg, radius_growth_m=growth)
+    return Insert(
+        slot=j,
+        stroke_mm=hand.tight_stroke_mm,
+        centre_m=tuple(centre.tolist()),
+        start_m=tuple(start.tolist()),
+        end_height_m=end_z,
+        arc_step_deg=settings.arc_step_deg,
+        radius_growth_m=growth,
+    )
 
 
 def climb_length_m(start, direction, slot_centre, wanted_m: float, keep_out_m: float) -> float:
-    """Longest run, at most ``wanted_m``, from ``start`` along the unit ``direction`` (table plane) whose points all stay
-    ``keep_out_m`` or farther from ``slot_centre``; 0 when even the start is nearer, m."""
+    """Longest run, at most ``wanted_m``, from ``start`` along the unit ``direction`` (table plane) whose points all
+    stay ``keep_out_m`` or farther from ``slot_centre``; 0 when even the start is nearer, m."""
     rel = (np.asarray(slot_centre, dtype=float) - np.asarray(start, dtype=float))[:2]
     u = np.asarray(direction, dtype=float)[:2]
     along = float(rel @ u)
@@ -231,11 +255,19 @@ def routing_primitives(task, vote, hand, g, arc_centres, directions, tcp_above_g
                                  tension_limit_n=limit))
         yaw = nearest_line_yaw(line_yaw(axis), yaw)
         primitives.append(Guide(slot=j, stroke_mm=hand.slack_stroke_mm, end_m=tuple(target.tolist()), yaw_rad=yaw))
-        insert = _insert(j, arc_centres[j - 1] + tcp_above_g * E_Z, target, insert_end_height_m(table_z, hand, settings),
-                         hand, settings)
+        insert = _insert(
+            j,
+            arc_centres[j - 1] + tcp_above_g * E_Z,
+            target,
+            insert_end_height_m(table_z, hand, settings),
+            hand,
+            settings,
+        )
         primitives.append(insert)
         position = insert.arc_points()[-1]
-    primitives.append(Release(slot=len(task.slots), stroke_mm=release_stroke_mm, lift_to_m=grasp_z + settings.approach_height_m))
+    primitives.append(
+        Release(slot=len(task.slots), stroke_mm=release_stroke_mm, lift_to_m=grasp_z + settings.approach_height_m)
+    )
     return primitives
 
 
@@ -244,7 +276,12 @@ def adjust_primitives(adjustment, task, hand, table_z: float, settings) -> list:
     grasp_z = table_z + hand.h_g_m
     return [
         _grasp(adjustment.adjust_node, adjustment.slot, task, hand, grasp_z, settings),
-        Adjust(slot=adjustment.slot, stroke_mm=hand.slack_stroke_mm, translation_m=adjustment.translation_m, lower_to_m=grasp_z),
+        Adjust(
+            slot=adjustment.slot,
+            stroke_mm=hand.slack_stroke_mm,
+            translation_m=adjustment.translation_m,
+            lower_to_m=grasp_z,
+        ),
         Release(slot=adjustment.slot, stroke_mm=hand.open_stroke_mm, lift_to_m=grasp_z + settings.approach_height_m),
     ]
 

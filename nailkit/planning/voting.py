@@ -119,7 +119,8 @@ def vote_grasp_node(nodes_m, directions, cable_length_m: float, fixed_end_m, s1_
     index = candidate_indices(len(nodes), cable_length_m, fixed_to_s1)
     if index.size == 0:
         raise PlanningError(
-            f"no grasp candidate: the first node's cable length L_1 = L_total / n = {cable_length_m / len(nodes):.4f} m "
+            f"no grasp candidate: the first node's cable length L_1 = L_total / n = {cable_length_m / len(nodes):.4f} "
+            "m "
             f"is not below the fixed-end-to-S_1 distance {fixed_to_s1:.4f} m"
         )
     distance = np.linalg.norm(nodes[index] - np.asarray(s1_m, dtype=float), axis=1)

@@ -105,7 +105,9 @@ class TrialTask:
 
     def validate(self) -> "TrialTask":
         if not (isinstance(self.design.sha256, str) and _HASH.match(self.design.sha256)):
-            raise DesignError("task design.sha256", self.design.sha256, "must be a lower-case hex digest (>= 12 digits)")
+            raise DesignError(
+                "task design.sha256", self.design.sha256, "must be a lower-case hex digest (>= 12 digits)"
+            )
         for attr in ("cable", "noise"):
             if not _NAME.match(str(getattr(self, attr))):
                 raise DesignError(f"task {attr}", getattr(self, attr), "must be letters, digits, '.', '_' or '-'")
@@ -126,7 +128,8 @@ class TrialTask:
     @property
     def file_name(self) -> str:
         """Stable JSON file name, e.g. ``usb-6mm_seed3_single-grasp_ur10_l515_5c358dd181d2.json``."""
-        return f"{self.cable}_seed{int(self.seed)}_{self.strategy}_{self.robot}_{self.noise}_{self.design.sha256[:12]}.json"
+        return (f"{self.cable}_seed{int(self.seed)}_{self.strategy}_{self.robot}_{self.noise}_"
+                f"{self.design.sha256[:12]}.json")
 
     def matches(self, record: TrialRecord) -> bool:
         """True if ``record`` is this task's trial."""
@@ -160,7 +163,9 @@ def trial_digest(task: TrialTask, config: Mapping | None, revision: Mapping) -> 
 def make_tasks(design: DesignRef, cables: Sequence[str], seeds: Sequence[int], strategies: Sequence[str],
                robot: str, noise: str) -> list[TrialTask]:
     """Every (cable, seed, strategy) task, cable-major, validated."""
-    return [TrialTask(design, c, int(s), st, robot, noise).validate() for c in cables for s in seeds for st in strategies]
+    return [
+        TrialTask(design, c, int(s), st, robot, noise).validate() for c in cables for s in seeds for st in strategies
+    ]
 
 
 # --- one trial, in a worker -------------------------------------------------------------------

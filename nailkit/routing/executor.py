@@ -145,7 +145,8 @@ def primitive_label(primitive) -> str:
 
 
 def held_window_s(sequence: Sequence) -> tuple[float, float]:
-    """(start, end) of the time the sequence holds the cable: end of the grasp's closing to the start of the release, s."""
+    """(start, end) of the time the sequence holds the cable: end of the grasp's closing to the start of the release,
+    s."""
     w, names = sequence.waypoints, [p.name for p in sequence.primitives]
     grasp, release = names.index("grasp"), names.index("release")
     grasp_rows = [n for n, p in enumerate(w.primitive) if p == grasp]
@@ -204,8 +205,11 @@ class Executor:
         if self.recorder is not None:
             self.recorder.maybe_capture(model, data, self.label)
         if data.time > self.settings.time_limit_s:
-            raise TrialStopped(TrialEvent("time_limit", self.label, f"simulated time passed {self.settings.time_limit_s} s",
-                                          float(data.time)))
+            raise TrialStopped(
+                TrialEvent(
+                    "time_limit", self.label, f"simulated time passed {self.settings.time_limit_s} s", float(data.time)
+                )
+            )
 
     def _start_phase(self, label: str) -> None:
         """Run phase ``label`` from now on; the one running until now ends here."""
@@ -226,7 +230,9 @@ class Executor:
         self._grip.add(min(per_jaw))
         n = data.nefc
         if len(self._flex_eq) and n:
-            rows = (data.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & np.isin(data.efc_id[:n], self._flex_eq)
+            rows = (data.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & np.isin(
+                data.efc_id[:n], self._flex_eq
+            )
             if rows.any():
                 tension = float(np.abs(data.efc_force[:n][rows]).max())
                 self.peak_tension_n = max(self.peak_tension_n, tension)
@@ -240,8 +246,15 @@ class Executor:
         if self._no_contact_since is None:
             self._no_contact_since = float(data.time)
         elif data.time - self._no_contact_since > self.settings.grasp_lost_s:
-            raise TrialStopped(TrialEvent("grasp_lost", self.label, f"no jaw touched the cable for {self.settings.grasp_lost_s} s "
-                                          f"while the plan held it (since t = {self._no_contact_since:.3f} s)", float(data.time)))
+            raise TrialStopped(
+                TrialEvent(
+                    "grasp_lost",
+                    self.label,
+                    f"no jaw touched the cable for {self.settings.grasp_lost_s} s "
+                    f"while the plan held it (since t = {self._no_contact_since:.3f} s)",
+                    float(data.time),
+                )
+            )
 
     def _step(self, context: str, until: Callable[[], bool] | None = None, duration_s: float | None = None) -> bool:
         """Step until ``until`` or the duration; reason-C events raise :class:`TrialStopped`."""
@@ -249,7 +262,9 @@ class Executor:
             stepped = step_until(self.scene.model, self.scene.data, context, until=until, duration_s=duration_s,
                                  before_step=self._before, after_step=self._after)
         except ExecutionError as exc:
-            raise TrialStopped(TrialEvent("ik_unreachable", self.label, str(exc), float(self.scene.data.time))) from None
+            raise TrialStopped(
+                TrialEvent("ik_unreachable", self.label, str(exc), float(self.scene.data.time))
+            ) from None
         except SimulationError as exc:
             raise TrialStopped(TrialEvent("unstable", self.label, str(exc), float(self.scene.data.time))) from None
         return stepped.met
@@ -268,14 +283,25 @@ class Executor:
     def _settle_move(self, context: str) -> None:
         data, s = self.scene.data, self.settings
         def arrived_now() -> bool:
-            jaws = self.stroke_mm is None or abs(self.scene.hand.stroke_mm(data) - self.stroke_mm) <= s.stroke_tolerance_mm
-            return jaws and settled(self.tracker, data, s.settle_position_m, SETTLE.orientation_rad, MOVE_SETTLE_SPEED_RAD_S)
+            jaws = (
+                self.stroke_mm is None or abs(self.scene.hand.stroke_mm(data) - self.stroke_mm) <= s.stroke_tolerance_mm
+            )
+            return jaws and settled(
+                self.tracker, data, s.settle_position_m, SETTLE.orientation_rad, MOVE_SETTLE_SPEED_RAD_S
+            )
 
         arrived = self._step(context, until=arrived_now, duration_s=s.move_timeout_s)
         if not arrived:
             error = self.tracker.error()
-            raise TrialStopped(TrialEvent("ik_unreachable", self.label, f"{context}: not settled after {s.move_timeout_s} s "
-                                          f"({error.position_m * 1e3:.1f} mm from the target)", float(data.time)))
+            raise TrialStopped(
+                TrialEvent(
+                    "ik_unreachable",
+                    self.label,
+                    f"{context}: not settled after {s.move_timeout_s} s "
+                    f"({error.position_m * 1e3:.1f} mm from the target)",
+                    float(data.time),
+                )
+            )
 
     def _segment(self, set_target: Callable[[], None], label: str) -> None:
         self._start_phase(label)
@@ -321,5 +347,8 @@ class Executor:
             self.stroke_mm = state.stroke
 
         self._stream = stream
-        self._step(f"sequence {' '.join(p.name for p in sequence.primitives)}", duration_s=reference.end_s + self.settings.hold_s)
+        self._step(
+            f"sequence {' '.join(p.name for p in sequence.primitives)}",
+            duration_s=reference.end_s + self.settings.hold_s,
+        )
         self._stream, self._held = None, None

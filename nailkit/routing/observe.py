@@ -72,20 +72,26 @@ def report_lines(observed: ObservedScene) -> list[str]:
     for j, (slot, centre_error, axis_error) in enumerate(
             zip(config.slots, score.slot_centre_errors_m, score.slot_axis_errors_deg), start=1):
         x, y, z = m_to_mm(slot.centre_m)
-        lines.append(f"  slot {j}: centre ({x:7.1f}, {y:7.1f}, {z:5.1f}) mm, axis ({slot.axis[0]:+.3f}, {slot.axis[1]:+.3f}),"
-                     f" {m_to_mm(slot.height_m):.1f} mm high | error {m_to_mm(centre_error):.2f} mm, {axis_error:.2f} deg")
+        lines.append(
+            f"  slot {j}: centre ({x:7.1f}, {y:7.1f}, {z:5.1f}) mm, axis ({slot.axis[0]:+.3f}, {slot.axis[1]:+.3f}),"
+            f" {m_to_mm(slot.height_m):.1f} mm high | error {m_to_mm(centre_error):.2f} mm, {axis_error:.2f} deg"
+        )
     lines.append(f"  cable: {len(config.nodes)} nodes, length {m_to_mm(config.cable_length_m):.1f} mm "
                  f"(true {m_to_mm(world.truth.cable_length_m):.1f}, error {100 * score.length_error:+.2f} %), "
                  f"diameter {m_to_mm(config.cable_diameter_m):.1f} mm")
-    lines.append(f"  nodes to true centreline: mean {m_to_mm(score.node_mean_distance_m):.2f} mm, "
-                 f"max {m_to_mm(score.node_max_distance_m):.2f} mm, ordered from the fixed end: {'yes' if score.ordered else 'NO'}")
+    lines.append(
+        f"  nodes to true centreline: mean {m_to_mm(score.node_mean_distance_m):.2f} mm, "
+        f"max {m_to_mm(score.node_max_distance_m):.2f} mm, ordered from the fixed end: "
+        f"{'yes' if score.ordered else 'NO'}"
+    )
     stages = ", ".join(f"{name} {ms:.1f}" for name, ms in perception.timing_ms.items() if name != "total")
     lines.append(f"  perception {perception.timing_ms['total']:.1f} ms ({stages}); render {observed.render_ms:.1f} ms")
     return lines
 
 
 def report_dict(observed: ObservedScene) -> dict:
-    """JSON-ready: ``scenario``, ``camera``, ``truth``, ``estimate`` (with the fine ``centreline_m``), ``score``, ``timing_ms``."""
+    """JSON-ready: ``scenario``, ``camera``, ``truth``, ``estimate`` (with the fine ``centreline_m``), ``score``,
+    ``timing_ms``."""
     estimate = observed.perception.config.to_dict()
     estimate["centreline_m"] = observed.perception.cable.polyline_m.tolist()
     return {

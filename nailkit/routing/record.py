@@ -53,7 +53,8 @@ class TrialMetrics:
     n_grasps: int
     """Number of grasps used."""
     peak_squeeze_N: float
-    """Peak grip force of the jaws on the cable (the smaller jaw's contact normal sum, window-averaged), N (NaN if not measured)."""
+    """Peak grip force of the jaws on the cable (the smaller jaw's contact normal sum, window-averaged), N (NaN if not
+    measured)."""
     peak_jaw_force_N: float
     """Peak contact normal sum of either jaw on the cable in one control period, N (NaN if not measured)."""
     peak_tension_N: float
@@ -186,7 +187,9 @@ class TrialRecord:
 
         version = values.get("schema_version")
         if version != SCHEMA_VERSION:
-            raise InputFileError(f"trial record schema_version {version!r}: this nailkit reads version {SCHEMA_VERSION}")
+            raise InputFileError(
+                f"trial record schema_version {version!r}: this nailkit reads version {SCHEMA_VERSION}"
+            )
         try:
             slots = [dict(s) for s in values["slots_truth"]]
             kwargs = {f.name: values[f.name] for f in fields(cls)
@@ -317,9 +320,12 @@ def summary_text(record: "TrialRecord") -> str:
     from nailkit.units import m_to_mm
 
     outcome = "success" if record.success else f"FAILED ({record.failure_reason})"
-    lines = [f"route seed {record.seed}: cable {record.cable}, {len(record.slots_truth)} slots, design {record.design.name}, "
-             f"robot {record.robot}, strategy {record.strategy}, noise {record.noise}{_variant_text(record)}",
-             f"  {outcome}: {record.slots_routed}/{len(record.slots_truth)} slots routed, {record.n_grasps} grasp(s)"]
+    lines = [
+        f"route seed {record.seed}: cable {record.cable}, {len(record.slots_truth)} slots, design "
+        f"{record.design.name}, "
+        f"robot {record.robot}, strategy {record.strategy}, noise {record.noise}{_variant_text(record)}",
+        f"  {outcome}: {record.slots_routed}/{len(record.slots_truth)} slots routed, {record.n_grasps} grasp(s)",
+    ]
     if record.failure_detail is not None:
         where = f" during {record.failure_primitive}" if record.failure_primitive else ""
         lines.append(f"  reason{where}: {record.failure_detail.get('text', '')}")
@@ -328,14 +334,18 @@ def summary_text(record: "TrialRecord") -> str:
     for j, slot in enumerate(record.per_slot, start=1):
         lines.append(f"  slot {j}: {100 * slot['inside_fraction']:.0f} % of its length inside, "
                      f"lateral offset {slot['lateral_offset_mm']:.1f} mm")
-    lines.append(f"  peak squeeze {record.peak_squeeze_N:.1f} N (grip per jaw), peak jaw force {record.peak_jaw_force_N:.1f} N, "
-                 f"peak cable tension {record.peak_tension_N:.2f} N")
+    lines.append(
+        f"  peak squeeze {record.peak_squeeze_N:.1f} N (grip per jaw), peak jaw force {record.peak_jaw_force_N:.1f} N, "
+        f"peak cable tension {record.peak_tension_N:.2f} N"
+    )
     for overrun in record.tension_overruns:
         lines.append(f"  {overrun['phase']}: peak cable tension {overrun['peak_n']:.1f} N above its planned limit "
                      f"{overrun['limit_n']:g} N")
-    lines.append(f"  simulated {record.sim_time_s:.1f} s in {record.wall_time_s:.1f} s wall "
-                 f"(real-time factor {record.real_time_factor:.2f}); final cable {len(record.final_centreline_m)} vertices, "
-                 f"{m_to_mm(record.cable_diameter_m):.0f} mm")
+    lines.append(
+        f"  simulated {record.sim_time_s:.1f} s in {record.wall_time_s:.1f} s wall "
+        f"(real-time factor {record.real_time_factor:.2f}); final cable {len(record.final_centreline_m)} vertices, "
+        f"{m_to_mm(record.cable_diameter_m):.0f} mm"
+    )
     return "\n".join(lines)
 
 

@@ -289,10 +289,12 @@ def example_html(record: TrialRecord | None, outcome: str, strategy: str, media_
         return f'<div class="example"><h3>{_e(outcome)}</h3><p class="none">{_e(strategy)} has no {outcome} ' \
                "in this benchmark.</p></div>"
     text = "success" if record.success else f"{record.failure_reason}: {(record.failure_detail or {}).get('text', '')}"
-    parts = [f"<h3>{_e(outcome)}: {_e(record.cable)}, seed {record.seed}</h3><p>{_e(text)}</p>",
-             f'<p class="note">{record.slots_routed}/{len(record.slots_truth)} slots routed, {record.n_grasps} '
-             f"grasp(s), peak squeeze {format_number(record.peak_squeeze_N)} N, sim {format_number(record.sim_time_s)} s, "
-             f"wall {format_number(record.wall_time_s)} s</p>"]
+    parts = [
+        f"<h3>{_e(outcome)}: {_e(record.cable)}, seed {record.seed}</h3><p>{_e(text)}</p>",
+        f'<p class="note">{record.slots_routed}/{len(record.slots_truth)} slots routed, {record.n_grasps} '
+        f"grasp(s), peak squeeze {format_number(record.peak_squeeze_N)} N, sim {format_number(record.sim_time_s)} s, "
+        f"wall {format_number(record.wall_time_s)} s</p>",
+    ]
     if crashed(record) or len(record.final_centreline_m) < 2:
         parts.append('<p class="none">No top view: the trial recorded no final cable state.</p>')
     else:

@@ -432,7 +432,9 @@ def score(
     radius = cable_diameter_m / 2
     tolerance = settings.tolerance_m(radius)
 
-    per_slot = [_stretches(points, arc, s, j + 1, f, radius, tolerance) for j, (s, f) in enumerate(zip(slots, floors_m))]
+    per_slot = [
+        _stretches(points, arc, s, j + 1, f, radius, tolerance) for j, (s, f) in enumerate(zip(slots, floors_m))
+    ]
     qualifying = [s for found in per_slot for s in found if s.inside_fraction >= settings.min_inside_fraction]
     chain = {s.slot: s for s in _in_order_chain(qualifying)}
     slot_scores = []
@@ -460,13 +462,17 @@ def score(
 
 def score_truth(truth, event: TrialEvent | None = None, settings: ScoreSettings | None = None) -> Score:
     """Score a :class:`~nailkit.sim.world.WorldTruth` (its centreline, slots, fixed end and diameter)."""
-    return score(truth.centreline_m, truth.slots, truth.cable_diameter_m, truth.fixed_end_m, event=event, settings=settings)
+    return score(
+        truth.centreline_m, truth.slots, truth.cable_diameter_m, truth.fixed_end_m, event=event, settings=settings
+    )
 
 
 def _failure(event: TrialEvent | None, folds: Sequence[Fold], slot_scores: Sequence[SlotScore],
              per_slot: Sequence[list[Stretch]], settings: ScoreSettings) -> Failure:
     if event is not None:
-        text = f"{event.kind.replace('_', ' ')} during {event.primitive}" + (f": {event.message}" if event.message else "")
+        text = f"{event.kind.replace('_', ' ')} during {event.primitive}" + (
+            f": {event.message}" if event.message else ""
+        )
         return Failure(OTHER, event.kind, text, {"event": event.to_dict()}, primitive=event.primitive)
     if folds:
         fold = folds[0]

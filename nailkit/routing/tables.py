@@ -465,9 +465,30 @@ def table_csv(table: CableTable) -> str:
 def trials_csv(records: Sequence[TrialRecord]) -> str:
     """``trials.csv``: one row per trial, every scalar of its record plus the per-slot values."""
     n_slots = max((len(r.per_slot) for r in records), default=0)
-    head = ["cable", "seed", "strategy", "robot", "noise", "design", "design_sha256", "success", "failure_reason",
-            "failure_kind", "failure_primitive", "failure_text", "slots_routed", "n_slots", "n_grasps",
-            "peak_squeeze_N", "peak_jaw_force_N", "peak_tension_N", "sim_time_s", "wall_time_s", "real_time_factor", "cable_diameter_m"]
+    head = [
+        "cable",
+        "seed",
+        "strategy",
+        "robot",
+        "noise",
+        "design",
+        "design_sha256",
+        "success",
+        "failure_reason",
+        "failure_kind",
+        "failure_primitive",
+        "failure_text",
+        "slots_routed",
+        "n_slots",
+        "n_grasps",
+        "peak_squeeze_N",
+        "peak_jaw_force_N",
+        "peak_tension_N",
+        "sim_time_s",
+        "wall_time_s",
+        "real_time_factor",
+        "cable_diameter_m",
+    ]
     for k in range(1, n_slots + 1):
         head += [f"slot{k}_inside_fraction", f"slot{k}_lateral_offset_mm", f"slot{k}_routed"]
     rows = []
@@ -518,7 +539,9 @@ def success_figure(table: CableTable):
     for k, strategy in enumerate(table.strategies):
         offset = (k - (len(table.strategies) - 1) / 2) * width
         rates = [r.tallies[k].success / r.tallies[k].trials if r.tallies[k].trials else 0.0 for r in rows]
-        bars = ax.bar(x + offset, rates, width * 0.95, label=strategy, color=STRATEGY_COLOURS[k % len(STRATEGY_COLOURS)])
+        bars = ax.bar(
+            x + offset, rates, width * 0.95, label=strategy, color=STRATEGY_COLOURS[k % len(STRATEGY_COLOURS)]
+        )
         for bar, row, rate in zip(bars, rows, rates):
             inside = rate >= LABEL_INSIDE_RATE
             ax.annotate(row.tallies[k].rate, (bar.get_x() + bar.get_width() / 2, 0.0), ha="center", va="bottom",
@@ -530,7 +553,9 @@ def success_figure(table: CableTable):
     if papers:
         ax.scatter([i for i, _ in papers], [v for _, v in papers], marker="_", s=400, color="black", zorder=3,
                    label="paper, real robot (single grasp)")
-    ax.set_xticks(x, [f"{r.cable}\n{r.rigidity}" for r in rows], fontsize=7, rotation=20, ha="right")  # long names overlapped
+    ax.set_xticks(
+        x, [f"{r.cable}\n{r.rigidity}" for r in rows], fontsize=7, rotation=20, ha="right"
+    )  # long names overlapped
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("success rate")
     ax.set_title("Routing success per cable", fontsize=10)

@@ -56,8 +56,13 @@ def phase_state(phase: str, time_s: float, centreline_m: np.ndarray, truth, floo
                 settings: ScoreSettings) -> PhaseState:
     """Score ``centreline_m`` (the flex vertices now, m) against ``truth`` (a WorldTruth's slots, D_c, fixed end)."""
     result = score(centreline_m, truth.slots, truth.cable_diameter_m, truth.fixed_end_m, floors_m, None, settings)
-    return PhaseState(phase=phase, time_s=float(time_s), inside_fraction=tuple(float(s.inside_fraction) for s in result.slots),
-                      routed=tuple(bool(s.routed) for s in result.slots), folded=bool(result.folds))
+    return PhaseState(
+        phase=phase,
+        time_s=float(time_s),
+        inside_fraction=tuple(float(s.inside_fraction) for s in result.slots),
+        routed=tuple(bool(s.routed) for s in result.slots),
+        folded=bool(result.folds),
+    )
 
 
 def blame(states: Sequence[PhaseState], failure: Failure | None) -> str | None:
@@ -80,7 +85,8 @@ def blame(states: Sequence[PhaseState], failure: Failure | None) -> str | None:
 
 
 def _first_of_last_run(states: Sequence[PhaseState], holds) -> str | None:
-    """The phase that began the run of states, up to the last, for which ``holds`` is true (None if the last fails it)."""
+    """The phase that began the run of states, up to the last, for which ``holds`` is true (None if the last fails
+    it)."""
     if not holds(states[-1]):
         return None
     start = len(states) - 1

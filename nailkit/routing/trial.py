@@ -5,7 +5,8 @@ returns a :class:`~nailkit.routing.record.TrialRecord`, so a benchmark can map i
 Flow: build the seeded routing scene (arm at home, cable settled); move the arm to the
 observation pose; render RGB-D from the wrist camera (the scenario's sensor noise, one frame
 index per observation); the camera model from the arm's own kinematics at the measured joint
-angles (the floating robot: from its flange's measured pose); perceive (never the simulator's truth); plan. While the plan has adjust steps: execute
+angles (the floating robot: from its flange's measured pose); perceive (never the simulator's truth); plan. While the
+plan has adjust steps: execute
 them, re-observe, re-plan (the planner caps the rounds). Then the routing sequence (grasp,
 offset / guide / insert per slot, release), a retreat to the home pose, and the cable settles.
 The jaws' force limit is the plan's gripper force (its tight squeeze, within the gripper's settable
@@ -171,8 +172,9 @@ class _Observer:
         self.scene, self.executor, self.n_slots = scene, executor, n_slots
         self.q_observe = camera_pose_joints(scene.kinematics, observation_camera(), scene.q_home)
         self.segmenter = ColourContrastSegmenter(cable.rgba[:3])
-        self.renderer = RgbdRenderer(scene.model, wrist_camera_model(scene.kinematics, self.q_observe, scene.intrinsics),
-                                     WRIST_CAMERA)
+        self.renderer = RgbdRenderer(
+            scene.model, wrist_camera_model(scene.kinematics, self.q_observe, scene.intrinsics), WRIST_CAMERA
+        )
         self.frames = 0
         self.last = None
 
@@ -218,7 +220,8 @@ class _Observer:
 
 
 def _write_plan(out: Path | None, suffix: str, plan, observer: _Observer) -> None:
-    """Keep ``plan{suffix}.json`` and the overlay of the perception it was made from, ``perception{suffix}.png``, in ``out``."""
+    """Keep ``plan{suffix}.json`` and the overlay of the perception it was made from, ``perception{suffix}.png``, in
+    ``out``."""
     if out is None:
         return
     from nailkit.files import atomic_write
@@ -379,6 +382,12 @@ def run_trial(config: TrialConfig) -> TrialRecord:
         from nailkit.sim.video import write_top_view
 
         record.write(out / "record.json")
-        write_top_view(out / "top_view.png", record.slots_truth, record.final_centreline_m, record.fixed_end_m,
-                       rescore(record), title=f"seed {config.seed}, {cable.name}, {config.n_slots} slots, {config.robot}")
+        write_top_view(
+            out / "top_view.png",
+            record.slots_truth,
+            record.final_centreline_m,
+            record.fixed_end_m,
+            rescore(record),
+            title=f"seed {config.seed}, {cable.name}, {config.n_slots} slots, {config.robot}",
+        )
     return record

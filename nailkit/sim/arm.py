@@ -94,10 +94,16 @@ class ArmSettings:
     flange_radius_m: float = 0.0315
     """Radius of the tool flange disc (ISO 9409-1-50), m."""
     flange_gap_m: float = 0.003
-    """Axial gap between the wrist 3 housing and the flange face plane, m (so a hand attached to the flange never touches it)."""
+    """Axial gap between the wrist 3 housing and the flange face plane, m (so a hand attached to the flange never
+    touches it)."""
     camera_mount_pos_m: tuple[float, float, float] = (0.0, -0.095, 0.035)
     """Optical centre of the wrist camera in the flange frame, m (beside the hand, on its -y side)."""
-    camera_mount_quat: tuple[float, float, float, float] = (math.cos(math.radians(7.5)), math.sin(math.radians(7.5)), 0.0, 0.0)
+    camera_mount_quat: tuple[float, float, float, float] = (
+        math.cos(math.radians(7.5)),
+        math.sin(math.radians(7.5)),
+        0.0,
+        0.0,
+    )
     """Orientation (w, x, y, z) of the camera's optical frame (x right, y down, z forward) in the flange frame:
     turned 15 deg about flange x, away from the hand, so that jaws reaching 0.23 m below the flange
     stay outside the camera's 55 deg vertical field of view."""
@@ -212,10 +218,14 @@ def arm_spec(settings: ArmSettings = ArmSettings()) -> mujoco.MjSpec:
     spec.compiler.degree = False
     grey, blue = (0.7, 0.72, 0.75, 1.0), (0.35, 0.55, 0.8, 1.0)
     base = spec.worldbody.add_body(name="base")
-    static = dict(contype=ARM_CONTYPE, conaffinity=ARM_CONAFFINITY, rgba=list(grey), type=mujoco.mjtGeom.mjGEOM_CYLINDER)
+    static = dict(
+        contype=ARM_CONTYPE, conaffinity=ARM_CONAFFINITY, rgba=list(grey), type=mujoco.mjtGeom.mjGEOM_CYLINDER
+    )
     base.add_geom(name="base_geom", fromto=[0, 0, 0, 0, 0, 0.02], size=[s.base_radius_m, 0, 0], **static)
     if s.pedestal_height_m > 0:
-        base.add_geom(name="pedestal", fromto=[0, 0, -s.pedestal_height_m, 0, 0, 0], size=[s.base_radius_m, 0, 0], **static)
+        base.add_geom(
+            name="pedestal", fromto=[0, 0, -s.pedestal_height_m, 0, 0, 0], size=[s.base_radius_m, 0, 0], **static
+        )
     parent, pos, quat = base, [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]
     for i, (joint, link, prims) in enumerate(zip(JOINT_NAMES, LINK_NAMES, _link_geoms(s))):
         body = parent.add_body(name=link, pos=pos, quat=quat, gravcomp=1.0)
@@ -234,8 +244,14 @@ def arm_spec(settings: ArmSettings = ArmSettings()) -> mujoco.MjSpec:
         pos, quat = [s.a_m[i], 0.0, s.d_m[i]], _rotation_x(s.alpha_rad[i])
     flange = parent.add_body(name=FLANGE, pos=pos, quat=quat)
     flange.add_geom(
-        name="flange_disc", type=mujoco.mjtGeom.mjGEOM_CYLINDER, fromto=[0, 0, -s.flange_gap_m, 0, 0, 0],
-        size=[s.flange_radius_m, 0, 0], mass=FLANGE_DISC_MASS_KG, contype=ARM_CONTYPE, conaffinity=ARM_CONAFFINITY, rgba=list(grey),
+        name="flange_disc",
+        type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        fromto=[0, 0, -s.flange_gap_m, 0, 0, 0],
+        size=[s.flange_radius_m, 0, 0],
+        mass=FLANGE_DISC_MASS_KG,
+        contype=ARM_CONTYPE,
+        conaffinity=ARM_CONAFFINITY,
+        rgba=list(grey),
     )
     flange.add_body(name=CAMERA_MOUNT, pos=list(s.camera_mount_pos_m), quat=list(s.camera_mount_quat))
     return spec
@@ -264,7 +280,9 @@ def add_arm(
     return spec.body(prefix + FLANGE)
 
 
-def flange_frame(spec: mujoco.MjSpec, prefix: str = ARM_PREFIX, pos_m=(0.0, 0.0, 0.0), quat=(1.0, 0.0, 0.0, 0.0)) -> mujoco.MjsFrame:
+def flange_frame(
+    spec: mujoco.MjSpec, prefix: str = ARM_PREFIX, pos_m=(0.0, 0.0, 0.0), quat=(1.0, 0.0, 0.0, 0.0)
+) -> mujoco.MjsFrame:
     """A new frame on the attached arm's flange (offset in the flange frame) to attach a hand or payload at."""
     return spec.body(prefix + FLANGE).add_frame(pos=list(pos_m), quat=list(quat))
 

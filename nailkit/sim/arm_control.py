@@ -32,7 +32,16 @@ import numpy as np
 
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError, ExecutionError, SimulationError
-from nailkit.sim.arm import ARM_PREFIX, FLANGE, JOINT_NAMES, BasePlacement, add_arm, flange_frame, payload_spec, set_joint_state
+from nailkit.sim.arm import (
+    ARM_PREFIX,
+    FLANGE,
+    JOINT_NAMES,
+    BasePlacement,
+    add_arm,
+    flange_frame,
+    payload_spec,
+    set_joint_state,
+)
 from nailkit.sim.health import compile_spec, ensure_healthy
 from nailkit.planning.frames import tool_rotation
 from nailkit.sim.ik import TCP_SITE, ArmKinematics, PoseError, home_pose
@@ -86,8 +95,18 @@ class TrackerSettings:
     free tracking stays below about 0.01 rad)."""
 
     def validate(self) -> "TrackerSettings":
-        for name in ("control_rate_hz", "max_tool_speed_m_s", "max_joint_acceleration_rad_s2", "max_tool_rotation_rad_s", "converged_position_m",
-                     "converged_orientation_rad", "stall_time_s", "follow_position_m", "follow_orientation_rad", "max_lag_rad"):
+        for name in (
+            "control_rate_hz",
+            "max_tool_speed_m_s",
+            "max_joint_acceleration_rad_s2",
+            "max_tool_rotation_rad_s",
+            "converged_position_m",
+            "converged_orientation_rad",
+            "stall_time_s",
+            "follow_position_m",
+            "follow_orientation_rad",
+            "max_lag_rad",
+        ):
             require_positive(name, getattr(self, name))
         if not 0 < self.joint_speed_fraction <= 1:
             raise DesignError("joint_speed_fraction", self.joint_speed_fraction, "must be in (0, 1]")
@@ -267,8 +286,10 @@ class ArmTracker:
         kin_flange = self.configuration.data.xpos[self.kin.model.body(ARM_PREFIX + FLANGE).id]
         gap = float(np.linalg.norm(kin_flange - data.xpos[self._flange]))
         if gap > 1e-6:
-            raise SimulationError(f"arm tracker: the IK model's flange is {gap:.2e} m from the simulated one "
-                                  "(different base placement or arm settings; call mj_forward before the first control)")
+            raise SimulationError(
+                f"arm tracker: the IK model's flange is {gap:.2e} m from the simulated one "
+                "(different base placement or arm settings; call mj_forward before the first control)"
+            )
 
     def _start_segment(self) -> None:
         self._pending = False
@@ -296,7 +317,9 @@ class ArmTracker:
         distance = np.abs(q_goal - self.q_ref)
         speed = self.settings.joint_speed_fraction * self.kin.max_speed_rad_s
         accel = self.settings.joint_speed_fraction * self.settings.max_joint_acceleration_rad_s2
-        return float(max(MIN_JERK_PEAK * np.max(distance / speed), math.sqrt(MIN_JERK_ACCEL_PEAK * np.max(distance) / accel)))
+        return float(
+            max(MIN_JERK_PEAK * np.max(distance / speed), math.sqrt(MIN_JERK_ACCEL_PEAK * np.max(distance) / accel))
+        )
 
     def _turn(self, rot0: np.ndarray, rot1: np.ndarray) -> np.ndarray:
         """Rotation vector (in the start TCP frame) of the segment: the shortest turn, or the same
@@ -358,7 +381,8 @@ class ArmTracker:
     def _unreachable(self, what: str, how: str, error: PoseError) -> ExecutionError:
         limited = self.kin.at_limits(self.q_ref, 1e-2)
         return ExecutionError(
-            f"arm {what} at {np.round(self._goal[0], 4).tolist()} m unreachable: {how} {error.position_m * 1e3:.2f} mm, "
+            f"arm {what} at {np.round(self._goal[0], 4).tolist()} m unreachable: {how} {error.position_m * 1e3:.2f} "
+            "mm, "
             f"{math.degrees(error.orientation_rad):.2f} deg for {self.settings.stall_time_s} s; "
             f"joints at limits: {', '.join(limited) or 'none'}"
         )

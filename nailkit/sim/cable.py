@@ -176,10 +176,10 @@ def flex_cable_xml(
     <elasticity young="{mpa_to_pa(cable.youngs_modulus_mpa):.7g}" poisson="{cable.poisson:g}" damping="{flex.damping_s:g}"/>
     <contact condim="{contact.condim}" friction="{friction}"
              solref="{contact.solref[0]:g} {contact.solref[1]:g}"
-             solimp="{' '.join(f'{v:g}' for v in contact.solimp)}" selfcollide="none"/>
+             solimp="{" ".join(f"{v:g}" for v in contact.solimp)}" selfcollide="none"/>
     {pin}
   </flexcomp>
-</worldbody></mujoco>"""
+</worldbody></mujoco>"""  # noqa: E501 (MJCF text, kept byte for byte)
 
 
 def add_flex_cable(

@@ -217,7 +217,9 @@ class RgbdRenderer:
         depth = renderer.render()
         renderer.disable_depth_rendering()
         depth = np.where(depth >= 0.999 * self._far_m, 0.0, depth).astype(np.float32)
-        camera = camera_in_world(self.model, data, self.camera_name, self.camera.intrinsics) if self.moving else self.camera
+        camera = (
+            camera_in_world(self.model, data, self.camera_name, self.camera.intrinsics) if self.moving else self.camera
+        )
         return RgbdFrame(rgb=rgb, depth_m=depth, camera=camera)
 
     def close(self) -> None:

@@ -46,7 +46,9 @@ def _empty() -> JawContact:
     return JawContact(0, 0.0, (0.0, 0.0, 0.0), (math.nan,) * 3, 0.0)
 
 
-def _summary(count: int, normal_sum: float, force: np.ndarray, weighted_normal: np.ndarray, depth_m: float) -> JawContact:
+def _summary(
+    count: int, normal_sum: float, force: np.ndarray, weighted_normal: np.ndarray, depth_m: float
+) -> JawContact:
     """A jaw's :class:`JawContact` from its sums (N, world frame) and deepest penetration (m)."""
     norm = math.sqrt(float(weighted_normal.dot(weighted_normal)))  # as np.linalg.norm computes it
     normal = tuple((weighted_normal / norm).tolist()) if norm > 0 else (math.nan,) * 3

@@ -112,9 +112,13 @@ class Phase:
 
     def validate(self) -> "Phase":
         if (self.duration_s is None) == (self.until is None):
-            raise DesignError(f"phase {self.name!r}", self.duration_s, "needs exactly one of a duration and a stop condition")
+            raise DesignError(
+                f"phase {self.name!r}", self.duration_s, "needs exactly one of a duration and a stop condition"
+            )
         if self.until is not None and not (self.timeout_s is not None and self.timeout_s > 0):
-            raise DesignError(f"phase {self.name!r} timeout_s", self.timeout_s, "a stop condition needs a time-out > 0 s")
+            raise DesignError(
+                f"phase {self.name!r} timeout_s", self.timeout_s, "a stop condition needs a time-out > 0 s"
+            )
         return self
 
 

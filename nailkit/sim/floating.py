@@ -40,7 +40,9 @@ MAX_LAG_M = 0.02
 """Largest allowed gap between the flange and its mocap target, m (more: the hand is blocked)."""
 
 
-def add_floating_flange(spec: mujoco.MjSpec, flange_pose: tuple[np.ndarray, np.ndarray], arm: ArmSettings = ArmSettings()) -> mujoco.MjsBody:
+def add_floating_flange(
+    spec: mujoco.MjSpec, flange_pose: tuple[np.ndarray, np.ndarray], arm: ArmSettings = ArmSettings()
+) -> mujoco.MjsBody:
     """Add the floating flange, its camera mount, the mocap target and the weld at ``flange_pose``
     (world position m, 3 x 3 rotation); returns the flange body (attach the hand at its frame)."""
     pos, rot = flange_pose
@@ -52,7 +54,9 @@ def add_floating_flange(spec: mujoco.MjSpec, flange_pose: tuple[np.ndarray, np.n
     flange.add_freejoint(name=FLOATING_PREFIX + "free")
     flange.mass = FLANGE_MASS_KG
     flange.inertia = [FLANGE_MASS_KG * 2e-3] * 3
-    flange.add_body(name=FLOATING_PREFIX + CAMERA_MOUNT, pos=list(arm.camera_mount_pos_m), quat=list(arm.camera_mount_quat))
+    flange.add_body(
+        name=FLOATING_PREFIX + CAMERA_MOUNT, pos=list(arm.camera_mount_pos_m), quat=list(arm.camera_mount_quat)
+    )
     spec.add_equality(name=FLOATING_PREFIX + "weld", type=mujoco.mjtEq.mjEQ_WELD, name1=target.name, name2=flange.name,
                       objtype=mujoco.mjtObj.mjOBJ_BODY, solref=[WELD_TIMECONST_S, 1.0], solimp=list(WELD_SOLIMP))
     return flange
@@ -139,8 +143,10 @@ class FloatingTracker:
             self.reference = (data.mocap_pos[self._mocap].copy(), _quat_to_rot(data.mocap_quat[self._mocap]))
         lag = float(np.linalg.norm(self.reference[0] - pos))
         if lag > MAX_LAG_M:
-            raise ExecutionError(f"floating hand blocked: the flange is {lag * 1e3:.1f} mm from its target at t = {data.time:.3f} s "
-                                 f"(limit {MAX_LAG_M * 1e3:.0f} mm)")
+            raise ExecutionError(
+                f"floating hand blocked: the flange is {lag * 1e3:.1f} mm from its target at t = {data.time:.3f} s "
+                f"(limit {MAX_LAG_M * 1e3:.0f} mm)"
+            )
         if self._pending:
             self._start_segment()
         self._time += self.period_s
@@ -170,7 +176,8 @@ class FloatingTracker:
 
     # ----------------------------------------------------------------------- status
     def measured_site_pose(self, site: str = TCP_SITE) -> tuple[np.ndarray, np.ndarray]:
-        """World pose of a kinematics site (``"tcp"``, ``"camera"``) on the simulated flange at the last control step."""
+        """World pose of a kinematics site (``"tcp"``, ``"camera"``) on the simulated flange at the last control
+        step."""
         if self.measured is None:
             raise ExecutionError("floating tracker: measured_site_pose() before the first control()")
         return self._site(self.measured, site)

@@ -207,7 +207,9 @@ class ValidationResult:
             cable_mass_g=self.cable_mass_g,
             condim=self.settings.contact.condim,
         )
-        return json_safe({"settings": settings, "summary": summarize(self.rows), "rows": [asdict(r) for r in self.rows]})
+        return json_safe(
+            {"settings": settings, "summary": summarize(self.rows), "rows": [asdict(r) for r in self.rows]}
+        )
 
 
 def band_of(theta_deg: float) -> tuple[str, float | None]:
@@ -258,7 +260,9 @@ def slack_strokes_mm(inner_radius_mm: float, cable_diameter_mm: float, count: in
     return low + (high - low) * np.arange(1, count + 1) / (count + 1)
 
 
-def validation_fixture(design: NailDesign, stroke_mm: float, settings: ValidationSettings = ValidationSettings()) -> mujoco.MjSpec:
+def validation_fixture(
+    design: NailDesign, stroke_mm: float, settings: ValidationSettings = ValidationSettings()
+) -> mujoco.MjSpec:
     """The fixture (both jaws fixed, planes at x = 0 and x = d) with the validation's contact and solver settings."""
     physics = PhysicsSettings(
         timestep_s=settings.timestep_s,
@@ -278,7 +282,9 @@ def _build(design: NailDesign, cable: CableType, stroke_mm: float, settings: Val
     start = (mm_to_m(x_mm), 0.0, mm_to_m(z_mm + settings.drop_mm))
     length = mm_to_m(settings.cable_length_mm)
     if settings.cable_model == "rigid":
-        body = add_rigid_cable(spec, cable, length, pos_m=start, axis="y", contact=contact, shape=settings.rigid_shape, free=False)
+        body = add_rigid_cable(
+            spec, cable, length, pos_m=start, axis="y", contact=contact, shape=settings.rigid_shape, free=False
+        )
         for axis, name in (([1, 0, 0], "x"), ([0, 0, 1], "z")):
             body.add_joint(name=f"cable_{name}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
     else:
@@ -290,7 +296,9 @@ def _build(design: NailDesign, cable: CableType, stroke_mm: float, settings: Val
 
 def translation_dofs(model: mujoco.MjModel) -> np.ndarray:
     """Dof indices of the slide joints (cable translations; flex twist hinges are left out)."""
-    return np.array([model.jnt_dofadr[j] for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE])
+    return np.array(
+        [model.jnt_dofadr[j] for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE]
+    )
 
 
 def _cable_mass_kg(model: mujoco.MjModel, jaw_geoms: dict[str, np.ndarray]) -> float:
@@ -299,7 +307,9 @@ def _cable_mass_kg(model: mujoco.MjModel, jaw_geoms: dict[str, np.ndarray]) -> f
     return float(sum(model.body_mass[b] for b in range(model.nbody) if b not in jaw_bodies))
 
 
-def _settle(model: mujoco.MjModel, data: mujoco.MjData, settings: ValidationSettings, context: str) -> tuple[float, str]:
+def _settle(
+    model: mujoco.MjModel, data: mujoco.MjData, settings: ValidationSettings, context: str
+) -> tuple[float, str]:
     """Step until the translations are at rest; returns (time s, failure reason or "").
 
     Rest and health are checked every :data:`SETTLE_CHECK_EVERY` steps. A drag force
@@ -394,7 +404,11 @@ def validate_force(
     if settings.facet_angle_deg is None:
         settings = replace(settings, facet_angle_deg=design.facet_angle_deg)
     check_nails_hold(design, cable)
-    strokes = slack_strokes_mm(design.inner_radius_mm, cable.diameter_mm, count) if strokes_mm is None else np.asarray(strokes_mm, float)
+    strokes = (
+        slack_strokes_mm(design.inner_radius_mm, cable.diameter_mm, count)
+        if strokes_mm is None
+        else np.asarray(strokes_mm, float)
+    )
     rows = [simulate_stroke(design, cable, float(d), settings) for d in strokes]
     mass_g = kg_to_g(cable_mass_kg(cable, mm_to_m(settings.cable_length_mm)))
     return ValidationResult(design.name, design.inner_radius_mm, cable, mass_g, settings, rows)

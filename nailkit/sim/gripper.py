@@ -290,7 +290,9 @@ def hand_spec(
             name=prefix + "slide", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0], range=list(limits),
             damping=[settings.jaw_joint_damping_n_s_per_m, 0.0, 0.0],
         )
-        actuator = spec.add_actuator(name=prefix.rstrip("/"), target=prefix + "slide", trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        actuator = spec.add_actuator(
+            name=prefix.rstrip("/"), target=prefix + "slide", trntype=mujoco.mjtTrn.mjTRN_JOINT
+        )
         actuator.gear = [gear, 0, 0, 0, 0, 0]
         if settings.jaw_control == "position":
             actuator.set_to_position(kp=settings.jaw_kp_n_per_m, kv=jaw_kv)
@@ -371,7 +373,9 @@ class HandControl:
     only; call :meth:`command_stroke` before every step while a limited closing is under way.
     """
 
-    def __init__(self, model: mujoco.MjModel, design: NailDesign, prefix: str = "", settings: HandSettings = HandSettings()):
+    def __init__(
+        self, model: mujoco.MjModel, design: NailDesign, prefix: str = "", settings: HandSettings = HandSettings()
+    ):
         if settings.jaw_control != "position":
             raise DesignError("jaw_control", settings.jaw_control, 'HandControl commands strokes: needs "position"')
         self.model, self.design, self.settings = model, design, settings

@@ -42,7 +42,9 @@ HOME_SEED_RAD = (0.0, -math.pi / 2, math.pi / 2, -math.pi / 2, -math.pi / 2, 0.0
 """Elbow-up, wrist-down joint seed (UR's classic "home" family), rad."""
 
 
-def site_in_flange(model: mujoco.MjModel, data: mujoco.MjData, site: str, prefix: str = ARM_PREFIX) -> tuple[np.ndarray, np.ndarray]:
+def site_in_flange(
+    model: mujoco.MjModel, data: mujoco.MjData, site: str, prefix: str = ARM_PREFIX
+) -> tuple[np.ndarray, np.ndarray]:
     """Position (m) and quaternion (w, x, y, z) of a compiled model's ``site`` in the arm's flange frame.
 
     For an attached hand: ``ArmKinematics(tcp_offset_m=pos, tcp_quat=quat)`` with its ``tcp`` site
@@ -89,7 +91,13 @@ class IkSettings:
     """Offline solutions keep this far inside the joint ranges, rad."""
 
     def validate(self) -> "IkSettings":
-        for name in ("position_cost", "orientation_cost", "position_tolerance_m", "orientation_tolerance_rad", "max_step_rad"):
+        for name in (
+            "position_cost",
+            "orientation_cost",
+            "position_tolerance_m",
+            "orientation_tolerance_rad",
+            "max_step_rad",
+        ):
             require_positive(name, getattr(self, name))
         if self.max_iterations < 1:
             raise DesignError("max_iterations", self.max_iterations, "must be >= 1")
@@ -157,7 +165,11 @@ class ArmKinematics:
     def at_limits(self, q, margin_rad: float = 1e-3) -> list[str]:
         """Names of the joints within ``margin_rad`` of a range end at ``q``."""
         q = np.asarray(q)
-        return [name for name, v, lo, hi in zip(JOINT_NAMES, q, self.lower, self.upper) if v <= lo + margin_rad or v >= hi - margin_rad]
+        return [
+            name
+            for name, v, lo, hi in zip(JOINT_NAMES, q, self.lower, self.upper)
+            if v <= lo + margin_rad or v >= hi - margin_rad
+        ]
 
     def frame_task(self, site: str = TCP_SITE) -> mink.FrameTask:
         return mink.FrameTask(site, "site", position_cost=self.ik.position_cost,
@@ -175,7 +187,11 @@ class ArmKinematics:
         ik = self.ik
         configuration = mink.Configuration(self.model, np.asarray(q_seed, dtype=float))
         task = self.frame_task(site)
-        task.set_target(mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(np.asarray(rotation)), np.asarray(pos_m, dtype=float)))
+        task.set_target(
+            mink.SE3.from_rotation_and_translation(
+                mink.SO3.from_matrix(np.asarray(rotation)), np.asarray(pos_m, dtype=float)
+            )
+        )
         posture = self.posture_task()
         limits = [mink.ConfigurationLimit(self.model, min_distance_from_limits=ik.limit_margin_rad),
                   mink.VelocityLimit(self.model, {ARM_PREFIX + n: ik.max_step_rad for n in JOINT_NAMES})]
@@ -209,7 +225,8 @@ class ArmKinematics:
         return math.atan2(rot[1, 1], rot[0, 1])
 
     def with_yaw(self, q, yaw_rad: float) -> np.ndarray:
-        """``q`` with wrist 3 turned so that a tool pointing down has yaw ``yaw_rad`` (a seed free of half-turn ambiguity)."""
+        """``q`` with wrist 3 turned so that a tool pointing down has yaw ``yaw_rad`` (a seed free of half-turn
+        ambiguity)."""
         turn = math.remainder(yaw_rad - self.tool_yaw(q), 2 * math.pi)
         sign = -1.0 if self.site_pose(q)[1][2, 2] < 0 else 1.0  # wrist 3 turns the tool about its z axis
         q = np.array(q, dtype=float)
@@ -228,7 +245,9 @@ class ArmKinematics:
         return float(np.linalg.svd(jac, compute_uv=False)[-1])
 
 
-def home_pose(kin: ArmKinematics, workspace: Workspace = Workspace(), height_m: float = 0.3, yaw_rad: float = 0.0) -> np.ndarray:
+def home_pose(
+    kin: ArmKinematics, workspace: Workspace = Workspace(), height_m: float = 0.3, yaw_rad: float = 0.0
+) -> np.ndarray:
     """Joint angles with the TCP ``height_m`` above the workspace centre, tool down at ``yaw_rad``."""
     centre = (np.mean(workspace.x_range_m), np.mean(workspace.y_range_m), height_m)
     return kin.solve_tool(centre, yaw_rad, HOME_SEED_RAD, context="arm home pose")
@@ -318,7 +337,9 @@ def place_base(
     """
     best = None
     for standoff in standoffs_m:
-        placement = BasePlacement(pos_m=(float(np.mean(workspace.x_range_m)), workspace.y_range_m[0] - float(standoff), base_height_m))
+        placement = BasePlacement(
+            pos_m=(float(np.mean(workspace.x_range_m)), workspace.y_range_m[0] - float(standoff), base_height_m)
+        )
         checks = check_reach(ArmKinematics(settings, placement, tcp_offset_m), workspace)
         if all(c.reachable for c in checks):
             score = min(c.min_singular_value for c in checks)

@@ -21,7 +21,9 @@ def fixture_xml(design: NailDesign, stroke_mm: float, settings: ValidationSettin
     return spec.to_xml()
 
 
-def export_fixture(design: NailDesign, stroke_mm: float, path: str | Path, settings: ValidationSettings = ValidationSettings()) -> Path:
+def export_fixture(
+    design: NailDesign, stroke_mm: float, path: str | Path, settings: ValidationSettings = ValidationSettings()
+) -> Path:
     """Write the fixture MJCF to ``path`` atomically; checks that it loads back; returns the path."""
     text = fixture_xml(design, stroke_mm, settings)
     mujoco.MjModel.from_xml_string(text)

@@ -227,11 +227,17 @@ def _open_stroke_mm(design: NailDesign, cable: CableType, pads: str, settings: P
     else:
         stroke = 2 * (design.inner_radius_mm + cable.radius_mm + settings.open_margin_mm)
     if stroke > design.max_stroke_mm:
-        raise DesignError("cable_diameter_mm", cable.diameter_mm, f"needs an opening {stroke:g} mm above the usable stroke {design.max_stroke_mm:g}")
+        raise DesignError(
+            "cable_diameter_mm",
+            cable.diameter_mm,
+            f"needs an opening {stroke:g} mm above the usable stroke {design.max_stroke_mm:g}",
+        )
     return stroke
 
 
-def _build_scene(design: NailDesign, cable: CableType, pads: str, settings: PickupSettings, hand: HandSettings) -> _Scene:
+def _build_scene(
+    design: NailDesign, cable: CableType, pads: str, settings: PickupSettings, hand: HandSettings
+) -> _Scene:
     """The compiled pickup scene; the hand starts with its nail tips ``approach_mm`` above the table."""
     flex = settings.cable_model == "flex"
     physics = PhysicsSettings(
@@ -277,7 +283,8 @@ def _build_scene(design: NailDesign, cable: CableType, pads: str, settings: Pick
 
 
 def _section_positions(scene: _Scene, design: NailDesign) -> np.ndarray:
-    """Positions (N, 3) of the grasped section, m: the capsule's ends and centre, or the flex vertices between the nails."""
+    """Positions (N, 3) of the grasped section, m: the capsule's ends and centre, or the flex vertices between the
+    nails."""
     if len(scene.cable_geoms):
         return _capsule_points(scene, 3)
     vertices = scene.data.flexvert_xpos
@@ -327,7 +334,9 @@ def run_pickup(
         hand = HandSettings(jaw_control="position", max_closing_speed_mm_s=settings.max_closing_speed_mm_s)
     else:
         if closing_force_n > design.gripper.force_max_n:
-            raise DesignError("closing_force_n", closing_force_n, f"must not exceed the gripper's {design.gripper.force_max_n:g} N")
+            raise DesignError(
+                "closing_force_n", closing_force_n, f"must not exceed the gripper's {design.gripper.force_max_n:g} N"
+            )
         hand = HandSettings(
             jaw_control="force", jaw_joint_damping_n_s_per_m=closing_force_n / mm_to_m(settings.pad_close_speed_mm_s)
         )
@@ -472,8 +481,18 @@ def _relative_height(scene: _Scene, design: NailDesign) -> float:
 
 def _evaluate(task: _Task, scene: _Scene, record: _Record) -> PickupResult:
     design, cable, pads, settings = task.design, task.cable, task.pads, task.settings
-    reason, start_rel, grasp_stroke, closing_force = record.reason, record.start_rel_m, task.grasp_stroke_mm, task.closing_force_n
-    peak_force, peak_depth, hold_forces, wall = record.peak_force_n, record.peak_depth_mm, record.hold_forces_n, record.wall_s
+    reason, start_rel, grasp_stroke, closing_force = (
+        record.reason,
+        record.start_rel_m,
+        task.grasp_stroke_mm,
+        task.closing_force_n,
+    )
+    peak_force, peak_depth, hold_forces, wall = (
+        record.peak_force_n,
+        record.peak_depth_mm,
+        record.hold_forces_n,
+        record.wall_s,
+    )
     model, data = scene.model, scene.data
     mujoco.mj_forward(model, data)
     contacts = scene.contacts(data)

@@ -38,7 +38,11 @@ def summary_lines(result) -> list[str]:
         if band == "failed" or not entry["rows"]:
             continue
         verdict = "" if entry["pass"] is None else ("  pass" if entry["pass"] else "  FAIL")
-        tol = "" if entry["tolerance"] is None else f" (tolerance {100 * entry['tolerance']:g} %, {THETA_TOLERANCE_DEG:g} deg)"
+        tol = (
+            ""
+            if entry["tolerance"] is None
+            else f" (tolerance {100 * entry['tolerance']:g} %, {THETA_TOLERANCE_DEG:g} deg)"
+        )
         theta_err = entry["max_abs_theta_err_deg"]
         lines.append(
             f"{band:>13}: {entry['rows']} rows, max |rel_err| {_pct(entry['max_abs_rel_err']).strip()}, "
@@ -53,7 +57,11 @@ def table_lines(result) -> list[str]:
     """The whole validation report: header, one line per stroke, band summary."""
     lines = [header_line(result), " d [mm]  th_model  th_sim   N_model [N]  N_A [N]    N_B [N]    rel_err  status"]
     for r in result.rows:
-        status = r.reason if not r.ok else {True: "ok", False: "OUT OF TOLERANCE", None: "ok (no tolerance)"}[r.within_tolerance]
+        status = (
+            r.reason
+            if not r.ok
+            else {True: "ok", False: "OUT OF TOLERANCE", None: "ok (no tolerance)"}[r.within_tolerance]
+        )
         lines.append(
             f"{r.stroke_mm:7.3f}  {r.theta_model_deg:7.2f}  {r.theta_sim_deg:7.2f}  {r.n_model_N:10.5f}  "
             f"{r.n_sim_a_N:9.5f}  {r.n_sim_b_N:9.5f}  {_pct(r.rel_err)}  {status}"
@@ -70,8 +78,10 @@ def pickup_lines(r) -> list[str]:
     return [
         f"{r.design}, {r.gripper} ({grip}), cable {r.cable} ({r.cable_model}, {_f(r.cable_mass_g)} g): {verdict}",
         f"  normal force per jaw: peak {_f(r.peak_normal_force_n)} N, holding {_f(r.holding_normal_force_n)} N "
-        f"(model {'N_c' if r.gripper == 'nails' else 'N_p'} {_f(r.model_force_n)} N for the carried weight {_f(r.carried_weight_n)} N)",
-        f"  peak penetration {_f(r.peak_penetration_mm)} mm, contact angle {_f(r.theta_sim_deg)} deg, slip {_f(r.slip_mm, 3)} mm, "
+        f"(model {'N_c' if r.gripper == 'nails' else 'N_p'} {_f(r.model_force_n)} N for the carried weight "
+        f"{_f(r.carried_weight_n)} N)",
+        f"  peak penetration {_f(r.peak_penetration_mm)} mm, contact angle {_f(r.theta_sim_deg)} deg, slip "
+        f"{_f(r.slip_mm, 3)} mm, "
         f"lifted length {_f(r.lifted_length_mm)} mm",
         f"  simulated {r.sim_time_s:.2f} s in {r.wall_time_s:.2f} s (real-time factor {_f(r.real_time_factor, 3)})",
     ]
@@ -82,8 +92,10 @@ def settable_line(search) -> str:
     if not math.isfinite(search.min_force_n):
         return f"nothing held up to the {search.gripper}'s largest force"
     if search.below_settable:
-        return (f"below the {search.gripper}'s smallest settable force {_f(search.settable_min_n)} N: the gripper would "
-                f"squeeze with {_f(search.squeeze_n)} N, {_f(search.squeeze_ratio, 3)} times N_p")
+        return (
+            f"below the {search.gripper}'s smallest settable force {_f(search.settable_min_n)} N: the gripper would "
+            f"squeeze with {_f(search.squeeze_n)} N, {_f(search.squeeze_ratio, 3)} times N_p"
+        )
     return f"settable on the {search.gripper} (smallest settable force {_f(search.settable_min_n)} N)"
 
 

@@ -151,12 +151,16 @@ def _robot_part(design: NailDesign, hand: HandSettings, settings: SceneSettings,
     return part
 
 
-def build_routing_scene(scenario: Scenario, design: NailDesign, settings: SceneSettings = SceneSettings()) -> RoutingScene:
+def build_routing_scene(
+    scenario: Scenario, design: NailDesign, settings: SceneSettings = SceneSettings()
+) -> RoutingScene:
     """The routing world of ``scenario`` with the robot at home, the jaws open, the cable settled."""
     closing = settings.max_closing_speed_mm_s
-    hand_settings = HandSettings(palm_length_mm=settings.palm_length_mm,
-                                 max_closing_speed_mm_s=PlannerSettings().gripper_speed_mm_s if closing is None else closing,
-                                 jaw_force_limit_n=settings.jaw_force_limit_n).validate(design)
+    hand_settings = HandSettings(
+        palm_length_mm=settings.palm_length_mm,
+        max_closing_speed_mm_s=PlannerSettings().gripper_speed_mm_s if closing is None else closing,
+        jaw_force_limit_n=settings.jaw_force_limit_n,
+    ).validate(design)
     if settings.robot not in ROBOTS:
         raise DesignError("robot", settings.robot, f"must be one of {', '.join(ROBOTS)}")
     rough = ArmKinematics(placement=settings.placement)

@@ -99,7 +99,8 @@ class LayoutRules:
     near_circle_margin_mm: float = 25.0
     """Near-slot scene: the cable passes closer to a slot centre than its footprint half-diagonal + this."""
     clear_circle_margin_mm: float = 100.0
-    """Clear scene (``near_slot=False``): every cable point lies farther than half-diagonal + this from every slot centre."""
+    """Clear scene (``near_slot=False``): every cable point lies farther than half-diagonal + this from every slot
+    centre."""
     self_clearance_radii: float = 6.0
     """Least distance between two far-apart stretches of the cable, in cable radii ..."""
     self_clearance_min_mm: float = 30.0
@@ -130,7 +131,9 @@ class LayoutRules:
             if not getattr(self, name) <= 180:
                 raise DesignError(f"layout.{name}", getattr(self, name), "must lie in 0..180 deg")
         if self.near_gap_mm > self.slot_clearance_mm:
-            raise DesignError("layout.near_gap_mm", self.near_gap_mm, f"must be <= slot_clearance_mm ({self.slot_clearance_mm:g})")
+            raise DesignError(
+                "layout.near_gap_mm", self.near_gap_mm, f"must be <= slot_clearance_mm ({self.slot_clearance_mm:g})"
+            )
         if self.near_circle_margin_mm > self.clear_circle_margin_mm:
             raise DesignError("layout.near_circle_margin_mm", self.near_circle_margin_mm,
                               f"must be <= clear_circle_margin_mm ({self.clear_circle_margin_mm:g})")
@@ -236,7 +239,8 @@ class Scenario:
     workspace: Workspace = field(default_factory=Workspace)
     """Table area used for the layout."""
     clamp_rgb: tuple[float, float, float] = (0.85, 0.10, 0.12)
-    """Colour of the fixed-end clamp block, RGB in [0, 1] (unlike any cable or slot): the marker perception is told about."""
+    """Colour of the fixed-end clamp block, RGB in [0, 1] (unlike any cable or slot): the marker perception is told
+    about."""
     rules: LayoutRules = field(default_factory=LayoutRules)
     """Spacings and clearances of the layout."""
     near_slot: bool | None = None
@@ -285,8 +289,14 @@ class Scenario:
 
     def to_dict(self) -> dict:
         """The choices; the near-slot choice and the layout rules only where they are not the defaults."""
-        out = {"seed": int(self.seed), "cable": self.cable, "n_slots": self.n_slots, "slot_types": list(self.slot_types),
-               "noise": self.noise, "cable_length_mm": self.cable_length_mm}
+        out = {
+            "seed": int(self.seed),
+            "cable": self.cable,
+            "n_slots": self.n_slots,
+            "slot_types": list(self.slot_types),
+            "noise": self.noise,
+            "cable_length_mm": self.cable_length_mm,
+        }
         if self.near_slot is not None:
             out["near_slot"] = self.near_slot
         if self.rules != LayoutRules():
@@ -398,7 +408,9 @@ def _rectangle(centre_xy, yaw: float, half_along: float, half_across: float) -> 
     return np.asarray(centre_xy) + local @ np.array([[c, s], [-s, c]])
 
 
-def _distance_to_rectangle(points_xy: np.ndarray, centre_xy, yaw: float, half_along: float, half_across: float) -> np.ndarray:
+def _distance_to_rectangle(
+    points_xy: np.ndarray, centre_xy, yaw: float, half_along: float, half_across: float
+) -> np.ndarray:
     """Distance (N,) of points to a rotated solid rectangle (0 inside)."""
     c, s = math.cos(yaw), math.sin(yaw)
     d = np.asarray(points_xy) - np.asarray(centre_xy)
@@ -565,7 +577,9 @@ def _curve_ok(curve: np.ndarray, length: float, radius: float, ws: Workspace, ru
     if not _near_slot_ok(curve, radius, slots, rules, near_slot):
         return False
     beyond_clamp = curve[1:]
-    if np.min(_distance_to_rectangle(beyond_clamp, clamp_centre, clamp_yaw, clamp_half[0], clamp_half[1])) < 0.5 * np.linalg.norm(curve[1] - curve[0]):
+    if np.min(
+        _distance_to_rectangle(beyond_clamp, clamp_centre, clamp_yaw, clamp_half[0], clamp_half[1])
+    ) < 0.5 * np.linalg.norm(curve[1] - curve[0]):
         return False
     clearance = rules.self_clearance_m(radius)
     arc = np.linspace(0.0, length, len(curve))
@@ -592,7 +606,9 @@ def sample_layout(scenario: Scenario, rng: np.random.Generator) -> Layout:
         if scenario.cable_length_mm is not None:
             length = mm_to_m(scenario.cable_length_mm)
         else:
-            length = float(np.clip(1.2 * polyline_length(np.vstack([fixed_xy, [s.centre_xy_m for s in slots]])) + 0.12, 0.40, 1.00))
+            length = float(
+                np.clip(1.2 * polyline_length(np.vstack([fixed_xy, [s.centre_xy_m for s in slots]])) + 0.12, 0.40, 1.00)
+            )
         n_points = int(math.ceil(length / 0.015)) + 1
         clamp_centre = fixed_xy - clamp_half[0] * np.array([math.cos(clamp_yaw), math.sin(clamp_yaw)])
         for _ in range(40):

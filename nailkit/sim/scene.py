@@ -81,7 +81,13 @@ def add_table(
 
 def add_light(spec: mujoco.MjSpec, pos_m=(0.0, 0.0, 2.0), name: str = "top_light") -> mujoco.MjsLight:
     """A directional light from above (for offscreen rendering)."""
-    return spec.worldbody.add_light(name=name, pos=list(pos_m), dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, diffuse=[0.8, 0.8, 0.8])
+    return spec.worldbody.add_light(
+        name=name,
+        pos=list(pos_m),
+        dir=[0, 0, -1],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        diffuse=[0.8, 0.8, 0.8],
+    )
 
 
 def rotation_z(angle_rad: float) -> np.ndarray:

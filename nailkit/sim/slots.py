@@ -122,6 +122,8 @@ def add_slot(spec, slot: SlotType, pos_xy_m, yaw_rad: float, prefix: str):
     """
     from nailkit.sim.scene import rotation_z
 
-    frame = spec.worldbody.add_frame(pos=[float(pos_xy_m[0]), float(pos_xy_m[1]), 0.0], quat=rotation_z(yaw_rad).tolist())
+    frame = spec.worldbody.add_frame(
+        pos=[float(pos_xy_m[0]), float(pos_xy_m[1]), 0.0], quat=rotation_z(yaw_rad).tolist()
+    )
     spec.attach(slot_spec(slot), frame=frame, prefix=prefix)
     return spec.body(f"{prefix}slot")

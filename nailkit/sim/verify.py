@@ -28,11 +28,17 @@ MIN_VERIFY_CABLE_LENGTH_MM = 600.0
 """Shortest cable accepted for a verification pickup, mm."""
 
 
-def verify_settings(base: PickupSettings = PickupSettings(), cable_length_mm: float = VERIFY_CABLE_LENGTH_MM) -> PickupSettings:
+def verify_settings(
+    base: PickupSettings = PickupSettings(), cable_length_mm: float = VERIFY_CABLE_LENGTH_MM
+) -> PickupSettings:
     """``base`` with a flexible cable of ``cable_length_mm`` (at least 600 mm), its first end clamped."""
     if not cable_length_mm >= MIN_VERIFY_CABLE_LENGTH_MM:
-        raise DesignError("cable_length_mm", cable_length_mm, f"a verification cable needs at least {MIN_VERIFY_CABLE_LENGTH_MM:g} mm")
-    return dataclasses.replace(base, cable_model="flex", clamp_first_end=True, cable_length_mm=cable_length_mm).validate()
+        raise DesignError(
+            "cable_length_mm", cable_length_mm, f"a verification cable needs at least {MIN_VERIFY_CABLE_LENGTH_MM:g} mm"
+        )
+    return dataclasses.replace(
+        base, cable_model="flex", clamp_first_end=True, cable_length_mm=cable_length_mm
+    ).validate()
 
 
 @dataclass(frozen=True)
@@ -80,10 +86,18 @@ def verify_design(design, fits, cables, settings: PickupSettings = PickupSetting
         cable = by_name[fit.cable]
         result = run_pickup(design, cable, dataclasses.replace(base, grasp_theta_deg=fit.theta_deg))
         row = VerifyRow(
-            cable=cable.name, rigidity=cable.rigidity, set_point_mm=result.grasp_stroke_mm, success=result.success,
-            reason=result.reason, theta_model_deg=fit.theta_deg, theta_sim_deg=result.theta_sim_deg,
-            peak_normal_force_n=result.peak_normal_force_n, holding_normal_force_n=result.holding_normal_force_n,
-            lifted_length_mm=result.lifted_length_mm, cable_length_mm=base.cable_length_mm, wall_time_s=result.wall_time_s,
+            cable=cable.name,
+            rigidity=cable.rigidity,
+            set_point_mm=result.grasp_stroke_mm,
+            success=result.success,
+            reason=result.reason,
+            theta_model_deg=fit.theta_deg,
+            theta_sim_deg=result.theta_sim_deg,
+            peak_normal_force_n=result.peak_normal_force_n,
+            holding_normal_force_n=result.holding_normal_force_n,
+            lifted_length_mm=result.lifted_length_mm,
+            cable_length_mm=base.cable_length_mm,
+            wall_time_s=result.wall_time_s,
         )
         rows.append(row)
         if progress is not None:
@@ -93,8 +107,10 @@ def verify_design(design, fits, cables, settings: PickupSettings = PickupSetting
 
 def verify_lines(rows: list[VerifyRow]) -> list[str]:
     """A table of the rows, and a verdict on the medium / high rigidity cables."""
-    lines = [f"verification: {rows[0].cable_length_mm:g} mm cable, first end clamped, lifted at mid-length" if rows else "",
-             f"{'cable':<17}{'rigidity':<9}{'set point':>10}{'theta model':>12}{'theta sim':>10}{'peak N':>8}  result"]
+    lines = [
+        f"verification: {rows[0].cable_length_mm:g} mm cable, first end clamped, lifted at mid-length" if rows else "",
+        f"{'cable':<17}{'rigidity':<9}{'set point':>10}{'theta model':>12}{'theta sim':>10}{'peak N':>8}  result",
+    ]
     for r in rows:
         sim = f"{r.theta_sim_deg:.1f}d" if math.isfinite(r.theta_sim_deg) else "-"
         lines.append(f"{r.cable:<17}{r.rigidity:<9}{r.set_point_mm:>8.2f}mm{r.theta_model_deg:>10.1f}d"

@@ -133,8 +133,10 @@ class VideoRecorder:
         try:
             self._renderer = mujoco.Renderer(model, height, width)
         except (mujoco.FatalError, RuntimeError, ValueError) as exc:
-            raise SimulationError(f"offscreen rendering of {width} x {height} px is unavailable ({exc}); set "
-                                  "MUJOCO_GL=egl before mujoco is imported, and offwidth/offheight >= the size") from None
+            raise SimulationError(
+                f"offscreen rendering of {width} x {height} px is unavailable ({exc}); set "
+                "MUJOCO_GL=egl before mujoco is imported, and offwidth/offheight >= the size"
+            ) from None
         self._stack.callback(self._renderer.close)
         self._writer = None
         try:

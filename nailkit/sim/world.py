@@ -90,9 +90,18 @@ class WorldTruth:
         """JSON-ready dict (metres, world frame); each slot under its :class:`SlotTruth` field names, as in a
         trial record's ``slots_truth``."""
         return {
-            "slots": [{"slot_type": s.slot_type, "centre_m": list(s.centre_m), "axis": list(s.axis), "length_m": s.length_m,
-                       "width_m": s.width_m, "inner_width_m": s.inner_width_m, "height_m": s.height_m}
-                      for s in self.slots],
+            "slots": [
+                {
+                    "slot_type": s.slot_type,
+                    "centre_m": list(s.centre_m),
+                    "axis": list(s.axis),
+                    "length_m": s.length_m,
+                    "width_m": s.width_m,
+                    "inner_width_m": s.inner_width_m,
+                    "height_m": s.height_m,
+                }
+                for s in self.slots
+            ],
             "fixed_end_m": list(self.fixed_end_m),
             "centreline_m": np.asarray(self.centreline_m).tolist(),
             "cable_length_m": self.cable_length_m,
@@ -188,7 +197,9 @@ def world_spec(
     add_slots(spec, layout)
     add_clamp(spec, layout, clamp_half_size_m(cable), scenario.clamp_rgb)
     if include_cable:
-        add_flex_cable(spec, cable, layout.points, pin_first_end=True, name=CABLE_NAME, flex=FlexSettings(damping_s=0.002))
+        add_flex_cable(
+            spec, cable, layout.points, pin_first_end=True, name=CABLE_NAME, flex=FlexSettings(damping_s=0.002)
+        )
     add_camera(spec, camera, CAMERA_NAME)
     for part in parts:
         part(spec)
