@@ -107,18 +107,8 @@ def plot(rows: list[dict], cables, path: Path) -> None:
 
 
 COMPARE_FIELDS = (
-    "cable",
-    "nails_success",
-    "nails_holding_n",
-    "nails_model_n_c",
-    "nails_peak_n",
-    "nails_penetration_mm",
-    "flat_min_force_n",
-    "flat_n_p",
-    "flat_ratio",
-    "flat_peak_n",
-    "flat_penetration_mm",
-    "squeeze_ratio",
+    "cable", "nails_success", "nails_holding_n", "nails_model_n_c", "nails_peak_n", "nails_penetration_mm",
+    "flat_min_force_n", "flat_n_p", "flat_ratio", "flat_peak_n", "flat_penetration_mm", "squeeze_ratio",
 )
 
 

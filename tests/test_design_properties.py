@@ -88,12 +88,7 @@ def _too_big_for_the_stroke(d: NailDesign, f: float) -> NailDesign:
 
 BAD_NUMBERS = [0.0, -1.0, math.nan, math.inf, -math.inf]
 POSITIVE_FIELDS = [
-    "inner_radius_mm",
-    "outer_radius_mm",
-    "tip_thickness_mm",
-    "width_mm",
-    "clearance_mm",
-    "mount_thickness_mm",
+    "inner_radius_mm", "outer_radius_mm", "tip_thickness_mm", "width_mm", "clearance_mm", "mount_thickness_mm",
     "nozzle_mm",
 ]
 

@@ -27,17 +27,8 @@ def force_json(capsys, *argv) -> dict:
 
 def test_force_without_lifted_length_assumes_the_default_and_says_so(capsys):
     given = force_json(
-        capsys,
-        "--inner-radius",
-        "13",
-        "--cable-diameter",
-        "6",
-        "--stroke",
-        "20",
-        "--linear-density",
-        "30",
-        "--lifted-length",
-        "300",
+        capsys, "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "20", "--linear-density", "30",
+        "--lifted-length", "300",
     )
     assumed = force_json(
         capsys, "--inner-radius", "13", "--cable-diameter", "6", "--stroke", "20", "--linear-density", "30"

@@ -406,26 +406,9 @@ def test_record_json_round_trip_rescores_to_the_same_result(case, tmp_path):
     record.write(path)
     values = json.loads(path.read_text())
     for key in (
-        "seed",
-        "cable",
-        "design",
-        "robot",
-        "strategy",
-        "success",
-        "failure_reason",
-        "failure_detail",
-        "failure_primitive",
-        "slots_routed",
-        "n_grasps",
-        "peak_squeeze_N",
-        "peak_jaw_force_N",
-        "peak_tension_N",
-        "sim_time_s",
-        "wall_time_s",
-        "real_time_factor",
-        "per_slot",
-        "final_centreline_m",
-        "slots_truth",
+        "seed", "cable", "design", "robot", "strategy", "success", "failure_reason", "failure_detail",
+        "failure_primitive", "slots_routed", "n_grasps", "peak_squeeze_N", "peak_jaw_force_N", "peak_tension_N",
+        "sim_time_s", "wall_time_s", "real_time_factor", "per_slot", "final_centreline_m", "slots_truth",
         "schema_version",
     ):
         assert key in values, key

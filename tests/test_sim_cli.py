@@ -79,13 +79,7 @@ def test_validate_force_json_and_plot(capsys, tmp_path):
     assert len(data["rows"]) == 3
     for row in data["rows"]:
         assert {
-            "stroke_mm",
-            "theta_model_deg",
-            "theta_sim_deg",
-            "n_model_N",
-            "n_sim_a_N",
-            "n_sim_b_N",
-            "rel_err",
+            "stroke_mm", "theta_model_deg", "theta_sim_deg", "n_model_N", "n_sim_a_N", "n_sim_b_N", "rel_err",
         } <= set(row)
         assert abs(row["rel_err"]) <= 0.01
     assert data["settings"]["cable_diameter_mm"] == 6.0 and data["settings"]["friction"] == 0.0
@@ -116,21 +110,8 @@ def test_pickup_json_nails_and_flat_force(capsys):
     assert code == 0 and nails["success"] is True and nails["gripper"] == "nails"
     assert nails["holding_normal_force_n"] == pytest.approx(nails["model_force_n"], rel=0.05)
     code, text, _ = _run(
-        capsys,
-        "pickup",
-        "--design",
-        "robotiq-2f140-default",
-        "--cable",
-        "usb-6mm",
-        "--gripper",
-        "flat",
-        "--cable-model",
-        "rigid",
-        "--length",
-        "100",
-        "--force",
-        "0.001",
-        "--json",
+        capsys, "pickup", "--design", "robotiq-2f140-default", "--cable", "usb-6mm", "--gripper", "flat",
+        "--cable-model", "rigid", "--length", "100", "--force", "0.001", "--json",
     )
     flat = json.loads(text)
     assert code == 1 and flat["success"] is False and flat["reason"]

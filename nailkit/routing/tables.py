@@ -466,28 +466,9 @@ def trials_csv(records: Sequence[TrialRecord]) -> str:
     """``trials.csv``: one row per trial, every scalar of its record plus the per-slot values."""
     n_slots = max((len(r.per_slot) for r in records), default=0)
     head = [
-        "cable",
-        "seed",
-        "strategy",
-        "robot",
-        "noise",
-        "design",
-        "design_sha256",
-        "success",
-        "failure_reason",
-        "failure_kind",
-        "failure_primitive",
-        "failure_text",
-        "slots_routed",
-        "n_slots",
-        "n_grasps",
-        "peak_squeeze_N",
-        "peak_jaw_force_N",
-        "peak_tension_N",
-        "sim_time_s",
-        "wall_time_s",
-        "real_time_factor",
-        "cable_diameter_m",
+        "cable", "seed", "strategy", "robot", "noise", "design", "design_sha256", "success", "failure_reason",
+        "failure_kind", "failure_primitive", "failure_text", "slots_routed", "n_slots", "n_grasps", "peak_squeeze_N",
+        "peak_jaw_force_N", "peak_tension_N", "sim_time_s", "wall_time_s", "real_time_factor", "cable_diameter_m",
     ]
     for k in range(1, n_slots + 1):
         head += [f"slot{k}_inside_fraction", f"slot{k}_lateral_offset_mm", f"slot{k}_routed"]

@@ -33,14 +33,7 @@ import numpy as np
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.sim.arm import (
-    ARM_PREFIX,
-    FLANGE,
-    JOINT_NAMES,
-    BasePlacement,
-    add_arm,
-    flange_frame,
-    payload_spec,
-    set_joint_state,
+    ARM_PREFIX, FLANGE, JOINT_NAMES, BasePlacement, add_arm, flange_frame, payload_spec, set_joint_state,
 )
 from nailkit.sim.health import compile_spec, ensure_healthy
 from nailkit.planning.frames import tool_rotation
@@ -96,16 +89,9 @@ class TrackerSettings:
 
     def validate(self) -> "TrackerSettings":
         for name in (
-            "control_rate_hz",
-            "max_tool_speed_m_s",
-            "max_joint_acceleration_rad_s2",
-            "max_tool_rotation_rad_s",
-            "converged_position_m",
-            "converged_orientation_rad",
-            "stall_time_s",
-            "follow_position_m",
-            "follow_orientation_rad",
-            "max_lag_rad",
+            "control_rate_hz", "max_tool_speed_m_s", "max_joint_acceleration_rad_s2", "max_tool_rotation_rad_s",
+            "converged_position_m", "converged_orientation_rad", "stall_time_s", "follow_position_m",
+            "follow_orientation_rad", "max_lag_rad",
         ):
             require_positive(name, getattr(self, name))
         if not 0 < self.joint_speed_fraction <= 1:

@@ -92,11 +92,7 @@ class IkSettings:
 
     def validate(self) -> "IkSettings":
         for name in (
-            "position_cost",
-            "orientation_cost",
-            "position_tolerance_m",
-            "orientation_tolerance_rad",
-            "max_step_rad",
+            "position_cost", "orientation_cost", "position_tolerance_m", "orientation_tolerance_rad", "max_step_rad",
         ):
             require_positive(name, getattr(self, name))
         if self.max_iterations < 1:

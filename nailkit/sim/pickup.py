@@ -482,16 +482,10 @@ def _relative_height(scene: _Scene, design: NailDesign) -> float:
 def _evaluate(task: _Task, scene: _Scene, record: _Record) -> PickupResult:
     design, cable, pads, settings = task.design, task.cable, task.pads, task.settings
     reason, start_rel, grasp_stroke, closing_force = (
-        record.reason,
-        record.start_rel_m,
-        task.grasp_stroke_mm,
-        task.closing_force_n,
+        record.reason, record.start_rel_m, task.grasp_stroke_mm, task.closing_force_n,
     )
     peak_force, peak_depth, hold_forces, wall = (
-        record.peak_force_n,
-        record.peak_depth_mm,
-        record.hold_forces_n,
-        record.wall_s,
+        record.peak_force_n, record.peak_depth_mm, record.hold_forces_n, record.wall_s,
     )
     model, data = scene.model, scene.data
     mujoco.mj_forward(model, data)
