@@ -96,14 +96,12 @@ class CableType:
             raise DesignError(f"cable {self.name}.construction", self.construction, f"must be one of {CONSTRUCTIONS}")
         if self.construction == "hollow" and not (self.bore_mm is not None and 0 < self.bore_mm < self.diameter_mm):
             raise DesignError(
-                f"cable {self.name}.bore_mm",
-                self.bore_mm,
+                f"cable {self.name}.bore_mm", self.bore_mm,
                 f"a hollow cable needs 0 < bore_mm < diameter_mm = {self.diameter_mm:g}",
             )
         if self.construction == "braided" and not (self.packing_fraction is not None and 0 < self.packing_fraction < 1):
             raise DesignError(
-                f"cable {self.name}.packing_fraction",
-                self.packing_fraction,
+                f"cable {self.name}.packing_fraction", self.packing_fraction,
                 "a braided cable needs a packing fraction in (0, 1)",
             )
         return self

@@ -139,8 +139,7 @@ class SlotType:
                               f"must be below wall_height_mm = {self.wall_height_mm}")
         if self.length_mm < 1.4 * self.outer_width_mm:
             raise DesignError(
-                f"slot {self.name}.length_mm",
-                self.length_mm,
+                f"slot {self.name}.length_mm", self.length_mm,
                 f"must be >= 1.4 x outer width = {1.4 * self.outer_width_mm:g} (channel axis = major axis)",
             )
         if self.kind not in SLOT_KINDS:

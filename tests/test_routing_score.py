@@ -373,9 +373,7 @@ def test_score_is_invariant_to_moving_the_scene_in_the_table_plane(name, angle, 
     slots, cable, fixed = rotate_scene(SLOTS, SCENES[name], angle, (dx, dy))
     moved = score(cable, slots, D, fixed)
     assert (moved.success, moved.failure_reason, moved.slots_routed) == (
-        base.success,
-        base.failure_reason,
-        base.slots_routed,
+        base.success, base.failure_reason, base.slots_routed,
     )
     assert [s.inside_fraction for s in moved.slots] == pytest.approx([s.inside_fraction for s in base.slots], abs=1e-6)
     assert [s.lateral_offset_mm for s in moved.slots] == pytest.approx(

@@ -32,9 +32,7 @@ def add_arguments(parser) -> None:
                         help=f"slots K of every scene, 1-4 (default: {BenchSettings.n_slots})")
     parser.add_argument("--strategies", default=strategies, help=f"comma-separated (default: {strategies})")
     parser.add_argument(
-        "--robot",
-        default=TrialConfig.robot,
-        choices=ROBOTS,
+        "--robot", default=TrialConfig.robot, choices=ROBOTS,
         help="robot: ur10 (default, the UR10-like arm) or floating (the hand on a mocap weld, without the arm)",
     )
     parser.add_argument("--workers", type=int, default=1, help="parallel trials (default: 1)")
@@ -45,9 +43,7 @@ def add_arguments(parser) -> None:
         help="local process pool or a Ray cluster (RAY_ADDRESS, else a local instance; extra nailkit[ray])",
     )
     parser.add_argument(
-        "--out",
-        metavar="DIR",
-        default="bench",
+        "--out", metavar="DIR", default="bench",
         help="benchmark folder (default: ./bench); re-runs skip finished trials",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -23,9 +23,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"comma-separated part formats (default {','.join(ExportOptions.formats)})",
     )
     parser.add_argument(
-        "--stroke",
-        type=positive,
-        metavar="MM",
+        "--stroke", type=positive, metavar="MM",
         help="stroke of the assembly preview, mm (default: smallest cable diameter)",
     )
     parser.add_argument("--json", action="store_true", help="print the manifest as JSON")

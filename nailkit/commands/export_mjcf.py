@@ -18,9 +18,7 @@ def add_arguments(parser) -> None:
     )
     parser.add_argument("--out", type=out_path, required=True, metavar="scene.xml", help="MJCF file to write")
     parser.add_argument(
-        "--facet-angle",
-        type=facet_angle,
-        metavar="DEG",
+        "--facet-angle", type=facet_angle, metavar="DEG",
         help=f"facet angle of the collision boxes, at least {MIN_FACET_ANGLE_DEG:g} (default: the design's)",
     )
 

@@ -30,38 +30,27 @@ def add_arguments(parser) -> None:
         "--stroke", type=positive, required=True, metavar="MM", help="stroke d: separation of the two jaw planes"
     )
     parser.add_argument(
-        "--lifted-length",
-        type=positive,
-        metavar="MM",
+        "--lifted-length", type=positive, metavar="MM",
         help=f"lifted cable length L (with a linear density; default {DEFAULT_LIFTED_LENGTH_MM:g})",
     )
     weight = parser.add_mutually_exclusive_group()
     weight.add_argument("--linear-density", type=positive, metavar="G_PER_M", help="cable mass per length rho_l")
     weight.add_argument("--mass", type=positive, metavar="G", help="lifted cable mass m")
     parser.add_argument(
-        "--mu",
-        type=positive,
-        default=DEFAULT_MU,
-        metavar="X",
+        "--mu", type=positive, default=DEFAULT_MU, metavar="X",
         help=f"friction of the flat gripper compared (default {DEFAULT_MU})",
     )
     parser.add_argument("--gripper", metavar="NAME", help="gripper profile (force limit); default: the design's")
     parser.add_argument(
-        "--gripped-length",
-        type=positive,
-        metavar="MM",
+        "--gripped-length", type=positive, metavar="MM",
         help="cable length squeezed in tight mode; default: the design's nail-set span",
     )
     parser.add_argument(
-        "--cable-modulus",
-        type=positive,
-        metavar="MPA",
+        "--cable-modulus", type=positive, metavar="MPA",
         help="cable Young's modulus (tight mode); default: the catalogue's",
     )
     parser.add_argument(
-        "--cable-poisson",
-        type=poisson_ratio,
-        metavar="X",
+        "--cable-poisson", type=poisson_ratio, metavar="X",
         help="cable Poisson's ratio (default: the catalogue's, else 0.4)",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")

@@ -40,9 +40,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--theta", type=positive, metavar="DEG",
                         help=f"nails: grasp at the stroke of this model contact angle (default {S.grasp_theta_deg:g})")
     parser.add_argument(
-        "--force",
-        type=positive,
-        metavar="N",
+        "--force", type=positive, metavar="N",
         help="with --gripper flat only: one pickup at this closing force per jaw instead of the search",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")

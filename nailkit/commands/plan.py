@@ -14,9 +14,7 @@ def add_arguments(parser) -> None:
     from nailkit.planning.settings import PlannerSettings
 
     parser.add_argument(
-        "--task",
-        required=True,
-        metavar="TASK.json",
+        "--task", required=True, metavar="TASK.json",
         help="a 'nailkit perceive --json' output (its estimate is used) or an object with the estimate keys",
     )
     parser.add_argument(
@@ -35,9 +33,7 @@ def add_arguments(parser) -> None:
         "--cable", metavar="NAME", help="cable catalogue name (default: the perceive output's scenario cable)"
     )
     parser.add_argument(
-        "--delta",
-        type=float,
-        metavar="MM",
+        "--delta", type=float, metavar="MM",
         help=f"redundancy tolerance delta of the offsets, mm (default {m_to_mm(PlannerSettings().delta_m):g})",
     )
     parser.add_argument("--adjust-round", type=int, default=0, metavar="N",
@@ -47,9 +43,7 @@ def add_arguments(parser) -> None:
         "--urscript", type=out_path, metavar="FILE.script", help="write the plan as URScript (untested on hardware)"
     )
     parser.add_argument(
-        "--plot",
-        type=out_path,
-        metavar="FILE.png",
+        "--plot", type=out_path, metavar="FILE.png",
         help="write the top view: slots, circles, votes, G_j, paths (pick-and-place: grasp, place, heights)",
     )
 

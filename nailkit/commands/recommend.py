@@ -43,9 +43,7 @@ def add_arguments(parser) -> None:
         "--diameter-tolerance", type=positive, metavar="X", help="relative cable diameter tolerance +- (default 0.05)"
     )
     parser.add_argument(
-        "--stroke-steps",
-        type=positive,
-        metavar="N",
+        "--stroke-steps", type=positive, metavar="N",
         help="set-point error to absorb, position steps each way (default 1)",
     )
     parser.add_argument("--positioning-error", type=positive, metavar="MM", help="lateral approach error (default 5)")
@@ -57,9 +55,7 @@ def add_arguments(parser) -> None:
         "--verify", action="store_true", help="pick every cable up in simulation at its set point (slow)"
     )
     parser.add_argument(
-        "--verify-length",
-        type=positive,
-        metavar="MM",
+        "--verify-length", type=positive, metavar="MM",
         help="cable length of the --verify pickups, >= 600 (default 1000)",
     )
     parser.add_argument("--json", action="store_true", help="print recommendation.json instead of the report")

@@ -23,9 +23,7 @@ def add_arguments(parser) -> None:
         "--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)"
     )
     parser.add_argument(
-        "--robot",
-        default=TrialConfig.robot,
-        choices=ROBOTS,
+        "--robot", default=TrialConfig.robot, choices=ROBOTS,
         help="robot: ur10 (default, the UR10-like arm) or floating (the hand on a mocap weld, without the arm)",
     )
     parser.add_argument("--strategy", default=TrialConfig.strategy, choices=STRATEGIES,
@@ -38,9 +36,7 @@ def add_arguments(parser) -> None:
         "--video", type=out_path, metavar="FILE.mp4|FILE.gif", help="render the trial from the overview camera"
     )
     parser.add_argument(
-        "--out",
-        type=out_path,
-        metavar="DIR",
+        "--out", type=out_path, metavar="DIR",
         help="keep plan.json, perception.png, top_view.png and record.json in DIR",
     )
     parser.add_argument("--settings", metavar="FILE.toml",

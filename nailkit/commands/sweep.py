@@ -47,22 +47,18 @@ def add_arguments(parser) -> None:
     from nailkit.model.study import SweepConfig as S
 
     parser.add_argument(
-        "--design",
-        metavar="D.toml",
+        "--design", metavar="D.toml",
         help="base design (gripper, stroke range, figure-1 nail, strength shape); default: the shipped default design",
     )
     parser.add_argument("--gripper", metavar="NAME", help="use this gripper profile instead of the design's")
     parser.add_argument(
-        "--inner-radius",
-        metavar="START:STOP:STEP",
+        "--inner-radius", metavar="START:STOP:STEP",
         help=f"R_i axis, mm (default {default_text(S.inner_radii_mm, axis=True)})",
     )
     parser.add_argument("--cable-diameter", metavar="START:STOP:STEP",
                         help=f"D_c axis, mm (default {default_text(S.cable_diameters_mm, axis=True)})")
     parser.add_argument(
-        "--stroke-step",
-        type=positive,
-        metavar="MM",
+        "--stroke-step", type=positive, metavar="MM",
         help=f"stroke spacing of grid.csv (default {default_text(S.stroke_step_mm)})",
     )
     parser.add_argument("--mu", type=positive, nargs="+", metavar="X",
@@ -70,21 +66,15 @@ def add_arguments(parser) -> None:
     parser.add_argument("--cables", type=names, metavar="NAME,...",
                         help="catalogue cables of the set (default: those within the design's cable diameter range)")
     parser.add_argument(
-        "--lifted-length",
-        type=positive,
-        metavar="MM",
+        "--lifted-length", type=positive, metavar="MM",
         help=f"lifted cable length L (default {default_text(S.lifted_length_mm)})",
     )
     parser.add_argument(
-        "--set-point-margin",
-        type=non_negative,
-        metavar="MM",
+        "--set-point-margin", type=non_negative, metavar="MM",
         help=f"keep stroke set points this far inside 2 R_i (default {default_text(S.set_point_margin_mm)})",
     )
     parser.add_argument(
-        "--min-safety-factor",
-        type=positive,
-        metavar="X",
+        "--min-safety-factor", type=positive, metavar="X",
         help=f"smallest envelope safety factor of the recommended nail (default {default_text(R.min_safety_factor)})",
     )
     parser.add_argument(

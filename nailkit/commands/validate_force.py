@@ -39,16 +39,12 @@ def add_arguments(parser) -> None:
         "--cable", choices=("rigid", "flex"), help=f"rigid capsule or flexcomp cable (default {S.cable_model})"
     )
     parser.add_argument(
-        "--friction",
-        type=non_negative,
-        metavar="MU",
+        "--friction", type=non_negative, metavar="MU",
         help=f"friction coefficient (default {S.friction:g}: frictionless)",
     )
     parser.add_argument("--length", type=positive, metavar="MM", help=f"cable length L (default {S.cable_length_mm:g})")
     parser.add_argument(
-        "--facet-angle",
-        type=facet_angle,
-        metavar="DEG",
+        "--facet-angle", type=facet_angle, metavar="DEG",
         help="facet angle of the collision boxes (default: the design's)",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object (settings, summary, rows)")

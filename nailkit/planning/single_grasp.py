@@ -277,9 +277,7 @@ def adjust_primitives(adjustment, task, hand, table_z: float, settings) -> list:
     return [
         _grasp(adjustment.adjust_node, adjustment.slot, task, hand, grasp_z, settings),
         Adjust(
-            slot=adjustment.slot,
-            stroke_mm=hand.slack_stroke_mm,
-            translation_m=adjustment.translation_m,
+            slot=adjustment.slot, stroke_mm=hand.slack_stroke_mm, translation_m=adjustment.translation_m,
             lower_to_m=grasp_z,
         ),
         Release(slot=adjustment.slot, stroke_mm=hand.open_stroke_mm, lift_to_m=grasp_z + settings.approach_height_m),

@@ -228,8 +228,7 @@ def _open_stroke_mm(design: NailDesign, cable: CableType, pads: str, settings: P
         stroke = 2 * (design.inner_radius_mm + cable.radius_mm + settings.open_margin_mm)
     if stroke > design.max_stroke_mm:
         raise DesignError(
-            "cable_diameter_mm",
-            cable.diameter_mm,
+            "cable_diameter_mm", cable.diameter_mm,
             f"needs an opening {stroke:g} mm above the usable stroke {design.max_stroke_mm:g}",
         )
     return stroke

@@ -86,17 +86,10 @@ def verify_design(design, fits, cables, settings: PickupSettings = PickupSetting
         cable = by_name[fit.cable]
         result = run_pickup(design, cable, dataclasses.replace(base, grasp_theta_deg=fit.theta_deg))
         row = VerifyRow(
-            cable=cable.name,
-            rigidity=cable.rigidity,
-            set_point_mm=result.grasp_stroke_mm,
-            success=result.success,
-            reason=result.reason,
-            theta_model_deg=fit.theta_deg,
-            theta_sim_deg=result.theta_sim_deg,
-            peak_normal_force_n=result.peak_normal_force_n,
-            holding_normal_force_n=result.holding_normal_force_n,
-            lifted_length_mm=result.lifted_length_mm,
-            cable_length_mm=base.cable_length_mm,
+            cable=cable.name, rigidity=cable.rigidity, set_point_mm=result.grasp_stroke_mm, success=result.success,
+            reason=result.reason, theta_model_deg=fit.theta_deg, theta_sim_deg=result.theta_sim_deg,
+            peak_normal_force_n=result.peak_normal_force_n, holding_normal_force_n=result.holding_normal_force_n,
+            lifted_length_mm=result.lifted_length_mm, cable_length_mm=base.cable_length_mm,
             wall_time_s=result.wall_time_s,
         )
         rows.append(row)
