@@ -14,8 +14,9 @@ from PIL import Image
 from bench_trials import laid_record
 from nailkit.cables import PaperResult, cable_catalogue
 from nailkit.errors import DesignError
-from nailkit.routing.bench import PICK_AND_PLACE, failure_record, make_tasks
-from nailkit.routing.record import SINGLE_GRASP, DesignRef
+from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP
+from nailkit.routing.bench import failure_record, make_tasks
+from nailkit.routing.record import DesignRef
 from nailkit.routing.tables import (
     FIGURES,
     UNKNOWN_PHASE,
@@ -159,7 +160,9 @@ def test_uncatalogued_cables_get_their_own_rows():
 def test_catalogue_holds_the_papers_table_one():
     catalogue = cable_catalogue()
     stiff = [c.paper for c in catalogue.values() if c.rigidity != "low"]
-    assert len(stiff) == 7 and sum(p.success for p in stiff) == 31 and sum(p.trials for p in stiff) == 35  # the text's 31/35
+    assert (
+        len(stiff) == 7 and sum(p.success for p in stiff) == 31 and sum(p.trials for p in stiff) == 35
+    )  # the text's 31/35
     assert catalogue["nylon-rope-8mm"].paper == PaperResult(1, 5, 3, 1)
 
 

@@ -91,7 +91,8 @@ def test_reversed_centreline_is_oriented_by_the_fixed_end():
 
 def test_same_stretches_in_the_wrong_order_are_misaligned_out_of_order():
     # over the top to slot 2, around the outside back to slot 1, then slot 3: no crossing, no fold
-    t = lambda x, y: np.array([x, y, TABLE_Z])
+    def t(x, y):
+        return np.array([x, y, TABLE_Z])
     way = [FIXED, t(0.03, 0.0), t(0.06, 0.12), t(0.20, 0.12), *through(SLOTS[1]), t(0.42, 0.12), t(0.58, 0.10),
            t(0.58, -0.08), t(0.05, -0.08), t(0.0, -0.03), *through(SLOTS[0]), *through(SLOTS[2]), t(0.50, -0.01)]
     result = score(smooth(way), SLOTS, D, FIXED)
@@ -103,7 +104,8 @@ def test_same_stretches_in_the_wrong_order_are_misaligned_out_of_order():
 
 
 def test_one_slot_missed_is_misaligned_naming_the_slot():
-    beside = lambda j: through(SLOTS[j], z=TABLE_Z, lateral=0.03) if j == 1 else None
+    def beside(j):
+        return through(SLOTS[j], z=TABLE_Z, lateral=0.03) if j == 1 else None
     result = score(routed_cable(modify=beside), SLOTS, D, FIXED)
     assert not result.success and result.failure_reason == MISALIGNED
     assert result.failure.kind == "missed_slot" and result.failure.evidence["slot"] == 2
@@ -116,7 +118,8 @@ def test_one_slot_missed_is_misaligned_naming_the_slot():
 
 
 def test_cable_resting_on_the_wall_tops_is_not_inside():
-    on_top = lambda j: through(SLOTS[j], z=SLOTS[j].height_m + R) if j == 2 else None
+    def on_top(j):
+        return through(SLOTS[j], z=SLOTS[j].height_m + R) if j == 2 else None
     result = score(routed_cable(modify=on_top), SLOTS, D, FIXED)
     assert result.failure_reason == MISALIGNED and result.failure.evidence["slot"] == 3
     assert result.slots[2].inside_fraction == 0.0 and result.slots[2].lateral_offset_mm == pytest.approx(0.0, abs=1e-6)
@@ -124,11 +127,13 @@ def test_cable_resting_on_the_wall_tops_is_not_inside():
 
 def test_lateral_offset_and_the_wall_clearance():
     inner_gap_mm = SLOT.inner_width_mm / 2 - 1000 * R  # 1 mm between the cable and each wall
-    shifted = lambda j: through(SLOTS[j], lateral=mm_to_m(0.8 * inner_gap_mm)) if j == 0 else None
+    def shifted(j):
+        return through(SLOTS[j], lateral=mm_to_m(0.8 * inner_gap_mm)) if j == 0 else None
     result = score(routed_cable(modify=shifted), SLOTS, D, FIXED)
     assert result.success and result.slots[0].lateral_offset_mm == pytest.approx(0.8 * inner_gap_mm, abs=1e-6)
     beyond_mm = 1000 * ScoreSettings().tolerance_m(R) + 0.5  # into the wall beyond the penetration allowance
-    into_wall = lambda j: through(SLOTS[j], lateral=mm_to_m(-inner_gap_mm - beyond_mm)) if j == 0 else None
+    def into_wall(j):
+        return through(SLOTS[j], lateral=mm_to_m(-inner_gap_mm - beyond_mm)) if j == 0 else None
     result = score(routed_cable(modify=into_wall), SLOTS, D, FIXED)
     assert not result.slots[0].routed and result.failure.evidence["slot"] == 1
 
@@ -300,7 +305,9 @@ def test_score_is_robust_to_resampling():
     for variant in (resample_uniform(cable, 0.0007), flex_like):
         other = score(variant, SLOTS, D, FIXED)
         assert other.success == base.success and other.slots_routed == base.slots_routed
-        assert [s.inside_fraction for s in other.slots] == pytest.approx([s.inside_fraction for s in base.slots], abs=0.02)
+        assert [s.inside_fraction for s in other.slots] == pytest.approx(
+            [s.inside_fraction for s in base.slots], abs=0.02
+        )
     pin, _ = hairpin(FIXED)
     assert score(resample_uniform(pin, 0.002), SLOTS, D, FIXED).failure_reason == FOLDED
 
@@ -347,7 +354,8 @@ def test_settled_world_cable_on_the_table_is_misaligned(settled_world):
 def rotate_scene(slots, cable, angle: float, shift):
     c, s = math.cos(angle), math.sin(angle)
     rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-    move = lambda p: rot @ np.asarray(p, dtype=float) + [shift[0], shift[1], 0.0]
+    def move(p):
+        return rot @ np.asarray(p, dtype=float) + [shift[0], shift[1], 0.0]
     new_slots = [dataclasses.replace(t, centre_m=tuple(move(t.centre_m)), axis=tuple(rot @ np.asarray(t.axis)))
                  for t in slots]
     return new_slots, np.asarray(cable) @ rot.T + [shift[0], shift[1], 0.0], move(FIXED)
@@ -364,9 +372,13 @@ def test_score_is_invariant_to_moving_the_scene_in_the_table_plane(name, angle, 
     base = score(SCENES[name], SLOTS, D, FIXED)
     slots, cable, fixed = rotate_scene(SLOTS, SCENES[name], angle, (dx, dy))
     moved = score(cable, slots, D, fixed)
-    assert (moved.success, moved.failure_reason, moved.slots_routed) == (base.success, base.failure_reason, base.slots_routed)
+    assert (moved.success, moved.failure_reason, moved.slots_routed) == (
+        base.success, base.failure_reason, base.slots_routed,
+    )
     assert [s.inside_fraction for s in moved.slots] == pytest.approx([s.inside_fraction for s in base.slots], abs=1e-6)
-    assert [s.lateral_offset_mm for s in moved.slots] == pytest.approx([s.lateral_offset_mm for s in base.slots], abs=1e-4)
+    assert [s.lateral_offset_mm for s in moved.slots] == pytest.approx(
+        [s.lateral_offset_mm for s in base.slots], abs=1e-4
+    )
     assert [f.arc_length_m for f in moved.folds] == pytest.approx([f.arc_length_m for f in base.folds], abs=1e-6)
 
 
@@ -391,9 +403,12 @@ def test_record_json_round_trip_rescores_to_the_same_result(case, tmp_path):
     path = tmp_path / "trial.json"
     record.write(path)
     values = json.loads(path.read_text())
-    for key in ("seed", "cable", "design", "robot", "strategy", "success", "failure_reason", "failure_detail",
-                "failure_primitive", "slots_routed", "n_grasps", "peak_squeeze_N", "peak_jaw_force_N", "peak_tension_N", "sim_time_s",
-                "wall_time_s", "real_time_factor", "per_slot", "final_centreline_m", "slots_truth", "schema_version"):
+    for key in (
+        "seed", "cable", "design", "robot", "strategy", "success", "failure_reason", "failure_detail",
+        "failure_primitive", "slots_routed", "n_grasps", "peak_squeeze_N", "peak_jaw_force_N", "peak_tension_N",
+        "sim_time_s", "wall_time_s", "real_time_factor", "per_slot", "final_centreline_m", "slots_truth",
+        "schema_version",
+    ):
         assert key in values, key
     assert values["peak_tension_N"] is None and values["real_time_factor"] == 1.5  # NaN -> null
     assert set(values["per_slot"][0]) >= {"inside_fraction", "lateral_offset_mm"}

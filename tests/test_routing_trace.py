@@ -34,7 +34,9 @@ def test_a_slot_never_routed_is_blamed_on_its_insert_or_place():
 
 
 def test_a_fold_is_blamed_on_the_phase_it_lasted_from():
-    flicker = states(("guide_1", (0,), True), ("insert_1", (0,), False), ("release_1", (0,), True), ("settle", (0,), True))
+    flicker = states(
+        ("guide_1", (0,), True), ("insert_1", (0,), False), ("release_1", (0,), True), ("settle", (0,), True)
+    )
     assert blame(flicker, Failure(FOLDED, "turn", "turns")) == "release_1"
     assert blame(ROUTE, Failure(FOLDED, "turn", "turns")) == "release_2"
 
@@ -62,7 +64,8 @@ def test_a_record_round_trips_its_trace_and_refuses_one_that_does_not_fit_its_sl
     from bench_trials import laid_record
     from nailkit.errors import InputFileError
     from nailkit.routing.bench import make_tasks
-    from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialRecord
+    from nailkit.planning.plan import SINGLE_GRASP
+    from nailkit.routing.record import DesignRef, TrialRecord
 
     task = make_tasks(DesignRef("hand-made", "ab" * 32), ["usb-6mm"], [1], [SINGLE_GRASP], "ur10", "l515")[0]
     record = laid_record(task, offset_m=0.003)  # misses every slot: blamed on the first insert

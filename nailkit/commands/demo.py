@@ -112,22 +112,26 @@ def perception_section(ctx: DemoContext) -> list[str]:
     """One seeded routing scene seen by the RGB-D camera, perceived into a task configuration."""
     from nailkit.perception.overlay import write_overlay
     from nailkit.routing.observe import perceive_scene, report_lines
+    from nailkit.routing.trial import TrialConfig
     from nailkit.sim.scenario import DEFAULT_LAYOUT, declared_layout
 
     folder = ctx.out_dir / "perception"
     folder.mkdir(parents=True, exist_ok=True)
-    scenario = declared_layout(DEFAULT_LAYOUT).scenario(DEMO_SEED, DEMO_CABLE, 3, "l515")  # the routing trials' scene
+    # the routing trials' scene: the default declared layout
+    scenario = declared_layout(DEFAULT_LAYOUT).scenario(DEMO_SEED, DEMO_CABLE, DEMO_SLOTS, TrialConfig.noise)
     observed = perceive_scene(scenario)
     write_overlay(folder / "overlay.png", observed.frame.rgb, observed.frame.camera, observed.perception.config)
     return ["== routing world and RGB-D perception", *report_lines(observed), f"overlay: {folder / 'overlay.png'}"]
 
 
 def routing_section(ctx: DemoContext) -> list[str]:
-    """One single-grasp and one pick-and-place trial (UR10-like arm) with videos, their tables and report, in ``routing/``."""
+    """One single-grasp and one pick-and-place trial (UR10-like arm) with videos, their tables and report, in
+    ``routing/``."""
     from nailkit.routing.bench import TRIALS_FOLDER, make_tasks
     from nailkit.routing.report import MEDIA_FOLDER, write_report
     from nailkit.routing.tables import write_tables
-    from nailkit.routing.trial import STRATEGIES, TrialConfig, run_trial, trial_design
+    from nailkit.planning.plan import STRATEGIES
+    from nailkit.routing.trial import TrialConfig, run_trial, trial_design
     from nailkit.routing.record import summary_text
 
     folder = ctx.out_dir / "routing"
@@ -135,7 +139,7 @@ def routing_section(ctx: DemoContext) -> list[str]:
         (folder / sub).mkdir(parents=True, exist_ok=True)
     _, ref = trial_design(None)
     lines, records = ["== routing trials (UR10-like arm, wrist-camera perception, MuJoCo)"], []
-    for task in make_tasks(ref, [DEMO_CABLE], [DEMO_SEED], STRATEGIES, "ur10", "l515"):
+    for task in make_tasks(ref, [DEMO_CABLE], [DEMO_SEED], STRATEGIES, TrialConfig.robot, TrialConfig.noise):
         stem = Path(task.file_name).stem
         what = f"routing: {task.strategy} trial ({DEMO_CABLE}, seed {DEMO_SEED}, {DEMO_SLOTS} slots)"
         with ctx.steps.step(what) as done:

@@ -62,12 +62,11 @@ from nailkit.errors import DesignError, InputFileError, MissingExtraError, Nailk
 from nailkit.files import atomic_write, json_safe, sweep_stale_files
 from nailkit.interrupts import SIGNALS, deferred, handled
 from nailkit.provenance import code_revision, package_version
-from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialRecord
+from nailkit.planning.plan import STRATEGIES
+from nailkit.routing.record import DesignRef, TrialRecord
 from nailkit.routing.score import OTHER, ScoreSettings
 from nailkit.sim.robots import ROBOTS
 
-PICK_AND_PLACE = "pick-and-place"
-STRATEGIES = (SINGLE_GRASP, PICK_AND_PLACE)
 EXECUTORS = ("local", "ray")
 TRIALS_FOLDER = "trials"
 SETTINGS_FILE = "bench.json"
@@ -106,7 +105,9 @@ class TrialTask:
 
     def validate(self) -> "TrialTask":
         if not (isinstance(self.design.sha256, str) and _HASH.match(self.design.sha256)):
-            raise DesignError("task design.sha256", self.design.sha256, "must be a lower-case hex digest (>= 12 digits)")
+            raise DesignError(
+                "task design.sha256", self.design.sha256, "must be a lower-case hex digest (>= 12 digits)"
+            )
         for attr in ("cable", "noise"):
             if not _NAME.match(str(getattr(self, attr))):
                 raise DesignError(f"task {attr}", getattr(self, attr), "must be letters, digits, '.', '_' or '-'")
@@ -127,7 +128,8 @@ class TrialTask:
     @property
     def file_name(self) -> str:
         """Stable JSON file name, e.g. ``usb-6mm_seed3_single-grasp_ur10_l515_5c358dd181d2.json``."""
-        return f"{self.cable}_seed{int(self.seed)}_{self.strategy}_{self.robot}_{self.noise}_{self.design.sha256[:12]}.json"
+        return (f"{self.cable}_seed{int(self.seed)}_{self.strategy}_{self.robot}_{self.noise}_"
+                f"{self.design.sha256[:12]}.json")
 
     def matches(self, record: TrialRecord) -> bool:
         """True if ``record`` is this task's trial."""
@@ -161,7 +163,9 @@ def trial_digest(task: TrialTask, config: Mapping | None, revision: Mapping) -> 
 def make_tasks(design: DesignRef, cables: Sequence[str], seeds: Sequence[int], strategies: Sequence[str],
                robot: str, noise: str) -> list[TrialTask]:
     """Every (cable, seed, strategy) task, cable-major, validated."""
-    return [TrialTask(design, c, int(s), st, robot, noise).validate() for c in cables for s in seeds for st in strategies]
+    return [
+        TrialTask(design, c, int(s), st, robot, noise).validate() for c in cables for s in seeds for st in strategies
+    ]
 
 
 # --- one trial, in a worker -------------------------------------------------------------------
@@ -196,7 +200,7 @@ def _catalogue_diameter_m(cable: str) -> float:
         return math.nan
 
 
-def run_trial(trial_fn: TrialFn, task: TrialTask) -> TrialRecord:
+def record_or_failure(trial_fn: TrialFn, task: TrialTask) -> TrialRecord:
     """``trial_fn(task)``, with an exception (or a record of another task) turned into a failure record."""
     start = time.perf_counter()
     try:
@@ -506,7 +510,7 @@ def _pool_run(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Iterat
     def submit(task: TrialTask) -> None:
         try:
             with _spawning():
-                running[pool.submit(run_trial, trial_fn, task)] = task
+                running[pool.submit(record_or_failure, trial_fn, task)] = task
         except cf.process.BrokenProcessPool:
             unstarted.append(task)
 
@@ -580,7 +584,7 @@ def _run_ray(trial_fn: TrialFn, tasks: list[TrialTask], workers: int) -> Iterato
         address = os.environ.get("RAY_ADDRESS") or None
         local = {} if address else {"num_cpus": workers, "runtime_env": {"env_vars": {"PYTHONPATH": _python_path()}}}
         ray.init(address=address, include_dashboard=False, log_to_driver=False, configure_logging=False, **local)
-    remote = ray.remote(num_cpus=1, max_retries=0)(run_trial)
+    remote = ray.remote(num_cpus=1, max_retries=0)(record_or_failure)
     finished = False
     try:
         fn_ref = ray.put(trial_fn)

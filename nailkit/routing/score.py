@@ -54,6 +54,7 @@ from scipy.spatial import cKDTree
 
 from nailkit.errors import DesignError
 from nailkit.polyline import arc_lengths, oriented_centreline, resample_uniform
+from nailkit.slots import footprint_frame
 from nailkit.tolerances import TOL
 from nailkit.units import m_to_mm, mm_to_m, rad_to_deg
 
@@ -242,14 +243,8 @@ class Score:
 
 def _slot_frame(slot: "SlotTruth") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Origin on the table (3,) and unit axis u and lateral v (3,) of a slot (horizontal)."""
-    axis = np.array([slot.axis[0], slot.axis[1], 0.0], dtype=float)
-    norm = np.linalg.norm(axis)
-    if not norm > 0:
-        raise DesignError("slot axis", tuple(slot.axis), "must have a horizontal component")
-    axis /= norm
-    lateral = np.array([-axis[1], axis[0], 0.0])
-    origin = np.array([slot.centre_m[0], slot.centre_m[1], 0.0], dtype=float)
-    return origin, axis, lateral
+    centre, axis, lateral = footprint_frame(slot.centre_m, slot.axis)
+    return np.append(centre, 0.0), np.append(axis, 0.0), np.append(lateral, 0.0)
 
 
 def _local(points: np.ndarray, slot: "SlotTruth") -> np.ndarray:
@@ -437,7 +432,9 @@ def score(
     radius = cable_diameter_m / 2
     tolerance = settings.tolerance_m(radius)
 
-    per_slot = [_stretches(points, arc, s, j + 1, f, radius, tolerance) for j, (s, f) in enumerate(zip(slots, floors_m))]
+    per_slot = [
+        _stretches(points, arc, s, j + 1, f, radius, tolerance) for j, (s, f) in enumerate(zip(slots, floors_m))
+    ]
     qualifying = [s for found in per_slot for s in found if s.inside_fraction >= settings.min_inside_fraction]
     chain = {s.slot: s for s in _in_order_chain(qualifying)}
     slot_scores = []
@@ -465,13 +462,17 @@ def score(
 
 def score_truth(truth, event: TrialEvent | None = None, settings: ScoreSettings | None = None) -> Score:
     """Score a :class:`~nailkit.sim.world.WorldTruth` (its centreline, slots, fixed end and diameter)."""
-    return score(truth.centreline_m, truth.slots, truth.cable_diameter_m, truth.fixed_end_m, event=event, settings=settings)
+    return score(
+        truth.centreline_m, truth.slots, truth.cable_diameter_m, truth.fixed_end_m, event=event, settings=settings
+    )
 
 
 def _failure(event: TrialEvent | None, folds: Sequence[Fold], slot_scores: Sequence[SlotScore],
              per_slot: Sequence[list[Stretch]], settings: ScoreSettings) -> Failure:
     if event is not None:
-        text = f"{event.kind.replace('_', ' ')} during {event.primitive}" + (f": {event.message}" if event.message else "")
+        text = f"{event.kind.replace('_', ' ')} during {event.primitive}" + (
+            f": {event.message}" if event.message else ""
+        )
         return Failure(OTHER, event.kind, text, {"event": event.to_dict()}, primitive=event.primitive)
     if folds:
         fold = folds[0]

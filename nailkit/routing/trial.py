@@ -5,7 +5,8 @@ returns a :class:`~nailkit.routing.record.TrialRecord`, so a benchmark can map i
 Flow: build the seeded routing scene (arm at home, cable settled); move the arm to the
 observation pose; render RGB-D from the wrist camera (the scenario's sensor noise, one frame
 index per observation); the camera model from the arm's own kinematics at the measured joint
-angles (the floating robot: from its flange's measured pose); perceive (never the simulator's truth); plan. While the plan has adjust steps: execute
+angles (the floating robot: from its flange's measured pose); perceive (never the simulator's truth); plan. While the
+plan has adjust steps: execute
 them, re-observe, re-plan (the planner caps the rounds). Then the routing sequence (grasp,
 offset / guide / insert per slot, release), a retreat to the home pose, and the cable settles.
 The jaws' force limit is the plan's gripper force (its tight squeeze, within the gripper's settable
@@ -34,16 +35,16 @@ from pathlib import Path
 import numpy as np
 
 from nailkit.errors import DesignError, PerceptionError, PlanningError
-from nailkit.planning.plan import PICK_AND_PLACE, Sequence
-from nailkit.routing.record import SINGLE_GRASP, DesignRef, TrialMetrics, TrialRecord, make_record
+from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP, STRATEGIES, Sequence
+from nailkit.routing.record import DesignRef, TrialMetrics, TrialRecord, make_record
 from nailkit.routing.score import TrialEvent, slot_floors_m
 from nailkit.routing.settings import RoutingSettings
 from nailkit.routing.trace import phase_state
 from nailkit.routing.view import carried_chain, expected_points, observation_pose
 from nailkit.sim.robots import ROBOTS, UR10
+from nailkit.sim.scenario import Scenario
 from nailkit.units import m_to_mm
 
-STRATEGIES = (SINGLE_GRASP, PICK_AND_PLACE)
 SETTLE_AFTER_S = 1.0
 """Time the cable settles after the retreat, before scoring, s."""
 
@@ -54,9 +55,9 @@ class TrialConfig:
 
     seed: int
     """Scenario seed (layout and sensor noise)."""
-    cable: str = "usb-6mm"
+    cable: str = Scenario.cable
     """Cable catalogue name."""
-    n_slots: int = 3
+    n_slots: int = Scenario.n_slots
     """Number of slots K."""
     design: str | None = None
     """Nail design TOML path or shipped name (None: the shipped default design)."""
@@ -133,7 +134,7 @@ def trial_design(name_or_path: str | None):
 class BenchSettings:
     """What every trial of a benchmark shares (for :func:`bench_trial`)."""
 
-    n_slots: int = 3
+    n_slots: int = TrialConfig.n_slots
     """Slots K of every scene."""
     design: str | None = None
     """Design TOML path or shipped name (None: the shipped default); the tasks' design hash must be its."""
@@ -171,8 +172,9 @@ class _Observer:
         self.scene, self.executor, self.n_slots = scene, executor, n_slots
         self.q_observe = camera_pose_joints(scene.kinematics, observation_camera(), scene.q_home)
         self.segmenter = ColourContrastSegmenter(cable.rgba[:3])
-        self.renderer = RgbdRenderer(scene.model, wrist_camera_model(scene.kinematics, self.q_observe, scene.intrinsics),
-                                     WRIST_CAMERA)
+        self.renderer = RgbdRenderer(
+            scene.model, wrist_camera_model(scene.kinematics, self.q_observe, scene.intrinsics), WRIST_CAMERA
+        )
         self.frames = 0
         self.last = None
 
@@ -218,7 +220,8 @@ class _Observer:
 
 
 def _write_plan(out: Path | None, suffix: str, plan, observer: _Observer) -> None:
-    """Keep ``plan{suffix}.json`` and the overlay of the perception it was made from, ``perception{suffix}.png``, in ``out``."""
+    """Keep ``plan{suffix}.json`` and the overlay of the perception it was made from, ``perception{suffix}.png``, in
+    ``out``."""
     if out is None:
         return
     from nailkit.files import atomic_write
@@ -379,6 +382,12 @@ def run_trial(config: TrialConfig) -> TrialRecord:
         from nailkit.sim.video import write_top_view
 
         record.write(out / "record.json")
-        write_top_view(out / "top_view.png", record.slots_truth, record.final_centreline_m, record.fixed_end_m,
-                       rescore(record), title=f"seed {config.seed}, {cable.name}, {config.n_slots} slots, {config.robot}")
+        write_top_view(
+            out / "top_view.png",
+            record.slots_truth,
+            record.final_centreline_m,
+            record.fixed_end_m,
+            rescore(record),
+            title=f"seed {config.seed}, {cable.name}, {config.n_slots} slots, {config.robot}",
+        )
     return record

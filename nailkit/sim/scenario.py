@@ -24,7 +24,7 @@ units (mm, deg) and catalogue names. Noise models and scenario sets live in
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +35,7 @@ from nailkit.limits import MAX_SEED
 from nailkit.polyline import polyline_length, routing_directions
 from nailkit.cables import CableType, load_cable
 from nailkit.sim.camera import DepthNoise
-from nailkit.slots import SlotType, load_slot, slot_catalogue
+from nailkit.slots import SlotType, load_slot, slot_catalogue, slot_radius_m
 from nailkit.units import mm_to_m
 
 NO_NOISE = "none"
@@ -99,7 +99,8 @@ class LayoutRules:
     near_circle_margin_mm: float = 25.0
     """Near-slot scene: the cable passes closer to a slot centre than its footprint half-diagonal + this."""
     clear_circle_margin_mm: float = 100.0
-    """Clear scene (``near_slot=False``): every cable point lies farther than half-diagonal + this from every slot centre."""
+    """Clear scene (``near_slot=False``): every cable point lies farther than half-diagonal + this from every slot
+    centre."""
     self_clearance_radii: float = 6.0
     """Least distance between two far-apart stretches of the cable, in cable radii ..."""
     self_clearance_min_mm: float = 30.0
@@ -130,7 +131,9 @@ class LayoutRules:
             if not getattr(self, name) <= 180:
                 raise DesignError(f"layout.{name}", getattr(self, name), "must lie in 0..180 deg")
         if self.near_gap_mm > self.slot_clearance_mm:
-            raise DesignError("layout.near_gap_mm", self.near_gap_mm, f"must be <= slot_clearance_mm ({self.slot_clearance_mm:g})")
+            raise DesignError(
+                "layout.near_gap_mm", self.near_gap_mm, f"must be <= slot_clearance_mm ({self.slot_clearance_mm:g})"
+            )
         if self.near_circle_margin_mm > self.clear_circle_margin_mm:
             raise DesignError("layout.near_circle_margin_mm", self.near_circle_margin_mm,
                               f"must be <= clear_circle_margin_mm ({self.clear_circle_margin_mm:g})")
@@ -236,7 +239,8 @@ class Scenario:
     workspace: Workspace = field(default_factory=Workspace)
     """Table area used for the layout."""
     clamp_rgb: tuple[float, float, float] = (0.85, 0.10, 0.12)
-    """Colour of the fixed-end clamp block, RGB in [0, 1] (unlike any cable or slot): the marker perception is told about."""
+    """Colour of the fixed-end clamp block, RGB in [0, 1] (unlike any cable or slot): the marker perception is told
+    about."""
     rules: LayoutRules = field(default_factory=LayoutRules)
     """Spacings and clearances of the layout."""
     near_slot: bool | None = None
@@ -285,8 +289,14 @@ class Scenario:
 
     def to_dict(self) -> dict:
         """The choices; the near-slot choice and the layout rules only where they are not the defaults."""
-        out = {"seed": int(self.seed), "cable": self.cable, "n_slots": self.n_slots, "slot_types": list(self.slot_types),
-               "noise": self.noise, "cable_length_mm": self.cable_length_mm}
+        out = {
+            "seed": int(self.seed),
+            "cable": self.cable,
+            "n_slots": self.n_slots,
+            "slot_types": list(self.slot_types),
+            "noise": self.noise,
+            "cable_length_mm": self.cable_length_mm,
+        }
         if self.near_slot is not None:
             out["near_slot"] = self.near_slot
         if self.rules != LayoutRules():
@@ -398,7 +408,9 @@ def _rectangle(centre_xy, yaw: float, half_along: float, half_across: float) -> 
     return np.asarray(centre_xy) + local @ np.array([[c, s], [-s, c]])
 
 
-def _distance_to_rectangle(points_xy: np.ndarray, centre_xy, yaw: float, half_along: float, half_across: float) -> np.ndarray:
+def _distance_to_rectangle(
+    points_xy: np.ndarray, centre_xy, yaw: float, half_along: float, half_across: float
+) -> np.ndarray:
     """Distance (N,) of points to a rotated solid rectangle (0 inside)."""
     c, s = math.cos(yaw), math.sin(yaw)
     d = np.asarray(points_xy) - np.asarray(centre_xy)
@@ -533,7 +545,7 @@ def _sample_curve(start_xy: np.ndarray, yaw0: float, length: float, n_points: in
 def collision_circle_m(placement: SlotPlacement, margin_mm: float) -> float:
     """Radius of a slot's collision circle: footprint half-diagonal (R_s) + ``margin_mm`` (R_g), m."""
     slot = load_slot(placement.slot_type)
-    return math.hypot(mm_to_m(slot.length_mm), mm_to_m(slot.outer_width_mm)) / 2 + mm_to_m(margin_mm)
+    return slot_radius_m(mm_to_m(slot.length_mm), mm_to_m(slot.outer_width_mm)) + mm_to_m(margin_mm)
 
 
 def slot_gap_m(points_xy: np.ndarray, placement: SlotPlacement) -> float:
@@ -565,7 +577,9 @@ def _curve_ok(curve: np.ndarray, length: float, radius: float, ws: Workspace, ru
     if not _near_slot_ok(curve, radius, slots, rules, near_slot):
         return False
     beyond_clamp = curve[1:]
-    if np.min(_distance_to_rectangle(beyond_clamp, clamp_centre, clamp_yaw, clamp_half[0], clamp_half[1])) < 0.5 * np.linalg.norm(curve[1] - curve[0]):
+    if np.min(
+        _distance_to_rectangle(beyond_clamp, clamp_centre, clamp_yaw, clamp_half[0], clamp_half[1])
+    ) < 0.5 * np.linalg.norm(curve[1] - curve[0]):
         return False
     clearance = rules.self_clearance_m(radius)
     arc = np.linspace(0.0, length, len(curve))
@@ -592,7 +606,9 @@ def sample_layout(scenario: Scenario, rng: np.random.Generator) -> Layout:
         if scenario.cable_length_mm is not None:
             length = mm_to_m(scenario.cable_length_mm)
         else:
-            length = float(np.clip(1.2 * polyline_length(np.vstack([fixed_xy, [s.centre_xy_m for s in slots]])) + 0.12, 0.40, 1.00))
+            length = float(
+                np.clip(1.2 * polyline_length(np.vstack([fixed_xy, [s.centre_xy_m for s in slots]])) + 0.12, 0.40, 1.00)
+            )
         n_points = int(math.ceil(length / 0.015)) + 1
         clamp_centre = fixed_xy - clamp_half[0] * np.array([math.cos(clamp_yaw), math.sin(clamp_yaw)])
         for _ in range(40):
