@@ -110,5 +110,5 @@ def test_the_default_scene_is_the_one_route_runs(report):
 
     slots = json.loads(report[1])["truth"]["slots"]
     layout = declared_layout(DEFAULT_LAYOUT).scenario(21, "pvc-hose-14mm", 2, "l515").layout()
-    assert [s["type"] for s in slots] == [p.slot_type for p in layout.slots]
+    assert [s["slot_type"] for s in slots] == [p.slot_type for p in layout.slots]
     assert np.allclose([s["centre_m"][:2] for s in slots], [p.centre_xy_m for p in layout.slots], atol=1e-9)
