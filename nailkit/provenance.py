@@ -10,6 +10,7 @@ when nailkit runs from a git checkout, and its absence or failure gives None, ne
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import platform
 import subprocess
@@ -77,6 +78,14 @@ def provenance() -> dict:
     outside a checkout), ``python`` (version) and ``packages`` (name -> version, None if not installed)."""
     return {"nailkit": __version__, "git": git_state(), "python": platform.python_version(),
             "packages": {name: package_version(name) for name in PACKAGES}}
+
+
+@functools.cache
+def process_provenance() -> dict:
+    """:func:`provenance` taken once per process, the first time it is asked for (a benchmark's worker asks as it
+    starts, a trial as it begins): the code a process runs is the code it loaded then, so a checkout that moves on
+    during a long run (a commit, an edit) does not change what the process's records say produced them."""
+    return provenance()
 
 
 def describe(values: dict) -> str:

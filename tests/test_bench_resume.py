@@ -192,3 +192,17 @@ def test_temporary_files_of_killed_runs_are_swept_but_not_those_of_a_live_one():
     live.write_text("{")
     run_benchmark(TASKS[:1], seeded_trial, "out", workers=1, progress=False)
     assert not dead.exists() and live.exists()
+
+
+def test_a_process_names_the_code_it_started_with_though_the_checkout_moves_on(checkout):
+    """A commit during a long benchmark does not change what the running workers' records say produced them."""
+    provenance_module.process_provenance.cache_clear()
+    try:
+        head = git(checkout, "rev-parse", "HEAD").strip()
+        assert provenance_module.process_provenance()["git"] == {"commit": head, "dirty": False}
+        (checkout / "code.py").write_text("A = 2\n")
+        git(checkout, "commit", "-qam", "second")
+        assert provenance_module.provenance()["git"]["commit"] != head  # the checkout moved on
+        assert provenance_module.process_provenance()["git"] == {"commit": head, "dirty": False}
+    finally:
+        provenance_module.process_provenance.cache_clear()

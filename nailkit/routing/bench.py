@@ -61,7 +61,7 @@ import numpy as np
 from nailkit.errors import DesignError, InputFileError, MissingExtraError, NailkitError, SimulationError
 from nailkit.files import atomic_write, json_safe, sweep_stale_files
 from nailkit.interrupts import SIGNALS, deferred, handled
-from nailkit.provenance import code_revision, package_version
+from nailkit.provenance import code_revision, package_version, process_provenance
 from nailkit.planning.plan import STRATEGIES
 from nailkit.routing.record import DesignRef, TrialRecord
 from nailkit.routing.score import OTHER, ScoreSettings
@@ -479,6 +479,7 @@ def _worker_start(parent_pid: int) -> None:
         os._exit(1)
     if not watched:
         threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
+    process_provenance()  # what this worker runs: the code as it starts (a commit during the run changes nothing)
 
 
 def _watch_parent(parent_pid: int) -> None:

@@ -6,7 +6,7 @@ carries the settled cable centreline, the slots' truth (with each base-plate top
 ``floor_m``), the executor's event and the scorer's settings, so that :func:`rescore`
 reproduces the score from the JSON alone, with no simulator and no catalogue. Lengths are
 SI (m) unless the key says otherwise (``_mm``, ``_N``, ``_s``). It names what produced it
-(``provenance``: :func:`nailkit.provenance.provenance`) and, in a benchmark, the digest of the
+(``provenance``: :func:`nailkit.provenance.process_provenance`) and, in a benchmark, the digest of the
 trial's whole configuration (``digest``: :func:`nailkit.routing.bench.trial_digest`).
 """
 
@@ -24,7 +24,7 @@ import numpy as np
 from nailkit.errors import DesignError, InputFileError
 from nailkit.files import atomic_write, json_safe
 from nailkit.planning.plan import SINGLE_GRASP
-from nailkit.provenance import provenance
+from nailkit.provenance import process_provenance
 from nailkit.routing.score import FAILURE_REASONS, Score, ScoreSettings, TrialEvent, score, slot_floors_m
 from nailkit.routing.trace import PhaseState, blame, slot_story
 from nailkit.sim.robots import ROBOTS
@@ -137,9 +137,9 @@ class TrialRecord:
     routing_settings: dict | None = None
     """The trial's whole :class:`~nailkit.routing.settings.RoutingSettings` (variant, layout, planner, executor,
     scene, score), as plain data; None in records made without one (e.g. a crashed trial's)."""
-    provenance: dict = field(default_factory=provenance)
+    provenance: dict = field(default_factory=process_provenance)
     """What produced the trial: nailkit's version and git commit, Python's and the libraries' versions
-    (:func:`nailkit.provenance.provenance`, taken where the trial ran)."""
+    (:func:`nailkit.provenance.process_provenance`: taken once in the process that ran the trial, as it began)."""
     digest: str | None = None
     """The benchmark's digest of the trial's configuration, code revision and MuJoCo version
     (:func:`nailkit.routing.bench.trial_digest`); None outside a benchmark."""

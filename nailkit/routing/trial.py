@@ -36,6 +36,7 @@ import numpy as np
 
 from nailkit.errors import DesignError, PerceptionError, PlanningError
 from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP, STRATEGIES, Sequence
+from nailkit.provenance import process_provenance
 from nailkit.routing.record import DesignRef, TrialMetrics, TrialRecord, make_record
 from nailkit.routing.score import TrialEvent, slot_floors_m
 from nailkit.routing.settings import RoutingSettings
@@ -328,6 +329,7 @@ def run_trial(config: TrialConfig) -> TrialRecord:
     from nailkit.sim.world import CABLE_NAME
 
     started = time.perf_counter()
+    process_provenance()  # the record names the code this process runs, as the trial begins
     config.validate()
     scenario, cable = _scenario(config), load_cable(config.cable)
     design, design_ref = trial_design(config.design)
