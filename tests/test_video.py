@@ -122,3 +122,17 @@ def test_the_overview_camera_sees_the_whole_workspace_past_the_arm():
     corners = np.array([[x, y, 0.0] for x in ws.x_range_m for y in ws.y_range_m])
     uv = overview_camera().project(corners)
     assert np.all((uv >= 0) & (uv < DEFAULT_SIZE_PX)), "the workspace is not all in the frame"
+
+
+def test_a_trial_that_errors_raises_its_own_error_and_leaves_no_video(tmp_path, monkeypatch):
+    """Before, the recorder's close (no frame captured) replaced the trial's error with 'no video frame'."""
+    import nailkit.routing.trial as trial
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("the trial's own error")
+
+    monkeypatch.setattr(trial, "_execute", broken)
+    video = tmp_path / "trial.mp4"
+    with pytest.raises(RuntimeError, match="the trial's own error"):
+        trial.run_trial(trial.TrialConfig(seed=1, n_slots=1, video=str(video)))
+    assert list(tmp_path.iterdir()) == []

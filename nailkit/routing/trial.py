@@ -364,9 +364,12 @@ def run_trial(config: TrialConfig) -> TrialRecord:
         event = TrialEvent("perception_failed", executor.label, str(exc), float(scene.data.time))
     except PlanningError as exc:
         event = TrialEvent("planning_failed", executor.label, str(exc), float(scene.data.time))
-    finally:
+    except BaseException:  # an error of the trial itself: no video, and the error is what the caller sees
         if recorder is not None:
-            recorder.close()
+            recorder.abort()
+        raise
+    if recorder is not None:
+        recorder.close()
     executor.end_phase()
     world = scene.world
     centreline = flex_vertices(scene.model, scene.data, f"{CABLE_NAME}_flex")
