@@ -140,3 +140,20 @@ def test_line_task_is_clear_and_routes_every_slot():
     assert plan.clear and not plan.adjust_steps
     names = [p.name for p in plan.routing.primitives]
     assert names == ["grasp"] + ["offset", "guide", "insert"] * 3 + ["release"]
+
+
+def test_a_climb_cut_short_by_the_next_keep_out_has_no_zero_length_step():
+    """Found by hypothesis: the climb's vertical rest landed on its last point (a step of no time, t_s not rising)."""
+    slots = (SlotEstimate(centre_m=(-0.14199377021961243, -0.1181880081016053, 0.011),
+                          axis=(0.9972798472270631, 0.07370825133433717, 0.0), length_m=0.04, width_m=0.016,
+                          height_m=0.022, inner_width_m=0.008),
+             SlotEstimate(centre_m=(-0.06971428566204957, -0.04495375122609645, 0.016),
+                          axis=(0.28026491153664124, 0.9599226944714656, 0.0), length_m=0.054, width_m=0.028,
+                          height_m=0.032, inner_width_m=0.018))
+    direction = (-0.28196679702410016, 0.9594241634313625, 0.0)
+    task = TaskConfig(slots=slots, fixed_end_m=(-0.3, 0.0, 0.003),
+                      nodes=((-0.3, 0.0, 0.003), (-0.30986249778650465, 0.033558272775472006, 0.003)),
+                      directions=(direction, direction), cable_length_m=0.0349775146953267, cable_diameter_m=0.006,
+                      table_normal=(0.0, 0.0, 1.0), table_offset_m=0.0)
+    plan = plan_single_grasp(task, default_design(), load_cable("usb-6mm"))
+    assert np.all(np.diff(plan.routing.waypoints.t_s) > 0)

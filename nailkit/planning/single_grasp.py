@@ -59,6 +59,8 @@ from nailkit.units import mm_to_m
 E_Z = np.array([0.0, 0.0, 1.0])
 CLIMB_SAMPLES = 12
 """Points of a climb from a seated slot (:func:`climb_points`)."""
+CLIMB_MIN_STEP_M = 1e-6
+"""Shortest step between two points of a climb, m: nearer points are one (their move would take no time)."""
 
 
 def table_axes(task) -> np.ndarray:
@@ -224,7 +226,11 @@ def climb_points(start, direction, exit_xy, top_z: float, line_run_m: float, all
     points = [np.array([*(start[:2] + r * u[:2]), h]) for r, h in zip(runs, z)]
     if points[-1][2] < top_z:
         points.append(np.array([*points[-1][:2], top_z]))
-    return points
+    kept = []  # no zero-length step (a timed waypoint needs time to reach): points apart from their predecessor
+    for point in points:
+        if np.linalg.norm(point - (kept[-1] if kept else start)) > CLIMB_MIN_STEP_M:
+            kept.append(point)
+    return kept or [np.array([*start[:2], top_z])]
 
 
 def routing_primitives(task, vote, hand, g, arc_centres, directions, tcp_above_g: float, table_z: float, settings,
