@@ -19,11 +19,11 @@ import mujoco
 import numpy as np
 
 from nailkit.sim.arm import ARM_PREFIX, add_arm
-from nailkit.sim.arm_control import ArmTracker, arm_scene, settled, track
+from nailkit.routing_world.arm_control import ArmTracker, arm_scene, settled, track
 from nailkit.sim.health import compile_spec, ensure_healthy
-from nailkit.sim.ik import ArmKinematics, home_pose
-from nailkit.sim.scenario import Scenario, Workspace
-from nailkit.sim.world import world_spec
+from nailkit.routing_world.ik import ArmKinematics, home_pose
+from nailkit.routing_world.scenario import Scenario, Workspace
+from nailkit.routing_world.world import world_spec
 
 
 def random_waypoints(seed: int, count: int, workspace: Workspace = Workspace()) -> list[tuple[tuple, float]]:

@@ -36,8 +36,8 @@ import numpy as np  # noqa: E402
 from nailkit.errors import PerceptionError  # noqa: E402
 from nailkit.perception.evaluate import score_world  # noqa: E402
 from nailkit.routing.observe import cable_segmenter, perceive_frame  # noqa: E402
-from nailkit.sim.scenario import scenario_set  # noqa: E402
-from nailkit.sim.world import build_world  # noqa: E402
+from nailkit.routing_world.scenario import scenario_set  # noqa: E402
+from nailkit.routing_world.world import build_world  # noqa: E402
 from nailkit.units import m_to_mm, s_to_ms  # noqa: E402
 
 TARGETS = {

@@ -29,7 +29,7 @@ from nailkit.geometry.design import load_design  # noqa: E402
 from nailkit.planning.pick_and_place import plan_pick_and_place  # noqa: E402
 from nailkit.planning.single_grasp import plan_single_grasp  # noqa: E402
 from nailkit.routing.observe import perceive_scene  # noqa: E402
-from nailkit.sim.scenario import scenario_set  # noqa: E402
+from nailkit.routing_world.scenario import scenario_set  # noqa: E402
 from nailkit.units import s_to_ms  # noqa: E402
 
 TARGET_MS = 5.0

@@ -33,8 +33,8 @@ from nailkit.routing.benchmark import run_routing_benchmark  # noqa: E402
 from nailkit.planning.plan import SINGLE_GRASP, STRATEGIES  # noqa: E402
 from nailkit.routing.tables import REASON_LETTERS  # noqa: E402
 from nailkit.routing.trial import BenchSettings, trial_design  # noqa: E402
-from nailkit.sim.robots import ROBOTS, UR10  # noqa: E402
-from nailkit.sim.scenario import scenario_set  # noqa: E402
+from nailkit.routing_world.robots import ROBOTS, UR10  # noqa: E402
+from nailkit.routing_world.scenario import scenario_set  # noqa: E402
 
 
 

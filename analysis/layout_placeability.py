@@ -10,7 +10,7 @@ import sys
 import time
 from dataclasses import replace
 
-import nailkit.sim.scenario as sc
+import nailkit.routing_world.scenario as sc
 from nailkit.cables import cable_catalogue
 
 

@@ -19,10 +19,10 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco  # noqa: E402
 
 from nailkit.routing.carry import carry_cable  # noqa: E402
-from nailkit.sim import routing_scene  # noqa: E402
+from nailkit.routing_world import routing_scene  # noqa: E402
 from nailkit.sim.cable import ContactSettings  # noqa: E402
 from nailkit.sim.gripper import PadSettings  # noqa: E402
-from nailkit.sim.scenario import scenario_set  # noqa: E402
+from nailkit.routing_world.scenario import scenario_set  # noqa: E402
 
 _FINAL = PadSettings()
 _C = _FINAL.contact

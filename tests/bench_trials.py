@@ -22,7 +22,7 @@ from nailkit.routing.bench import TrialTask
 from nailkit.routing.record import TrialMetrics, TrialRecord, make_record
 from nailkit.routing.score import ScoreSettings
 from nailkit.routing.trace import phase_state
-from nailkit.sim.world import SlotTruth, WorldTruth
+from nailkit.routing_world.world import SlotTruth, WorldTruth
 from nailkit.slots import load_slot
 from nailkit.units import mm_to_m
 

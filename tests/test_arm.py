@@ -25,16 +25,16 @@ from nailkit.sim.arm import (
     flange_frame,
     payload_spec,
 )
-from nailkit.sim.arm_control import ArmTracker, TrackerSettings, arm_scene, run_until, track
+from nailkit.routing_world.arm_control import ArmTracker, TrackerSettings, arm_scene, run_until, track
 from nailkit.sim.camera import observation_camera
-from nailkit.sim.floating import FLOATING_PREFIX, FloatingTracker, floating_scene
+from nailkit.routing_world.floating import FLOATING_PREFIX, FloatingTracker, floating_scene
 from nailkit.sim.health import problems
-from nailkit.sim.ik import (
+from nailkit.routing_world.ik import (
     CAMERA_SITE, ArmKinematics, camera_pose_joints, check_reach, home_pose, place_base, rotation_angle, site_in_flange,
     workspace_targets, wrist_camera_model,
 )
-from nailkit.sim.robots import ROBOTS
-from nailkit.sim.scenario import Workspace
+from nailkit.routing_world.robots import ROBOTS
+from nailkit.routing_world.scenario import Workspace
 from nailkit.sim.scene import PhysicsSettings
 
 PAYLOAD_KG = 1.0

@@ -10,11 +10,15 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "nailkit"
 
 FORBIDDEN = {
-    "sim": ("nailkit.perception", "nailkit.routing", "nailkit.commands"),  # planning.frames (numpy) is shared
-    "perception": ("nailkit.sim", "mujoco", "nailkit.routing", "nailkit.planning", "nailkit.commands"),
-    "planning": ("mujoco", "nailkit.sim", "nailkit.commands"),
-    "model": ("mujoco", "nailkit.sim", "nailkit.perception", "nailkit.routing", "nailkit.commands"),
-    "geometry": ("mujoco", "nailkit.sim", "nailkit.perception", "nailkit.routing", "nailkit.commands"),
+    "sim": ("nailkit.routing_world", "nailkit.perception", "nailkit.planning", "nailkit.routing", "nailkit.commands"),
+    "routing_world": ("nailkit.perception", "nailkit.planning", "nailkit.routing", "nailkit.commands"),
+    "perception": ("nailkit.sim", "nailkit.routing_world", "mujoco", "nailkit.routing", "nailkit.planning",
+                   "nailkit.commands"),
+    "planning": ("mujoco", "nailkit.sim", "nailkit.routing_world", "nailkit.commands"),
+    "model": ("mujoco", "nailkit.sim", "nailkit.routing_world", "nailkit.perception", "nailkit.routing",
+              "nailkit.commands"),
+    "geometry": ("mujoco", "nailkit.sim", "nailkit.routing_world", "nailkit.perception", "nailkit.routing",
+                 "nailkit.commands"),
     "routing": ("nailkit.commands",),
 }
 """Per subpackage: module prefixes none of its modules may import at run time (also lazily, inside functions)."""

@@ -104,8 +104,8 @@ def test_perception_finds_clip_centres_and_axes_and_takes_the_hidden_channel_fro
     from nailkit.perception.evaluate import score_world
     from nailkit.perception.pipeline import perceive
     from nailkit.perception.segmentation import ColourContrastSegmenter
-    from nailkit.sim.scenario import Scenario
-    from nailkit.sim.world import build_world
+    from nailkit.routing_world.scenario import Scenario
+    from nailkit.routing_world.world import build_world
 
     scenario = Scenario(seed=3, cable=cable, n_slots=3, slot_types=(slot,), noise=noise)
     world = build_world(scenario)

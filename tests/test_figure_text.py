@@ -129,8 +129,8 @@ def test_the_ratio_map_names_the_contour_only_where_it_is_drawn(default_sweep):
 
 
 def test_the_top_view_wraps_a_long_title(tmp_path, saved_figures):
-    from nailkit.sim.video import write_top_view
-    from nailkit.sim.world import SlotTruth
+    from nailkit.routing_world.top_view import write_top_view
+    from nailkit.routing_world.world import SlotTruth
 
     slot = SlotTruth("u-clip-8", (0.0, 0.0, 0.01), (1.0, 0.0, 0.0), 0.05, 0.03, 0.01, 0.02)
     centreline = np.column_stack([np.linspace(-0.2, 0.2, 30), np.zeros(30), np.full(30, 0.003)])

@@ -9,10 +9,10 @@ import mujoco
 import numpy as np
 
 from nailkit.sim.arm import FLANGE
-from nailkit.sim.arm_control import run_until
-from nailkit.sim.floating import FLOATING_PREFIX, FloatingTracker, floating_scene
+from nailkit.routing_world.arm_control import run_until
+from nailkit.routing_world.floating import FLOATING_PREFIX, FloatingTracker, floating_scene
 from nailkit.sim.health import problems
-from nailkit.sim.ik import home_pose
+from nailkit.routing_world.ik import home_pose
 
 PAYLOAD_KG = 1.0
 

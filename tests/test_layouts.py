@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from nailkit.errors import DesignError, InputFileError
-from nailkit.sim.scenario import (
+from nailkit.routing_world.scenario import (
     DEFAULT_LAYOUT,
     LayoutRules,
     Scenario,
@@ -168,7 +168,7 @@ def test_anchor_angle_sweep_sets_every_axis_at_its_angle(angle):
 
 
 def test_a_layout_that_cannot_be_placed_is_reported_not_redrawn_at_another_angle(monkeypatch):
-    import nailkit.sim.scenario as scenario_module
+    import nailkit.routing_world.scenario as scenario_module
     from nailkit.errors import SimulationError
 
     monkeypatch.setattr(scenario_module, "MAX_TRIES", 20)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from nailkit.cli import main
-from nailkit.sim.world import SlotTruth
+from nailkit.routing_world.world import SlotTruth
 
 
 @pytest.fixture(scope="module")
@@ -106,7 +106,7 @@ def test_overlay_leaves_no_pyplot_state(tmp_path):
 
 def test_the_default_scene_is_the_one_route_runs(report):
     """perceive and route draw a seed's world from the same declared layout (paper, retaining clips)."""
-    from nailkit.sim.scenario import DEFAULT_LAYOUT, declared_layout
+    from nailkit.routing_world.scenario import DEFAULT_LAYOUT, declared_layout
 
     slots = json.loads(report[1])["truth"]["slots"]
     layout = declared_layout(DEFAULT_LAYOUT).scenario(21, "pvc-hose-14mm", 2, "l515").layout()

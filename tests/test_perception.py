@@ -19,8 +19,8 @@ from nailkit.perception.segmentation import ColourContrastSegmenter, Segmenter, 
 from nailkit.perception.slots import detect_slots
 from nailkit.perception.task_config import TaskConfig
 from nailkit.sim.camera import RgbdFrame
-from nailkit.sim.scenario import Scenario, scenario_set
-from nailkit.sim.world import build_world
+from nailkit.routing_world.scenario import Scenario, scenario_set
+from nailkit.routing_world.world import build_world
 
 QUICK = scenario_set("perception-quick")
 

@@ -13,7 +13,7 @@ from test_planning_tasks import line_task, slot, task_from
 from nailkit.cables import load_cable
 from nailkit.errors import InputFileError, PlanningError
 from nailkit.model.tight import TightModel
-from nailkit.planning.frames import line_yaw, nearest_line_yaw, tool_rotation
+from nailkit.frames import line_yaw, nearest_line_yaw, tool_rotation
 from nailkit.planning.hand import footprint_radius_mm, hand_parameters, slack_stroke_mm
 from nailkit.planning.inputs import check_cable_fits, task_from_document
 from nailkit.planning.plan import Plan

@@ -18,7 +18,7 @@ from nailkit.cli import main
 from nailkit.errors import DesignError, InputFileError, PlanningError
 from nailkit.geometry.design import default_design, design_names, load_design
 from nailkit.model.tight import TightModel
-from nailkit.planning.frames import tool_rotation
+from nailkit.frames import tool_rotation
 from nailkit.planning.hand import flat_pad_parameters, pinch_force_n, tight_stroke_mm
 from nailkit.planning.pick_and_place import place_yaw, plan_pick_and_place
 from nailkit.planning.plan import PickAndPlacePlan, Plan, plan_from_dict, plan_from_json

@@ -10,7 +10,7 @@ from scipy.spatial.transform import Rotation
 from test_planning_tasks import line_task
 
 from nailkit.cables import load_cable
-from nailkit.planning.frames import tool_rotation
+from nailkit.frames import tool_rotation
 from nailkit.planning.single_grasp import plan_single_grasp
 from nailkit.planning.urscript import UrScriptSettings, plan_urscript, robotiq_position
 

@@ -165,7 +165,7 @@ def test_validation_strokes_beyond_the_cap_are_refused_up_front(capsys):
             "nailkit.sim.force_validation:ValidationSettings",
             "SETTINGS",
         ),
-        ("perceive", ["--seed", "1"], "nailkit.sim.scenario:Scenario", "SCENARIO"),
+        ("perceive", ["--seed", "1"], "nailkit.routing_world.scenario:Scenario", "SCENARIO"),
     ],
 )
 def test_flags_not_given_leave_the_dataclass_defaults(command, required, settings, table):

@@ -10,7 +10,7 @@ import pytest
 from nailkit.errors import DesignError
 from nailkit.planning.primitives import Waypoints
 from nailkit.routing.reference import SmoothedReference
-from nailkit.sim.arm_control import ArmTracker, arm_scene, run_until
+from nailkit.routing_world.arm_control import ArmTracker, arm_scene, run_until
 
 
 def _move_and_stop(start, end, yaw0: float, yaw1: float, move_s: float, hold_s: float) -> Waypoints:

@@ -16,8 +16,8 @@ from nailkit.files import json_safe
 from nailkit.polyline import arc_lengths, polyline_length, resample_uniform
 from nailkit.routing.record import DesignRef, TrialMetrics, TrialRecord, make_record, rescore, summary_text
 from nailkit.routing.score import FOLDED, MISALIGNED, OTHER, ScoreSettings, TrialEvent, score, score_truth
-from nailkit.sim.scenario import Scenario
-from nailkit.sim.world import SlotTruth, WorldTruth, build_world
+from nailkit.routing_world.scenario import Scenario
+from nailkit.routing_world.world import SlotTruth, WorldTruth, build_world
 from nailkit.slots import load_slot
 from nailkit.units import mm_to_m
 
@@ -188,8 +188,8 @@ def test_a_heavy_hose_pressed_into_an_open_slot_in_mujoco_is_routed():
 
     from nailkit.sim.cable import flex_vertices
     from nailkit.sim.health import compile_spec
-    from nailkit.sim.scenario import Layout, SlotPlacement
-    from nailkit.sim.world import CABLE_NAME, settle, slot_truth, world_spec
+    from nailkit.routing_world.scenario import Layout, SlotPlacement
+    from nailkit.routing_world.world import CABLE_NAME, settle, slot_truth, world_spec
 
     scenario = Scenario(seed=0, cable=HOSE, n_slots=1, slot_types=(HOSE_SLOT.name,))
     r, floor = mm_to_m(10.0), mm_to_m(HOSE_SLOT.base_thickness_mm)

@@ -11,7 +11,7 @@ from nailkit.cli import main
 from nailkit.errors import DesignError, InputFileError
 from nailkit.routing.settings import RoutingSettings, load_routing_settings, variant_names
 from nailkit.routing.trial import TrialConfig, run_trial
-from nailkit.sim.scenario import declared_layouts
+from nailkit.routing_world.scenario import declared_layouts
 
 
 def test_settings_round_trip_through_json_whole():
@@ -111,8 +111,8 @@ def test_the_trials_scene_comes_from_the_settings_layout_and_scene():
 
     from nailkit.geometry.design import default_design
     from nailkit.routing.trial import _scenario, scene_settings
-    from nailkit.sim.routing_scene import build_routing_scene
-    from nailkit.sim.scenario import declared_layout
+    from nailkit.routing_world.routing_scene import build_routing_scene
+    from nailkit.routing_world.scenario import declared_layout
 
     scenario = _scenario(TrialConfig(seed=3, cable="usb-6mm", n_slots=2))
     assert scenario.rules == declared_layout("paper").rules and scenario.near_slot is True  # seed 3 at share 0.3

@@ -68,7 +68,7 @@ def test_carried_chain_moves_the_nodes_past_the_grasp_with_the_pinch():
 def test_the_arm_reaches_the_observation_pose_shifted_by_the_largest_shift(direction):
     """The UR10-like arm on its default base puts the wrist camera at the fixed pose shifted by the baseline's
     observe_max_shift_m in each direction (the trial's IK, from the fixed pose's joints)."""
-    from nailkit.sim.ik import CAMERA_SITE, ArmKinematics, camera_pose_joints, rotation_angle
+    from nailkit.routing_world.ik import CAMERA_SITE, ArmKinematics, camera_pose_joints, rotation_angle
 
     kin, shift = ArmKinematics(), SHIFT_M
     fixed = CameraPose()
@@ -86,9 +86,9 @@ def test_a_real_render_from_the_recentred_pose_is_taken_where_the_view_asked():
     from nailkit.geometry.design import default_design
     from nailkit.sim.arm import set_joint_state
     from nailkit.sim.camera import RgbdRenderer
-    from nailkit.sim.ik import camera_pose_joints, rotation_angle, wrist_camera_model
-    from nailkit.sim.routing_scene import WRIST_CAMERA, SceneSettings, build_routing_scene
-    from nailkit.sim.scenario import scenario_set
+    from nailkit.routing_world.ik import camera_pose_joints, rotation_angle, wrist_camera_model
+    from nailkit.routing_world.routing_scene import WRIST_CAMERA, SceneSettings, build_routing_scene
+    from nailkit.routing_world.scenario import scenario_set
 
     scene = build_routing_scene(scenario_set("routing-smoke")[0], default_design(), SceneSettings(pads="flat"))
     expected = np.array([[0.05, 0.05, 0.003], [0.35, 0.25, 0.003]])  # bounding box centred at (0.2, 0.15)

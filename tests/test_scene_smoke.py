@@ -17,9 +17,9 @@ from nailkit.sim.force_validation import ValidationSettings, cable_for_diameter,
 from nailkit.sim.arm import ARM_PREFIX, add_arm, flange_frame
 from nailkit.sim.gripper import HandSettings, hand_spec
 from nailkit.sim.health import problems
-from nailkit.sim.ik import ArmKinematics, home_pose
-from nailkit.sim.scenario import scenario_set
-from nailkit.sim.world import build_world
+from nailkit.routing_world.ik import ArmKinematics, home_pose
+from nailkit.routing_world.scenario import scenario_set
+from nailkit.routing_world.world import build_world
 
 STEPS = 500
 """Steps each scene is run for after compiling."""

@@ -9,8 +9,8 @@ from nailkit.geometry.design import default_design
 from nailkit.routing.carry import carry_cable
 from nailkit.sim.cable import ContactSettings
 from nailkit.sim.gripper import PadSettings, hand_spec
-from nailkit.sim.routing_scene import SceneSettings
-from nailkit.sim.scenario import scenario_set
+from nailkit.routing_world.routing_scene import SceneSettings
+from nailkit.routing_world.scenario import scenario_set
 
 SLIP_MM = 3.0
 """Largest slip of the cable relative to the pads through the carry (along it, or out of the pads), mm."""

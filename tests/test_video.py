@@ -10,10 +10,11 @@ import pytest
 
 from nailkit.errors import DesignError
 from nailkit.routing.score import score_truth
-from nailkit.sim.scenario import Scenario
+from nailkit.routing_world.scenario import Scenario
+from nailkit.routing_world.top_view import write_top_view
 from nailkit.sim.video import (DEFAULT_SIZE_PX, OVERVIEW_CAMERA, VideoRecorder, add_overview_camera, draw_label,
-                               overview_camera, write_top_view)
-from nailkit.sim.world import build_world
+                               overview_camera)
+from nailkit.routing_world.world import build_world
 
 
 @pytest.fixture(scope="module")
@@ -90,7 +91,8 @@ def test_bad_video_requests_name_the_parameter(world, tmp_path):
 def test_top_view_of_the_final_state(world, tmp_path):
     truth = world.truth
     path = tmp_path / "final_top.png"
-    write_top_view(path, truth.slots, truth.centreline_m, truth.fixed_end_m, score_truth(truth), title="seed 2")
+    write_top_view(path, truth.slots, truth.centreline_m, truth.fixed_end_m, score_truth(truth).top_view_marks(),
+                   title="seed 2")
     image = iio.imread(path)
     assert image.ndim == 3 and image.shape[0] > 300 and np.ptp(image) > 100
     with pytest.raises(DesignError, match="plot"):
@@ -100,8 +102,8 @@ def test_top_view_of_the_final_state(world, tmp_path):
 def test_the_overview_camera_sees_the_whole_workspace_past_the_arm():
     from nailkit.routing.trial import trial_design
     from nailkit.sim.arm import ARM_PREFIX
-    from nailkit.sim.routing_scene import build_routing_scene
-    from nailkit.sim.scenario import Workspace
+    from nailkit.routing_world.routing_scene import build_routing_scene
+    from nailkit.routing_world.scenario import Workspace
 
     scene = build_routing_scene(Scenario(seed=2, n_slots=2), trial_design(None)[0])
     model, data = scene.model, scene.data

@@ -28,7 +28,7 @@ from nailkit.sim.camera import (
     l515_intrinsics,
     observation_camera,
 )
-from nailkit.sim.scenario import (
+from nailkit.routing_world.scenario import (
     SELF_ARC_FACTOR,
     LayoutRules,
     Scenario,
@@ -42,7 +42,7 @@ from nailkit.sim.scenario import (
 from nailkit.sim.scene import add_table, new_spec
 from nailkit.sim.slots import add_slot, slot_boxes_m
 from nailkit.slots import FIT_CLEARANCE_MM, load_slot, slot_catalogue
-from nailkit.sim.world import build_world
+from nailkit.routing_world.world import build_world
 from nailkit.units import mm_to_m
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from nailkit.errors import DesignError
 from nailkit.limits import MAX_BENCH_TRIALS
-from nailkit.sim.robots import ROBOTS
+from nailkit.routing_world.robots import ROBOTS
 
 DESIGN_FOLDER = "design"
 
@@ -124,7 +124,7 @@ def run(args) -> int:
     from nailkit.routing.report import MEDIA_FOLDER, write_report
     from nailkit.routing.results import write_results
     from nailkit.routing.tables import TABLE_MD, write_tables
-    from nailkit.sim.scenario import Scenario
+    from nailkit.routing_world.scenario import Scenario
     from nailkit.planning.plan import STRATEGIES
     from nailkit.routing.trial import BenchSettings, TrialConfig, trial_design
 

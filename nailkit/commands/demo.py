@@ -113,7 +113,7 @@ def perception_section(ctx: DemoContext) -> list[str]:
     from nailkit.perception.overlay import write_overlay
     from nailkit.routing.observe import perceive_scene, report_lines
     from nailkit.routing.trial import TrialConfig
-    from nailkit.sim.scenario import DEFAULT_LAYOUT, declared_layout
+    from nailkit.routing_world.scenario import DEFAULT_LAYOUT, declared_layout
 
     folder = ctx.out_dir / "perception"
     folder.mkdir(parents=True, exist_ok=True)

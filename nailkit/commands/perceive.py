@@ -16,7 +16,7 @@ def add_arguments(parser) -> None:
     from nailkit.flags import count, out_path, seed
     from nailkit.limits import MAX_TASK_NODES
     from nailkit.perception.cable import CableSettings
-    from nailkit.sim.scenario import DEFAULT_LAYOUT, Scenario
+    from nailkit.routing_world.scenario import DEFAULT_LAYOUT, Scenario
 
     parser.add_argument("--seed", type=seed, required=True, help="scenario seed (same seed, same world)")
     parser.add_argument("--layout", default=DEFAULT_LAYOUT,
@@ -54,7 +54,7 @@ def run(args) -> int:
     from nailkit.flags import apply
     from nailkit.perception.pipeline import PerceptionSettings
     from nailkit.routing.observe import perceive_scene, report_dict, report_lines
-    from nailkit.sim.scenario import Scenario, declared_layout
+    from nailkit.routing_world.scenario import Scenario, declared_layout
 
     overlay = _check_overlay_path(args.overlay)
     chosen = apply(Scenario(seed=args.seed), args, SCENARIO).validate()

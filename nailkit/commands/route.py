@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from nailkit.errors import InputFileError
-from nailkit.sim.robots import ROBOTS
+from nailkit.routing_world.robots import ROBOTS
 
 
 def add_arguments(parser) -> None:

@@ -64,6 +64,6 @@ def score(config: TaskConfig, slot_centres_m, slot_axes, centreline_m, fixed_end
 
 def score_world(config: TaskConfig, truth) -> PerceptionScore:
     """:func:`score` against a truth object with ``slot_centres``, ``slot_axes``, ``centreline_m``,
-    ``fixed_end_m`` and ``cable_length_m`` (e.g. :class:`nailkit.sim.world.WorldTruth`)."""
+    ``fixed_end_m`` and ``cable_length_m`` (e.g. :class:`nailkit.routing_world.world.WorldTruth`)."""
     return score(config, truth.slot_centres, truth.slot_axes, truth.centreline_m, truth.fixed_end_m,
                  truth.cable_length_m)

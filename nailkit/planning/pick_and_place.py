@@ -57,7 +57,7 @@ import math
 import numpy as np
 
 from nailkit.errors import DesignError, PlanningError
-from nailkit.planning.frames import line_yaw
+from nailkit.frames import line_yaw
 from nailkit.planning.hand import flat_open_footprint, flat_pad_parameters, jaw_length_mm, nail_height_m
 from nailkit.planning.inputs import check_cable_fits, check_task
 from nailkit.planning.plan import PickAndPlacePlan, Sequence

@@ -44,7 +44,7 @@ import math
 import numpy as np
 
 from nailkit.errors import DesignError, PlanningError
-from nailkit.planning.frames import line_yaw, nearest_line_yaw
+from nailkit.frames import line_yaw, nearest_line_yaw
 from nailkit.planning.cable_shape import hermite_curve, insert_pose
 from nailkit.planning.hand import hand_parameters
 from nailkit.planning.inputs import check_cable_fits, check_task

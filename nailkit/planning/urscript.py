@@ -2,7 +2,7 @@
 
 Each waypoint becomes a ``movel`` of the TCP pose in the robot base frame,
 ``base_from_world`` (4 x 4) applied to the plan's world-frame pose (tool z down, tool y at the
-yaw, :func:`~nailkit.planning.frames.tool_rotation`), as ``p[x, y, z, rx, ry, rz]`` (m, rotation
+yaw, :func:`~nailkit.frames.tool_rotation`), as ``p[x, y, z, rx, ry, rz]`` (m, rotation
 vector rad), at the plan's segment speed (distance / duration). A waypoint whose stroke differs
 from the previous one is preceded by a gripper command: the Robotiq URCap's
 ``rq_move_and_wait(pos)`` with pos = round(255 (1 - opening / gripper stroke)), the opening
@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nailkit.planning.frames import tool_rotation
+from nailkit.frames import tool_rotation
 
 HEADER = "# nailkit plan {schema}: URScript for a UR arm with a Robotiq 2F gripper (Robotiq URCap).\n" \
          "# UNTESTED ON HARDWARE: check poses, speeds and gripper mapping in simulation first.\n"

@@ -1,4 +1,5 @@
-"""The routing layer: the one package that joins the simulator (:mod:`nailkit.sim`) and perception.
+"""The routing layer: the one package that joins the routing world (:mod:`nailkit.routing_world`), perception and
+planning.
 
 :mod:`~nailkit.routing.observe` builds, observes, perceives and scores a seeded scene; :mod:`~nailkit.routing.trial`
 runs one routing trial (observe, perceive, plan, execute through :mod:`~nailkit.routing.executor`, score from the

@@ -65,7 +65,7 @@ from nailkit.provenance import code_revision, package_version, process_provenanc
 from nailkit.planning.plan import STRATEGIES
 from nailkit.routing.record import DesignRef, TrialRecord
 from nailkit.routing.score import OTHER, ScoreSettings
-from nailkit.sim.robots import ROBOTS
+from nailkit.routing_world.robots import ROBOTS
 
 EXECUTORS = ("local", "ray")
 TRIALS_FOLDER = "trials"
@@ -99,7 +99,7 @@ class TrialTask:
     strategy: str
     """One of :data:`STRATEGIES`."""
     robot: str
-    """One of :data:`~nailkit.sim.robots.ROBOTS`."""
+    """One of :data:`~nailkit.routing_world.robots.ROBOTS`."""
     noise: str
     """Depth-noise model ("none", "l515", ...)."""
 

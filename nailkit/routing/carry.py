@@ -64,7 +64,7 @@ class SlipProbe:
     nearest the TCP along it by (TCP to cable) x sin(turn) without slipping."""
 
     def __init__(self, scene, hold_m: float):
-        from nailkit.sim.routing_scene import HAND
+        from nailkit.routing_world.routing_scene import HAND
         from nailkit.sim.gripper import TCP_SITE
 
         from nailkit.polyline import arc_lengths
@@ -78,7 +78,7 @@ class SlipProbe:
 
     def maybe_capture(self, model, data, label: str = "") -> bool:
         from nailkit.sim.cable import flex_vertices
-        from nailkit.sim.world import CABLE_NAME
+        from nailkit.routing_world.world import CABLE_NAME
 
         vertices = flex_vertices(model, data, f"{CABLE_NAME}_flex")
         pinch = data.site_xpos[self._tcp] + self.hold_m * data.site_xmat[self._tcp].reshape(3, 3)[:, 2]
@@ -138,21 +138,24 @@ class CarryResult:
 
 
 def carry_cable(scenario, scene_settings=None, design=None, squeeze_n: float | None = None) -> CarryResult:
-    """Pinch, lift and carry the cable of a :class:`~nailkit.sim.scenario.Scenario`'s routing world to its slot 1
-    (module docstring); ``scene_settings`` default: flat pads with their default contact, ``design``: the shipped
+    """Pinch, lift and carry the cable of a :class:`~nailkit.routing_world.scenario.Scenario`'s routing world to its
+    slot 1 (module docstring); ``scene_settings`` default: flat pads with their default contact, ``design``: the shipped
     one, ``squeeze_n``: the plan's squeeze (None) or this force, N, within the gripper's settable range."""
     from nailkit.cables import load_cable
     from nailkit.geometry.design import default_design
     from nailkit.planning.pick_and_place import plan_pick_and_place
+    from nailkit.planning.settings import PickAndPlaceSettings
     from nailkit.routing.executor import Executor, ExecutorSettings, TrialStopped, held_window_s
-    from nailkit.routing.trial import pinch_sequence, set_gripper_force, squeeze_command_mm
-    from nailkit.sim.routing_scene import SceneSettings, build_routing_scene
+    from nailkit.routing.trial import closing_at_plan_speed, pinch_sequence, set_gripper_force, squeeze_command_mm
+    from nailkit.routing_world.routing_scene import SceneSettings, build_routing_scene
 
     started = time.perf_counter()
     design = design or default_design()
     cable = load_cable(scenario.cable)
-    scene = build_routing_scene(scenario, design, scene_settings or SceneSettings(pads="flat"))
-    plan = plan_pick_and_place(truth_task(scene.world), design, cable, 1)
+    planner = PickAndPlaceSettings()
+    scene = build_routing_scene(scenario, design,
+                                closing_at_plan_speed(scene_settings or SceneSettings(pads="flat"), planner))
+    plan = plan_pick_and_place(truth_task(scene.world), design, cable, 1, planner)
     set_gripper_force(scene, plan)
     squeeze = plan.hand.tight_force_n if squeeze_n is None else float(squeeze_n)
     scene.set_jaw_force_limit(squeeze)

@@ -1,8 +1,8 @@
 """Execute a Plan in the routing scene through the actuators only (never a ``qpos`` write; no weld but the
 floating robot's own mocap weld).
 
-The arm follows the plan's reference through :class:`~nailkit.sim.arm_control.ArmTracker`
-(the floating robot through :class:`~nailkit.sim.floating.FloatingTracker`, its mocap weld):
+The arm follows the plan's reference through :class:`~nailkit.routing_world.arm_control.ArmTracker`
+(the floating robot through :class:`~nailkit.routing_world.floating.FloatingTracker`, its mocap weld):
 a straight segment to the first waypoint of a sequence (where the arm settles), then the
 sequence's waypoints streamed once per control period, averaged over a short window
 (:class:`~nailkit.routing.reference.SmoothedReference`: the controller's ramps); the stroke goes to the
@@ -41,15 +41,15 @@ from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.planning.plan import Sequence
 from nailkit.routing.reference import SmoothedReference
 from nailkit.routing.score import TrialEvent
-from nailkit.sim.arm_control import SETTLE, ArmTracker, TrackerSettings, settled
+from nailkit.routing_world.arm_control import SETTLE, ArmTracker, TrackerSettings, settled
 from nailkit.sim.control import step_until
-from nailkit.sim.floating import FloatingTracker
-from nailkit.sim.robots import UR10
-from nailkit.sim.routing_scene import RoutingScene
+from nailkit.routing_world.floating import FloatingTracker
+from nailkit.routing_world.robots import UR10
+from nailkit.routing_world.routing_scene import RoutingScene
 
 MOVE_SETTLE_SPEED_RAD_S = 0.02
 """A segment move has arrived once every joint is slower than this, rad/s (looser than the arm's
-:data:`~nailkit.sim.arm_control.SETTLE`'s ``speed_rad_s``)."""
+:data:`~nailkit.routing_world.arm_control.SETTLE`'s ``speed_rad_s``)."""
 
 @dataclass(frozen=True)
 class ExecutorSettings:

@@ -16,8 +16,8 @@ from nailkit.perception.evaluate import PerceptionScore, score_world
 from nailkit.perception.pipeline import Perception, PerceptionSettings, perceive
 from nailkit.perception.segmentation import ColourContrastSegmenter, Segmenter
 from nailkit.sim.camera import RgbdFrame
-from nailkit.sim.scenario import Scenario
-from nailkit.sim.world import RoutingWorld, build_world
+from nailkit.routing_world.scenario import Scenario
+from nailkit.routing_world.world import RoutingWorld, build_world
 from nailkit.units import m_to_mm, s_to_ms
 
 

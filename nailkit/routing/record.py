@@ -27,10 +27,10 @@ from nailkit.planning.plan import SINGLE_GRASP
 from nailkit.provenance import process_provenance
 from nailkit.routing.score import FAILURE_REASONS, Score, ScoreSettings, TrialEvent, score, slot_floors_m
 from nailkit.routing.trace import PhaseState, blame, slot_story
-from nailkit.sim.robots import ROBOTS
+from nailkit.routing_world.robots import ROBOTS
 
 if TYPE_CHECKING:
-    from nailkit.sim.world import SlotTruth, WorldTruth
+    from nailkit.routing_world.world import SlotTruth, WorldTruth
 
 SCHEMA_VERSION = 4
 """Version of the record's JSON layout; bump it when a key changes meaning."""
@@ -183,7 +183,7 @@ class TrialRecord:
     @classmethod
     def from_dict(cls, values: dict) -> "TrialRecord":
         """The record of a dict made by :meth:`to_dict`; raises :class:`InputFileError` if malformed."""
-        from nailkit.sim.world import SlotTruth
+        from nailkit.routing_world.world import SlotTruth
 
         version = values.get("schema_version")
         if version != SCHEMA_VERSION:

@@ -275,11 +275,12 @@ def keyframes(video: Path, count: int = KEYFRAMES) -> list[bytes]:
 
 def top_view_png(record: TrialRecord) -> bytes:
     """The record's top view (slots, final centreline, credited stretches, folds) as PNG bytes."""
-    from nailkit.sim.video import write_top_view
+    from nailkit.routing_world.top_view import write_top_view
 
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "top.png"
-        write_top_view(path, record.slots_truth, record.final_centreline_m, record.fixed_end_m, rescore(record),
+        write_top_view(path, record.slots_truth, record.final_centreline_m, record.fixed_end_m,
+                       rescore(record).top_view_marks(),
                        title=f"{record.cable}, seed {record.seed}, {record.strategy}")
         return path.read_bytes()
 

@@ -1,7 +1,7 @@
 """Scoring a routing trial from simulator truth only: is the cable in every slot, in order?
 
 Inputs are the final cable centreline (the settled flex vertices, world frame, m, from the
-fixed end), the slots' truth (:class:`~nailkit.sim.world.SlotTruth`: centre, axis, length,
+fixed end), the slots' truth (:class:`~nailkit.routing_world.world.SlotTruth`: centre, axis, length,
 inner width, wall height), the cable diameter D_c and the base-plate top of each slot. The
 centreline is first resampled uniformly (step ``resample_step_dc`` x D_c), so the score does
 not depend on how densely the cable was sampled. Pure numpy (and scipy's KD-tree): no MuJoCo.
@@ -54,12 +54,13 @@ from scipy.spatial import cKDTree
 
 from nailkit.errors import DesignError
 from nailkit.polyline import arc_lengths, oriented_centreline, resample_uniform
+from nailkit.routing_world.top_view import TopViewMarks
 from nailkit.slots import footprint_frame
 from nailkit.tolerances import TOL
 from nailkit.units import m_to_mm, mm_to_m, rad_to_deg
 
 if TYPE_CHECKING:
-    from nailkit.sim.world import SlotTruth
+    from nailkit.routing_world.world import SlotTruth
 
 FOLDED = "folded"
 MISALIGNED = "misaligned"
@@ -237,6 +238,14 @@ class Score:
     @property
     def failure_reason(self) -> str | None:
         return None if self.failure is None else self.failure.reason
+
+    def top_view_marks(self) -> TopViewMarks:
+        """What :func:`~nailkit.routing_world.top_view.write_top_view` marks: each slot's credited stretch (green
+        if routed, else orange), the folds and the outcome."""
+        outcome = "success" if self.success else f"{self.failure_reason}: {self.failure.text}"
+        return TopViewMarks(
+            stretches=tuple((s.arc_interval_m, s.routed) for s in self.slots if s.arc_interval_m is not None),
+            folds_m=tuple(f.point_m for f in self.folds), outcome=outcome)
 
 
 # --- geometry ---------------------------------------------------------------------------------
@@ -461,7 +470,7 @@ def score(
 
 
 def score_truth(truth, event: TrialEvent | None = None, settings: ScoreSettings | None = None) -> Score:
-    """Score a :class:`~nailkit.sim.world.WorldTruth` (its centreline, slots, fixed end and diameter)."""
+    """Score a :class:`~nailkit.routing_world.world.WorldTruth` (its centreline, slots, fixed end and diameter)."""
     return score(
         truth.centreline_m, truth.slots, truth.cable_diameter_m, truth.fixed_end_m, event=event, settings=settings
     )

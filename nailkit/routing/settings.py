@@ -11,8 +11,8 @@ trial record) and loads from a TOML file (:func:`load_routing_settings`, ``nailk
     [planner]                     # nailkit.planning.settings.PlannerSettings (single grasp)
     [pick_and_place]              # nailkit.planning.settings.PickAndPlaceSettings (the baseline)
     [executor]                    # nailkit.routing.executor.ExecutorSettings
-    [executor.tracker]            #   its nailkit.sim.arm_control.TrackerSettings
-    [scene]                       # nailkit.sim.routing_scene.SceneSettings (not pads / robot: the
+    [executor.tracker]            #   its nailkit.routing_world.arm_control.TrackerSettings
+    [scene]                       # nailkit.routing_world.routing_scene.SceneSettings (not pads / robot: the
     [scene.placement]             #   strategy and --robot set those), its BasePlacement
     [scene.contact]               #   and the hand's ContactSettings
     [score]                       # nailkit.routing.score.ScoreSettings
@@ -34,8 +34,8 @@ from nailkit.overrides import override, to_plain
 from nailkit.planning.settings import PickAndPlaceSettings, PlannerSettings
 from nailkit.routing.executor import ExecutorSettings
 from nailkit.routing.score import ScoreSettings
-from nailkit.sim.routing_scene import SceneSettings
-from nailkit.sim.scenario import DEFAULT_LAYOUT, DeclaredLayout, declared_layout
+from nailkit.routing_world.routing_scene import SceneSettings
+from nailkit.routing_world.scenario import DEFAULT_LAYOUT, DeclaredLayout, declared_layout
 
 DEFAULT_VARIANT = "default"
 VARIANTS_FOLDER = "variants"

@@ -378,7 +378,7 @@ def anchor_angle_deg(record: TrialRecord) -> float | None:
     """The anchor angle, deg, of the record's scenario set, if it fixes one (an anchor-angle sweep point), else None.
 
     A record's own ``anchor_angle_deg`` wins; else the declared layout it names
-    (``nailkit.sim.scenario.declared_layout(name).rules.anchor_angle_deg``).
+    (``nailkit.routing_world.scenario.declared_layout(name).rules.anchor_angle_deg``).
     """
     value = getattr(record, "anchor_angle_deg", None)
     if isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -388,7 +388,7 @@ def anchor_angle_deg(record: TrialRecord) -> float | None:
 
 
 def _layout_anchor_angle_deg(name: str) -> float | None:
-    from nailkit.sim import scenario  # lazy: the scene sampler
+    from nailkit.routing_world import scenario  # lazy: the scene sampler
 
     lookup = getattr(scenario, "declared_layout", None)
     if lookup is None:

@@ -42,8 +42,8 @@ from nailkit.routing.score import TrialEvent, slot_floors_m
 from nailkit.routing.settings import RoutingSettings
 from nailkit.routing.trace import phase_state
 from nailkit.routing.view import carried_chain, expected_points, observation_pose
-from nailkit.sim.robots import ROBOTS, UR10
-from nailkit.sim.scenario import Scenario
+from nailkit.routing_world.robots import ROBOTS, UR10
+from nailkit.routing_world.scenario import Scenario
 from nailkit.units import m_to_mm
 
 SETTLE_AFTER_S = 1.0
@@ -65,7 +65,7 @@ class TrialConfig:
     noise: str = "l515"
     """Depth-noise model ("none" or a model of ``sim/scenarios.toml``)."""
     robot: str = UR10
-    """"ur10" (the UR10-like arm) or "floating" (the hand on a mocap weld, :mod:`nailkit.sim.floating`)."""
+    """"ur10" (the UR10-like arm) or "floating" (the hand on a mocap weld, :mod:`nailkit.routing_world.floating`)."""
     strategy: str = SINGLE_GRASP
     """Planner strategy."""
     video: str | None = None
@@ -82,7 +82,7 @@ class TrialConfig:
     @classmethod
     def from_scenario_set(cls, name: str, index: int, **choices) -> "TrialConfig":
         """The config of scene ``index`` of scenario set ``name``."""
-        from nailkit.sim.scenario import scenario_set
+        from nailkit.routing_world.scenario import scenario_set
 
         scene = scenario_set(name)[index]
         return cls(seed=int(scene.seed), cable=scene.cable, n_slots=scene.n_slots, noise=scene.noise,
@@ -110,7 +110,7 @@ class TrialConfig:
 
 
 def _scenario(config: TrialConfig):
-    from nailkit.sim.scenario import scenario_set
+    from nailkit.routing_world.scenario import scenario_set
 
     if config.scenario_set is None:
         return config.settings.declared_layout().scenario(config.seed, config.cable, config.n_slots, config.noise)
@@ -167,8 +167,8 @@ class _Observer:
     def __init__(self, scene, executor, cable, n_slots: int):
         from nailkit.perception.segmentation import ColourContrastSegmenter
         from nailkit.sim.camera import RgbdRenderer, observation_camera
-        from nailkit.sim.ik import camera_pose_joints, wrist_camera_model
-        from nailkit.sim.routing_scene import WRIST_CAMERA
+        from nailkit.routing_world.ik import camera_pose_joints, wrist_camera_model
+        from nailkit.routing_world.routing_scene import WRIST_CAMERA
 
         self.scene, self.executor, self.n_slots = scene, executor, n_slots
         self.q_observe = camera_pose_joints(scene.kinematics, observation_camera(), scene.q_home)
@@ -185,7 +185,7 @@ class _Observer:
         the :class:`~nailkit.planning.settings.PickAndPlaceSettings` whose observe_max_shift_m applies)."""
         from nailkit.errors import ExecutionError
         from nailkit.sim.camera import CameraPose, observation_camera
-        from nailkit.sim.ik import camera_pose_joints
+        from nailkit.routing_world.ik import camera_pose_joints
 
         fixed = CameraPose()
         if expected_m is None:
@@ -203,7 +203,7 @@ class _Observer:
         """Move to the observation pose (:meth:`pose_joints`), render, perceive; returns the Perception."""
         from nailkit.camera_model import CameraModel
         from nailkit.perception.pipeline import perceive
-        from nailkit.sim.ik import CAMERA_SITE
+        from nailkit.routing_world.ik import CAMERA_SITE
 
         self.executor.move_joints(self.pose_joints(expected_m, settings), "observe")
         data = self.scene.data
@@ -314,7 +314,12 @@ def scene_settings(config: TrialConfig):
     gripper speed unless the scene sets a rate."""
     settings = config.settings
     planner = settings.planner if config.strategy == SINGLE_GRASP else settings.pick_and_place
-    scene = replace(settings.scene, pads=_PADS[config.strategy], robot=config.robot)
+    return closing_at_plan_speed(replace(settings.scene, pads=_PADS[config.strategy], robot=config.robot), planner)
+
+
+def closing_at_plan_speed(scene, planner):
+    """The scene settings ``scene`` with the jaws closing at ``planner``'s ``gripper_speed_mm_s`` (the speed the plan's
+    timing assumes) unless ``scene`` sets its own rate."""
     if scene.max_closing_speed_mm_s is None:
         scene = replace(scene, max_closing_speed_mm_s=planner.gripper_speed_mm_s)
     return scene
@@ -325,8 +330,8 @@ def run_trial(config: TrialConfig) -> TrialRecord:
     from nailkit.cables import load_cable
     from nailkit.routing.executor import Executor, TrialStopped
     from nailkit.sim.cable import flex_vertices
-    from nailkit.sim.routing_scene import build_routing_scene
-    from nailkit.sim.world import CABLE_NAME
+    from nailkit.routing_world.routing_scene import build_routing_scene
+    from nailkit.routing_world.world import CABLE_NAME
 
     started = time.perf_counter()
     process_provenance()  # the record names the code this process runs, as the trial begins
@@ -384,7 +389,7 @@ def run_trial(config: TrialConfig) -> TrialRecord:
                          routing_settings=config.settings.to_dict())
     if out is not None:
         from nailkit.routing.record import rescore
-        from nailkit.sim.video import write_top_view
+        from nailkit.routing_world.top_view import write_top_view
 
         record.write(out / "record.json")
         write_top_view(
@@ -392,7 +397,7 @@ def run_trial(config: TrialConfig) -> TrialRecord:
             record.slots_truth,
             record.final_centreline_m,
             record.fixed_end_m,
-            rescore(record),
+            rescore(record).top_view_marks(),
             title=f"seed {config.seed}, {cable.name}, {config.n_slots} slots, {config.robot}",
         )
     return record

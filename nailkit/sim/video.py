@@ -1,4 +1,4 @@
-"""Trial video from a fixed overview camera, and a top-view still of the final state.
+"""Trial video from a fixed overview camera.
 
 :func:`add_overview_camera` is a world part (``world_spec(..., parts=[add_overview_camera])``):
 a fixed camera in front of the table looking down at it obliquely (about 40 deg below the
@@ -13,34 +13,22 @@ At most :data:`MAX_VIDEO_FRAMES` frames are captured (later calls are counted, n
 The file is written to a temporary sibling and renamed on :meth:`VideoRecorder.close`, so
 an interrupted trial leaves no partial video. Rendering needs ``MUJOCO_GL=egl`` (or osmesa)
 set before mujoco is imported; each frame costs a CPU render (tens of ms at 640 x 480).
-
-:func:`write_top_view` draws the slots, the final cable centreline, the stretches credited
-to each slot and the folds from the trial's truth (PNG, PDF or SVG): it needs no simulator,
-so it can be made from a :class:`~nailkit.routing.record.TrialRecord` alone.
+The top-view still of the final state is :mod:`nailkit.routing_world.top_view`.
 """
 
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
 from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.errors import DesignError, SimulationError
-from nailkit.figure_text import wrap_title
 from nailkit.files import atomic_path, check_folder
-from nailkit.polyline import arc_lengths, oriented_centreline
 from nailkit.sim.camera import add_camera
-from nailkit.slots import footprint_frame, footprint_outline_m
 from nailkit.tolerances import TOL
-
-if TYPE_CHECKING:
-    from nailkit.routing.score import Score
-    from nailkit.sim.world import SlotTruth
 
 OVERVIEW_CAMERA = "overview"
 VIDEO_FORMATS = (".mp4", ".gif")
@@ -52,8 +40,6 @@ MAX_VIDEO_FRAMES = 1800
 """Frame cap of one video: 2 min of simulated time at the default frame rate."""
 OVERVIEW_FOV_DEG = (60.0, 47.0)
 """Horizontal and vertical field of view of the overview camera, deg."""
-TOP_VIEW_TITLE_CHARS = 80
-"""Title line width of the 7 in wide top view at 9 pt, characters."""
 
 
 def overview_camera(size_px: tuple[int, int] = DEFAULT_SIZE_PX, eye_m=(0.0, 0.8, 0.65),
@@ -225,56 +211,3 @@ class VideoRecorder:
             self.close()
         else:
             self.abort()
-
-
-def write_top_view(path: str | Path, slots: Sequence["SlotTruth"], centreline_m, fixed_end_m=None,
-                   result: "Score | None" = None, title: str = "") -> None:
-    """A top view (x right, y up, mm) of the slots' walls and the final centreline, saved to ``path``.
-
-    With ``result`` (the trial's score) each slot's credited stretch is drawn in green
-    (routed) or orange (too short), the folds as red crosses, and the outcome in the title.
-    """
-    from matplotlib.figure import Figure
-
-    from nailkit.sim.validation_plot import figure_format
-
-    fmt = figure_format(path)
-    points = oriented_centreline(centreline_m, fixed_end_m) * 1e3
-    fig = Figure(figsize=(7.0, 5.6), layout="constrained")
-    ax = fig.subplots()
-    for j, slot in enumerate(slots):
-        _draw_slot(ax, slot, j + 1)
-    ax.plot(points[:, 0], points[:, 1], "-", color="0.25", lw=1.6, label="cable centreline")
-    ax.plot(points[0, 0], points[0, 1], "s", color="tab:blue", label="fixed end")
-    if result is not None:
-        arc = arc_lengths(points / 1e3)
-        for s in result.slots:
-            if s.arc_interval_m is not None:
-                inside = (arc >= s.arc_interval_m[0]) & (arc <= s.arc_interval_m[1])
-                ends = [np.interp(a, arc, points[:, k]) for a in s.arc_interval_m for k in (0, 1)]
-                xy = np.vstack([ends[:2], points[inside, :2], ends[2:]])
-                ax.plot(xy[:, 0], xy[:, 1], "-", lw=3.5, color="tab:green" if s.routed else "tab:orange")
-        for fold in result.folds:
-            ax.plot(fold.point_m[0] * 1e3, fold.point_m[1] * 1e3, "x", color="tab:red", ms=10, mew=2)
-        outcome = "success" if result.success else f"{result.failure_reason}: {result.failure.text}"
-        title = f"{title}\n{outcome}" if title else outcome
-    ax.set_title(wrap_title(title, TOP_VIEW_TITLE_CHARS), fontsize=9)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [mm]")
-    ax.set_ylabel("y [mm]")
-    ax.legend(loc="best", fontsize=8)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=fmt, dpi=120)
-
-
-def _draw_slot(ax, slot: "SlotTruth", number: int) -> None:
-    """A slot's outline and channel walls, labelled with its number."""
-    centre, axis, lateral = footprint_frame(slot.centre_m, slot.axis)
-    half = slot.length_m / 2
-    outline = footprint_outline_m(slot.centre_m, slot.axis, slot.length_m, slot.width_m) * 1e3
-    ax.plot(outline[:, 0], outline[:, 1], "-", color="0.55", lw=0.9)
-    for side in (1, -1):  # the channel walls' inner faces
-        wall = np.array([centre + a * half * axis + side * slot.inner_width_m / 2 * lateral for a in (1, -1)]) * 1e3
-        ax.plot(wall[:, 0], wall[:, 1], "-", color="0.55", lw=0.9)
-    tip = (centre + (half + 0.012) * axis) * 1e3
-    ax.annotate(str(number), tip, fontsize=8, ha="center", va="center", color="0.3")

@@ -27,10 +27,10 @@ import numpy as np
 from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError, ExecutionError
-from nailkit.planning.frames import tool_rotation
+from nailkit.frames import tool_rotation
 from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, JOINT_NAMES, ArmSettings, BasePlacement, add_arm
 from nailkit.sim.health import compile_spec
-from nailkit.sim.scenario import Workspace
+from nailkit.routing_world.scenario import Workspace
 
 TCP_SITE = "tcp"
 """Site of the tool centre point in the IK model."""

@@ -28,7 +28,7 @@ from nailkit.sim.cable import FlexSettings, add_flex_cable, flex_vertices
 from nailkit.sim.camera import RgbdFrame, RgbdRenderer, add_camera, apply_noise, observation_camera
 from nailkit.sim.control import step_until
 from nailkit.sim.health import compile_spec
-from nailkit.sim.scenario import Layout, Scenario, clamp_half_size_m
+from nailkit.routing_world.scenario import Layout, Scenario, clamp_half_size_m
 from nailkit.sim.scene import PhysicsSettings, add_light, add_table, new_spec, rotation_z
 from nailkit.sim.slots import add_slot
 from nailkit.slots import load_slot

@@ -19,11 +19,11 @@ import mujoco
 import numpy as np
 
 from nailkit.errors import ExecutionError, SimulationError
-from nailkit.planning.frames import tool_rotation
+from nailkit.frames import tool_rotation
 from nailkit.sim.arm import CAMERA_MOUNT, FLANGE, ArmSettings, flange_frame, payload_spec
-from nailkit.sim.arm_control import MIN_JERK_PEAK, TrackerSettings, checked_pose, control_steps, min_jerk
+from nailkit.routing_world.arm_control import MIN_JERK_PEAK, TrackerSettings, checked_pose, control_steps, min_jerk
 from nailkit.sim.health import compile_spec
-from nailkit.sim.ik import CAMERA_SITE, TCP_SITE, ArmKinematics, PoseError, home_pose, rotation_angle
+from nailkit.routing_world.ik import CAMERA_SITE, TCP_SITE, ArmKinematics, PoseError, home_pose, rotation_angle
 from nailkit.sim.scene import PhysicsSettings, add_table, new_spec
 
 FLOATING_PREFIX = "floating/"
@@ -65,7 +65,7 @@ def add_floating_flange(
 class FloatingTracker:
     """Drives the floating flange to TCP or (arm) joint targets by moving its mocap target.
 
-    The interface of :class:`~nailkit.sim.arm_control.ArmTracker` that the routing executor uses:
+    The interface of :class:`~nailkit.routing_world.arm_control.ArmTracker` that the routing executor uses:
     :meth:`set_target`, :meth:`follow`, :meth:`set_joint_target`, :meth:`control` once per
     control period, :meth:`error`, :meth:`converged`, :meth:`joint_speed`, :meth:`measured_site_pose`.
     ``kinematics`` supplies the TCP and camera offsets in the flange frame and the poses of joint targets.

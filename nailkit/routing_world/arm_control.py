@@ -4,7 +4,7 @@ joint targets sent to the arm's position actuators (never ``qpos`` writes).
 :class:`ArmTracker` plugs into any stepping loop: call :meth:`ArmTracker.control` once per
 control period (``steps_per_control(model)`` physics steps). Each call reads the simulated
 arm's joint angles, advances a reference configuration with one mink step on the arm-only
-:class:`~nailkit.sim.ik.ArmKinematics` model (``FrameTask`` on the TCP, a regularising
+:class:`~nailkit.routing_world.ik.ArmKinematics` model (``FrameTask`` on the TCP, a regularising
 ``PostureTask``, ``ConfigurationLimit``, ``VelocityLimit`` at the joint speed limits, an
 :class:`AccelerationLimit`, ``solve_ik(..., "daqp")``) and writes ``data.ctrl``. A new target
 (:meth:`ArmTracker.set_target`) starts a straight-line, minimum-jerk segment from the
@@ -36,8 +36,8 @@ from nailkit.sim.arm import (
     ARM_PREFIX, FLANGE, JOINT_NAMES, BasePlacement, add_arm, flange_frame, payload_spec, set_joint_state,
 )
 from nailkit.sim.health import compile_spec, ensure_healthy
-from nailkit.planning.frames import tool_rotation
-from nailkit.sim.ik import TCP_SITE, ArmKinematics, PoseError, home_pose
+from nailkit.frames import tool_rotation
+from nailkit.routing_world.ik import TCP_SITE, ArmKinematics, PoseError, home_pose
 from nailkit.sim.scene import PhysicsSettings, add_table, new_spec
 
 

@@ -1,16 +1,16 @@
 """The routing world with a robot: the UR10-like arm on its base (or the floating flange of
-:mod:`nailkit.sim.floating`), the nailed hand on its flange, the wrist camera on the flange's
+:mod:`nailkit.routing_world.floating`), the nailed hand on its flange, the wrist camera on the flange's
 ``camera_mount`` and the fixed overview camera.
 
-:func:`build_routing_scene` composes the parts into :func:`~nailkit.sim.world.build_world`:
+:func:`build_routing_scene` composes the parts into :func:`~nailkit.routing_world.world.build_world`:
 the arm (with a ``home`` keyframe, so that it starts above the table, not stretched over it
 at q = 0; the floating flange starts where the arm's flange is at home), the hand
 (:func:`~nailkit.sim.gripper.hand_spec`, the design's nails at the ``facet_angle_deg`` of
 :class:`SceneSettings`, or flat pads for the pick-and-place baseline) attached at the flange, a camera ``wrist`` with
 the L515 intrinsics whose frame is the mount's optical frame, and the overview camera. The
 world starts at the home keyframe with the jaws open and only then lets the cable settle, so
-the settled cable never met a moving arm. The IK model (:class:`~nailkit.sim.ik.ArmKinematics`)
-gets the hand's TCP offset from the compiled model (:func:`~nailkit.sim.ik.site_in_flange`).
+the settled cable never met a moving arm. The IK model (:class:`~nailkit.routing_world.ik.ArmKinematics`)
+gets the hand's TCP offset from the compiled model (:func:`~nailkit.routing_world.ik.site_in_flange`).
 """
 
 from __future__ import annotations
@@ -27,16 +27,15 @@ from nailkit.errors import DesignError
 from nailkit.geometry.design import NailDesign
 from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, BasePlacement, add_arm, flange_frame
 from nailkit.sim.camera import add_camera, l515_intrinsics
-from nailkit.planning.settings import PlannerSettings
 from nailkit.sim.cable import ContactSettings
 from nailkit.sim.contacts import CableContactReader
-from nailkit.sim.floating import FLOATING_PREFIX, add_floating_flange
+from nailkit.routing_world.floating import FLOATING_PREFIX, add_floating_flange
 from nailkit.sim.gripper import JAW_PREFIX, TCP_SITE, HandControl, HandSettings, PadSettings, hand_spec
-from nailkit.sim.ik import ArmKinematics, home_pose, site_in_flange
-from nailkit.sim.robots import ROBOTS, UR10
-from nailkit.sim.scenario import Scenario
+from nailkit.routing_world.ik import ArmKinematics, home_pose, site_in_flange
+from nailkit.routing_world.robots import ROBOTS, UR10
+from nailkit.routing_world.scenario import Scenario
 from nailkit.sim.video import add_overview_camera
-from nailkit.sim.world import RoutingWorld, build_world
+from nailkit.routing_world.world import RoutingWorld, build_world
 
 HAND = "hand/"
 """Name prefix of the hand attached at the flange."""
@@ -57,8 +56,9 @@ class SceneSettings:
     """Nail collision facet angle, deg (coarser than the design's 0.4 deg for speed; its effect on
     N_c: docs/experiments/facet-angle.md)."""
     max_closing_speed_mm_s: float | None = None
-    """Rate limit of the jaws' closing, mm/s (None: the planner's ``gripper_speed_mm_s``, so the hand closes
-    as fast as the plan's timing assumes, and gently)."""
+    """Rate limit of the jaws' closing, mm/s (None: no limit). A trial sets the plan's ``gripper_speed_mm_s``
+    here (:func:`nailkit.routing.trial.scene_settings`), so the hand closes as fast as the plan's timing assumes,
+    and gently."""
     jaw_force_limit_n: float | None = None
     """Jaw actuator force limit, N, inside the gripper's force range (None: its maximum)."""
     pads: str = "nails"
@@ -70,7 +70,7 @@ class SceneSettings:
     placement: BasePlacement = BasePlacement()
     """Base of the arm in the world (the floating flange's poses are the arm's flange poses)."""
     robot: str = UR10
-    """One of :data:`~nailkit.sim.robots.ROBOTS`."""
+    """One of :data:`~nailkit.routing_world.robots.ROBOTS`."""
     contact: ContactSettings = ContactSettings()
     """Contact parameters of the hand's nails or pads (friction, solref, solimp)."""
 
@@ -106,7 +106,7 @@ class RoutingScene:
     q_home: np.ndarray
     """The arm's home joint angles (its keyframe), rad."""
     robot: str = UR10
-    """The robot in the scene, one of :data:`~nailkit.sim.robots.ROBOTS`."""
+    """The robot in the scene, one of :data:`~nailkit.routing_world.robots.ROBOTS`."""
 
     @property
     def model(self) -> mujoco.MjModel:
@@ -155,10 +155,9 @@ def build_routing_scene(
     scenario: Scenario, design: NailDesign, settings: SceneSettings = SceneSettings()
 ) -> RoutingScene:
     """The routing world of ``scenario`` with the robot at home, the jaws open, the cable settled."""
-    closing = settings.max_closing_speed_mm_s
     hand_settings = HandSettings(
         palm_length_mm=settings.palm_length_mm,
-        max_closing_speed_mm_s=PlannerSettings().gripper_speed_mm_s if closing is None else closing,
+        max_closing_speed_mm_s=settings.max_closing_speed_mm_s,
         jaw_force_limit_n=settings.jaw_force_limit_n,
     ).validate(design)
     if settings.robot not in ROBOTS:
