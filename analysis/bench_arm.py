@@ -20,6 +20,7 @@ import numpy as np
 
 from nailkit.sim.arm import ARM_PREFIX, add_arm
 from nailkit.routing_world.arm_control import ArmTracker, arm_scene, settled, track
+from nailkit.sim.control import step_until
 from nailkit.sim.health import compile_spec, ensure_healthy
 from nailkit.routing_world.ik import ArmKinematics, home_pose
 from nailkit.routing_world.scenario import Scenario, Workspace
@@ -78,27 +79,33 @@ def main() -> None:
     peak_speed = np.zeros(6)
     physics_cpu = 0.0
     started, started_cpu = time.perf_counter(), time.process_time()
+    clock = {"count": 0, "tick": 0.0, "ref_pos": None, "first": True}
+
+    def control() -> None:  # before each physics step: the tracker at the start of each control period
+        if clock["count"] % steps == 0:
+            tick = time.process_time()
+            tracker.control(model, data)
+            (start_times if clock["first"] else ik_times).append(time.process_time() - tick)
+            clock["first"], clock["ref_pos"] = False, kin.site_pose(tracker.q_ref)[0]
+        clock["count"] += 1
+        clock["tick"] = time.process_time()
+
+    def observe() -> None:  # after each physics step: its time, and the tracking at the end of each period
+        nonlocal physics_cpu, peak_speed
+        physics_cpu += time.process_time() - clock["tick"]
+        if clock["count"] % steps == 0:
+            peak_speed = np.maximum(peak_speed, np.abs(tracker.joint_speed(data)))
+            path_errors.append(float(np.linalg.norm(kin.site_pose(tracker.q_measured)[0] - clock["ref_pos"])))
+            lags.append(float(tracker.lag_rad.max()))
+
     for pos, yaw in random_waypoints(args.seed, args.waypoints):
         tracker.set_target(pos, yaw)
         t0 = data.time
-        first = True
-        while True:
-            tick = time.process_time()
-            tracker.control(model, data)
-            (start_times if first else ik_times).append(time.process_time() - tick)
-            first = False
-            ref_pos = kin.site_pose(tracker.q_ref)[0]
-            tick = time.process_time()
-            for _ in range(steps):
-                mujoco.mj_step(model, data)
-            physics_cpu += time.process_time() - tick
-            peak_speed = np.maximum(peak_speed, np.abs(tracker.joint_speed(data)))
-            path_errors.append(float(np.linalg.norm(kin.site_pose(tracker.q_measured)[0] - ref_pos)))
-            lags.append(float(tracker.lag_rad.max()))
-            if settled(tracker, data):
-                break
-            if data.time - t0 > 20.0:
-                raise SystemExit(f"waypoint {pos} not settled after 20 s")
+        clock["count"], clock["first"] = 0, True
+        stepped = step_until(model, data, "arm benchmark", until=lambda: settled(tracker, data), duration_s=20.0,
+                             check_every=steps, before_step=control, after_step=observe)
+        if not stepped.met:
+            raise SystemExit(f"waypoint {pos} not settled after 20 s")
         error = tracker.error()
         settled_pos.append(error.position_m)
         settled_rot.append(error.orientation_rad)

@@ -27,6 +27,7 @@ from nailkit.sim.arm import (
 )
 from nailkit.routing_world.arm_control import ArmTracker, TrackerSettings, arm_scene, run_until, track
 from nailkit.sim.camera import observation_camera
+from nailkit.sim.control import step_until
 from nailkit.routing_world.floating import FLOATING_PREFIX, FloatingTracker, floating_scene
 from nailkit.sim.health import problems
 from nailkit.routing_world.ik import (
@@ -151,13 +152,24 @@ def test_a_control_step_writes_only_the_actuator_set_points():
     model, data, kin = _arm_world()
     tracker = ArmTracker(model, kin)
     tracker.set_target((0.2, 0.1, 0.1), 0.5)
-    for _ in range(20):
-        qpos, qvel, ctrl = data.qpos.copy(), data.qvel.copy(), data.ctrl.copy()
-        tracker.control(model, data)
-        assert np.array_equal(data.qpos, qpos) and np.array_equal(data.qvel, qvel)
-        for _ in range(tracker.steps_per_control(model)):
-            mujoco.mj_step(model, data)
+    ctrl = data.ctrl.copy()
+    untouched = state_untouched_by_control(tracker)
+    run_until(model, data, tracker, lambda: len(untouched) == 20, 1.0, "twenty control periods")
+    assert len(untouched) == 20 and all(untouched)
     assert not np.array_equal(data.ctrl, ctrl)
+
+
+def state_untouched_by_control(tracker) -> list[bool]:
+    """Wrap ``tracker.control`` so that each call appends whether it left ``qpos`` and ``qvel`` as they were."""
+    control, untouched = tracker.control, []
+
+    def checked(model, data):
+        qpos, qvel = data.qpos.copy(), data.qvel.copy()
+        control(model, data)
+        untouched.append(np.array_equal(data.qpos, qpos) and np.array_equal(data.qvel, qvel))
+
+    tracker.control = checked
+    return untouched
 
 
 def test_joint_speed_limits_hold_during_a_long_fast_move():
@@ -284,8 +296,7 @@ def test_the_home_keyframe_starts_the_arm_at_rest_at_home(kin):
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key(ARM_PREFIX + "home").id)
     assert np.allclose(data.qpos, home) and np.allclose(data.ctrl, home)
-    for _ in range(250):
-        mujoco.mj_step(model, data)
+    step_until(model, data, "resting at the home keyframe", duration_s=0.5)
     assert np.abs(data.qpos - home).max() < 2e-3 and problems(model, data) == []
 
 

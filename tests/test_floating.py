@@ -5,13 +5,13 @@ pose: ``tests/test_arm.py``, for both robots."""
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 
 from nailkit.sim.arm import FLANGE
 from nailkit.routing_world.arm_control import run_until
 from nailkit.routing_world.floating import FLOATING_PREFIX, FloatingTracker, floating_scene
 from nailkit.sim.health import problems
+from test_arm import state_untouched_by_control
 from nailkit.routing_world.ik import home_pose
 
 PAYLOAD_KG = 1.0
@@ -23,12 +23,9 @@ def test_moves_only_through_the_mocap_target():
     tracker.set_target((0.2, 0.1, 0.1), 0.5)
     flange = model.body(FLOATING_PREFIX + FLANGE).id
     start = data.xpos[flange].copy()
-    for _ in range(150):
-        qpos, qvel = data.qpos.copy(), data.qvel.copy()
-        tracker.control(model, data)
-        assert np.array_equal(data.qpos, qpos) and np.array_equal(data.qvel, qvel)
-        for _ in range(tracker.steps_per_control(model)):
-            mujoco.mj_step(model, data)
+    untouched = state_untouched_by_control(tracker)
+    run_until(model, data, tracker, lambda: len(untouched) == 150, 1.0, "150 control periods")
+    assert len(untouched) == 150 and all(untouched)
     assert np.linalg.norm(data.xpos[flange] - start) > 0.01  # the weld dragged it
 
 

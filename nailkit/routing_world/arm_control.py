@@ -35,7 +35,8 @@ from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.sim.arm import (
     ARM_PREFIX, FLANGE, JOINT_NAMES, BasePlacement, add_arm, flange_frame, payload_spec, set_joint_state,
 )
-from nailkit.sim.health import compile_spec, ensure_healthy
+from nailkit.sim.control import step_until
+from nailkit.sim.health import compile_spec
 from nailkit.frames import tool_rotation
 from nailkit.routing_world.ik import TCP_SITE, ArmKinematics, PoseError, home_pose
 from nailkit.sim.scene import PhysicsSettings, add_table, new_spec
@@ -419,31 +420,29 @@ def run_until(
     until: Callable[[], bool],
     timeout_s: float,
     context: str,
-    check_every: int = 100,
     on_step: Callable[[], None] | None = None,
 ) -> float:
-    """Step physics with the tracker in the loop until ``until()`` holds; returns the time taken, s.
+    """Step physics in the one loop (:func:`~nailkit.sim.control.step_until`) with ``tracker.control`` at the start
+    of every control period, until ``until()`` holds; returns the time taken, s.
 
-    ``until`` is evaluated after every control period. Raises :class:`ExecutionError` on timeout
-    and :class:`SimulationError` on NaN or a MuJoCo warning (checked every ``check_every`` steps).
+    ``until`` is evaluated (and the health checked) after every control period, ``on_step`` after every physics
+    step. Raises :class:`ExecutionError` on timeout and :class:`SimulationError` on NaN or a MuJoCo warning.
     """
-    steps = tracker.steps_per_control(model)
+    period = tracker.steps_per_control(model)
+    steps = 0
+
+    def control() -> None:
+        nonlocal steps
+        if steps % period == 0:
+            tracker.control(model, data)
+        steps += 1
+
     start = data.time
-    count = 0
-    while True:
-        tracker.control(model, data)
-        for _ in range(steps):
-            mujoco.mj_step(model, data)
-            count += 1
-            if on_step is not None:
-                on_step()
-            if count % check_every == 0:
-                ensure_healthy(model, data, context)
-        if until():
-            ensure_healthy(model, data, context)
-            return data.time - start
-        if data.time - start > timeout_s:
-            raise ExecutionError(f"{context}: not done after {timeout_s} s")
+    stepped = step_until(model, data, context, until=until, duration_s=timeout_s, check_every=period,
+                         before_step=control, after_step=on_step)
+    if not stepped.met:
+        raise ExecutionError(f"{context}: not done after {timeout_s} s")
+    return data.time - start
 
 
 def settled(

@@ -10,10 +10,9 @@ from nailkit.errors import SimulationError
 
 def problems(model: mujoco.MjModel, data: mujoco.MjData) -> list[str]:
     """Names of the MuJoCo warnings raised so far, plus "non-finite state" on NaN/inf (empty if healthy)."""
-    found = [
-        f"{mujoco.mjtWarning(i).name} x{w.number}" for i, w in enumerate(data.warning) if w.number > 0
-    ]
-    if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
+    counts = data.warning.number  # one array read (the loop checks every control period)
+    found = [f"{mujoco.mjtWarning(int(i)).name} x{counts[i]}" for i in np.flatnonzero(counts)] if counts.any() else []
+    if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
         found.append("non-finite state")
     return found
 
