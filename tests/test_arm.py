@@ -28,13 +28,15 @@ from nailkit.sim.arm import (
 from nailkit.routing_world.arm_control import ArmTracker, TrackerSettings, arm_scene, run_until, track
 from nailkit.sim.camera import observation_camera
 from nailkit.sim.control import step_until
-from nailkit.routing_world.floating import FLOATING_PREFIX, FloatingTracker, floating_scene
+from nailkit.routing_world.floating import FloatingTracker, floating_scene
 from nailkit.sim.health import problems
 from nailkit.routing_world.ik import (
     CAMERA_SITE, ArmKinematics, camera_pose_joints, check_reach, home_pose, place_base, rotation_angle, site_in_flange,
     workspace_targets, wrist_camera_model,
 )
-from nailkit.routing_world.robots import ROBOTS
+from nailkit.routing_world.robots import FLOATING, ROBOTS, UR10
+from nailkit.routing_world.routing_scene import MOUNTS
+from nailkit.routing_world.tracker import Tracker
 from nailkit.routing_world.scenario import Workspace
 from nailkit.sim.scene import PhysicsSettings
 
@@ -129,12 +131,17 @@ def _workspace_path() -> list[tuple[tuple[float, float, float], float]]:
 
 
 def _robot_world(robot: str, payload_kg: float):
-    """(model, data, tracker) of the arm, or of the floating flange, with a payload."""
-    if robot == "ur10":
-        model, data, kin = _arm_world(payload_kg)
-        return model, data, ArmTracker(model, kin)
-    model, data, kin = floating_scene(payload_kg)
-    return model, data, FloatingTracker(model, kin)
+    """(model, data, tracker) of the arm, or of the floating flange, with a payload; the tracker is the one the
+    routing scene's mount builds for that robot."""
+    model, data, kin = _arm_world(payload_kg) if robot == UR10 else floating_scene(payload_kg)
+    return model, data, MOUNTS[robot].tracker(model, kin, TrackerSettings())
+
+
+def test_every_robot_has_a_mount_that_builds_its_tracker():
+    assert sorted(MOUNTS) == sorted(ROBOTS)
+    for robot, kind in ((UR10, ArmTracker), (FLOATING, FloatingTracker)):
+        _, _, tracker = _robot_world(robot, 0.0)
+        assert type(tracker) is kind and isinstance(tracker, Tracker)
 
 
 @pytest.mark.parametrize("robot", ROBOTS)
@@ -200,7 +207,7 @@ def test_observation_pose_by_joint_move_puts_the_wrist_camera_there(robot):
     tracker.set_joint_target(camera_pose_joints(tracker.kin, camera))
     run_until(model, data, tracker, lambda: tracker.segment_done and tracker.error().position_m < 1e-3, 10.0, "observe")
     run_until(model, data, tracker, lambda: np.abs(data.qvel).max() < 0.01, 5.0, "settle")
-    mount = model.body((ARM_PREFIX if robot == "ur10" else FLOATING_PREFIX) + CAMERA_MOUNT).id
+    mount = model.body(MOUNTS[robot].prefix + CAMERA_MOUNT).id
     mount_rot = data.xmat[mount].reshape(3, 3)
     assert np.linalg.norm(data.xpos[mount] - camera.t) < 0.002
     assert rotation_angle(mount_rot, camera.R) < math.radians(1.0)

@@ -1,8 +1,8 @@
 """Execute a Plan in the routing scene through the actuators only (never a ``qpos`` write; no weld but the
 floating robot's own mocap weld).
 
-The arm follows the plan's reference through :class:`~nailkit.routing_world.arm_control.ArmTracker`
-(the floating robot through :class:`~nailkit.routing_world.floating.FloatingTracker`, its mocap weld):
+The robot follows the plan's reference through the scene's :class:`~nailkit.routing_world.tracker.Tracker`
+(the arm's :class:`~nailkit.routing_world.arm_control.ArmTracker`, or the floating robot's mocap weld):
 a straight segment to the first waypoint of a sequence (where the arm settles), then the
 sequence's waypoints streamed once per control period, averaged over a short window
 (:class:`~nailkit.routing.reference.SmoothedReference`: the controller's ramps); the stroke goes to the
@@ -41,10 +41,8 @@ from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.planning.plan import Sequence
 from nailkit.routing.reference import SmoothedReference
 from nailkit.routing.score import TrialEvent
-from nailkit.routing_world.arm_control import SETTLE, ArmTracker, TrackerSettings, settled
+from nailkit.routing_world.arm_control import SETTLE, TrackerSettings, settled
 from nailkit.sim.control import step_until
-from nailkit.routing_world.floating import FloatingTracker
-from nailkit.routing_world.robots import UR10
 from nailkit.routing_world.routing_scene import RoutingScene
 
 MOVE_SETTLE_SPEED_RAD_S = 0.02
@@ -168,8 +166,7 @@ class Executor:
         self.scene, self.settings, self.recorder, self.phase_end = scene, settings, recorder, phase_end
         self._phase_open = True
         model = scene.model
-        tracker = ArmTracker if scene.robot == UR10 else FloatingTracker
-        self.tracker = tracker(model, scene.kinematics, settings.tracker)
+        self.tracker = scene.new_tracker(settings.tracker)
         self._spc = self.tracker.steps_per_control(model)
         self._steps = 0
         self.label = "start"

@@ -39,6 +39,7 @@ from nailkit.sim.control import step_until
 from nailkit.sim.health import compile_spec
 from nailkit.frames import tool_rotation
 from nailkit.routing_world.ik import TCP_SITE, ArmKinematics, PoseError, home_pose
+from nailkit.routing_world.tracker import Tracker
 from nailkit.sim.scene import PhysicsSettings, add_table, new_spec
 
 
@@ -416,7 +417,7 @@ class ArmTracker:
 def run_until(
     model: mujoco.MjModel,
     data: mujoco.MjData,
-    tracker: ArmTracker,
+    tracker: Tracker,
     until: Callable[[], bool],
     timeout_s: float,
     context: str,
@@ -446,7 +447,7 @@ def run_until(
 
 
 def settled(
-    tracker: ArmTracker,
+    tracker: Tracker,
     data: mujoco.MjData,
     position_m: float = SETTLE.position_m,
     orientation_rad: float = SETTLE.orientation_rad,
@@ -460,7 +461,7 @@ def settled(
 def track(
     model: mujoco.MjModel,
     data: mujoco.MjData,
-    tracker: ArmTracker,
+    tracker: Tracker,
     waypoints: Sequence[tuple[Sequence[float], float]],
     position_m: float = SETTLE.position_m,
     orientation_rad: float = SETTLE.orientation_rad,

@@ -11,11 +11,16 @@ the L515 intrinsics whose frame is the mount's optical frame, and the overview c
 world starts at the home keyframe with the jaws open and only then lets the cable settle, so
 the settled cable never met a moving arm. The IK model (:class:`~nailkit.routing_world.ik.ArmKinematics`)
 gets the hand's TCP offset from the compiled model (:func:`~nailkit.routing_world.ik.site_in_flange`).
+
+What differs between the robots (the bodies the hand rides on, how the robot is added and reset, its tracker) is
+its :class:`RobotMount` in :data:`MOUNTS`: the scene's one look-up by robot name. :meth:`RoutingScene.new_tracker`
+hands the executor the robot's :class:`~nailkit.routing_world.tracker.Tracker`.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import mujoco
@@ -29,11 +34,13 @@ from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, BasePl
 from nailkit.sim.camera import add_camera, l515_intrinsics
 from nailkit.sim.cable import ContactSettings
 from nailkit.sim.contacts import CableContactReader
-from nailkit.routing_world.floating import FLOATING_PREFIX, add_floating_flange
+from nailkit.routing_world.arm_control import ArmTracker, TrackerSettings
+from nailkit.routing_world.floating import FLOATING_PREFIX, FloatingTracker, add_floating_flange
 from nailkit.sim.gripper import JAW_PREFIX, TCP_SITE, HandControl, HandSettings, PadSettings, hand_spec
 from nailkit.routing_world.ik import ArmKinematics, home_pose, site_in_flange
-from nailkit.routing_world.robots import ROBOTS, UR10
+from nailkit.routing_world.robots import FLOATING, ROBOTS, UR10
 from nailkit.routing_world.scenario import Scenario
+from nailkit.routing_world.tracker import Tracker
 from nailkit.sim.video import add_overview_camera
 from nailkit.routing_world.world import RoutingWorld, build_world
 
@@ -116,6 +123,10 @@ class RoutingScene:
     def data(self) -> mujoco.MjData:
         return self.world.data
 
+    def new_tracker(self, settings: TrackerSettings = TrackerSettings()) -> Tracker:
+        """A tracker for the scene's robot (the arm's, or the floating flange's) with the hand's TCP."""
+        return MOUNTS[self.robot].tracker(self.model, self.kinematics, settings)
+
     def set_jaw_force_limit(self, force_n: float) -> None:
         """Set both jaw actuators' force limit, N, inside the gripper's settable range (as on the real gripper)."""
         design = self.hand.design
@@ -124,29 +135,59 @@ class RoutingScene:
             self.model.actuator_forcerange[actuator] = (-force_n, force_n)
 
 
-def flange_prefix(robot: str) -> str:
-    """Name prefix of the bodies ``flange`` and ``camera_mount`` the hand and the wrist camera ride on."""
-    return ARM_PREFIX if robot == UR10 else FLOATING_PREFIX
+def _add_arm(spec: mujoco.MjSpec, settings: SceneSettings, kinematics: ArmKinematics, q_home: np.ndarray) -> None:
+    add_arm(spec, placement=settings.placement, q_home=q_home)
+
+
+def _add_floating(spec: mujoco.MjSpec, settings: SceneSettings, kinematics: ArmKinematics, q_home: np.ndarray) -> None:
+    add_floating_flange(spec, kinematics.flange_pose(q_home), kinematics.settings)
+
+
+def _reset_arm(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    mujoco.mj_resetDataKeyframe(model, data, model.key(HOME_KEY).id)
+
+
+def _reset_floating(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    mujoco.mj_resetData(model, data)  # the floating flange and its target start at the home flange pose
+
+
+@dataclass(frozen=True)
+class RobotMount:
+    """How one robot of :data:`~nailkit.routing_world.robots.ROBOTS` enters the scene, and what drives it."""
+
+    prefix: str
+    """Name prefix of its bodies ``flange`` and ``camera_mount``, which the hand and the wrist camera ride on."""
+    add: Callable[[mujoco.MjSpec, SceneSettings, ArmKinematics, np.ndarray], None]
+    """Adds the robot to a spec at its home pose (the arm's home joint angles, rad)."""
+    reset: Callable[[mujoco.MjModel, mujoco.MjData], None]
+    """Puts the state at the home pose, at rest."""
+    tracker: Callable[[mujoco.MjModel, ArmKinematics, TrackerSettings], Tracker]
+    """Builds its tracker."""
+    mounting_face: tuple[str, ...] = ()
+    """Its bodies (without prefix) the hand's mounting face lies on: no contacts between them and the jaws."""
+
+
+MOUNTS = {
+    UR10: RobotMount(ARM_PREFIX, _add_arm, _reset_arm, ArmTracker, (FLANGE, LINK_NAMES[-1])),
+    FLOATING: RobotMount(FLOATING_PREFIX, _add_floating, _reset_floating, FloatingTracker),
+}
+"""Each robot's mount, by name."""
 
 
 def _robot_part(design: NailDesign, hand: HandSettings, settings: SceneSettings, kinematics: ArmKinematics,
                 q_home: np.ndarray, intrinsics: Intrinsics):
+    mount = MOUNTS[settings.robot]
+
     def part(spec: mujoco.MjSpec) -> None:
-        prefix = flange_prefix(settings.robot)
-        if settings.robot == UR10:
-            add_arm(spec, placement=settings.placement, q_home=q_home)
-        else:
-            add_floating_flange(spec, kinematics.flange_pose(q_home), kinematics.settings)
+        mount.add(spec, settings, kinematics, q_home)
         spec.attach(hand_spec(design, pads=settings.pads, contact=settings.contact, settings=hand,
                               facet_angle_deg=settings.facet_angle_deg, pad=settings.pad),
-                    frame=flange_frame(spec, prefix), prefix=HAND)
-        if settings.robot == UR10:
-            # the hand's mounting face lies on the flange face: no contacts between them
-            for jaw in JAW_PREFIX.values():
-                for body in (FLANGE, LINK_NAMES[-1]):
-                    spec.add_exclude(bodyname1=ARM_PREFIX + body, bodyname2=HAND + jaw + "jaw")
+                    frame=flange_frame(spec, mount.prefix), prefix=HAND)
+        for jaw in JAW_PREFIX.values():
+            for body in mount.mounting_face:
+                spec.add_exclude(bodyname1=mount.prefix + body, bodyname2=HAND + jaw + "jaw")
         optical = CameraModel(intrinsics, ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)), (0.0, 0.0, 0.0))
-        add_camera(spec, optical, WRIST_CAMERA, body=spec.body(prefix + CAMERA_MOUNT))
+        add_camera(spec, optical, WRIST_CAMERA, body=spec.body(mount.prefix + CAMERA_MOUNT))
         add_overview_camera(spec)
     return part
 
@@ -168,16 +209,13 @@ def build_routing_scene(
     part = _robot_part(design, hand_settings, settings, rough, q_home, intrinsics)
 
     def start(model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        if settings.robot == UR10:
-            mujoco.mj_resetDataKeyframe(model, data, model.key(HOME_KEY).id)
-        else:
-            mujoco.mj_resetData(model, data)  # the floating flange and its target start at the home flange pose
+        MOUNTS[settings.robot].reset(model, data)
         HandControl(model, design, HAND, hand_settings).place_open(data, design.max_stroke_mm)
         mujoco.mj_forward(model, data)
 
     world = build_world(scenario, parts=[part], initial_state=start)
     model, data = world.model, world.data
-    offset, quat = site_in_flange(model, data, HAND + TCP_SITE, flange_prefix(settings.robot))
+    offset, quat = site_in_flange(model, data, HAND + TCP_SITE, MOUNTS[settings.robot].prefix)
     kinematics = ArmKinematics(placement=settings.placement, tcp_offset_m=offset, tcp_quat=quat)
     hand = HandControl(model, design, HAND, hand_settings)
     return RoutingScene(world=world, kinematics=kinematics, hand=hand, contacts=CableContactReader(model, hand.geoms),
