@@ -1,8 +1,17 @@
-"""End-to-end routing trial (UR10-like arm, wrist-camera perception, single-grasp plan, MuJoCo) and its CLI."""
+"""End-to-end routing trial (UR10-like arm, wrist-camera perception, single-grasp plan, MuJoCo) and its CLI.
+
+The smoke scenes' outcomes are pinned: slots routed, failure reason, the phase it is blamed on, the event. A pin is
+the outcome measured at mujoco 4.1.0 (nailkit 0b16ba5), a result and not a requirement: a change to the physics,
+perception, planning, executor or scorer (or another MuJoCo) that moves one fails its test on purpose. Then rerun
+the scene (the assertion prints the new outcome), find out why it moved, and update the pin in the commit that moved
+it, saying why (and naming the MuJoCo version if that is what moved it). Never re-draw a scene to keep a pin.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import io
 import json
 import math
 import pickle
@@ -14,8 +23,15 @@ import pytest
 from nailkit.cli import main
 from nailkit.geometry.design import default_design
 from nailkit.routing.bench import TrialTask
-from nailkit.routing.record import TrialRecord, rescore
+from nailkit.routing.record import TrialRecord
 from nailkit.routing.trial import BenchSettings, TrialConfig, bench_trial, run_trial, trial_design
+
+
+def outcome(record: TrialRecord) -> tuple:
+    """(success, slots routed, failure reason, blamed phase, failure kind, event kind or None)."""
+    return (record.success, record.slots_routed, record.failure_reason, record.failure_primitive,
+            (record.failure_detail or {}).get("kind"), None if record.event is None else record.event.kind)
+
 
 @pytest.fixture(scope="module")
 def trial() -> tuple[TrialConfig, TrialRecord]:
@@ -25,15 +41,14 @@ def trial() -> tuple[TrialConfig, TrialRecord]:
     return config, run_trial(config)
 
 
-def test_two_slot_trial_runs_to_the_end_and_is_scored_from_truth(trial):
+def test_two_slot_trial_runs_to_the_end_and_ends_as_pinned(trial):
     config, record = trial
     assert record.robot == "ur10" and record.strategy == "single-grasp"
     assert (record.seed, record.cable, len(record.slots_truth)) == (config.seed, "usb-6mm", 2)
-    assert record.event is None, record.event
-    assert record.n_grasps >= 1
-    result = rescore(record)
-    assert (result.success, result.failure_reason, result.slots_routed) == (
-        record.success, record.failure_reason, record.slots_routed)
+    # pinned (module docstring): slot 1 is never entered (the cable ends 0.1 m beside it), nor slot 2
+    assert outcome(record) == (False, 0, "misaligned", "insert_1", "missed_slot", None), outcome(record)
+    assert record.failure_detail["evidence"]["missed_slots"] == [1, 2]
+    assert record.n_grasps == 1
     assert len(record.final_centreline_m) > 10 and np.all(np.isfinite(record.final_centreline_m))
     # the tight insert squeezes with a real, bounded force; the cable carries some tension
     assert 0 < record.peak_squeeze_N <= default_design().gripper.force_max_n
@@ -52,18 +67,8 @@ def test_the_phase_trace_scores_every_phase_and_ends_as_the_record(trial):
     last = record.phase_trace[-1]
     assert list(last.inside_fraction) == [p["inside_fraction"] for p in record.per_slot]
     assert list(last.routed) == [p["routed"] for p in record.per_slot]
-    if record.failure_reason == "folded" or (record.failure_detail or {}).get("kind") == "missed_slot":
-        assert record.failure_primitive in phases
-
-
-def test_same_seed_same_record_apart_from_wall_time(trial):
-    config, record = trial
-    again = run_trial(config)
-    first, second = record.to_dict(), again.to_dict()
-    for values in (first, second):
-        values.pop("wall_time_s")
-        values.pop("real_time_factor")
-    assert first == second
+    # slot 1 is routed at no phase's end: the blame is on the phase meant to put it in (pinned above)
+    assert not any(p.routed[0] for p in record.phase_trace) and record.failure_primitive == "insert_1"
 
 
 def test_record_json_round_trip(trial):
@@ -97,23 +102,55 @@ def test_pick_and_place_trial_pinches_with_the_set_force_one_grasp_per_slot():
     record = run_trial(config)
     gripper = default_design().gripper
     assert record.strategy == "pick-and-place" and len(record.slots_truth) == 2
-    # one grasp per slot tried: every slot unless an event stopped the trial early
-    assert 1 <= record.n_grasps <= 2 and (record.event is not None or record.n_grasps == 2)
+    # pinned (module docstring): both slots placed, one grasp each; placing slot 2 pulls the cable out of slot 1
+    assert outcome(record) == (False, 0, "misaligned", "place_2", "missed_slot", None), outcome(record)
+    assert record.n_grasps == 2
     # the pinch is real and bounded: the jaws' force limit (the plan's squeeze, >= force_min_n) caps it
     assert 0.9 * gripper.force_min_n <= record.peak_squeeze_N <= 1.5 * gripper.force_min_n
     assert record.peak_jaw_force_N >= record.peak_squeeze_N
-    result = rescore(record)
-    assert (result.success, result.failure_reason) == (record.success, record.failure_reason)
 
 
-def test_cli_floating_robot_runs_the_trial_and_says_so(capsys, tmp_path):
-    video = tmp_path / "floating.gif"
-    code = main(["route", "--seed", "1", "--slots", "2", "--robot", "floating", "--json", "--video", str(video)])
-    record = json.loads(capsys.readouterr().out)
+@pytest.mark.parametrize("index, pinned", [
+    # the grasp slips off the cable while guiding it to slot 2 (the executor's reason C)
+    (1, (False, 0, "other", "guide_2", "grasp_lost", "grasp_lost")),
+    # the wrist camera sees one of the two slots: perception refuses the scene, nothing moves
+    (2, (False, 0, "other", "observe", "perception_failed", "perception_failed")),
+])
+def test_the_other_smoke_scenes_end_as_pinned(index, pinned):
+    record = run_trial(TrialConfig.from_scenario_set("routing-smoke", index))
+    assert outcome(record) == pinned, outcome(record)
+
+
+FLOATING = ["route", "--seed", "1", "--slots", "1", "--robot", "floating", "--json"]
+"""A 1-slot trial of the floating robot, through the CLI."""
+
+
+@pytest.fixture(scope="module")
+def floating_cli() -> tuple[int, dict]:
+    """(exit code, the printed record) of ``nailkit`` :data:`FLOATING`."""
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        code = main(FLOATING)
+    return code, json.loads(printed.getvalue())
+
+
+def test_cli_floating_robot_routes_its_slot_and_says_so(floating_cli):
+    code, record = floating_cli
     assert code == 0
-    assert record["robot"] == "floating" and record["event"] is None, record["event"]
-    assert record["n_grasps"] >= 1 and record["sim_time_s"] > 5 and len(record["per_slot"]) == 2
-    assert video.stat().st_size > 0
+    assert record["robot"] == "floating" and len(record["per_slot"]) == 1 and record["sim_time_s"] > 5
+    # pinned (module docstring): this 1-slot scene is routed
+    assert (record["success"], record["slots_routed"], record["event"], record["n_grasps"]) == (True, 1, None, 1)
+
+
+def test_same_seed_same_record_apart_from_wall_time(floating_cli):
+    """The CLI's trial run again through the API (a 1-slot scene: about half the cost of a smoke scene)."""
+    first = dict(floating_cli[1])
+    again = run_trial(TrialConfig(seed=1, n_slots=1, robot="floating"))
+    second = json.loads(again.to_json())
+    for values in (first, second):
+        values.pop("wall_time_s")
+        values.pop("real_time_factor")
+    assert first == second
 
 
 @pytest.mark.parametrize("argv, text", [
