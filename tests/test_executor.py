@@ -1,10 +1,10 @@
-"""The executor on a real routing scene (UR10-like arm, MuJoCo): grasp-lost detection, the event that ends most
-baseline trials, fires when the cable leaves the jaws and not while they hold it.
+"""The executor on a real routing scene (UR10-like arm, MuJoCo) and the events that stop a trial (reason C).
 
-The sequences are made here, not by the planner: a grasp of one cable node (placed from the settled truth, which
-only the test reads; the executor sees the sequence alone), a carry along the cable towards its free end and a
-release. A short carry keeps the cable in the slack jaws; a long one drags the cable through them until its free
-end leaves them.
+Grasp-lost detection, the event that ends most baseline trials, fires when the cable leaves the jaws and not while
+they hold it. The sequences are made here, not by the planner: a grasp of one cable node (placed from the settled
+truth, which only the test reads; the executor sees the sequence alone), a carry along the cable towards its free
+end and a release. A short carry keeps the cable in the slack jaws; a long one drags the cable through them until
+its free end leaves them.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from nailkit.planning.hand import hand_parameters
 from nailkit.planning.plan import Sequence
 from nailkit.planning.primitives import Adjust, Grasp, Release, timed_waypoints
 from nailkit.planning.settings import PlannerSettings
-from nailkit.routing.executor import Executor, TrialStopped, held_window_s
+from nailkit.routing.executor import Executor, ExecutorSettings, TrialStopped, held_window_s
 from nailkit.sim.cable import flex_vertices
 from nailkit.sim.routing_scene import build_routing_scene
 from nailkit.sim.scenario import Scenario
@@ -116,3 +116,23 @@ def test_jaws_closed_beside_the_cable_stop_during_the_grasp_and_the_video_shows_
     assert len(frames) == recorder.frames == pytest.approx(5 * (event.time_s - t0), abs=2)
     assert np.ptp(np.asarray(frames[-1][..., :3], dtype=float)) > 100  # a picture, not a blank
 
+
+
+def test_simulated_time_past_the_limit_stops_the_trial_as_time_limit(scene):
+    executor = Executor(scene, ExecutorSettings(time_limit_s=1.5))
+    with pytest.raises(TrialStopped) as stopped:
+        executor.wait(3.0, "settle")  # the scene starts at 0.6 s, its cable settled
+    event = stopped.value.event
+    assert (event.kind, event.primitive) == ("time_limit", "settle") and 1.5 < event.time_s < 1.52
+
+
+@pytest.mark.parametrize("target_m, why", [
+    ((3.0, 0.0, 0.3), "unreachable"),  # 3 m out: the IK finds no pose
+    ((0.0, 0.0, -0.2), "blocked"),  # the tool 0.2 m into the table: the arm falls behind its reference
+])
+def test_a_target_the_arm_cannot_reach_stops_the_trial_as_ik_unreachable(scene, target_m, why):
+    executor = Executor(scene)
+    with pytest.raises(TrialStopped) as stopped:
+        executor.move_to(target_m, 0.0, "observe")
+    event = stopped.value.event
+    assert (event.kind, event.primitive) == ("ik_unreachable", "observe") and why in event.message, event
