@@ -15,17 +15,17 @@ import pytest
 
 from nailkit.cables import load_cable
 from nailkit.geometry.design import default_design
-from nailkit.planning.frames import line_yaw
+from nailkit.frames import line_yaw
 from nailkit.planning.hand import hand_parameters
 from nailkit.planning.plan import Sequence
 from nailkit.planning.primitives import Adjust, Grasp, Release, timed_waypoints
 from nailkit.planning.settings import PlannerSettings
 from nailkit.routing.executor import Executor, ExecutorSettings, TrialStopped, held_window_s
 from nailkit.sim.cable import flex_vertices
-from nailkit.sim.routing_scene import build_routing_scene
-from nailkit.sim.scenario import Scenario
+from nailkit.routing_world.routing_scene import build_routing_scene
+from nailkit.routing_world.scenario import Scenario
 from nailkit.sim.video import VideoRecorder
-from nailkit.sim.world import CABLE_NAME
+from nailkit.routing_world.world import CABLE_NAME
 
 SCENARIO = Scenario(seed=1, n_slots=1)
 """A usb-6mm cable of 0.4 m on the table (28 flex vertices), one slot (not used)."""
