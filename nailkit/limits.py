@@ -34,6 +34,9 @@ MAX_TASK_HEIGHT_M = 0.3
 """Farthest a task's node or slot centre may lie from the perceived table plane, m."""
 MAX_TASK_CABLE_DIAMETER_M = 0.05
 """Largest perceived cable diameter of a task, m (the catalogue's thickest cable is 24 mm)."""
+MAX_INSERT_RETRIES = 3
+"""Most further tries of one insert after a check saw it missed (routing settings' ``check.retries``): each costs
+a lift, a look and an insert, about 3 s of simulated time."""
 MIN_TASK_CHAIN_M = 0.001
 """Shortest node chain of a task, m (nodes at one point are no cable)."""
 

@@ -22,7 +22,7 @@ def test_settings_round_trip_through_json_whole():
     plain = json.loads(json.dumps(settings.to_dict()))
     assert RoutingSettings.from_dict(plain) == settings
     assert plain["scene"]["contact"]["solref"] == [0.004, 1.0] and plain["planner"]["mu"] == 0.3
-    assert set(plain) == {"variant", "layout", "planner", "pick_and_place", "executor", "scene", "score"}
+    assert set(plain) == {"variant", "layout", "planner", "pick_and_place", "executor", "scene", "score", "check"}
     config = TrialConfig(seed=4, cable="pvc-hose-14mm", settings=settings)
     assert TrialConfig.from_dict(json.loads(json.dumps(config.to_dict()))) == config
     assert config.to_dict()["settings"] == plain

@@ -84,6 +84,8 @@ class InsertPose:
     """Turn of the held cable's direction from the slot axis (counter-clockwise positive), rad."""
     residual_m: float
     """Largest predicted lateral offset of the cable from the channel's centreline over the slot, m."""
+    geometry: "InsertGeometry | None" = None
+    """What the pose was fitted to (its Jacobian turns a measured miss into a correction)."""
 
 
 def _rotate(v: np.ndarray, angle: float) -> np.ndarray:
@@ -91,38 +93,86 @@ def _rotate(v: np.ndarray, angle: float) -> np.ndarray:
     return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
+@dataclass(frozen=True)
+class InsertGeometry:
+    """What an insert's end pose is fitted to, in the table plane (m): the anchor the held cable leaves (and its
+    direction along the route), the slot (centre, axis along the route, length), the paper's distance of the TCP
+    past the slot's centre (|d^h|) and the footprint radius whose swing a turn adds to that distance."""
+
+    anchor_xy: tuple[float, float]
+    anchor_direction: tuple[float, float]
+    slot_centre_xy: tuple[float, float]
+    slot_axis_xy: tuple[float, float]
+    slot_length_m: float
+    past_end_m: float
+    footprint_radius_m: float
+
+    def frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(slot centre (2,), unit axis (2,), unit normal: the axis turned +90 deg (2,))."""
+        axis = np.asarray(self.slot_axis_xy, dtype=float)
+        axis = axis / np.linalg.norm(axis)
+        return np.asarray(self.slot_centre_xy, dtype=float), axis, np.array([-axis[1], axis[0]])
+
+    def stations_m(self) -> np.ndarray:
+        """The :data:`FIT_POINTS` stations along the slot, from its centre, m."""
+        return np.linspace(-0.5, 0.5, FIT_POINTS) * self.slot_length_m
+
+    def pose(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """TCP position (2,) and held-cable direction (2,) for x = (shift across the axis m, turn rad)."""
+        shift, turn = float(x[0]), float(x[1])
+        centre, axis, normal = self.frame()
+        along = self.past_end_m + self.footprint_radius_m * abs(math.sin(turn))
+        return centre + along * axis + shift * normal, _rotate(axis, turn)
+
+    def offsets(self, x, stations_m=None) -> np.ndarray:
+        """Predicted lateral offsets (m) of the held cable from the channel's centreline at the stations (default
+        :meth:`stations_m`) with the insert ending at x."""
+        p, direction = self.pose(x)
+        centre, axis, _ = self.frame()
+        stations = self.stations_m() if stations_m is None else np.asarray(stations_m, dtype=float)
+        curve = hermite_curve(self.anchor_xy, self.anchor_direction, p, direction)
+        return lateral_offsets(curve, centre, axis, stations)
+
+    def jacobian(self, x, stations_m=None, step=(1e-4, 1e-3)) -> np.ndarray:
+        """d offsets / d (shift, turn) at x, (n, 2) (central differences of ``step`` m and rad)."""
+        x = np.asarray(x, dtype=float)
+        columns = []
+        for k, h in enumerate(step):
+            e = np.zeros(2)
+            e[k] = h
+            columns.append((self.offsets(x + e, stations_m) - self.offsets(x - e, stations_m)) / (2 * h))
+        return np.stack(columns, axis=1)
+
+
+def insert_fit(geometry: InsertGeometry, max_shift_m: float, max_turn_rad: float) -> np.ndarray:
+    """The fitted (shift m, turn rad) of an insert's end (module docstring), within the bounds; (0, 0), the
+    paper's pose, when the fit does not improve on it."""
+    best = np.zeros(2)
+    worst = float(np.max(np.abs(geometry.offsets(best))))
+    if max_shift_m > 0 or max_turn_rad > 0:
+        bound = np.array([max_shift_m, max_turn_rad]) + 1e-12
+        fit = least_squares(geometry.offsets, best, bounds=(-bound, bound), x_scale=np.array([0.01, 0.1]))
+        if float(np.max(np.abs(geometry.offsets(fit.x)))) < worst:
+            best = fit.x
+    return best
+
+
 def insert_pose(anchor_xy, anchor_direction, slot_centre_xy, slot_axis_xy, slot_length_m: float, past_end_m: float,
-                footprint_radius_m: float, max_shift_m: float, max_turn_rad: float) -> InsertPose:
-    """The insert's end pose for a slot (module docstring).
+                footprint_radius_m: float, max_shift_m: float, max_turn_rad: float,
+                correction=(0.0, 0.0)) -> InsertPose:
+    """The insert's end pose for a slot (module docstring), plus ``correction`` (shift m, turn rad: what checks of
+    earlier tries of this insert measured, :mod:`nailkit.planning.insert_check`).
 
     ``anchor_direction`` points along the route (away from the anchor); ``slot_axis_xy`` along the
     route too. ``past_end_m`` is the paper's distance of the TCP past the slot's centre along the
     axis (|d^h|); a turn adds ``footprint_radius_m`` x |sin turn| so that the turned nails still
     clear the slot's end. Shift and turn are bounded by ``max_shift_m`` and ``max_turn_rad``.
     """
-    axis = np.asarray(slot_axis_xy, dtype=float)
-    axis = axis / np.linalg.norm(axis)
-    normal = np.array([-axis[1], axis[0]])
-    centre = np.asarray(slot_centre_xy, dtype=float)
-    anchor = np.asarray(anchor_xy, dtype=float)
-    stations = np.linspace(-0.5, 0.5, FIT_POINTS) * slot_length_m
-
-    def pose(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        shift, turn = x
-        along = past_end_m + footprint_radius_m * abs(math.sin(turn))
-        return centre + along * axis + shift * normal, _rotate(axis, turn)
-
-    def residuals(x: np.ndarray) -> np.ndarray:
-        p, direction = pose(x)
-        return lateral_offsets(hermite_curve(anchor, anchor_direction, p, direction), centre, axis, stations)
-
-    best, worst = np.zeros(2), float(np.max(np.abs(residuals(np.zeros(2)))))  # the paper's pose
-    if max_shift_m > 0 or max_turn_rad > 0:
-        bound = np.array([max_shift_m, max_turn_rad]) + 1e-12
-        fit = least_squares(residuals, best, bounds=(-bound, bound), x_scale=np.array([0.01, 0.1]))
-        fitted = float(np.max(np.abs(residuals(fit.x))))
-        if fitted < worst:
-            best, worst = fit.x, fitted
-    p, direction = pose(best)
+    geometry = InsertGeometry(tuple(map(float, anchor_xy)), tuple(map(float, anchor_direction)),
+                              tuple(map(float, slot_centre_xy)), tuple(map(float, slot_axis_xy)),
+                              float(slot_length_m), float(past_end_m), float(footprint_radius_m))
+    x = insert_fit(geometry, max_shift_m, max_turn_rad) + np.asarray(correction, dtype=float)
+    p, direction = geometry.pose(x)
     return InsertPose(position_xy_m=(float(p[0]), float(p[1])), direction=(float(direction[0]), float(direction[1])),
-                      shift_m=float(best[0]), turn_rad=float(best[1]), residual_m=worst)
+                      shift_m=float(x[0]), turn_rad=float(x[1]), residual_m=float(np.max(np.abs(geometry.offsets(x)))),
+                      geometry=geometry)

@@ -19,7 +19,7 @@ import json
 from dataclasses import dataclass
 from typing import ClassVar
 
-from nailkit.errors import InputFileError
+from nailkit.errors import InputFileError, PlanningError
 from nailkit.planning.hand import FlatPadParameters, HandParameters
 from nailkit.planning.preprocess import Adjustment, Preprocessing
 from nailkit.planning.primitives import Waypoints, primitive_from_dict, primitive_to_dict
@@ -111,6 +111,25 @@ def _json(text: str) -> dict:
         return json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputFileError(f"plan: malformed JSON: {exc}") from None
+
+
+def sequence_part(sequence: Sequence, first: int, last: int) -> Sequence:
+    """Primitives ``first``..``last`` (indices, inclusive) of ``sequence`` with their waypoints, timed from 0 at
+    the waypoint where the part starts (the last one before it; for the first primitive, its own first one):
+    the rest of a sequence run in parts, each part beginning where the one before it ended."""
+    if not 0 <= first <= last < len(sequence.primitives):
+        raise PlanningError(f"sequence part {first}..{last} of {len(sequence.primitives)} primitives")
+    w = sequence.waypoints
+    rows = [n for n, p in enumerate(w.primitive) if first <= p <= last]
+    if rows[0] > 0:
+        rows = [rows[0] - 1, *rows]
+    t0 = w.t_s[rows[0]]
+    waypoints = Waypoints(
+        t_s=tuple(w.t_s[n] - t0 for n in rows), position_m=tuple(w.position_m[n] for n in rows),
+        yaw_rad=tuple(w.yaw_rad[n] for n in rows), stroke_mm=tuple(w.stroke_mm[n] for n in rows),
+        primitive=tuple(max(w.primitive[n], first) - first for n in rows),
+    )
+    return Sequence(sequence.primitives[first:last + 1], waypoints)
 
 
 @dataclass(frozen=True)

@@ -185,6 +185,31 @@ class Insert(_Primitive):
 
 
 @dataclass(frozen=True)
+class Retract(_Primitive):
+    """Tight-mode lift back along a missed insert's arc to its start, then a move to the next try's start
+    (beyond the paper: a retry after a check, :mod:`nailkit.planning.insert_check`)."""
+
+    name: ClassVar[str] = "retract"
+    mode: ClassVar[str] = "tight"
+    slot: int
+    """The slot whose insert is tried again, 1-based."""
+    stroke_mm: float
+    """Tight stroke, mm."""
+    via_m: tuple[Vec3, ...]
+    """TCP points passed at ``yaw_rad``: the missed arc from its end back to its start, m."""
+    yaw_rad: float
+    """Yaw along the missed arc, rad."""
+    end_m: Vec3
+    """The next try's start: its G_j, m."""
+    end_yaw_rad: float
+    """The next try's yaw, rad."""
+
+    def targets(self, start):
+        back = [(np.asarray(v, dtype=float), self.yaw_rad, self.stroke_mm, INSERT) for v in self.via_m]
+        return [*back, (np.asarray(self.end_m, dtype=float), self.end_yaw_rad, self.stroke_mm, TRAVEL)]
+
+
+@dataclass(frozen=True)
 class Adjust(_Primitive):
     """Carry the grasped node by T in the table plane, then lower the tips back to the table."""
 
@@ -249,7 +274,7 @@ class Release(_Primitive):
                 (_up(start.position, self.lift_to_m), start.yaw, self.stroke_mm, APPROACH)]
 
 
-PRIMITIVES = {cls.name: cls for cls in (Grasp, Offset, Guide, Insert, Adjust, Place, Release)}
+PRIMITIVES = {cls.name: cls for cls in (Grasp, Offset, Guide, Insert, Retract, Adjust, Place, Release)}
 """Primitive classes by name."""
 
 

@@ -40,6 +40,7 @@ The planner reads only the TaskConfig, the design and the catalogue cable.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -89,9 +90,11 @@ def guide_points(task, d_h: np.ndarray, d_v: np.ndarray) -> tuple[np.ndarray, np
 
 
 def shaped_guide_points(task, d_h: np.ndarray, d_v: np.ndarray, footprint_radius_m: float, tcp_above_g: float,
-                        end_z: float, settings) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(G (K + 1, 3), arc centres C (K, 3), held-cable directions (K, 3)) with each insert ending where the
-    predicted cable lies along its slot (:func:`nailkit.planning.cable_shape.insert_pose`), m.
+                        end_z: float, settings, corrections=()) -> tuple[np.ndarray, np.ndarray, np.ndarray, list]:
+    """(G (K + 1, 3), arc centres C (K, 3), held-cable directions (K, 3), the inserts' end poses (K
+    :class:`~nailkit.planning.cable_shape.InsertPose`, empty for the paper's points)) with each insert ending where
+    the predicted cable lies along its slot (:func:`nailkit.planning.cable_shape.insert_pose`), m; ``corrections``
+    (shift m, turn rad) per slot, as many as given, are added to the fitted ends (:mod:`insert_check`).
 
     The anchor of slot 1 is the fixed end (the cable's perceived direction there), of slot j >= 2 the
     exit of slot j-1 (its axis); C_j is where the insert before ended (C_1 the fixed end); G_j lies at
@@ -101,8 +104,9 @@ def shaped_guide_points(task, d_h: np.ndarray, d_v: np.ndarray, footprint_radius
     axes = table_axes(task)
     g, arc_centres = guide_points(task, d_h, d_v)
     directions = axes.copy()
-    if settings.insert_max_shift_m == 0 and settings.insert_max_turn_rad == 0:
-        return g, arc_centres, directions  # the paper's G_j = S_j + d^v + d^h
+    if settings.insert_max_shift_m == 0 and settings.insert_max_turn_rad == 0 and not any(map(any, corrections)):
+        return g, arc_centres, directions, []  # the paper's G_j = S_j + d^v + d^h
+    poses = []
     anchor, anchor_dir = np.asarray(task.fixed_end_m, dtype=float), task.direction_array[0] * (1.0, 1.0, 0.0)
     for j, (slot, centre, axis) in enumerate(zip(task.slots, task.slot_centres, axes)):
         pose = insert_pose(
@@ -115,7 +119,9 @@ def shaped_guide_points(task, d_h: np.ndarray, d_v: np.ndarray, footprint_radius
             footprint_radius_m,
             settings.insert_max_shift_m,
             settings.insert_max_turn_rad,
+            correction=corrections[j] if j < len(corrections) else (0.0, 0.0),
         )
+        poses.append(pose)
         directions[j] = (*pose.direction, 0.0)
         c = arc_centres[j] + tcp_above_g * E_Z
         end = np.array([*pose.position_xy_m, end_z])
@@ -128,7 +134,7 @@ def shaped_guide_points(task, d_h: np.ndarray, d_v: np.ndarray, footprint_radius
         if j + 1 < len(task.slots):
             arc_centres[j + 1, :2] = end[:2]
         anchor, anchor_dir = centre + slot.length_m / 2 * axis, axis
-    return g, arc_centres, directions
+    return g, arc_centres, directions, poses
 
 
 def insert_end_height_m(table_z: float, hand, settings) -> float:
@@ -295,32 +301,24 @@ def table_height_m(task) -> float:
     return task.table_offset_m / task.table_normal[2]
 
 
-def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = None, adjust_round: int = 0) -> Plan:
+def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = None, adjust_round: int = 0,
+                      insert_corrections=()) -> Plan:
     """The :class:`Plan` for one perceived ``task`` (TaskConfig), nail ``design`` and catalogue ``cable``.
 
     ``adjust_round`` counts the adjust rounds already executed; from ``settings.max_adjust_rounds``
-    on the plan carries no adjust step and reports the nodes still inside a circle.
+    on the plan carries no adjust step and reports the nodes still inside a circle. ``insert_corrections``
+    (shift m, turn rad) per slot from the first: added to the inserts' fitted ends (a retry after a check,
+    :mod:`nailkit.planning.insert_check`).
     """
     settings = (settings or PlannerSettings()).validate()
     rounds = settings.max_adjust_rounds
     if isinstance(adjust_round, bool) or not isinstance(adjust_round, int) or not 0 <= adjust_round <= rounds:
         raise DesignError("adjust_round", adjust_round, f"must be an integer in 0..{rounds} (max_adjust_rounds)")
-    check_task(task)
-    check_cable_fits(task, mm_to_m(cable.diameter_mm))
-    if not math.isfinite(task.table_normal[2]) or task.table_normal[2] <= 0.5:
-        raise PlanningError(f"table normal {task.table_normal} is not close to +z: the plan assumes a level table")
-    vote = vote_grasp_node(task.node_array, task.direction_array, task.cable_length_m, task.fixed_end_m,
-                           task.slot_centres[0], task.slot_axes[0])
-    lifted = task.cable_length_m / len(task.nodes) * vote.node_index
-    hand = hand_parameters(design, cable, lifted, settings)
+    shape = _route_shape(task, design, cable, settings, insert_corrections)
+    vote, hand, table_z = shape.vote, shape.hand, shape.table_z
     pre = preprocess(task, hand.r_g_m, adjust_round, settings.max_adjust_rounds)
-    table_z = table_height_m(task)
-    d_h, d_v = slot_offsets(task, hand.w_g_m, hand.h_g_m, settings.delta_m)
-    tcp_above_g = hand.h_g_m / 2
-    g, arc_centres, directions = shaped_guide_points(task, d_h, d_v, hand.r_g_m, tcp_above_g,
-                                                     insert_end_height_m(table_z, hand, settings), settings)
-    routing = routing_primitives(task, vote, hand, g, arc_centres, directions, tcp_above_g, table_z, settings,
-                                 design.max_stroke_mm, cable.bending_stiffness_nm2)
+    routing = routing_primitives(task, vote, hand, shape.g, shape.arc_centres, shape.directions, shape.tcp_above_g,
+                                 table_z, settings, design.max_stroke_mm, cable.bending_stiffness_nm2)
     adjust_steps = tuple(
         Sequence(tuple(p), timed_waypoints(p, settings))
         for p in (adjust_primitives(a, task, hand, table_z, settings) for a in pre.adjustments)
@@ -329,7 +327,47 @@ def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = No
         design=design.name, cable=cable.name, settings=settings, hand=hand, preprocessing=pre,
         adjust_steps=adjust_steps, vote=vote,
         w_s_m=tuple(s.length_m for s in task.slots), h_s_m=tuple(s.height_m for s in task.slots),
-        g_m=tuple(tuple(p) for p in g.tolist()), arc_centre_m=tuple(tuple(p) for p in arc_centres.tolist()),
-        tcp_above_g_m=tcp_above_g, table_height_m=table_z,
+        g_m=tuple(tuple(p) for p in shape.g.tolist()), arc_centre_m=tuple(tuple(p) for p in shape.arc_centres.tolist()),
+        tcp_above_g_m=shape.tcp_above_g, table_height_m=table_z,
         routing=Sequence(tuple(routing), timed_waypoints(routing, settings)),
     )
+
+
+@dataclass(frozen=True)
+class RouteShape:
+    """The planner's geometry of one task before its primitives: the grasp vote, the hand, the table height, the
+    guide points G (K + 1, 3), arc centres C (K, 3), held-cable directions (K, 3) and the inserts' end poses."""
+
+    vote: object
+    hand: object
+    table_z: float
+    g: np.ndarray
+    arc_centres: np.ndarray
+    directions: np.ndarray
+    tcp_above_g: float
+    insert_poses: tuple
+
+
+def _route_shape(task, design, cable, settings: PlannerSettings, insert_corrections=()) -> RouteShape:
+    check_task(task)
+    check_cable_fits(task, mm_to_m(cable.diameter_mm))
+    if not math.isfinite(task.table_normal[2]) or task.table_normal[2] <= 0.5:
+        raise PlanningError(f"table normal {task.table_normal} is not close to +z: the plan assumes a level table")
+    vote = vote_grasp_node(task.node_array, task.direction_array, task.cable_length_m, task.fixed_end_m,
+                           task.slot_centres[0], task.slot_axes[0])
+    lifted = task.cable_length_m / len(task.nodes) * vote.node_index
+    hand = hand_parameters(design, cable, lifted, settings)
+    table_z = table_height_m(task)
+    d_h, d_v = slot_offsets(task, hand.w_g_m, hand.h_g_m, settings.delta_m)
+    tcp_above_g = hand.h_g_m / 2
+    g, arc_centres, directions, poses = shaped_guide_points(
+        task, d_h, d_v, hand.r_g_m, tcp_above_g, insert_end_height_m(table_z, hand, settings), settings,
+        tuple(insert_corrections))
+    return RouteShape(vote, hand, table_z, g, arc_centres, directions, tcp_above_g, tuple(poses))
+
+
+def insert_end_poses(task, design, cable, settings: PlannerSettings | None = None, insert_corrections=()) -> tuple:
+    """The inserts' end poses (:class:`~nailkit.planning.cable_shape.InsertPose` per slot) the single-grasp plan of
+    the same arguments uses (:func:`plan_single_grasp`); empty for the paper's points."""
+    settings = (settings or PlannerSettings()).validate()
+    return _route_shape(task, design, cable, settings, insert_corrections).insert_poses

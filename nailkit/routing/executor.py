@@ -143,14 +143,19 @@ def primitive_label(primitive) -> str:
 
 
 def held_window_s(sequence: Sequence) -> tuple[float, float]:
-    """(start, end) of the time the sequence holds the cable: end of the grasp's closing to the start of the release,
-    s."""
+    """(start, end) of the time the sequence holds the cable: end of the grasp's closing (the start for a part
+    without a grasp, which begins holding) to the start of the release (the end for a part without one), s."""
     w, names = sequence.waypoints, [p.name for p in sequence.primitives]
-    grasp, release = names.index("grasp"), names.index("release")
-    grasp_rows = [n for n, p in enumerate(w.primitive) if p == grasp]
-    release_rows = [n for n, p in enumerate(w.primitive) if p == release]
-    closed = grasp_rows[-2] if len(grasp_rows) >= 2 else grasp_rows[-1]  # the closed row, before the lift
-    return w.t_s[closed], w.t_s[max(release_rows[0] - 1, 0)]
+    start, end = 0.0, w.t_s[-1]
+    if "grasp" in names:
+        grasp = names.index("grasp")
+        grasp_rows = [n for n, p in enumerate(w.primitive) if p == grasp]
+        closed = grasp_rows[-2] if len(grasp_rows) >= 2 else grasp_rows[-1]  # the closed row, before the lift
+        start = w.t_s[closed]
+    if "release" in names:
+        release_rows = [n for n, p in enumerate(w.primitive) if p == names.index("release")]
+        end = w.t_s[max(release_rows[0] - 1, 0)]
+    return start, end
 
 
 class Executor:
@@ -181,6 +186,9 @@ class Executor:
         """Peak tension per phase and the planned limits (:attr:`tension_overruns`)."""
         self._grip = WindowPeak(max(1, round(settings.squeeze_window_s / (self._spc * model.opt.timestep))))
         self.n_grasps = 0
+        self.insert_checks: list[dict] = []
+        """The trial's insert checks in order (:class:`~nailkit.planning.insert_check.InsertCheck` dicts), kept here
+        with the other measurements so that a trial stopped midway still reports them."""
         self._flex_eq = np.flatnonzero(model.eq_type == mujoco.mjtEq.mjEQ_FLEX)
 
     # ------------------------------------------------------------------ the loop
@@ -323,12 +331,14 @@ class Executor:
         self._stream, self._held = None, None
         self._step(label, duration_s=duration_s)
 
-    def run_sequence(self, sequence: Sequence) -> None:
-        """Move to the sequence's first waypoint, then stream its waypoints and strokes to the end."""
+    def run_sequence(self, sequence: Sequence, approach: bool = True) -> None:
+        """Move to the sequence's first waypoint (unless ``approach`` is False: a part of a sequence that starts where
+        the arm stands), then stream its waypoints and strokes to the end."""
         w = sequence.waypoints
         first, _ = w.at(0.0)
         self.stroke_mm = first.stroke
-        self.move_to(first.position, first.yaw, f"approach {primitive_label(sequence.primitives[0])}")
+        if approach:
+            self.move_to(first.position, first.yaw, f"approach {primitive_label(sequence.primitives[0])}")
         t0 = float(self.scene.data.time)
         reference = SmoothedReference(w, self.settings.reference_window_s)
         start, end = held_window_s(sequence)

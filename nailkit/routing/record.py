@@ -68,6 +68,9 @@ class TrialMetrics:
     tension_overruns: tuple[dict, ...] = ()
     """Phases whose peak tension passed the limit their primitive was planned for: ``phase``, ``peak_n``,
     ``limit_n`` (:class:`~nailkit.routing.executor.TensionOverrun`)."""
+    insert_checks: tuple[dict, ...] = ()
+    """The wrist camera's checks of the inserts, in order (:class:`~nailkit.planning.insert_check.InsertCheck`);
+    empty without retries."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,6 +137,9 @@ class TrialRecord:
     tension_overruns: tuple[dict, ...] = ()
     """Phases whose peak cable tension passed the limit their primitive was planned for (the climb from a seated
     slot): ``phase``, ``peak_n``, ``limit_n``."""
+    insert_checks: tuple[dict, ...] = ()
+    """The wrist camera's checks of the inserts, in order (slot, attempt, stations, seen offsets and heights, missed
+    stations, in view); empty without retries (``check.retries`` 0)."""
     routing_settings: dict | None = None
     """The trial's whole :class:`~nailkit.routing.settings.RoutingSettings` (variant, layout, planner, executor,
     scene, score), as plain data; None in records made without one (e.g. a crashed trial's)."""
@@ -193,7 +199,7 @@ class TrialRecord:
         try:
             slots = [dict(s) for s in values["slots_truth"]]
             kwargs = {f.name: values[f.name] for f in fields(cls)
-                      if f.name not in ("slot_floors_m", "routing_settings")}
+                      if f.name not in ("slot_floors_m", "routing_settings", "insert_checks")}
             kwargs["routing_settings"] = values.get("routing_settings")
             kwargs.update(
                 design=DesignRef(**values["design"]),
@@ -207,6 +213,7 @@ class TrialRecord:
                 score_settings=ScoreSettings.from_dict(values["score_settings"]),
                 phase_peak_tension_N={str(k): float(v) for k, v in values["phase_peak_tension_N"].items()},
                 tension_overruns=tuple(dict(o) for o in values["tension_overruns"]),
+                insert_checks=tuple(dict(c) for c in values.get("insert_checks", ())),
                 **{k: math.nan if values[k] is None else float(values[k])
                    for k in ("peak_squeeze_N", "peak_jaw_force_N", "peak_tension_N", "sim_time_s", "wall_time_s")},
             )
@@ -298,7 +305,7 @@ def make_record(
         fixed_end_m=tuple(float(v) for v in truth.fixed_end_m),
         slots_truth=tuple(truth.slots), slot_floors_m=floors, event=event, score_settings=settings,
         phase_peak_tension_N=dict(metrics.phase_peak_tension_N), tension_overruns=tuple(metrics.tension_overruns),
-        routing_settings=routing_settings,
+        insert_checks=tuple(metrics.insert_checks), routing_settings=routing_settings,
     )
 
 

@@ -57,4 +57,7 @@ class SmoothedReference:
             return self.waypoints.at(t_s)
         mean = (self._integral_to(t_s) - self._integral_to(t_s - self.window_s)) / self.window_s
         _, index = self.waypoints.at(t_s - self.window_s / 2)
-        return ToolState(mean[:3], float(mean[3]), float(mean[4])), index
+        # a mean lies within its samples' range: clip the rounding of the differenced integrals (a stroke 1e-13 mm
+        # above the usable stroke is refused by the hand)
+        stroke = float(np.clip(mean[4], self._values[:, 4].min(), self._values[:, 4].max()))
+        return ToolState(mean[:3], float(mean[3]), stroke), index

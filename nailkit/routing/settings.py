@@ -16,6 +16,7 @@ trial record) and loads from a TOML file (:func:`load_routing_settings`, ``nailk
     [scene.placement]             #   strategy and --robot set those), its BasePlacement
     [scene.contact]               #   and the hand's ContactSettings
     [score]                       # nailkit.routing.score.ScoreSettings
+    [check]                       # nailkit.planning.insert_check.CheckSettings (verify and retry, off by default)
 
 Unknown keys are refused naming the closest known one, values of the wrong type naming the field,
 and each dataclass's own range checks run. Shipped variants live in ``sim/variants/*.toml``.
@@ -31,6 +32,7 @@ from pathlib import Path
 from nailkit.catalogue import read_toml, shipped_dir
 from nailkit.errors import DesignError, InputFileError
 from nailkit.overrides import override, to_plain
+from nailkit.planning.insert_check import CheckSettings
 from nailkit.planning.settings import PickAndPlaceSettings, PlannerSettings
 from nailkit.routing.executor import ExecutorSettings
 from nailkit.routing.score import ScoreSettings
@@ -61,6 +63,8 @@ class RoutingSettings:
     """How the robot and hand are put into the world (its ``pads`` and ``robot`` come from the trial)."""
     score: ScoreSettings = field(default_factory=ScoreSettings)
     """The scorer's thresholds."""
+    check: CheckSettings = field(default_factory=CheckSettings)
+    """The single-grasp inserts' wrist-camera check and retries (beyond the paper; ``retries`` 0: off)."""
 
     def validate(self) -> "RoutingSettings":
         if not (isinstance(self.variant, str) and _NAME.match(self.variant)):
@@ -76,6 +80,7 @@ class RoutingSettings:
                                   f"is set by {source}, not by the settings")
         _within("scene", self.scene.validate)
         _within("score", self.score.validate)
+        _within("check", self.check.validate)
         return self
 
     def declared_layout(self) -> DeclaredLayout:

@@ -216,6 +216,25 @@ class _Observer:
         self.last = (frame.rgb, camera, perception.config)
         return perception
 
+    def seen_cable(self, task) -> tuple[np.ndarray, np.ndarray, object]:
+        """Look from where the arm stands (no move): the cable's seen surface points (N, 3) world, m, their heights
+        above ``task``'s table plane (N,), m, and the camera model, from one rendered, degraded frame (the mask
+        opened by :data:`SEEN_OPENING_PX`)."""
+        from nailkit.camera_model import CameraModel
+        from nailkit.routing_world.ik import CAMERA_SITE
+
+        frame = self.scene.world.degrade(self.renderer.render(self.scene.data), self.frames)
+        self.frames += 1
+        camera = CameraModel.at_pose(self.scene.intrinsics, *self.executor.tracker.measured_site_pose(CAMERA_SITE))
+        from scipy import ndimage
+
+        # an opening drops the thin lines the colour test finds along the fixtures' shaded edges; the cable is wider
+        mask = ndimage.binary_opening(self.segmenter.segment(frame.rgb), structure=np.ones((SEEN_OPENING_PX,) * 2))
+        rows, cols = np.nonzero(mask & np.isfinite(frame.depth_m) & (frame.depth_m > 0))
+        points = camera.world_points(frame.depth_m[rows, cols], rows, cols)
+        heights = points @ np.asarray(task.table_normal, dtype=float) - task.table_offset_m
+        return points, heights, camera
+
     def close(self) -> None:
         self.renderer.close()
 
@@ -233,20 +252,107 @@ def _write_plan(out: Path | None, suffix: str, plan, observer: _Observer) -> Non
 
 
 def _route_single_grasp(config: TrialConfig, observer: _Observer, executor, design, cable, out: Path | None) -> None:
-    """Plan, adjust while the plan asks for it (re-observing), then the one routing sequence."""
+    """Plan, adjust while the plan asks for it (re-observing), then the one routing sequence (with checks and
+    retries of its inserts where the settings ask for them, :func:`_route_with_checks`)."""
     from nailkit.planning.single_grasp import plan_single_grasp
 
     round_, planner = 0, config.settings.planner
-    plan = plan_single_grasp(observer.observe().config, design, cable, planner, adjust_round=round_)
+    perception = observer.observe()
+    plan = plan_single_grasp(perception.config, design, cable, planner, adjust_round=round_)
     while plan.preprocessing.adjustments:
         set_gripper_force(executor.scene, plan)
         for steps in plan.adjust_steps:
             executor.run_sequence(steps)
         round_ += 1
-        plan = plan_single_grasp(observer.observe().config, design, cable, planner, adjust_round=round_)
+        perception = observer.observe()
+        plan = plan_single_grasp(perception.config, design, cable, planner, adjust_round=round_)
     _write_plan(out, "", plan, observer)
     set_gripper_force(executor.scene, plan)
-    executor.run_sequence(plan.routing)
+    if config.settings.check.retries == 0:
+        executor.run_sequence(plan.routing)  # the paper's open loop
+    else:
+        _route_with_checks(config, observer, executor, perception.config, plan, design, cable, round_)
+
+
+def _route_with_checks(config: TrialConfig, observer: _Observer, executor, task, plan, design, cable,
+                       adjust_round: int) -> None:
+    """The routing sequence in parts, one per insert: after each, the wrist camera checks the slot
+    (:func:`~nailkit.planning.insert_check.check_insert`); a missed insert is lifted back along its arc and tried
+    again with its end corrected by what was seen, up to ``check.retries`` times, and the rest of the plan
+    re-made from the corrected inserts. Every check goes into ``executor.insert_checks``."""
+    from nailkit.planning.insert_check import insert_correction
+    from nailkit.planning.plan import sequence_part
+    from nailkit.planning.single_grasp import insert_end_poses, plan_single_grasp
+
+    settings, planner = config.settings.check, config.settings.planner
+    corrections = [(0.0, 0.0)] * len(task.slots)
+    names = [p.name for p in plan.routing.primitives]
+    first = 0
+    for j in range(1, len(task.slots) + 1):
+        insert = next(i for i, p in enumerate(plan.routing.primitives) if p.name == "insert" and p.slot == j)
+        executor.run_sequence(sequence_part(plan.routing, first, insert), approach=first == 0)
+        for attempt in range(settings.retries + 1):
+            check = _check(observer, task, j, attempt, cable, plan, design, corrections, config)
+            executor.insert_checks.append(check.to_dict())
+            if check.seated or not check.in_view or attempt == settings.retries:
+                break
+            pose = insert_end_poses(task, design, cable, planner, corrections)[j - 1]
+            step = insert_correction(check, pose, settings)
+            executor.insert_checks[-1]["correction"] = list(step)
+            corrections[j - 1] = (corrections[j - 1][0] + step[0], corrections[j - 1][1] + step[1])
+            retried = plan_single_grasp(task, design, cable, planner, adjust_round=adjust_round,
+                                        insert_corrections=tuple(corrections))
+            executor.run_sequence(_retry_sequence(plan, retried, j, planner), approach=False)
+            plan = retried
+        first = insert + 1
+    executor.run_sequence(sequence_part(plan.routing, first, len(names) - 1), approach=False)
+
+
+SEEN_OPENING_PX = 5
+"""Side of the square opening of the cable mask of a check, px (the cable is 9-40 px wide from the wrist)."""
+HAND_MARGIN_M = 0.01
+"""Seen points this close to the hand's box (the nails' span, the open jaws, the nails' height) are the hand's, m."""
+
+
+def _check(observer: _Observer, task, slot: int, attempt: int, cable, plan, design, corrections, config):
+    """One check of slot ``slot``'s insert from where the arm stands; the hand's own pixels (inside the box of its
+    jaws about the measured TCP, from the plan's hand figures) are left out."""
+    from nailkit.planning.cable_shape import FIT_POINTS
+    from nailkit.planning.insert_check import check_insert
+    from nailkit.routing_world.ik import TCP_SITE
+
+    points, heights, camera = observer.seen_cable(task)
+    tcp, rotation = observer.executor.tracker.measured_site_pose(TCP_SITE)
+    local = (points - tcp) @ rotation  # the tool frame: x across the jaws, y along the held cable, z up the tool
+    hand, margin = plan.hand, HAND_MARGIN_M
+    in_hand = ((np.abs(local[:, 0]) <= hand.open_stroke_mm / 2000 + margin)
+               & (np.abs(local[:, 1]) <= hand.w_g_m / 2 + margin) & (np.abs(local[:, 2]) <= hand.h_g_m + margin))
+    points, heights = points[~in_hand], heights[~in_hand]
+    estimate = task.slots[slot - 1]
+    u, v = camera.project(np.asarray(estimate.centre_m, dtype=float))
+    height, width = camera.shape
+    in_view = bool(camera.to_camera(np.asarray(estimate.centre_m, dtype=float))[2] > 0 and 0 <= u < width
+                   and 0 <= v < height)
+    stations = np.linspace(-0.5, 0.5, FIT_POINTS) * estimate.length_m
+    return check_insert(points, heights, estimate, slot, attempt, task.cable_diameter_m, stations, in_view,
+                        config.settings.check)
+
+
+def _retry_sequence(tried, retried, slot: int, planner) -> Sequence:
+    """Lift the missed insert of ``slot`` back along its arc (tight), move to the corrected plan's G_j, and insert
+    along the corrected arc."""
+    from nailkit.planning.primitives import Retract, timed_waypoints
+
+    def find(plan, name):
+        return next(p for p in plan.routing.primitives if p.name == name and p.slot == slot)
+
+    missed, guide, insert = find(tried, "insert"), find(retried, "guide"), find(retried, "insert")
+    yaw = find(tried, "guide").yaw_rad
+    back = tuple(tuple(float(x) for x in p) for p in missed.arc_points()[::-1])
+    retract = Retract(slot=slot, stroke_mm=missed.stroke_mm, via_m=back, yaw_rad=yaw, end_m=insert.start_m,
+                      end_yaw_rad=guide.yaw_rad)
+    primitives = (retract, insert)
+    return Sequence(primitives, timed_waypoints(primitives, planner))
 
 
 def pinch_sequence(sequence: Sequence, pinch_stroke_mm: float, command_stroke_mm: float) -> Sequence:
@@ -382,7 +488,8 @@ def run_trial(config: TrialConfig) -> TrialRecord:
                            peak_jaw_force_N=executor.peak_jaw_force_n, peak_tension_N=executor.peak_tension_n,
                            sim_time_s=float(scene.data.time) - sim_start, wall_time_s=time.perf_counter() - started,
                            phase_peak_tension_N=dict(executor.tension.peaks_n),
-                           tension_overruns=tuple(asdict(o) for o in executor.tension_overruns))
+                           tension_overruns=tuple(asdict(o) for o in executor.tension_overruns),
+                           insert_checks=tuple(executor.insert_checks))
     record = make_record(seed=config.seed, cable=cable.name, design=design_ref, robot=config.robot,
                          truth=replace(world.truth, centreline_m=centreline), metrics=metrics, noise=config.noise,
                          strategy=config.strategy, event=event, phase_trace=trace, settings=score_settings,

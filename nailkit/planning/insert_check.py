@@ -1,0 +1,150 @@
+"""Verify and retry an insert (beyond the paper, off by default): what the wrist camera saw, and the correction.
+
+The paper's single-grasp method is open loop: each insert ends at the planned pose whatever the cable
+did. With ``CheckSettings.retries`` > 0 the trial looks after each insert with the wrist camera (it rides
+behind the nails and looks back along the route, over the slot just inserted) and, where the cable
+visibly lies on the wall tops or beside the channel, lifts it back along the insert's arc and inserts
+again with the end pose corrected by what it saw, within the same grasp.
+
+:func:`check_insert` reads the seen cable surface points over the slot's footprint (world points of the
+cable's pixels, and the table plane): at each of the fit's stations along the slot it takes the points
+within ``band_m`` of the axis; a station is *seen* with at least ``min_points`` of them, and *missed*
+when their median lies beyond the channel (the cable beside it) or their top stands more than a radius
+above the wall tops (the cable's axis above them: on them, as the scorer counts it). A seated cable
+sinks between the walls, mostly out of sight: unseen stations count as seated.
+:func:`insert_correction` turns the seen stations' lateral offsets into a change of the insert's end
+(shift m, turn rad): one Gauss-Newton step with the predicted cable's Jacobian
+(:class:`~nailkit.planning.cable_shape.InsertGeometry`), bounded per try. Numpy only; SI units.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from nailkit.checks import require_positive
+from nailkit.errors import DesignError
+from nailkit.limits import MAX_INSERT_RETRIES
+
+
+@dataclass(frozen=True)
+class CheckSettings:
+    """The insert check and retry (module docstring); ``retries`` 0 is the paper's open loop."""
+
+    retries: int = 0
+    """Further tries of an insert after a check that saw it missed (per slot), 0..MAX_INSERT_RETRIES."""
+    band_m: float = 0.03
+    """Half-width of the band about the slot's axis whose seen cable points a station reads, m."""
+    min_points: int = 15
+    """Seen cable points a station needs to count as seen."""
+    lateral_tolerance_m: float = 0.002
+    """A seen station is beside the channel when its median is farther from the axis than the channel's half
+    width less the cable's radius plus this, m."""
+    height_margin_m: float = 0.002
+    """A seen station is on the wall tops when its points' median height (the cable's seen top) is more than the
+    cable's radius plus this above the wall tops, m: its axis above them (a cable on the walls stands a diameter
+    above them; one in the channel, seated or resting on a clip's lips, its top about level with them or below)."""
+    max_shift_step_m: float = 0.012
+    """Largest change of the insert end's shift across the axis per try, m."""
+    max_turn_step_rad: float = 0.0
+    """Largest change of the insert end's turn per try, rad; 0: the correction shifts only (on usb-6mm seeds 4
+    and 5 a turn of up to 0.15 rad per try drove the cable farther off: docs/experiments/insert-retry.md)."""
+
+    def validate(self) -> "CheckSettings":
+        if isinstance(self.retries, bool) or not isinstance(self.retries, int) or \
+                not 0 <= self.retries <= MAX_INSERT_RETRIES:
+            raise DesignError("retries", self.retries, f"must be an integer in 0..{MAX_INSERT_RETRIES}")
+        if isinstance(self.min_points, bool) or not isinstance(self.min_points, int) or self.min_points < 1:
+            raise DesignError("min_points", self.min_points, "must be an integer >= 1")
+        for name in ("band_m", "lateral_tolerance_m", "height_margin_m"):
+            require_positive(name, getattr(self, name))
+        for name in ("max_shift_step_m", "max_turn_step_rad"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise DesignError(name, value, "must be a finite number >= 0 (0: that part of the correction off)")
+        return self
+
+
+@dataclass(frozen=True)
+class InsertCheck:
+    """What the wrist camera saw of the cable over one slot after an insert."""
+
+    slot: int
+    """The slot, 1-based."""
+    attempt: int
+    """The try checked: 0 the first insert, 1 the first retry, ..."""
+    stations_m: tuple[float, ...]
+    """Stations along the slot's axis from its centre, m."""
+    lateral_m: tuple[float | None, ...]
+    """Median offset of the seen cable points from the axis at each station (None: unseen), m; positive to the
+    axis' left."""
+    height_m: tuple[float | None, ...]
+    """Median height of those points above the table (None: unseen), m."""
+    missed: tuple[bool, ...]
+    """Per station: seen beside the channel or on the wall tops."""
+    in_view: bool
+    """Whether the slot's centre was inside the camera's image."""
+
+    @property
+    def seated(self) -> bool:
+        """No seen station missed (a cable out of sight between the walls counts as seated)."""
+        return not any(self.missed)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _slot_frame(slot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    centre = np.asarray(slot.centre_m, dtype=float)[:2]
+    axis = np.asarray(slot.axis, dtype=float)[:2]
+    axis = axis / np.linalg.norm(axis)
+    return centre, axis, np.array([-axis[1], axis[0]])
+
+
+def check_insert(points_m, heights_m, slot, slot_number: int, attempt: int, cable_diameter_m: float,
+                 stations_m, in_view: bool, settings: CheckSettings) -> InsertCheck:
+    """The check of one insert (module docstring) from the seen cable points ``points_m`` (N, 3) world, m, their
+    heights above the table ``heights_m`` (N,), and the perceived ``slot`` (a
+    :class:`~nailkit.perception.task_config.SlotEstimate`)."""
+    points = np.asarray(points_m, dtype=float).reshape(-1, 3)
+    heights = np.asarray(heights_m, dtype=float).reshape(-1)
+    stations = np.asarray(stations_m, dtype=float)
+    centre, axis, normal = _slot_frame(slot)
+    rel = points[:, :2] - centre
+    along, across = rel @ axis, rel @ normal
+    half_bin = slot.length_m / (2 * max(len(stations) - 1, 1))
+    inner = slot.inner_width_m if slot.inner_width_m is not None else slot.width_m - 0.008
+    lateral_limit = (inner - cable_diameter_m) / 2 + settings.lateral_tolerance_m
+    lateral, height, missed = [], [], []
+    for station in stations:
+        near = (np.abs(along - station) <= half_bin) & (np.abs(across) <= settings.band_m)
+        if near.sum() < settings.min_points:
+            lateral.append(None), height.append(None), missed.append(False)
+            continue
+        v, h = float(np.median(across[near])), float(np.median(heights[near]))
+        lateral.append(v), height.append(h)
+        missed.append(abs(v) > lateral_limit or h > slot.height_m + cable_diameter_m / 2 + settings.height_margin_m)
+    return InsertCheck(slot=slot_number, attempt=attempt, stations_m=tuple(float(s) for s in stations),
+                       lateral_m=tuple(lateral), height_m=tuple(height), missed=tuple(missed), in_view=bool(in_view))
+
+
+def insert_correction(check: InsertCheck, pose, settings: CheckSettings) -> tuple[float, float]:
+    """(shift m, turn rad) to add to the insert's end after ``check`` saw it missed: the least-squares step that
+    brings the seen stations' offsets to zero under the predicted cable's Jacobian at ``pose`` (the
+    :class:`~nailkit.planning.cable_shape.InsertPose` that was tried), bounded per try; (0, 0) when nothing missed."""
+    rows = [k for k, v in enumerate(check.lateral_m) if v is not None]
+    if check.seated or not rows or pose.geometry is None:
+        return 0.0, 0.0
+    stations = np.asarray(check.stations_m)[rows]
+    measured = np.array([check.lateral_m[k] for k in rows])
+    jacobian = pose.geometry.jacobian((pose.shift_m, pose.turn_rad), stations)
+    if len(rows) == 1 or settings.max_turn_step_rad == 0:  # one station, or no turn: the shift alone
+        column = jacobian[:, 0]
+        step = np.array([-float(column @ measured) / float(column @ column) if column @ column else 0.0, 0.0])
+    else:
+        step = np.linalg.lstsq(jacobian, -measured, rcond=None)[0]
+    bound = np.array([settings.max_shift_step_m, settings.max_turn_step_rad])
+    step = np.clip(step, -bound, bound)
+    return float(step[0]), float(step[1])
