@@ -73,6 +73,17 @@ def count(cap: int | None = None, cap_name: str = "") -> Callable[[str], int]:
 
 
 @_check
+def retries(text: str) -> int:
+    """An integer 0..MAX_INSERT_RETRIES (``--retries``)."""
+    from nailkit.limits import MAX_INSERT_RETRIES
+
+    value = int(text)
+    if not 0 <= value <= MAX_INSERT_RETRIES:
+        raise DesignError("value", text, f"must be an integer in 0..{MAX_INSERT_RETRIES} (MAX_INSERT_RETRIES)")
+    return value
+
+
+@_check
 def poisson_ratio(text: str) -> float:
     """A Poisson's ratio in [0, 0.5)."""
     return require_poisson("value", float(text))

@@ -18,6 +18,7 @@ DESIGN_FOLDER = "design"
 
 
 def add_arguments(parser) -> None:
+    from nailkit.flags import retries
     from nailkit.planning.plan import STRATEGIES
     from nailkit.routing.trial import BenchSettings, TrialConfig
 
@@ -47,6 +48,10 @@ def add_arguments(parser) -> None:
         help="benchmark folder (default: ./bench); re-runs skip finished trials",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--retries", type=retries, metavar="N",
+                        help="verify and retry each single-grasp insert: after it the wrist camera checks the slot "
+                             "and a missed insert is tried again up to N times (0-3; default: the variant's own, "
+                             "0 = the paper's open loop)")
     parser.add_argument("--settings", metavar="FILE.toml",
                         help="the variant every trial runs: a routing settings TOML or a shipped variant's name "
                              "(sim/variants; default: the built-in settings, layout paper)")
@@ -128,9 +133,9 @@ def run(args) -> int:
     from nailkit.planning.plan import STRATEGIES
     from nailkit.routing.trial import BenchSettings, TrialConfig, trial_design
 
-    from nailkit.routing.settings import RoutingSettings, load_routing_settings
+    from nailkit.routing.settings import chosen_settings
 
-    routing = RoutingSettings() if args.settings is None else load_routing_settings(args.settings)
+    routing = chosen_settings(args.settings, args.retries)
     cables = bench_cables(args.cables)
     strategies = parse_names("--strategies", args.strategies, STRATEGIES)
     check_counts(args, len(cables), len(strategies))

@@ -10,7 +10,7 @@ from nailkit.routing_world.robots import ROBOTS
 
 
 def add_arguments(parser) -> None:
-    from nailkit.flags import out_path, seed
+    from nailkit.flags import out_path, retries, seed
     from nailkit.planning.plan import STRATEGIES
     from nailkit.routing.trial import TrialConfig
 
@@ -39,6 +39,10 @@ def add_arguments(parser) -> None:
         "--out", type=out_path, metavar="DIR",
         help="keep plan.json, perception.png, top_view.png and record.json in DIR",
     )
+    parser.add_argument("--retries", type=retries, metavar="N",
+                        help="verify and retry each single-grasp insert: after it the wrist camera checks the slot "
+                             "and a missed insert is tried again up to N times (0-3; default: the variant's own, "
+                             "0 = the paper's open loop)")
     parser.add_argument("--settings", metavar="FILE.toml",
                         help="the variant: a routing settings TOML or a shipped variant's name (sim/variants; "
                              "default: the built-in settings, layout paper)")
@@ -48,7 +52,7 @@ def run(args) -> int:
     from nailkit.files import check_folder
     from nailkit.routing.record import summary_text
     from nailkit.routing.pairs import check_routable
-    from nailkit.routing.settings import RoutingSettings, load_routing_settings
+    from nailkit.routing.settings import chosen_settings
     from nailkit.routing.trial import TrialConfig, run_trial, trial_design
     from nailkit.sim.video import video_format
 
@@ -59,7 +63,7 @@ def run(args) -> int:
         raise InputFileError(f"--out {args.out}: folder does not exist")
     video = None if args.video is None else str(args.video)
     out = None if args.out is None else str(args.out)
-    settings = RoutingSettings() if args.settings is None else load_routing_settings(args.settings)
+    settings = chosen_settings(args.settings, args.retries)
     config = TrialConfig(seed=args.seed, cable=args.cable, n_slots=args.slots, design=args.design, noise=args.noise,
                          robot=args.robot, strategy=args.strategy, video=video, out_dir=out,
                          settings=settings).validate()

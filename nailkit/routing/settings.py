@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 from nailkit.catalogue import read_toml, shipped_dir
@@ -128,6 +128,17 @@ def load_routing_settings(path: str | Path) -> RoutingSettings:
     data = dict(read_toml(path))
     data.setdefault("variant", path.stem)
     return RoutingSettings.from_dict(data, where=str(path))
+
+
+def chosen_settings(path: str | Path | None = None, retries: int | None = None) -> RoutingSettings:
+    """The settings a command runs: the TOML file or shipped variant ``path`` (None: the defaults), with ``retries``
+    (``--retries``; None: the variant's own) as its inserts' check retries; a count that changes the variant
+    renames it ``NAME.retries-N``, so its records and tables do not pass for the variant's own."""
+    settings = RoutingSettings() if path is None else load_routing_settings(path)
+    if retries is None or retries == settings.check.retries:
+        return settings
+    check = replace(settings.check, retries=retries)
+    return replace(settings, variant=f"{settings.variant}.retries-{retries}", check=check).validate()
 
 
 def variant_names() -> list[str]:
