@@ -41,6 +41,8 @@ def test_a_cable_out_of_sight_between_the_walls_counts_as_seated():
 
 def test_a_cable_resting_in_the_channel_is_seated_one_on_the_wall_tops_or_beside_is_missed():
     assert _check(*_cable(0.0005, 0.021)).seated  # on the lips: its axis below the wall tops
+    assert _check(*_cable(0.0005, SLOT.height_m + D / 2)).seated  # its axis at the wall tops: in, as scored
+    assert not _check(*_cable(0.0005, SLOT.height_m + D / 2 + 0.001)).seated  # 1 mm above them: out
     on_walls = _check(*_cable(0.006, SLOT.height_m + D))
     assert not on_walls.seated and all(on_walls.missed)
     assert on_walls.lateral_m[3] == pytest.approx(0.006)
@@ -50,23 +52,38 @@ def test_a_cable_resting_in_the_channel_is_seated_one_on_the_wall_tops_or_beside
     assert few.seated
 
 
+def _pose():
+    return insert_pose((-0.2, 0.0), (1.0, 0.0), (0.0, 0.0), (1.0, 0.0), SLOT.length_m, 0.054, 0.04, 0.015, 0.25)
+
+
+def _correction(check, settings=CheckSettings()):
+    return insert_correction(check, _pose(), SLOT, D, 0.25, settings)
+
+
 def test_the_correction_shifts_the_insert_end_against_the_seen_offset_within_its_bound():
-    pose = insert_pose((-0.2, 0.0), (1.0, 0.0), (0.0, 0.0), (1.0, 0.0), SLOT.length_m, 0.054, 0.04, 0.015, 0.25)
     left = _check(*_cable(0.006, SLOT.height_m + D))
-    shift, turn = insert_correction(left, pose, CheckSettings())
-    assert -0.012 <= shift < -0.003 and turn == 0.0
+    shift, turn, along = _correction(left)
+    assert -0.012 <= shift < -0.003 and turn == 0.0 and along == 0.0
     far = _check(*_cable(0.025, D))  # beside, 25 mm off: the step is bounded
-    assert insert_correction(far, pose, CheckSettings())[0] == pytest.approx(-0.012)
-    assert insert_correction(_check(np.empty((0, 3)), np.empty(0)), pose, CheckSettings()) == (0.0, 0.0)
-    shift_turn = insert_correction(left, pose, CheckSettings(max_turn_step_rad=0.15))
-    assert abs(shift_turn[1]) <= 0.15
+    assert _correction(far)[0] == pytest.approx(-0.012)
+    assert _correction(_check(np.empty((0, 3)), np.empty(0))) == (0.0, 0.0, 0.0)
+    assert abs(_correction(left, CheckSettings(max_turn_step_rad=0.15))[1]) <= 0.15
+
+
+def test_a_stretch_seen_bowing_up_moves_the_next_try_farther_along_the_axis():
+    bowed = _check(*_cable(0.0, 0.05))  # 22 mm above a cable lying on the walls
+    along = _correction(bowed)[2]
+    assert along == pytest.approx(min(np.pi**2 * (0.05 - D) ** 2 / (4 * 0.25), 0.015))
+    assert _correction(_check(*_cable(0.006, SLOT.height_m + D)))[2] == 0.0  # lying on the walls: no bow
 
 
 def test_corrected_insert_pose_adds_the_correction_to_the_fit():
     args = ((-0.2, 0.01), (1.0, 0.0), (0.0, 0.0), (1.0, 0.0), SLOT.length_m, 0.054, 0.04, 0.015, 0.25)
-    fitted, corrected = insert_pose(*args), insert_pose(*args, correction=(-0.004, 0.02))
+    fitted, corrected = insert_pose(*args), insert_pose(*args, correction=(-0.004, 0.02, 0.01))
     assert corrected.shift_m == pytest.approx(fitted.shift_m - 0.004)
-    assert corrected.turn_rad == pytest.approx(fitted.turn_rad + 0.02)
+    assert corrected.turn_rad == pytest.approx(fitted.turn_rad + 0.02) and corrected.along_m == 0.01
+    moved = np.subtract(corrected.position_xy_m, insert_pose(*args, correction=(-0.004, 0.02)).position_xy_m)
+    assert moved @ np.array([1.0, 0.0]) == pytest.approx(0.01)
 
 
 def test_check_settings_name_the_field_they_refuse():

@@ -82,6 +82,9 @@ class InsertPose:
     """Shift across the slot axis from the paper's pose (positive to the axis' left), m."""
     turn_rad: float
     """Turn of the held cable's direction from the slot axis (counter-clockwise positive), rad."""
+    along_m: float
+    """How much farther along the axis than the paper's distance (and the turn's swing) the TCP ends, m (0 but after
+    a check saw the held stretch bow up, :mod:`nailkit.planning.insert_check`)."""
     residual_m: float
     """Largest predicted lateral offset of the cable from the channel's centreline over the slot, m."""
     geometry: "InsertGeometry | None" = None
@@ -118,10 +121,11 @@ class InsertGeometry:
         return np.linspace(-0.5, 0.5, FIT_POINTS) * self.slot_length_m
 
     def pose(self, x) -> tuple[np.ndarray, np.ndarray]:
-        """TCP position (2,) and held-cable direction (2,) for x = (shift across the axis m, turn rad)."""
+        """TCP position (2,) and held-cable direction (2,) for x = (shift across the axis m, turn rad) or
+        (shift, turn, farther along the axis m)."""
         shift, turn = float(x[0]), float(x[1])
         centre, axis, normal = self.frame()
-        along = self.past_end_m + self.footprint_radius_m * abs(math.sin(turn))
+        along = self.past_end_m + self.footprint_radius_m * abs(math.sin(turn)) + (float(x[2]) if len(x) > 2 else 0.0)
         return centre + along * axis + shift * normal, _rotate(axis, turn)
 
     def offsets(self, x, stations_m=None) -> np.ndarray:
@@ -159,9 +163,9 @@ def insert_fit(geometry: InsertGeometry, max_shift_m: float, max_turn_rad: float
 
 def insert_pose(anchor_xy, anchor_direction, slot_centre_xy, slot_axis_xy, slot_length_m: float, past_end_m: float,
                 footprint_radius_m: float, max_shift_m: float, max_turn_rad: float,
-                correction=(0.0, 0.0)) -> InsertPose:
-    """The insert's end pose for a slot (module docstring), plus ``correction`` (shift m, turn rad: what checks of
-    earlier tries of this insert measured, :mod:`nailkit.planning.insert_check`).
+                correction=(0.0, 0.0, 0.0)) -> InsertPose:
+    """The insert's end pose for a slot (module docstring), plus ``correction`` (shift m, turn rad, farther along
+    the axis m: what checks of earlier tries of this insert measured, :mod:`nailkit.planning.insert_check`).
 
     ``anchor_direction`` points along the route (away from the anchor); ``slot_axis_xy`` along the
     route too. ``past_end_m`` is the paper's distance of the TCP past the slot's centre along the
@@ -171,8 +175,10 @@ def insert_pose(anchor_xy, anchor_direction, slot_centre_xy, slot_axis_xy, slot_
     geometry = InsertGeometry(tuple(map(float, anchor_xy)), tuple(map(float, anchor_direction)),
                               tuple(map(float, slot_centre_xy)), tuple(map(float, slot_axis_xy)),
                               float(slot_length_m), float(past_end_m), float(footprint_radius_m))
-    x = insert_fit(geometry, max_shift_m, max_turn_rad) + np.asarray(correction, dtype=float)
+    correction = np.asarray(correction, dtype=float)
+    x = np.append(insert_fit(geometry, max_shift_m, max_turn_rad), 0.0) + np.pad(correction, (0, 3 - len(correction)))
     p, direction = geometry.pose(x)
     return InsertPose(position_xy_m=(float(p[0]), float(p[1])), direction=(float(direction[0]), float(direction[1])),
-                      shift_m=float(x[0]), turn_rad=float(x[1]), residual_m=float(np.max(np.abs(geometry.offsets(x)))),
+                      shift_m=float(x[0]), turn_rad=float(x[1]), along_m=float(x[2]),
+                      residual_m=float(np.max(np.abs(geometry.offsets(x)))),
                       geometry=geometry)

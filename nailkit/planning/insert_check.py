@@ -42,10 +42,15 @@ class CheckSettings:
     lateral_tolerance_m: float = 0.002
     """A seen station is beside the channel when its median is farther from the axis than the channel's half
     width less the cable's radius plus this, m."""
-    height_margin_m: float = 0.002
-    """A seen station is on the wall tops when its points' median height (the cable's seen top) is more than the
-    cable's radius plus this above the wall tops, m: its axis above them (a cable on the walls stands a diameter
-    above them; one in the channel, seated or resting on a clip's lips, its top about level with them or below)."""
+    height_margin_m: float = 0.0005
+    """A seen station is out of the channel when its points' median height (the cable's seen top) puts the cable's
+    axis more than this above the wall tops, m (the scorer's channel ends there; a cable on the walls stands a
+    diameter above them, one resting on a clip's lips about level with them)."""
+    bow_height_m: float = 0.01
+    """A missed insert whose seen stretch stands this much or more above the wall tops is bowing up (the held
+    stretch longer than its path into the channel): the next try also ends farther along the axis, m."""
+    max_along_step_m: float = 0.015
+    """Largest extra distance along the slot's axis per try, for a stretch seen bowing up, m."""
     max_shift_step_m: float = 0.012
     """Largest change of the insert end's shift across the axis per try, m."""
     max_turn_step_rad: float = 0.0
@@ -58,9 +63,9 @@ class CheckSettings:
             raise DesignError("retries", self.retries, f"must be an integer in 0..{MAX_INSERT_RETRIES}")
         if isinstance(self.min_points, bool) or not isinstance(self.min_points, int) or self.min_points < 1:
             raise DesignError("min_points", self.min_points, "must be an integer >= 1")
-        for name in ("band_m", "lateral_tolerance_m", "height_margin_m"):
+        for name in ("band_m", "lateral_tolerance_m", "height_margin_m", "bow_height_m"):
             require_positive(name, getattr(self, name))
-        for name in ("max_shift_step_m", "max_turn_step_rad"):
+        for name in ("max_shift_step_m", "max_turn_step_rad", "max_along_step_m"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise DesignError(name, value, "must be a finite number >= 0 (0: that part of the correction off)")
@@ -85,7 +90,8 @@ class InsertCheck:
     missed: tuple[bool, ...]
     """Per station: seen beside the channel or on the wall tops."""
     in_view: bool
-    """Whether the slot's centre was inside the camera's image."""
+    """Whether the slot's entry end (the end the camera, looking back along the route, sees first) was inside the
+    camera's image; a slot out of view is not retried."""
 
     @property
     def seated(self) -> bool:
@@ -125,18 +131,21 @@ def check_insert(points_m, heights_m, slot, slot_number: int, attempt: int, cabl
             continue
         v, h = float(np.median(across[near])), float(np.median(heights[near]))
         lateral.append(v), height.append(h)
-        missed.append(abs(v) > lateral_limit or h > slot.height_m + cable_diameter_m / 2 + settings.height_margin_m)
+        missed.append(abs(v) > lateral_limit or h - cable_diameter_m / 2 > slot.height_m + settings.height_margin_m)
     return InsertCheck(slot=slot_number, attempt=attempt, stations_m=tuple(float(s) for s in stations),
                        lateral_m=tuple(lateral), height_m=tuple(height), missed=tuple(missed), in_view=bool(in_view))
 
 
-def insert_correction(check: InsertCheck, pose, settings: CheckSettings) -> tuple[float, float]:
-    """(shift m, turn rad) to add to the insert's end after ``check`` saw it missed: the least-squares step that
-    brings the seen stations' offsets to zero under the predicted cable's Jacobian at ``pose`` (the
-    :class:`~nailkit.planning.cable_shape.InsertPose` that was tried), bounded per try; (0, 0) when nothing missed."""
+def insert_correction(check: InsertCheck, pose, slot, cable_diameter_m: float, span_m: float,
+                      settings: CheckSettings) -> tuple[float, float, float]:
+    """(shift m, turn rad, farther along m) to add to the insert's end after ``check`` saw it missed (module
+    docstring): the least-squares step that brings the seen stations' offsets to zero under the predicted
+    cable's Jacobian at ``pose`` (the :class:`~nailkit.planning.cable_shape.InsertPose` that was tried), and for a
+    stretch bowing up over the perceived ``slot`` the bow's excess over the held ``span_m``; each bounded per
+    try; zeros when nothing missed."""
     rows = [k for k, v in enumerate(check.lateral_m) if v is not None]
     if check.seated or not rows or pose.geometry is None:
-        return 0.0, 0.0
+        return 0.0, 0.0, 0.0
     stations = np.asarray(check.stations_m)[rows]
     measured = np.array([check.lateral_m[k] for k in rows])
     jacobian = pose.geometry.jacobian((pose.shift_m, pose.turn_rad), stations)
@@ -147,4 +156,9 @@ def insert_correction(check: InsertCheck, pose, settings: CheckSettings) -> tupl
         step = np.linalg.lstsq(jacobian, -measured, rcond=None)[0]
     bound = np.array([settings.max_shift_step_m, settings.max_turn_step_rad])
     step = np.clip(step, -bound, bound)
-    return float(step[0]), float(step[1])
+    top = max(h for h in check.height_m if h is not None)
+    bow = top - (slot.height_m + cable_diameter_m)  # above a cable lying on the wall tops
+    along = 0.0
+    if bow >= settings.bow_height_m and span_m > 0:
+        along = min(math.pi**2 * (top - cable_diameter_m) ** 2 / (4 * span_m), settings.max_along_step_m)
+    return float(step[0]), float(step[1]), float(along)

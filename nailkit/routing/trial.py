@@ -285,7 +285,7 @@ def _route_with_checks(config: TrialConfig, observer: _Observer, executor, task,
     from nailkit.planning.single_grasp import insert_end_poses, plan_single_grasp
 
     settings, planner = config.settings.check, config.settings.planner
-    corrections = [(0.0, 0.0)] * len(task.slots)
+    corrections = [(0.0, 0.0, 0.0)] * len(task.slots)
     names = [p.name for p in plan.routing.primitives]
     first = 0
     for j in range(1, len(task.slots) + 1):
@@ -297,9 +297,10 @@ def _route_with_checks(config: TrialConfig, observer: _Observer, executor, task,
             if check.seated or not check.in_view or attempt == settings.retries:
                 break
             pose = insert_end_poses(task, design, cable, planner, corrections)[j - 1]
-            step = insert_correction(check, pose, settings)
+            span = float(np.linalg.norm(np.subtract(pose.position_xy_m, pose.geometry.anchor_xy)))
+            step = insert_correction(check, pose, task.slots[j - 1], task.cable_diameter_m, span, settings)
             executor.insert_checks[-1]["correction"] = list(step)
-            corrections[j - 1] = (corrections[j - 1][0] + step[0], corrections[j - 1][1] + step[1])
+            corrections[j - 1] = tuple(a + b for a, b in zip(corrections[j - 1], step))
             retried = plan_single_grasp(task, design, cable, planner, adjust_round=adjust_round,
                                         insert_corrections=tuple(corrections))
             executor.run_sequence(_retry_sequence(plan, retried, j, planner), approach=False)
@@ -329,10 +330,10 @@ def _check(observer: _Observer, task, slot: int, attempt: int, cable, plan, desi
                & (np.abs(local[:, 1]) <= hand.w_g_m / 2 + margin) & (np.abs(local[:, 2]) <= hand.h_g_m + margin))
     points, heights = points[~in_hand], heights[~in_hand]
     estimate = task.slots[slot - 1]
-    u, v = camera.project(np.asarray(estimate.centre_m, dtype=float))
+    entry = np.asarray(estimate.centre_m, dtype=float) - estimate.length_m / 2 * np.asarray(estimate.axis, dtype=float)
+    u, v = camera.project(entry)
     height, width = camera.shape
-    in_view = bool(camera.to_camera(np.asarray(estimate.centre_m, dtype=float))[2] > 0 and 0 <= u < width
-                   and 0 <= v < height)
+    in_view = bool(camera.to_camera(entry)[2] > 0 and 0 <= u < width and 0 <= v < height)
     stations = np.linspace(-0.5, 0.5, FIT_POINTS) * estimate.length_m
     return check_insert(points, heights, estimate, slot, attempt, task.cable_diameter_m, stations, in_view,
                         config.settings.check)
