@@ -29,10 +29,10 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from nailkit.cables import cable_catalogue  # noqa: E402
 from nailkit.errors import NailkitError  # noqa: E402
 from nailkit.routing.bench import TrialTask, bench_folder, make_tasks  # noqa: E402
-from nailkit.routing.benchmark import run_routing_benchmark  # noqa: E402
+from nailkit.routing.benchmark import TRIALS_PER_PAIR, run_routing_benchmark  # noqa: E402
 from nailkit.planning.plan import SINGLE_GRASP, STRATEGIES  # noqa: E402
 from nailkit.routing.tables import REASON_LETTERS  # noqa: E402
-from nailkit.routing.trial import BenchSettings, trial_design  # noqa: E402
+from nailkit.routing.trial import BenchSettings, TrialConfig, trial_design  # noqa: E402
 from nailkit.routing_world.robots import ROBOTS, UR10  # noqa: E402
 from nailkit.routing_world.scenario import scenario_set  # noqa: E402
 
@@ -44,11 +44,12 @@ def default_cables(include_low: bool) -> list[str]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=10, help="seeds 1..N (default 10)")
-    parser.add_argument("--slots", type=int, default=3, help="slots K (default 3)")
+    parser.add_argument("--seeds", type=int, default=TRIALS_PER_PAIR, help=f"seeds 1..N (default {TRIALS_PER_PAIR})")
+    parser.add_argument("--slots", type=int, default=BenchSettings.n_slots,
+                        help=f"slots K (default {BenchSettings.n_slots})")
     parser.add_argument("--cables", nargs="*", help="cable names (default: medium and high rigidity)")
     parser.add_argument("--all", action="store_true", help="add the low-rigidity cables")
-    parser.add_argument("--noise", default="l515", help="depth noise model (default l515)")
+    parser.add_argument("--noise", default=TrialConfig.noise, help=f"depth noise model (default {TrialConfig.noise})")
     parser.add_argument("--design", help="design TOML or shipped name (default: the shipped default)")
     parser.add_argument("--strategies", nargs="*", default=[SINGLE_GRASP], choices=STRATEGIES,
                         help="strategies (default: single-grasp)")

@@ -20,6 +20,8 @@ DESIGN_FOLDER = "design"
 def add_arguments(parser) -> None:
     from nailkit.flags import retries
     from nailkit.planning.plan import STRATEGIES
+    from nailkit.routing.bench import EXECUTORS
+    from nailkit.routing.benchmark import TRIALS_PER_PAIR
     from nailkit.routing.trial import BenchSettings, TrialConfig
 
     strategies = ",".join(STRATEGIES)
@@ -27,7 +29,8 @@ def add_arguments(parser) -> None:
         "--design", metavar="D.toml", help="nail design TOML or shipped name (default: the shipped default design)"
     )
     parser.add_argument("--cables", default="all", help="all, or catalogue names separated by commas (default: all)")
-    parser.add_argument("--trials", type=int, default=5, help="trials (seeds) per cable and strategy (default: 5)")
+    parser.add_argument("--trials", type=int, default=TRIALS_PER_PAIR,
+                        help=f"trials (seeds) per cable and strategy (default: {TRIALS_PER_PAIR})")
     parser.add_argument("--seed-base", type=int, default=1, help="first seed; trial n uses seed S + n (default: 1)")
     parser.add_argument("--slots", type=int, default=BenchSettings.n_slots,
                         help=f"slots K of every scene, 1-4 (default: {BenchSettings.n_slots})")
@@ -39,8 +42,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--workers", type=int, default=1, help="parallel trials (default: 1)")
     parser.add_argument(
         "--executor",
-        default="local",
-        choices=("local", "ray"),
+        default=EXECUTORS[0],
+        choices=EXECUTORS,
         help="local process pool or a Ray cluster (RAY_ADDRESS, else a local instance; extra nailkit[ray])",
     )
     parser.add_argument(

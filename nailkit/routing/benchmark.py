@@ -22,6 +22,10 @@ from nailkit.provenance import provenance
 from nailkit.routing.bench import BenchResult, TrialTask, pin_settings, run_benchmark
 from nailkit.routing.trial import BenchSettings, bench_config, bench_trial
 
+TRIALS_PER_PAIR = 5
+"""Default trials (seeds) per cable and strategy of a benchmark run (``nailkit bench --trials``,
+``analysis/bench_routing.py --seeds``)."""
+
 
 def pinned_settings(settings: BenchSettings, tasks: Sequence[TrialTask]) -> dict:
     """What every trial of the folder shares: ``settings`` (all of it but the design's spelling), the design's
