@@ -22,6 +22,8 @@ from nailkit.errors import DesignError, InputFileError
 
 Vec3 = tuple[float, float, float]
 TRAVEL, APPROACH, INSERT = "travel", "approach", "insert"
+SAME_POSITION_M = 1e-9
+"""Waypoint positions closer than this are the same target's, m."""
 
 
 class ToolState(NamedTuple):
@@ -86,8 +88,19 @@ class Grasp(_Primitive):
         above = grasp + (0.0, 0.0, self.approach_height_m)
         return [(above, self.yaw_rad, self.open_stroke_mm, TRAVEL),
                 (grasp, self.yaw_rad, self.open_stroke_mm, APPROACH),
-                (grasp, self.yaw_rad, self.stroke_mm, APPROACH),
+                (grasp, self.yaw_rad, self.stroke_mm, APPROACH),  # closed: the cable is held from here on
                 (grasp + (0.0, 0.0, self.lift_m), self.yaw_rad, self.stroke_mm, APPROACH)]
+
+    def closed_row(self, waypoints: "Waypoints", index: int) -> int:
+        """The row of ``waypoints`` (this grasp being their primitive ``index``) where the jaws have closed on the
+        cable: the grasp's last row at :attr:`position_m` (the closing ends there, the lift leaves it; a target
+        :func:`timed_waypoints` dropped, e.g. a zero lift, moves nothing), or its first row if none is there."""
+        rows = [n for n, p in enumerate(waypoints.primitive) if p == index]
+        if not rows:
+            raise DesignError("grasp index", index, "must be the index of this grasp's waypoints")
+        at_grasp = [n for n in rows if np.allclose(waypoints.position_m[n], self.position_m, rtol=0.0,
+                                                     atol=SAME_POSITION_M)]
+        return at_grasp[-1] if at_grasp else rows[0]
 
 
 @dataclass(frozen=True)

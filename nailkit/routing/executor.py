@@ -143,15 +143,14 @@ def primitive_label(primitive) -> str:
 
 
 def held_window_s(sequence: Sequence) -> tuple[float, float]:
-    """(start, end) of the time the sequence holds the cable: end of the grasp's closing (the start for a part
-    without a grasp, which begins holding) to the start of the release (the end for a part without one), s."""
+    """(start, end) of the time the sequence holds the cable: end of the grasp's closing (its
+    :meth:`~nailkit.planning.primitives.Grasp.closed_row`; the start for a part without a grasp, which begins
+    holding) to the start of the release (the end for a part without one), s."""
     w, names = sequence.waypoints, [p.name for p in sequence.primitives]
     start, end = 0.0, w.t_s[-1]
     if "grasp" in names:
         grasp = names.index("grasp")
-        grasp_rows = [n for n, p in enumerate(w.primitive) if p == grasp]
-        closed = grasp_rows[-2] if len(grasp_rows) >= 2 else grasp_rows[-1]  # the closed row, before the lift
-        start = w.t_s[closed]
+        start = w.t_s[sequence.primitives[grasp].closed_row(w, grasp)]
     if "release" in names:
         release_rows = [n for n, p in enumerate(w.primitive) if p == names.index("release")]
         end = w.t_s[max(release_rows[0] - 1, 0)]
