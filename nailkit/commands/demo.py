@@ -83,14 +83,15 @@ def model_section(ctx: DemoContext) -> list[str]:
 
 
 def force_validation_section(ctx: DemoContext) -> list[str]:
-    """MuJoCo contact forces against the model for a 6 mm cable (rigid, frictionless), in ``sim/``."""
-    from nailkit.sim.force_validation import cable_for_diameter, validate_force
+    """MuJoCo contact forces against the model for the demo's cable (rigid, frictionless), in ``sim/``."""
+    from nailkit.cables import load_cable
+    from nailkit.sim.force_validation import validate_force
     from nailkit.sim.report import header_line, summary_lines
     from nailkit.sim.validation_plot import plot_validation
 
     folder = ctx.out_dir / "sim"
     folder.mkdir(parents=True, exist_ok=True)
-    result = validate_force(ctx.design, cable_for_diameter(DEMO_CABLE_DIAMETER_MM), count=10)
+    result = validate_force(ctx.design, load_cable(DEMO_CABLE), count=10)
     plot_validation(result, folder / "validate_force.png")
     return ["== MuJoCo force validation", header_line(result), *summary_lines(result),
             f"plot: {folder / 'validate_force.png'}"]
@@ -157,8 +158,6 @@ def routing_section(ctx: DemoContext) -> list[str]:
 
 DEMO_CABLE = "usb-6mm"
 """Catalogue cable of the simulation sections."""
-DEMO_CABLE_DIAMETER_MM = 6.0
-"""Its diameter, for the force validation."""
 DEMO_SEED = 1
 """Seed of the perception scene and of the routing trials."""
 DEMO_SLOTS = 3
