@@ -108,6 +108,20 @@ def facet_angle(text: str) -> float:
     return check_facet_angle("value", float(text))
 
 
+def add_variant_flags(parser: argparse.ArgumentParser, runs: str) -> None:
+    """``--retries N`` and ``--settings FILE.toml``: the routing variant that ``runs`` (help text, e.g. "every trial
+    runs"), read by :func:`nailkit.routing.settings.chosen_settings` (None: not given)."""
+    from nailkit.limits import MAX_INSERT_RETRIES
+
+    parser.add_argument("--retries", type=retries, metavar="N",
+                        help="verify and retry each single-grasp insert: after it the wrist camera checks the slot "
+                             f"and a missed insert is tried again up to N times (0-{MAX_INSERT_RETRIES}; default: the "
+                             "variant's own, 0 = the paper's open loop)")
+    parser.add_argument("--settings", metavar="FILE.toml",
+                        help=f"the variant{' ' + runs if runs else ''}: a routing settings TOML or a shipped variant's "
+                             "name (sim/variants; default: the built-in settings, layout paper)")
+
+
 def out_path(text: str) -> Path:
     """A file or folder name to write; an empty name (the current folder) is refused."""
     if not text.strip():

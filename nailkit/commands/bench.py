@@ -18,7 +18,7 @@ DESIGN_FOLDER = "design"
 
 
 def add_arguments(parser) -> None:
-    from nailkit.flags import retries
+    from nailkit.flags import add_variant_flags
     from nailkit.planning.plan import STRATEGIES
     from nailkit.routing.bench import EXECUTORS
     from nailkit.routing.benchmark import TRIALS_PER_PAIR
@@ -51,13 +51,7 @@ def add_arguments(parser) -> None:
         help="benchmark folder (default: ./bench); re-runs skip finished trials",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.add_argument("--retries", type=retries, metavar="N",
-                        help="verify and retry each single-grasp insert: after it the wrist camera checks the slot "
-                             "and a missed insert is tried again up to N times (0-3; default: the variant's own, "
-                             "0 = the paper's open loop)")
-    parser.add_argument("--settings", metavar="FILE.toml",
-                        help="the variant every trial runs: a routing settings TOML or a shipped variant's name "
-                             "(sim/variants; default: the built-in settings, layout paper)")
+    add_variant_flags(parser, "every trial runs")
 
 
 def parse_names(flag: str, text: str, known) -> list[str]:

@@ -10,7 +10,7 @@ from nailkit.routing_world.robots import ROBOTS
 
 
 def add_arguments(parser) -> None:
-    from nailkit.flags import out_path, retries, seed
+    from nailkit.flags import add_variant_flags, out_path, seed
     from nailkit.planning.plan import STRATEGIES
     from nailkit.routing.trial import TrialConfig
 
@@ -39,13 +39,7 @@ def add_arguments(parser) -> None:
         "--out", type=out_path, metavar="DIR",
         help="keep plan.json, perception.png, top_view.png and record.json in DIR",
     )
-    parser.add_argument("--retries", type=retries, metavar="N",
-                        help="verify and retry each single-grasp insert: after it the wrist camera checks the slot "
-                             "and a missed insert is tried again up to N times (0-3; default: the variant's own, "
-                             "0 = the paper's open loop)")
-    parser.add_argument("--settings", metavar="FILE.toml",
-                        help="the variant: a routing settings TOML or a shipped variant's name (sim/variants; "
-                             "default: the built-in settings, layout paper)")
+    add_variant_flags(parser, "")
 
 
 def run(args) -> int:
