@@ -75,6 +75,8 @@ def test_a_stretch_seen_bowing_up_moves_the_next_try_farther_along_the_axis():
     along = _correction(bowed)[2]
     assert along == pytest.approx(min(np.pi**2 * (0.05 - D) ** 2 / (4 * 0.25), 0.015))
     assert _correction(_check(*_cable(0.006, SLOT.height_m + D)))[2] == 0.0  # lying on the walls: no bow
+    hovering = _check(*_cable(0.0, SLOT.height_m + D))  # over the channel, its axis above the walls
+    assert _correction(hovering)[2] == pytest.approx(np.pi**2 * SLOT.height_m**2 / (4 * 0.25))
 
 
 def test_corrected_insert_pose_adds_the_correction_to_the_fit():
@@ -155,7 +157,7 @@ def test_the_retries_flag_renames_a_variant_it_changes_and_refuses_counts_out_of
 
     changed = chosen_settings(None, 2)
     assert changed.variant == "default.retries-2" and changed.check.retries == 2
-    assert chosen_settings("retry", 2).variant == "retry" and chosen_settings(None, None).check.retries == 0
+    assert chosen_settings("retry", 3).variant == "retry" and chosen_settings(None, None).check.retries == 0
     assert retries("3") == 3
     with pytest.raises(Exception, match="0..3"):
         retries("4")

@@ -47,8 +47,9 @@ class CheckSettings:
     axis more than this above the wall tops, m (the scorer's channel ends there; a cable on the walls stands a
     diameter above them, one resting on a clip's lips about level with them)."""
     bow_height_m: float = 0.01
-    """A missed insert whose seen stretch stands this much or more above the wall tops is bowing up (the held
-    stretch longer than its path into the channel): the next try also ends farther along the axis, m."""
+    """A missed insert is bowing up (the held stretch longer than its path into the channel: the next try also
+    ends farther along the axis) where a station is over the channel but too high, or any stands this much or more
+    above a cable lying on the wall tops, m."""
     max_along_step_m: float = 0.015
     """Largest extra distance along the slot's axis per try, for a stretch seen bowing up, m."""
     max_shift_step_m: float = 0.012
@@ -156,9 +157,13 @@ def insert_correction(check: InsertCheck, pose, slot, cable_diameter_m: float, s
         step = np.linalg.lstsq(jacobian, -measured, rcond=None)[0]
     bound = np.array([settings.max_shift_step_m, settings.max_turn_step_rad])
     step = np.clip(step, -bound, bound)
-    top = max(h for h in check.height_m if h is not None)
-    bow = top - (slot.height_m + cable_diameter_m)  # above a cable lying on the wall tops
+    inner = slot.inner_width_m if slot.inner_width_m is not None else slot.width_m - 0.008
+    over_channel = (inner - cable_diameter_m) / 2 + settings.lateral_tolerance_m
+    seen = [(abs(v), h) for v, h in zip(check.lateral_m, check.height_m) if v is not None]
+    top = max(h for _, h in seen)
+    bowing = top >= slot.height_m + cable_diameter_m + settings.bow_height_m or any(
+        v <= over_channel and h - cable_diameter_m / 2 > slot.height_m + settings.height_margin_m for v, h in seen)
     along = 0.0
-    if bow >= settings.bow_height_m and span_m > 0:
+    if bowing and span_m > 0:  # a half-sine of the seen rise of its underside above the table over the held span
         along = min(math.pi**2 * (top - cable_diameter_m) ** 2 / (4 * span_m), settings.max_along_step_m)
     return float(step[0]), float(step[1]), float(along)
