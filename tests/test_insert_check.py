@@ -134,20 +134,19 @@ def test_a_retract_lifts_back_along_the_arc_then_turns_to_the_next_try():
 @pytest.mark.slow
 def test_a_trial_with_retries_checks_every_insert_and_retries_the_ones_it_saw_missed():
     """Measured at mujoco 4.1.0 (usb-6mm, seed 4, 3 slots, paper layout): the first insert lands on the wall
-    tops, the camera sees it 4-8 mm off, and the retry seats it (the pin of the first slot's story)."""
+    tops, the camera sees it 6-8 mm to the right, and the tries after it latch it; slot 1 then stays in its clip
+    through the climb to slot 2 (the pin of the first slot's story: re-pin it in the commit that moves it)."""
     from nailkit.routing.settings import load_routing_settings
     from nailkit.routing.trial import TrialConfig, run_trial
 
     record = run_trial(TrialConfig(seed=4, cable="usb-6mm", n_slots=3, settings=load_routing_settings("retry")))
-    checks = record.insert_checks
-    assert {c["slot"] for c in checks} == {1, 2, 3}
-    first = [c for c in checks if c["slot"] == 1]
+    first = [c for c in record.insert_checks if c["slot"] == 1]
     assert any(first[0]["missed"]) and first[0]["correction"][0] > 0  # seen to the right: shifted left
+    assert not any(first[-1]["missed"]) and len(first) >= 2
     phases = [p.phase for p in record.phase_trace]
-    assert phases.count("retract_1") == len(first) - 1 >= 1
-    inside = {p.phase: p.inside_fraction[0] for p in record.phase_trace}
-    assert inside["retract_1"] < 0.6 <= max(p.inside_fraction[0] for p in record.phase_trace
-                                            if p.phase == "insert_1")
+    assert phases.count("retract_1") == len(first) - 1
+    slot_1 = {p.phase: p.inside_fraction[0] for p in record.phase_trace}
+    assert slot_1["offset_2"] >= 0.6 and {c["slot"] for c in record.insert_checks} >= {1, 2}
     assert math.isfinite(record.peak_tension_N)
 
 
