@@ -247,6 +247,11 @@ def describe_provenance(values: Mapping) -> str:
     return ", ".join(parts + [f"{k} {v or 'not installed'}" for k, v in packages.items()])
 
 
+README_FAILURE_ROWS = 8
+"""The README's "where the trials failed" table lists this many phases (the most failures first); the rest are
+summed up in one line (all of them: ``results.json``, ``table.md``, ``report.html``)."""
+
+
 def results_markdown(results: Mapping, source: str) -> str:
     """The README's results block for a results dict; ``source`` names the file it came from."""
     bench, table, summary, phases = (results[k] for k in ("benchmark", "cable_table", "summary", "failure_phases"))
@@ -261,8 +266,12 @@ def results_markdown(results: Mapping, source: str) -> str:
              f"{table['legend']} {table['note']}", "",
              *markdown_table(summary["header"], [s["cells"] for s in summary["strategies"].values()]), "",
              "Where the trials failed:", ""]
-    lines += (markdown_table(phases["header"], [row["cells"] for row in phases["rows"]]) if phases["rows"]
-              else ["No failures."])
+    rows = [row["cells"] for row in phases["rows"]]
+    lines += markdown_table(phases["header"], rows[:README_FAILURE_ROWS]) if rows else ["No failures."]
+    if len(rows) > README_FAILURE_ROWS:
+        rest = rows[README_FAILURE_ROWS:]
+        counts = sum(int(c) for row in rest for c in row[2:] if str(c).isdigit())
+        lines += ["", f"... and {len(rest)} more phases with {counts} failures between them ({source})."]
     sweep = results["anchor_angle_sweep"]
     if sweep:
         left_out = results["anchor_angle_sweep_left_out"]
