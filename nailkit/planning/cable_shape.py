@@ -96,6 +96,11 @@ def _rotate(v: np.ndarray, angle: float) -> np.ndarray:
     return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
+def fit_stations_m(slot_length_m: float) -> np.ndarray:
+    """The :data:`FIT_POINTS` stations along a slot of ``slot_length_m``, from its centre, end to end, m."""
+    return np.linspace(-0.5, 0.5, FIT_POINTS) * slot_length_m
+
+
 @dataclass(frozen=True)
 class InsertGeometry:
     """What an insert's end pose is fitted to, in the table plane (m): the anchor the held cable leaves (and its
@@ -117,8 +122,8 @@ class InsertGeometry:
         return np.asarray(self.slot_centre_xy, dtype=float), axis, np.array([-axis[1], axis[0]])
 
     def stations_m(self) -> np.ndarray:
-        """The :data:`FIT_POINTS` stations along the slot, from its centre, m."""
-        return np.linspace(-0.5, 0.5, FIT_POINTS) * self.slot_length_m
+        """The fit's stations along the slot (:func:`fit_stations_m`), m."""
+        return fit_stations_m(self.slot_length_m)
 
     def pose(self, x) -> tuple[np.ndarray, np.ndarray]:
         """TCP position (2,) and held-cable direction (2,) for x = (shift across the axis m, turn rad) or

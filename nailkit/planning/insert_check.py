@@ -27,6 +27,11 @@ import numpy as np
 from nailkit.checks import require_positive
 from nailkit.errors import DesignError
 from nailkit.limits import MAX_INSERT_RETRIES
+from nailkit.slots import footprint_frame
+
+UNSEEN_WALLS_M = 0.008
+"""Both walls' thickness taken for a slot whose channel width perception did not see (an open catalogue slot's
+two 4 mm walls), m."""
 
 
 @dataclass(frozen=True)
@@ -103,11 +108,15 @@ class InsertCheck:
         return asdict(self)
 
 
-def _slot_frame(slot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    centre = np.asarray(slot.centre_m, dtype=float)[:2]
-    axis = np.asarray(slot.axis, dtype=float)[:2]
-    axis = axis / np.linalg.norm(axis)
-    return centre, axis, np.array([-axis[1], axis[0]])
+def _room_m(slot, cable_diameter_m: float, settings: CheckSettings) -> float:
+    """Farthest the cable's axis may lie from the channel's axis and still be over the channel, m."""
+    inner = slot.inner_width_m if slot.inner_width_m is not None else slot.width_m - UNSEEN_WALLS_M
+    return (inner - cable_diameter_m) / 2 + settings.lateral_tolerance_m
+
+
+def _above_walls(height_m: float, slot, cable_diameter_m: float, settings: CheckSettings) -> bool:
+    """Whether a seen top at ``height_m`` puts the cable's axis above the wall tops (out of the scorer's channel)."""
+    return height_m - cable_diameter_m / 2 > slot.height_m + settings.height_margin_m
 
 
 def check_insert(points_m, heights_m, slot, slot_number: int, attempt: int, cable_diameter_m: float,
@@ -118,12 +127,11 @@ def check_insert(points_m, heights_m, slot, slot_number: int, attempt: int, cabl
     points = np.asarray(points_m, dtype=float).reshape(-1, 3)
     heights = np.asarray(heights_m, dtype=float).reshape(-1)
     stations = np.asarray(stations_m, dtype=float)
-    centre, axis, normal = _slot_frame(slot)
+    centre, axis, normal = footprint_frame(slot.centre_m, slot.axis)
     rel = points[:, :2] - centre
     along, across = rel @ axis, rel @ normal
     half_bin = slot.length_m / (2 * max(len(stations) - 1, 1))
-    inner = slot.inner_width_m if slot.inner_width_m is not None else slot.width_m - 0.008
-    lateral_limit = (inner - cable_diameter_m) / 2 + settings.lateral_tolerance_m
+    room = _room_m(slot, cable_diameter_m, settings)
     lateral, height, missed = [], [], []
     for station in stations:
         near = (np.abs(along - station) <= half_bin) & (np.abs(across) <= settings.band_m)
@@ -132,7 +140,7 @@ def check_insert(points_m, heights_m, slot, slot_number: int, attempt: int, cabl
             continue
         v, h = float(np.median(across[near])), float(np.median(heights[near]))
         lateral.append(v), height.append(h)
-        missed.append(abs(v) > lateral_limit or h - cable_diameter_m / 2 > slot.height_m + settings.height_margin_m)
+        missed.append(abs(v) > room or _above_walls(h, slot, cable_diameter_m, settings))
     return InsertCheck(slot=slot_number, attempt=attempt, stations_m=tuple(float(s) for s in stations),
                        lateral_m=tuple(lateral), height_m=tuple(height), missed=tuple(missed), in_view=bool(in_view))
 
@@ -157,12 +165,11 @@ def insert_correction(check: InsertCheck, pose, slot, cable_diameter_m: float, s
         step = np.linalg.lstsq(jacobian, -measured, rcond=None)[0]
     bound = np.array([settings.max_shift_step_m, settings.max_turn_step_rad])
     step = np.clip(step, -bound, bound)
-    inner = slot.inner_width_m if slot.inner_width_m is not None else slot.width_m - 0.008
-    over_channel = (inner - cable_diameter_m) / 2 + settings.lateral_tolerance_m
+    room = _room_m(slot, cable_diameter_m, settings)
     seen = [(abs(v), h) for v, h in zip(check.lateral_m, check.height_m) if v is not None]
     top = max(h for _, h in seen)
     bowing = top >= slot.height_m + cable_diameter_m + settings.bow_height_m or any(
-        v <= over_channel and h - cable_diameter_m / 2 > slot.height_m + settings.height_margin_m for v, h in seen)
+        v <= room and _above_walls(h, slot, cable_diameter_m, settings) for v, h in seen)
     along = 0.0
     if bowing and span_m > 0:  # a half-sine of the seen rise of its underside above the table over the held span
         along = min(math.pi**2 * (top - cable_diameter_m) ** 2 / (4 * span_m), settings.max_along_step_m)

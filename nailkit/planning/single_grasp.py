@@ -94,7 +94,8 @@ def shaped_guide_points(task, d_h: np.ndarray, d_v: np.ndarray, footprint_radius
     """(G (K + 1, 3), arc centres C (K, 3), held-cable directions (K, 3), the inserts' end poses (K
     :class:`~nailkit.planning.cable_shape.InsertPose`, empty for the paper's points)) with each insert ending where
     the predicted cable lies along its slot (:func:`nailkit.planning.cable_shape.insert_pose`), m; ``corrections``
-    (shift m, turn rad) per slot, as many as given, are added to the fitted ends (:mod:`insert_check`).
+    (shift m, turn rad, farther along m) per slot, as many as given, are added to the fitted ends
+    (:mod:`insert_check`).
 
     The anchor of slot 1 is the fixed end (the cable's perceived direction there), of slot j >= 2 the
     exit of slot j-1 (its axis); C_j is where the insert before ended (C_1 the fixed end); G_j lies at
@@ -119,7 +120,7 @@ def shaped_guide_points(task, d_h: np.ndarray, d_v: np.ndarray, footprint_radius
             footprint_radius_m,
             settings.insert_max_shift_m,
             settings.insert_max_turn_rad,
-            correction=corrections[j] if j < len(corrections) else (0.0, 0.0),
+            correction=corrections[j] if j < len(corrections) else (0.0, 0.0, 0.0),
         )
         poses.append(pose)
         directions[j] = (*pose.direction, 0.0)
@@ -307,8 +308,8 @@ def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = No
 
     ``adjust_round`` counts the adjust rounds already executed; from ``settings.max_adjust_rounds``
     on the plan carries no adjust step and reports the nodes still inside a circle. ``insert_corrections``
-    (shift m, turn rad) per slot from the first: added to the inserts' fitted ends (a retry after a check,
-    :mod:`nailkit.planning.insert_check`).
+    (shift m, turn rad, farther along m) per slot from the first: added to the inserts' fitted ends (a retry after
+    a check, :mod:`nailkit.planning.insert_check`).
     """
     settings = (settings or PlannerSettings()).validate()
     rounds = settings.max_adjust_rounds

@@ -220,14 +220,14 @@ class _Observer:
         """Look from where the arm stands (no move): the cable's seen surface points (N, 3) world, m, their heights
         above ``task``'s table plane (N,), m, and the camera model, from one rendered, degraded frame (the mask
         opened by :data:`SEEN_OPENING_PX`)."""
+        from scipy import ndimage
+
         from nailkit.camera_model import CameraModel
         from nailkit.routing_world.ik import CAMERA_SITE
 
         frame = self.scene.world.degrade(self.renderer.render(self.scene.data), self.frames)
         self.frames += 1
         camera = CameraModel.at_pose(self.scene.intrinsics, *self.executor.tracker.measured_site_pose(CAMERA_SITE))
-        from scipy import ndimage
-
         # an opening drops the thin lines the colour test finds along the fixtures' shaded edges; the cable is wider
         mask = ndimage.binary_opening(self.segmenter.segment(frame.rgb), structure=np.ones((SEEN_OPENING_PX,) * 2))
         rows, cols = np.nonzero(mask & np.isfinite(frame.depth_m) & (frame.depth_m > 0))
@@ -286,13 +286,12 @@ def _route_with_checks(config: TrialConfig, observer: _Observer, executor, task,
 
     settings, planner = config.settings.check, config.settings.planner
     corrections = [(0.0, 0.0, 0.0)] * len(task.slots)
-    names = [p.name for p in plan.routing.primitives]
     first = 0
     for j in range(1, len(task.slots) + 1):
         insert = next(i for i, p in enumerate(plan.routing.primitives) if p.name == "insert" and p.slot == j)
         executor.run_sequence(sequence_part(plan.routing, first, insert), approach=first == 0)
         for attempt in range(settings.retries + 1):
-            check = _check(observer, task, j, attempt, cable, plan, design, corrections, config)
+            check = _check(observer, task, j, attempt, plan, settings)
             executor.insert_checks.append(check.to_dict())
             if check.seated or not check.in_view or attempt == settings.retries:
                 break
@@ -306,7 +305,7 @@ def _route_with_checks(config: TrialConfig, observer: _Observer, executor, task,
             executor.run_sequence(_retry_sequence(plan, retried, j, planner), approach=False)
             plan = retried
         first = insert + 1
-    executor.run_sequence(sequence_part(plan.routing, first, len(names) - 1), approach=False)
+    executor.run_sequence(sequence_part(plan.routing, first, len(plan.routing.primitives) - 1), approach=False)
 
 
 SEEN_OPENING_PX = 5
@@ -315,10 +314,10 @@ HAND_MARGIN_M = 0.01
 """Seen points this close to the hand's box (the nails' span, the open jaws, the nails' height) are the hand's, m."""
 
 
-def _check(observer: _Observer, task, slot: int, attempt: int, cable, plan, design, corrections, config):
+def _check(observer: _Observer, task, slot: int, attempt: int, plan, settings):
     """One check of slot ``slot``'s insert from where the arm stands; the hand's own pixels (inside the box of its
     jaws about the measured TCP, from the plan's hand figures) are left out."""
-    from nailkit.planning.cable_shape import FIT_POINTS
+    from nailkit.planning.cable_shape import fit_stations_m
     from nailkit.planning.insert_check import check_insert
     from nailkit.routing_world.ik import TCP_SITE
 
@@ -334,9 +333,8 @@ def _check(observer: _Observer, task, slot: int, attempt: int, cable, plan, desi
     u, v = camera.project(entry)
     height, width = camera.shape
     in_view = bool(camera.to_camera(entry)[2] > 0 and 0 <= u < width and 0 <= v < height)
-    stations = np.linspace(-0.5, 0.5, FIT_POINTS) * estimate.length_m
-    return check_insert(points, heights, estimate, slot, attempt, task.cable_diameter_m, stations, in_view,
-                        config.settings.check)
+    return check_insert(points, heights, estimate, slot, attempt, task.cable_diameter_m,
+                        fit_stations_m(estimate.length_m), in_view, settings)
 
 
 def _retry_sequence(tried, retried, slot: int, planner) -> Sequence:
