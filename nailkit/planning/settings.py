@@ -13,6 +13,9 @@ from nailkit.checks import require_positive
 from nailkit.errors import DesignError
 from nailkit.model.grasp import DEFAULT_MU
 
+TIGHT_COMMANDS = ("stroke", "force")
+"""Ways of commanding the tight mode's jaws (:attr:`PlannerSettings.tight_command`)."""
+
 
 @dataclass(frozen=True)
 class PlannerSettings:
@@ -60,6 +63,12 @@ class PlannerSettings:
     """Cable/jaw friction coefficient the slack angle and the tight squeeze are sized for."""
     tight_safety_factor: float = 2.0
     """Tight squeeze target = this x the flat-grip minimum N_p = m g / (2 mu), within the gripper's force range."""
+    tight_command: str = "stroke"
+    """How the jaws are commanded in the tight mode, one of :data:`TIGHT_COMMANDS`: "stroke", to the model's tight
+    stroke (the jaw servo's gain and the contact's softness then decide the squeeze: a few N on a USB cable whose
+    model compression is 0.04 mm); "force", below that stroke by the servo's deflection at the force limit, so the
+    jaws stop on the cable and squeeze it with the plan's tight force, as a real gripper closes at its set force
+    (the pick-and-place pinch's command, ``routing.trial.squeeze_command_mm``)."""
     arc_step_deg: float = 1.0
     """Angular step of the sampled insert arc, degrees."""
     max_adjust_rounds: int = 3
@@ -69,7 +78,10 @@ class PlannerSettings:
         """Raise :class:`DesignError` naming the first out-of-range field; return self."""
         for field in fields(self):
             value = getattr(self, field.name)
-            if field.name == "max_adjust_rounds":
+            if field.name == "tight_command":
+                if value not in TIGHT_COMMANDS:
+                    raise DesignError(field.name, value, f"must be one of {', '.join(TIGHT_COMMANDS)}")
+            elif field.name == "max_adjust_rounds":
                 if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                     raise DesignError(field.name, value, "must be an integer >= 0")
             elif field.name in ("delta_m", "insert_tip_clearance_m", "slack_angle_margin_deg", "insert_max_shift_m",

@@ -269,7 +269,7 @@ def _route_single_grasp(config: TrialConfig, observer: _Observer, executor, desi
     _write_plan(out, "", plan, observer)
     set_gripper_force(executor.scene, plan)
     if config.settings.check.retries == 0:
-        executor.run_sequence(plan.routing)  # the paper's open loop
+        executor.run_sequence(tight_commanded(plan.routing, plan, executor.scene, planner))  # the paper's open loop
     else:
         _route_with_checks(config, observer, executor, perception.config, plan, design, cable, round_)
 
@@ -289,7 +289,8 @@ def _route_with_checks(config: TrialConfig, observer: _Observer, executor, task,
     first = 0
     for j in range(1, len(task.slots) + 1):
         insert = next(i for i, p in enumerate(plan.routing.primitives) if p.name == "insert" and p.slot == j)
-        executor.run_sequence(sequence_part(plan.routing, first, insert), approach=first == 0)
+        part = sequence_part(plan.routing, first, insert)
+        executor.run_sequence(tight_commanded(part, plan, executor.scene, planner), approach=first == 0)
         for attempt in range(settings.retries + 1):
             check = _check(observer, task, j, attempt, plan, settings)
             executor.insert_checks.append(check.to_dict())
@@ -302,10 +303,12 @@ def _route_with_checks(config: TrialConfig, observer: _Observer, executor, task,
             corrections[j - 1] = tuple(a + b for a, b in zip(corrections[j - 1], step))
             retried = plan_single_grasp(task, design, cable, planner, adjust_round=adjust_round,
                                         insert_corrections=tuple(corrections))
-            executor.run_sequence(_retry_sequence(plan, retried, j, planner), approach=False)
+            executor.run_sequence(tight_commanded(_retry_sequence(plan, retried, j, planner), plan, executor.scene,
+                                                  planner), approach=False)
             plan = retried
         first = insert + 1
-    executor.run_sequence(sequence_part(plan.routing, first, len(plan.routing.primitives) - 1), approach=False)
+    last = sequence_part(plan.routing, first, len(plan.routing.primitives) - 1)
+    executor.run_sequence(tight_commanded(last, plan, executor.scene, planner), approach=False)
 
 
 SEEN_OPENING_PX = 5
@@ -374,6 +377,15 @@ def squeeze_command_mm(scene, pinch_stroke_mm: float, force_n: float) -> float:
     stroke resolution (a cable thinner than that deflection is squeezed with less than ``force_n``)."""
     deflection_mm = 2 * m_to_mm(force_n / scene.hand.settings.jaw_kp_n_per_m)
     return max(pinch_stroke_mm - deflection_mm - SQUEEZE_MARGIN_MM, scene.hand.design.gripper.stroke_resolution_mm)
+
+
+def tight_commanded(sequence: Sequence, plan, scene, planner) -> Sequence:
+    """``sequence`` with its tight strokes commanded as ``planner.tight_command`` says: as planned ("stroke"), or
+    below the cable by the servos' deflection at the force limit ("force", :func:`squeeze_command_mm`)."""
+    if planner.tight_command == "stroke":
+        return sequence
+    tight = plan.hand.tight_stroke_mm
+    return pinch_sequence(sequence, tight, squeeze_command_mm(scene, tight, plan.hand.tight_force_n))
 
 
 def set_gripper_force(scene, plan) -> None:
