@@ -24,6 +24,8 @@ RETAIN_OVERLAP_MM = 3.0
 """A clip retains a cable of diameter D when D is at least its lips' rest gap + this, mm."""
 SLOT_KINDS = ("open", "clip")
 """``open``: a U channel; ``clip``: a U channel with one-way hinged retaining lips."""
+DEFAULT_SERIES = "standard"
+"""Series of a catalogue slot that names none."""
 LIP_FIELDS = ("lip_hinge_mm", "lip_reach_mm", "lip_angle_deg", "lip_thickness_mm", "lip_span_mm",
               "lip_rest_force_n", "lip_stiffness_n_per_m", "lip_damping_n_s_per_m")
 """Catalogue fields of the lips, given for a ``clip`` and only for a clip."""
@@ -102,6 +104,8 @@ class SlotType:
     """One of :data:`SLOT_KINDS`."""
     lips: Lips | None = None
     """The retaining lips of a ``clip``; None for an ``open`` channel."""
+    series: str = DEFAULT_SERIES
+    """The catalogue series a layout draws from (``LayoutRules.slot_series``): sizes of one family of fixtures."""
 
     @property
     def outer_width_mm(self) -> float:
@@ -144,6 +148,8 @@ class SlotType:
             )
         if self.kind not in SLOT_KINDS:
             raise DesignError(f"slot {self.name}.kind", self.kind, f"must be one of {', '.join(SLOT_KINDS)}")
+        if not (isinstance(self.series, str) and self.series):
+            raise DesignError(f"slot {self.name}.series", self.series, "must be a non-empty name")
         if (self.kind == "clip") != (self.lips is not None):
             raise DesignError(f"slot {self.name}.kind", self.kind, "a clip needs lips and an open slot has none")
         if self.lips is not None:
@@ -197,6 +203,7 @@ def _slot_from_row(name: str, row: dict) -> SlotType:
         rgba=tuple(float(c) for c in row.get("rgba", (0.93, 0.91, 0.86, 1.0))),
         kind=kind if isinstance(kind, str) else repr(kind),
         lips=lips,
+        series=row.get("series", DEFAULT_SERIES),
     ).validate()
 
 

@@ -8,6 +8,9 @@ import pytest
 
 from nailkit.cables import cable_catalogue, load_cable
 from nailkit.errors import DesignError
+from nailkit.geometry.design import default_design
+from nailkit.geometry.profile import Profile
+from nailkit.planning.settings import PlannerSettings
 from nailkit.sim.clip_rig import RigSettings, insertion_force, lift, lift_holds, pullout_force, seated_rig
 from nailkit.slots import LIP_FIELDS, SLOT_KINDS, load_slot, slot_catalogue
 
@@ -41,6 +44,9 @@ def test_catalogue_kinds_and_every_cable_has_a_retaining_clip():
         clips = [s for s in catalogue.values() if s.kind == "clip" and s.fits(cable.diameter_mm)]
         assert clips, cable.name
         assert all(s.rest_gap_mm < cable.diameter_mm <= s.inner_width_mm - 2.0 for s in clips)
+    for series in {s.series for s in catalogue.values()}:  # every series retains every catalogue cable
+        assert all(any(s.series == series and s.kind == "clip" and s.fits(c.diameter_mm) for s in catalogue.values())
+                   for c in cable_catalogue().values()), series
     wide = load_slot("snap-34mm")
     assert wide.fits(24.0) and wide.inner_width_mm - 24.0 >= 2 * (load_slot("clip-28mm").inner_width_mm - 24.0)
 
@@ -85,7 +91,18 @@ def test_without_the_hinges_stops_the_same_lift_takes_the_stretch_out_of_the_cli
     assert not held and top > 0.03
 
 
-@pytest.mark.parametrize("slot, cable", [("snap-6mm", "usb-4mm"), ("snap-8mm", "usb-6mm")])
+def test_the_deep_series_lip_line_stands_above_a_cable_held_at_the_nails_root():
+    """At an insert's end the tight nails hold the cable at their root, the TCP, h_g + 2 mm above the table
+    (docs/experiments/held-cable-height.md): a deep clip's lip line stands 3 mm above the top of every cable it
+    takes, held there; a standard one below the 6 mm USB cable's."""
+    held_mm = Profile.from_design(default_design()).height_mm + PlannerSettings().insert_tip_clearance_m * 1e3
+    for slot in (s for s in slot_catalogue().values() if s.series == "deep"):
+        for cable in (c for c in cable_catalogue().values() if slot.fits(c.diameter_mm)):
+            assert slot.lips.height_mm >= held_mm + cable.diameter_mm / 2 + 3.0 - 0.5, (slot.name, cable.name)
+    assert load_slot("snap-8mm").lips.height_mm < held_mm + 6.0 / 2
+
+
+@pytest.mark.parametrize("slot, cable", [("snap-6mm", "usb-4mm"), ("snap-8mm", "usb-6mm"), ("deep-8mm", "usb-6mm")])
 def test_a_stretch_pressed_from_above_with_a_small_force_snaps_in_and_needs_far_more_to_come_out(slot, cable):
     """One-way: the light USB stretches, which the paper's insert presses with a few tenths of a newton,
     go in with under 0.5 N (their weight alone is enough here), the lips snap back onto their stops,

@@ -188,12 +188,23 @@ def test_slot_kind_selects_the_catalogue_slots():
     assert all(load_slot(s.slot_type).kind == "open" for s in wide.slots)
 
 
+@pytest.mark.parametrize("cable", ["usb-4mm", "usb-6mm", "nylon-rope-8mm", "pvc-hose-14mm", "nylon-rope-24mm"])
+def test_slot_series_selects_the_catalogue_slots(cable):
+    for layout, series in (("paper", "standard"), ("paper-deep", "deep")):
+        scene = Scenario(seed=2, cable=cable, n_slots=3, rules=declared_layout(layout).rules).layout()
+        assert {load_slot(s.slot_type).series for s in scene.slots} == {series}, layout
+    rules = dataclasses.replace(declared_layout("paper").rules, slot_series="no-such-series")
+    with pytest.raises(DesignError, match="no catalogue slot of kind 'clip' in series 'no-such-series'"):
+        Scenario(seed=1, cable=cable, n_slots=2, rules=rules).layout()
+
+
 @pytest.mark.parametrize("rules, field", [
     (dict(route_model="spiral"), "route_model"),
     (dict(anchor_angle_deg=10.0), "anchor_angle_deg"),  # needs route_model = "anchors"
     (dict(route_model="anchors", anchor_angle_deg=95.0), "anchor_angle_deg"),
     (dict(first_turn_deg=200.0), "first_turn_deg"),
     (dict(slot_kind=""), "slot_kind"),
+    (dict(slot_series=""), "slot_series"),
 ])
 def test_bad_layout_rules_name_the_field(rules, field):
     with pytest.raises(DesignError, match=field):

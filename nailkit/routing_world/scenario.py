@@ -35,7 +35,7 @@ from nailkit.limits import MAX_SEED
 from nailkit.polyline import polyline_length, routing_directions
 from nailkit.cables import CableType, load_cable
 from nailkit.sim.camera import DepthNoise
-from nailkit.slots import SlotType, load_slot, slot_catalogue, slot_radius_m
+from nailkit.slots import DEFAULT_SERIES, SlotType, load_slot, slot_catalogue, slot_radius_m
 from nailkit.units import mm_to_m
 
 NO_NOISE = "none"
@@ -92,6 +92,8 @@ class LayoutRules:
     slot_kind: str = OPEN_KIND
     """Kind of the catalogue slots a scene draws from (a slot type without a ``kind`` is "open"); slot types
     named in the scenario are taken as they are."""
+    slot_series: str = DEFAULT_SERIES
+    """Catalogue series the scene's slots are drawn from (a slot type without a ``series`` is "standard")."""
     slot_clearance_mm: float = 30.0
     """Least gap between the cable's surface and a slot's footprint outline (not near-slot scenes)."""
     near_gap_mm: float = 3.0
@@ -109,7 +111,8 @@ class LayoutRules:
     def validate(self) -> "LayoutRules":
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in ("route_model", "slot_kind") or (f.name == "anchor_angle_deg" and value is None):
+            textual = f.name in ("route_model", "slot_kind", "slot_series")
+            if textual or (f.name == "anchor_angle_deg" and value is None):
                 continue
             if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
                     and value >= 0):
@@ -118,6 +121,9 @@ class LayoutRules:
             raise DesignError("layout.route_model", self.route_model, f"must be one of {', '.join(ROUTE_MODELS)}")
         if not (isinstance(self.slot_kind, str) and self.slot_kind):
             raise DesignError("layout.slot_kind", self.slot_kind, "must be a slot kind name, e.g. \"open\"")
+        if not (isinstance(self.slot_series, str) and self.slot_series):
+            raise DesignError("layout.slot_series", self.slot_series,
+                              "must be a catalogue series name, e.g. \"standard\"")
         if self.anchor_angle_deg is not None:
             if self.route_model != "anchors":
                 raise DesignError("layout.anchor_angle_deg", self.anchor_angle_deg, 'needs route_model = "anchors"')
@@ -423,13 +429,14 @@ def _slot_types_for(scenario: Scenario, cable: CableType, rng: np.random.Generat
         names = list(scenario.slot_types) * (scenario.n_slots if len(scenario.slot_types) == 1 else 1)
         return [load_slot(n) for n in names]
     # fitting clips of the layout's kind that are not absurdly wide for the cable
-    kind = scenario.rules.slot_kind
-    of_kind = [s for s in slot_catalogue().values() if s.kind == kind]
+    kind, series = scenario.rules.slot_kind, scenario.rules.slot_series
+    of_kind = [s for s in slot_catalogue().values() if s.kind == kind and s.series == series]
     fitting = [s for s in of_kind if s.fits(cable.diameter_mm) and s.inner_width_mm <= cable.diameter_mm + 14.0]
     if not fitting:
         fitting = [min((s for s in of_kind if s.fits(cable.diameter_mm)), key=lambda s: s.inner_width_mm, default=None)]
         if fitting[0] is None:
-            raise DesignError("cable", cable.name, f"no catalogue slot of kind {kind!r} fits this cable")
+            raise DesignError("cable", cable.name, f"no catalogue slot of kind {kind!r} in series {series!r} fits this "
+                              "cable")
     return [fitting[i] for i in rng.integers(0, len(fitting), scenario.n_slots)]
 
 
