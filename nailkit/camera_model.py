@@ -15,12 +15,13 @@ from functools import cached_property
 
 import numpy as np
 
+from nailkit.checks import Validated
 from nailkit.errors import DesignError
 from nailkit.tolerances import TOL
 
 
 @dataclass(frozen=True)
-class Intrinsics:
+class Intrinsics(Validated):
     """Pinhole intrinsics of an image of ``width`` x ``height`` pixels."""
 
     width: int

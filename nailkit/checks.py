@@ -1,7 +1,8 @@
 """Value checks shared by every area: "a finite number > 0".
 
 Each check returns the checked value or raises :class:`~nailkit.errors.DesignError` naming
-the parameter, the offending value and the constraint.
+the parameter, the offending value and the constraint. :class:`Validated` makes a settings
+dataclass run its own checks when it is constructed.
 """
 
 from __future__ import annotations
@@ -16,6 +17,20 @@ from nailkit.errors import DesignError
 
 POSITIVE = "must be a finite number > 0"
 """The constraint text of both checks."""
+
+
+class Validated:
+    """Base of a (frozen) settings dataclass that checks itself when constructed, by its ``__init__`` and by
+    ``dataclasses.replace`` alike, so an out-of-range value never exists in one: ``__post_init__`` runs
+    ``validate()``, which raises :class:`~nailkit.errors.DesignError` naming the field and returns self.
+    A subclass with its own ``__post_init__`` calls ``super().__post_init__()`` after computing its defaults."""
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self):
+        """Raise :class:`~nailkit.errors.DesignError` naming the first out-of-range field; return self."""
+        raise NotImplementedError(f"{type(self).__name__} defines no validate()")
 
 
 def require_positive(name: str, value) -> float:

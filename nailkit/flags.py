@@ -146,8 +146,13 @@ def names(text: str) -> tuple[str, ...]:
 def apply(settings, args: argparse.Namespace, fields: Mapping[str, str]):
     """``settings`` with ``fields`` (flag dest -> dataclass field) replaced where the flag was given (lists as
     tuples)."""
-    given = {field: getattr(args, dest) for dest, field in fields.items() if getattr(args, dest) is not None}
-    return dataclasses.replace(settings, **{k: tuple(v) if isinstance(v, list) else v for k, v in given.items()})
+    return dataclasses.replace(settings, **given(args, fields))
+
+
+def given(args: argparse.Namespace, fields: Mapping[str, str]) -> dict:
+    """The dataclass fields of the flags given, by ``fields`` (flag dest -> dataclass field), lists as tuples."""
+    values = {field: getattr(args, dest) for dest, field in fields.items() if getattr(args, dest) is not None}
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
 
 
 def default_text(value, axis: bool = False) -> str:

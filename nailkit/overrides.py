@@ -4,8 +4,10 @@
 changes only what it names; a sub-table overrides a nested dataclass the same way). An unknown key
 is refused naming the closest known one; a value of the wrong type is refused naming the field and
 the type it needs (numbers for ``float``, integers for ``int``, lists of the right length for
-tuples). Range checks stay with each dataclass's own ``validate``. :func:`to_plain` is the inverse:
-the dataclass as plain JSON-able dicts, lists, numbers and strings.
+tuples). Range checks stay with each dataclass's own ``validate``, which a settings dataclass
+(:class:`~nailkit.checks.Validated`) runs when it is built: a sub-table's out-of-range value is refused
+naming it under its table (``planner.mu``). :func:`to_plain` is the inverse: the dataclass as plain
+JSON-able dicts, lists, numbers and strings.
 """
 
 from __future__ import annotations
@@ -14,14 +16,16 @@ import difflib
 import math
 import types
 import typing
+from collections.abc import Callable
 from dataclasses import fields, is_dataclass, replace
 from typing import Any
 
 from nailkit.errors import DesignError, InputFileError
 
 
-def override(instance: Any, table: dict, where: str) -> Any:
-    """``instance`` (a dataclass) with the fields named in ``table`` replaced; ``where`` prefixes error names."""
+def override(instance: Any, table: dict, where: str, _section: str = "") -> Any:
+    """``instance`` (a dataclass) with the fields named in ``table`` replaced; ``where`` prefixes the names of
+    unknown keys and mistyped values, the sub-table's key path (``_section``) those of out-of-range ones."""
     if not isinstance(table, dict):
         raise DesignError(where, table, "must be a table of settings")
     hints = _hints(type(instance))
@@ -33,8 +37,22 @@ def override(instance: Any, table: dict, where: str) -> Any:
             hint = f"; did you mean {close[0]!r}?" if close else f"; known: {', '.join(sorted(known))}"
             raise InputFileError(f"{where}: unknown key {key!r}{hint}")
         current = getattr(instance, key)
-        changes[key] = _coerce(current, hints.get(key, type(current)), value, f"{where}.{key}")
-    return replace(instance, **changes)
+        if is_dataclass(current):
+            changes[key] = override(current, value, f"{where}.{key}", f"{_section}{key}.")
+        else:
+            changes[key] = _coerce(hints.get(key, type(current)), value, f"{where}.{key}")
+    return within(_section, lambda: replace(instance, **changes))
+
+
+def within(section: str, build: Callable[[], Any]) -> Any:
+    """``build()``; a :class:`DesignError` it raises names its parameter under ``section`` (e.g. ``"planner."``)
+    unless it already does."""
+    try:
+        return build()
+    except DesignError as exc:
+        if exc.parameter.startswith(section):
+            raise
+        raise DesignError(f"{section}{exc.parameter}", exc.value, exc.constraint) from None
 
 
 def _hints(cls: type) -> dict:
@@ -45,9 +63,7 @@ def _hints(cls: type) -> dict:
         return {}
 
 
-def _coerce(current: Any, hint: Any, value: Any, where: str) -> Any:
-    if is_dataclass(current):
-        return override(current, value, where)
+def _coerce(hint: Any, value: Any, where: str) -> Any:
     options = _options(hint)
     for option in options:
         converted = _convert(option, value)

@@ -90,7 +90,7 @@ DEFAULT_OUT = "out/sweep"
 
 def _config(args):
     from nailkit.cables import cable_catalogue, load_cable
-    from nailkit.flags import apply
+    from nailkit.flags import given
     from nailkit.geometry.design import default_design, load_design, load_gripper
     from nailkit.model.study import SweepConfig, design_cables
 
@@ -101,11 +101,10 @@ def _config(args):
         cables = tuple(load_cable(name) for name in args.cables)
     else:
         cables = design_cables(design, cable_catalogue().values())
-    config = SweepConfig(design=design, cables=cables)
     axes = {field: axis(getattr(args, dest), f"--{dest.replace('_', '-')}")
             for dest, field in (("inner_radius", "inner_radii_mm"), ("cable_diameter", "cable_diameters_mm"))
             if getattr(args, dest) is not None}
-    return dataclasses.replace(apply(config, args, SETTINGS), **axes, **_criterion(args)).validate()
+    return SweepConfig(design=design, cables=cables, **given(args, SETTINGS), **axes, **_criterion(args))
 
 
 def _criterion(args) -> dict:

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nailkit.checks import Validated
 from nailkit.errors import DesignError, GeometryError, UnknownNameError
 from nailkit.geometry.design import NailDesign, load_screw
 from nailkit.geometry.layout import jaw_slots
@@ -44,7 +45,7 @@ _OVERCUT_MM = 0.5
 
 
 @dataclass(frozen=True)
-class CadSettings:
+class CadSettings(Validated):
     """Resolution and mount rules of the CAD build (all mm unless stated)."""
 
     arc_step_deg: float = 1.0

@@ -28,7 +28,7 @@ import numpy as np
 
 from nailkit import __version__
 from nailkit.catalogue import catalogue_entry_path, shipped_dir
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError, InputFileError, UnknownNameError
 from nailkit.files import atomic_write, staged_folder
 from nailkit.interrupts import deferred
@@ -72,7 +72,7 @@ class Tessellation:
 
 
 @dataclass(frozen=True)
-class ExportOptions:
+class ExportOptions(Validated):
     """What :func:`build_nail_set` makes and how finely."""
 
     formats: tuple[str, ...] = FORMATS

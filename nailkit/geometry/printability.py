@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from nailkit.catalogue import lookup
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError, InputFileError, UnknownNameError
 from nailkit.tolerances import TOL
 
@@ -49,7 +49,7 @@ ROTATIONS: dict[str, tuple[tuple[float, ...], ...]] = {
 
 
 @dataclass(frozen=True)
-class PrintLimits:
+class PrintLimits(Validated):
     """Printer and check settings (mm and degrees)."""
 
     nozzle_mm: float = 0.4

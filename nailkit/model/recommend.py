@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from nailkit.checks import Validated
 from nailkit.errors import DesignError
 from nailkit.geometry.cad import CadSettings
 from nailkit.geometry.design import GripperProfile, NailDesign, design_from_dict
@@ -50,7 +51,7 @@ from nailkit.model.sweep import inclusive_range
 
 
 @dataclass(frozen=True)
-class RecommendSettings:
+class RecommendSettings(Validated):
     """The criterion's figures (mm, deg); each default is the one docs/model.md argues for."""
 
     mu: float = 0.7

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nailkit.checks import require_positive_array
+from nailkit.checks import Validated, require_positive_array
 from nailkit.errors import DesignError
 from nailkit.files import atomic_path, json_safe, staged_folder
 from nailkit.limits import MAX_SWEEP_GRID_ROWS, check_count
@@ -51,7 +51,7 @@ def _axis(start: float, stop: float, step: float) -> tuple[float, ...]:
 
 
 @dataclass(frozen=True)
-class SweepConfig:
+class SweepConfig(Validated):
     """What ``nailkit sweep`` sweeps (lengths mm)."""
 
     design: object

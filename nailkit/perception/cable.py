@@ -26,7 +26,7 @@ from scipy import ndimage, sparse
 from scipy.sparse import csgraph
 from scipy.spatial import cKDTree
 
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError
 from nailkit.limits import MAX_TASK_NODES, check_count
 from nailkit.camera_model import CameraModel
@@ -38,7 +38,7 @@ from nailkit.units import m_to_mm
 
 
 @dataclass(frozen=True)
-class CableSettings:
+class CableSettings(Validated):
     """Parameters of the cable estimate."""
 
     n_nodes: int = 20

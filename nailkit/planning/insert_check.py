@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError
 from nailkit.limits import MAX_INSERT_RETRIES
 from nailkit.slots import footprint_frame
@@ -35,7 +35,7 @@ two 4 mm walls), m."""
 
 
 @dataclass(frozen=True)
-class CheckSettings:
+class CheckSettings(Validated):
     """The insert check and retry (module docstring); ``retries`` 0 is the paper's open loop."""
 
     retries: int = 0

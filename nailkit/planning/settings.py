@@ -9,13 +9,13 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields
 
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError
 from nailkit.model.grasp import DEFAULT_MU
 
 
 @dataclass(frozen=True)
-class PlannerSettings:
+class PlannerSettings(Validated):
     """Everything the single-grasp planner does not read from the task, the design or the cable."""
 
     delta_m: float = 0.010

@@ -30,13 +30,15 @@ is checked against it, :attr:`Executor.tension_overruns`); and the grasps used.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import mujoco
 import numpy as np
 
+from nailkit.checks import Validated
 from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.planning.plan import Sequence
 from nailkit.routing.reference import SmoothedReference
@@ -50,7 +52,7 @@ MOVE_SETTLE_SPEED_RAD_S = 0.02
 :data:`~nailkit.routing_world.arm_control.SETTLE`'s ``speed_rad_s``)."""
 
 @dataclass(frozen=True)
-class ExecutorSettings:
+class ExecutorSettings(Validated):
     """Time limits and thresholds of the executor (SI)."""
 
     tracker: TrackerSettings = field(default_factory=TrackerSettings)
@@ -72,6 +74,13 @@ class ExecutorSettings:
     reference_window_s: float = 0.2
     """The streamed reference is the plan's waypoints averaged over this window (velocity ramps instead of
     jumps, :mod:`~nailkit.routing.reference`), s; 0: the waypoints as they are."""
+
+    def validate(self) -> "ExecutorSettings":
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, (int, float)) and not (math.isfinite(value) and value >= 0):
+                raise DesignError(f.name, value, "must be a finite number >= 0")
+        return self
 
 
 class WindowPeak:

@@ -52,6 +52,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from nailkit.checks import Validated
 from nailkit.errors import DesignError
 from nailkit.polyline import arc_lengths, oriented_centreline, resample_uniform
 from nailkit.routing_world.top_view import TopViewMarks
@@ -71,7 +72,7 @@ EVENT_KINDS = ("grasp_lost", "ik_unreachable", "unstable", "time_limit", "percep
 
 
 @dataclass(frozen=True)
-class ScoreSettings:
+class ScoreSettings(Validated):
     """Thresholds of the scorer (lengths in cable diameters D_c unless stated)."""
 
     min_inside_fraction: float = 0.6

@@ -24,14 +24,14 @@ and each dataclass's own range checks run. Shipped variants live in ``sim/varian
 
 from __future__ import annotations
 
-import math
 import re
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from nailkit.catalogue import read_toml, shipped_dir
+from nailkit.checks import Validated
 from nailkit.errors import DesignError, InputFileError
-from nailkit.overrides import override, to_plain
+from nailkit.overrides import override, to_plain, within
 from nailkit.planning.insert_check import CheckSettings
 from nailkit.planning.settings import PickAndPlaceSettings, PlannerSettings
 from nailkit.routing.executor import ExecutorSettings
@@ -46,7 +46,7 @@ _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 
 
 @dataclass(frozen=True)
-class RoutingSettings:
+class RoutingSettings(Validated):
     """Everything a routing variant changes (see the module docstring); the defaults are the modules' own."""
 
     variant: str = DEFAULT_VARIANT
@@ -67,20 +67,16 @@ class RoutingSettings:
     """The single-grasp inserts' wrist-camera check and retries (beyond the paper; ``retries`` 0: off)."""
 
     def validate(self) -> "RoutingSettings":
+        """The sections check themselves when built; here the variant's name, its layout and the scene fields
+        the trial sets."""
         if not (isinstance(self.variant, str) and _NAME.match(self.variant)):
             raise DesignError("variant", self.variant, "must be letters, digits, '.', '_' or '-'")
         self.declared_layout()
-        _within("planner", self.planner.validate)
-        _within("pick_and_place", self.pick_and_place.validate)
-        _within("executor", lambda: _validate_executor(self.executor))
         defaults = SceneSettings()
         for name, source in (("pads", "the strategy"), ("robot", "the trial's robot (--robot)")):
             if getattr(self.scene, name) != getattr(defaults, name):
                 raise DesignError(f"scene.{name}", getattr(self.scene, name),
                                   f"is set by {source}, not by the settings")
-        _within("scene", self.scene.validate)
-        _within("score", self.score.validate)
-        _within("check", self.check.validate)
         return self
 
     def declared_layout(self) -> DeclaredLayout:
@@ -94,25 +90,7 @@ class RoutingSettings:
     @classmethod
     def from_dict(cls, data: dict, where: str = "settings") -> "RoutingSettings":
         """The defaults overridden by ``data`` (a partial dict changes only what it names), validated."""
-        return override(cls(), data, where).validate()
-
-
-def _within(section: str, check) -> None:
-    """Run ``check``; a :class:`DesignError` it raises names its parameter under ``section``."""
-    try:
-        check()
-    except DesignError as exc:
-        if exc.parameter.startswith(f"{section}."):
-            raise
-        raise DesignError(f"{section}.{exc.parameter}", exc.value, exc.constraint) from None
-
-
-def _validate_executor(settings: ExecutorSettings) -> None:
-    settings.tracker.validate()
-    for f in fields(settings):
-        value = getattr(settings, f.name)
-        if isinstance(value, (int, float)) and not (math.isfinite(value) and value >= 0):
-            raise DesignError(f.name, value, "must be a finite number >= 0")
+        return override(cls(), data, where)
 
 
 def load_routing_settings(path: str | Path) -> RoutingSettings:
@@ -137,8 +115,8 @@ def chosen_settings(path: str | Path | None = None, retries: int | None = None) 
     settings = RoutingSettings() if path is None else load_routing_settings(path)
     if retries is None or retries == settings.check.retries:
         return settings
-    check = replace(settings.check, retries=retries)
-    return replace(settings, variant=f"{settings.variant}.retries-{retries}", check=check).validate()
+    check = within("check.", lambda: replace(settings.check, retries=retries))
+    return replace(settings, variant=f"{settings.variant}.retries-{retries}", check=check)
 
 
 def variant_names() -> list[str]:

@@ -30,7 +30,7 @@ import mink
 import mujoco
 import numpy as np
 
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError, ExecutionError, SimulationError
 from nailkit.sim.arm import (
     ARM_PREFIX, FLANGE, JOINT_NAMES, BasePlacement, add_arm, flange_frame, payload_spec, set_joint_state,
@@ -60,7 +60,7 @@ SETTLE = SettleTolerance()
 
 
 @dataclass(frozen=True)
-class TrackerSettings:
+class TrackerSettings(Validated):
     """Rates, speed limits and failure thresholds of the arm tracker (SI)."""
 
     control_rate_hz: float = 250.0

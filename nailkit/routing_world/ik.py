@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 
 from nailkit.camera_model import CameraModel, Intrinsics
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError, ExecutionError
 from nailkit.frames import tool_rotation
 from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, JOINT_NAMES, ArmSettings, BasePlacement, add_arm
@@ -66,7 +66,7 @@ def rotation_angle(r_a: np.ndarray, r_b: np.ndarray) -> float:
 
 
 @dataclass(frozen=True)
-class IkSettings:
+class IkSettings(Validated):
     """mink costs, solver and convergence limits of the arm IK (dimensionless costs are per m and per rad)."""
 
     position_cost: float = 1.0

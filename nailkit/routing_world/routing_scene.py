@@ -27,7 +27,7 @@ import mujoco
 import numpy as np
 
 from nailkit.camera_model import CameraModel, Intrinsics
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError
 from nailkit.geometry.design import NailDesign
 from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, BasePlacement, add_arm, flange_frame
@@ -53,7 +53,7 @@ HOME_KEY = ARM_PREFIX + "home"
 
 
 @dataclass(frozen=True)
-class SceneSettings:
+class SceneSettings(Validated):
     """How the robot is put into the routing world."""
 
     palm_length_mm: float = 165.0

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from nailkit.catalogue import build_entries, lookup, read_toml, shipped_dir
+from nailkit.checks import Validated
 from nailkit.errors import DesignError, SimulationError
 from nailkit.limits import MAX_SEED
 from nailkit.polyline import polyline_length, routing_directions
@@ -52,7 +53,7 @@ OPEN_KIND = "open"
 
 
 @dataclass(frozen=True)
-class LayoutRules:
+class LayoutRules(Validated):
     """How slots and the cable are placed relative to each other (mm, deg).
 
     Two route models. ``"centres"`` (the default, the ``wide-turns`` layout): the route's heading is a
@@ -327,7 +328,7 @@ def _scenario_set_from_row(name: str, row: dict) -> list[Scenario]:
 def _layout_rules_from_row(name: str, row: dict, kind: str = "set", table: str = "layout") -> LayoutRules:
     from nailkit.overrides import override
 
-    return override(LayoutRules(), row, f"{kind}.{name}.{table}").validate()
+    return override(LayoutRules(), row, f"{kind}.{name}.{table}")
 
 
 def _is_near(index: int, share: float) -> bool:

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from nailkit.checks import as_float_array, require_positive, require_positive_array
+from nailkit.checks import Validated, as_float_array, require_positive, require_positive_array
 from nailkit.errors import DesignError
 from nailkit.sim.scene import rotation_z
 
@@ -56,7 +56,7 @@ def _six(name: str, values) -> None:
 
 
 @dataclass(frozen=True)
-class ArmSettings:
+class ArmSettings(Validated):
     """The UR10-like arm (SI units; per-joint tuples in the order of JOINT_NAMES)."""
 
     d_m: tuple[float, ...] = (0.1273, 0.0, 0.0, 0.163941, 0.1157, 0.0922)

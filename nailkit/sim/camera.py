@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from nailkit.checks import Validated
 from nailkit.errors import DesignError, SimulationError, UnknownNameError
 from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.units import mm_to_m
@@ -97,7 +98,7 @@ def camera_in_world(model: mujoco.MjModel, data: mujoco.MjData, name: str, intri
 
 
 @dataclass(frozen=True)
-class DepthNoise:
+class DepthNoise(Validated):
     """An RGB-D degradation model; the shipped L515-like values are ``[noise.l515]`` of ``sim/scenarios.toml``."""
 
     sigma_base_mm: float

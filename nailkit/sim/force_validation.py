@@ -33,7 +33,7 @@ from dataclasses import asdict, dataclass, field, replace
 import mujoco
 import numpy as np
 
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError, SimulationError
 from nailkit.geometry.design import NailDesign
 from nailkit.model.contact import cable_center, contact_angle
@@ -67,7 +67,7 @@ SETTLE_CHECK_EVERY = 10
 
 
 @dataclass(frozen=True)
-class ValidationSettings:
+class ValidationSettings(Validated):
     """How the force validation is simulated."""
 
     cable_model: str = "rigid"

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError
 from nailkit.geometry.collision import CollisionBox, collision_boxes
 from nailkit.geometry.design import NailDesign
@@ -66,7 +66,7 @@ PAD_RGBA = (0.35, 0.36, 0.40, 1.0)
 
 
 @dataclass(frozen=True)
-class PadSettings:
+class PadSettings(Validated):
     """The flat pads of the pick-and-place baseline's hand: rubber-like contact, split into pieces along the span.
 
     The contact (``priority`` above the cable's flex, the table's and the slots' 0) is taken by every contact of
@@ -181,7 +181,7 @@ JAW_CONTROLS = ("position", "force")
 
 
 @dataclass(frozen=True)
-class HandSettings:
+class HandSettings(Validated):
     """Actuation and mounting of the simulated hand (SI unless named otherwise).
 
     Each jaw actuator acts on the half stroke s = d/2 (gear -1 on jaw A, +1 on jaw B). In

@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass, field
 import mujoco
 import numpy as np
 
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError, SimulationError
 from nailkit.geometry.design import NailDesign
 from nailkit.geometry.profile import Profile
@@ -62,7 +62,7 @@ GRASP_CHECK_EVERY = 20
 
 
 @dataclass(frozen=True)
-class PickupSettings:
+class PickupSettings(Validated):
     """How a pickup is simulated (mm, s, N, deg)."""
 
     cable_model: str = "flex"
