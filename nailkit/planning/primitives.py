@@ -265,8 +265,21 @@ class Place(_Primitive):
     def targets(self, start):
         place = np.asarray(self.position_m, dtype=float)
         return [(_up(start.position, self.carry_height_m), start.yaw, self.stroke_mm, APPROACH),
-                (_up(place, self.carry_height_m), self.yaw_rad, self.stroke_mm, TRAVEL),
+                (_up(place, self.carry_height_m), self.yaw_rad, self.stroke_mm, TRAVEL),  # the carry has arrived
                 (place, self.yaw_rad, self.stroke_mm, APPROACH)]
+
+    def above_row(self, waypoints: "Waypoints", index: int) -> int:
+        """The row of ``waypoints`` (this place being their primitive ``index``) where the carry has arrived above
+        the place point, before the descent: the last row at the carry height over :attr:`position_m`, among the
+        place's rows and the row it starts from (a target :func:`timed_waypoints` dropped, e.g. a descent of zero,
+        moves nothing); the place's first row if none is there."""
+        rows = [n for n, p in enumerate(waypoints.primitive) if p == index]
+        if not rows:
+            raise DesignError("place index", index, "must be the index of this place's waypoints")
+        above = _up(self.position_m, self.carry_height_m)
+        at_above = [n for n in range(max(rows[0] - 1, 0), rows[-1] + 1)
+                    if np.allclose(waypoints.position_m[n], above, rtol=0.0, atol=SAME_POSITION_M)]
+        return at_above[-1] if at_above else rows[0]
 
 
 @dataclass(frozen=True)

@@ -172,7 +172,7 @@ def carry_cable(scenario, scene_settings=None, design=None, squeeze_n: float | N
     held_start, _ = held_window_s(sequence)
     w = sequence.waypoints
     place_index = [p.name for p in sequence.primitives].index("place")
-    travelled = w.t_s[[n for n, p in enumerate(w.primitive) if p == place_index][-2]]  # the row before its descent
+    travelled = w.t_s[sequence.primitives[place_index].above_row(w, place_index)]  # arrived, before the descent
     streamed = [s for s in probe.samples if not s[1].startswith("approach")]
     slip, largest, offset, placed, samples, held_s, fewest = math.nan, math.nan, math.nan, math.nan, (), 0.0, 0
     if streamed:
