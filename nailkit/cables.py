@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from nailkit.catalogue import build_entries, lookup, shipped_dir, table_catalogue
-from nailkit.checks import require_poisson, require_positive
+from nailkit.checks import Validated, require_poisson, require_positive
 from nailkit.errors import DesignError
 from nailkit.units import mm_to_m, mpa_to_pa
 
@@ -47,7 +47,7 @@ class PaperResult:
 
 
 @dataclass(frozen=True)
-class CableType:
+class CableType(Validated):
     """One catalogue cable."""
 
     name: str
@@ -126,7 +126,7 @@ def _cable_from_row(name: str, row: dict) -> CableType:
         paper=_paper_from_row(name, row),
         **{key: (str(row[key]) if key == "construction" else float(row[key]))
            for key in ("construction", "bore_mm", "packing_fraction") if key in row},
-    ).validate()
+    )
 
 
 def _paper_from_row(name: str, row: dict) -> PaperResult | None:

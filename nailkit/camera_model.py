@@ -49,7 +49,7 @@ class Intrinsics(Validated):
         """Intrinsics with the given full fields of view, principal point at the image centre."""
         fx = (width / 2) / np.tan(np.radians(hfov_deg) / 2)
         fy = (height / 2) / np.tan(np.radians(vfov_deg) / 2)
-        return cls(width, height, float(fx), float(fy), (width - 1) / 2, (height - 1) / 2).validate()
+        return cls(width, height, float(fx), float(fy), (width - 1) / 2, (height - 1) / 2)
 
     @cached_property
     def rays(self) -> np.ndarray:
@@ -108,7 +108,7 @@ class CameraModel:
     @classmethod
     def looking_at(cls, intrinsics: Intrinsics, eye_m, target_m, up_hint=(0.0, 1.0, 0.0)) -> "CameraModel":
         """A camera at ``eye_m`` whose optical axis passes through ``target_m``."""
-        return cls.at_pose(intrinsics.validate(), eye_m, look_at_rotation(eye_m, target_m, up_hint))
+        return cls.at_pose(intrinsics, eye_m, look_at_rotation(eye_m, target_m, up_hint))
 
     @property
     def R(self) -> np.ndarray:

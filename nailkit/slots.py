@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from nailkit.catalogue import build_entries, lookup, shipped_dir, table_catalogue
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError
 
 FIT_CLEARANCE_MM = 2.0
@@ -81,7 +81,7 @@ class Lips:
 
 
 @dataclass(frozen=True)
-class SlotType:
+class SlotType(Validated):
     """One catalogue slot: a U channel clip, open or with retaining lips."""
 
     name: str
@@ -197,7 +197,7 @@ def _slot_from_row(name: str, row: dict) -> SlotType:
         rgba=tuple(float(c) for c in row.get("rgba", (0.93, 0.91, 0.86, 1.0))),
         kind=kind if isinstance(kind, str) else repr(kind),
         lips=lips,
-    ).validate()
+    )
 
 
 def load_slot(name: str, path: str | Path | None = None) -> SlotType:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -54,7 +55,7 @@ def valid_designs(draw) -> NailDesign:
         mount_thickness_mm=mount,
         nozzle_mm=nozzle,
         cable_diameter_range_mm=(d_lo, d_hi),
-    ).validate()
+    )
 
 
 @pytest.mark.slow
@@ -141,20 +142,23 @@ VIOLATIONS = [
 
 
 @st.composite
-def invalid_designs(draw) -> tuple[NailDesign, str]:
+def invalid_designs(draw) -> tuple[Callable[[], NailDesign], str]:
+    """(a build of an invalid design, the parameter it violates): a design checks itself as it is built."""
     design = draw(valid_designs())
     if draw(st.booleans()):
         violate, parameter = draw(st.sampled_from(VIOLATIONS))
-        return violate(design, draw(st.floats(0.001, 0.999))), parameter
+        f = draw(st.floats(0.001, 0.999))
+        return (lambda: violate(design, f)), parameter
     parameter = draw(st.sampled_from(POSITIVE_FIELDS))
-    return dataclasses.replace(design, **{parameter: draw(st.sampled_from(BAD_NUMBERS))}), parameter
+    bad = draw(st.sampled_from(BAD_NUMBERS))
+    return (lambda: dataclasses.replace(design, **{parameter: bad})), parameter
 
 
-def _assert_raises_and_writes_nothing(design: NailDesign, parameter: str) -> None:
+def _assert_raises_and_writes_nothing(build: Callable[[], NailDesign], parameter: str) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "out"
         try:
-            export_design(design, out)
+            export_design(build(), out)
         except DesignError as exc:
             assert exc.parameter == parameter, str(exc)
             assert parameter in str(exc)
@@ -174,8 +178,9 @@ def test_every_violation_raises_its_parameter_on_each_shipped_gripper(design):
     """Each violation once, deterministically, whatever hypothesis happens to draw."""
     for gripper in GRIPPERS:
         base = dataclasses.replace(design, gripper=gripper, width_mm=4.0, clearance_mm=0.5, inner_radius_mm=13.0,
-                                   outer_radius_mm=30.0, cable_diameter_range_mm=(4.0, 20.0)).validate()
-        cases = [(violate(base, 0.5), p) for violate, p in VIOLATIONS]
-        cases += [(dataclasses.replace(base, **{p: bad}), p) for p in POSITIVE_FIELDS for bad in BAD_NUMBERS]
+                                   outer_radius_mm=30.0, cable_diameter_range_mm=(4.0, 20.0))
+        cases = [(lambda v=violate: v(base, 0.5), p) for violate, p in VIOLATIONS]
+        cases += [(lambda p=p, bad=bad: dataclasses.replace(base, **{p: bad}), p)
+                  for p in POSITIVE_FIELDS for bad in BAD_NUMBERS]
         for case in cases:
             _assert_raises_and_writes_nothing(*case)

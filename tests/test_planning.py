@@ -161,7 +161,8 @@ def test_tight_stroke_squeezes_within_the_gripper_force_range(design):
 
 def test_cable_too_wide_for_the_nails_is_a_planning_error(design):
     with pytest.raises(PlanningError, match="cradle"):
-        hand_parameters(replace(design, inner_radius_mm=11.0), load_cable("nylon-rope-24mm"), 0.1, PlannerSettings())
+        hand_parameters(replace(design, inner_radius_mm=11.0, cable_diameter_range_mm=(4.0, 20.0)),
+                        load_cable("nylon-rope-24mm"), 0.1, PlannerSettings())  # a cable beyond the design's range
 
 
 # --- offsets, G points, arc -------------------------------------------------------------------------

@@ -107,6 +107,5 @@ def test_mean_inclination_weights_the_jaws_by_normal_force():
 
 @pytest.mark.parametrize("value", [0.0, -4.0, math.nan, math.inf, True])
 def test_cable_type_needs_finite_positive_sizes(value):
-    cable = dataclasses.replace(load_cable("usb-6mm"), diameter_mm=value)
     with pytest.raises(DesignError, match="cable usb-6mm.diameter_mm = .*: must be a finite number > 0"):
-        cable.validate()
+        dataclasses.replace(load_cable("usb-6mm"), diameter_mm=value)  # a cable type checks itself as it is built

@@ -136,10 +136,9 @@ def run(args) -> int:
     cables = bench_cables(args.cables)
     strategies = parse_names("--strategies", args.strategies, STRATEGIES)
     check_counts(args, len(cables), len(strategies))
-    for strategy in strategies:
-        TrialConfig(seed=args.seed_base, n_slots=args.slots, robot=args.robot, strategy=strategy,
-                    settings=routing).validate()
-    Scenario(seed=args.seed_base, cable=cables[0], n_slots=args.slots, noise=TrialConfig.noise).validate()
+    for strategy in strategies:  # each is checked as it is built
+        TrialConfig(seed=args.seed_base, n_slots=args.slots, robot=args.robot, strategy=strategy, settings=routing)
+    Scenario(seed=args.seed_base, cable=cables[0], n_slots=args.slots, noise=TrialConfig.noise)
     design, ref = trial_design(args.design)
     check_routable(design, cables, strategies)  # a pair the nails cannot hold is a bad input, not a C failure
     settings = BenchSettings(n_slots=args.slots, design=args.design, routing=routing)

@@ -24,7 +24,7 @@ def run(args: argparse.Namespace) -> int:
     from nailkit.flags import apply
     from nailkit.geometry.printability import PrintLimits, check_mesh, load_mesh
 
-    limits = apply(PrintLimits(), args, {"nozzle": "nozzle_mm", "printer_volume": "printer_volume_mm"}).validate()
+    limits = apply(PrintLimits(), args, {"nozzle": "nozzle_mm", "printer_volume": "printer_volume_mm"})
     check_mesh_file(args.file)
     report = check_mesh(load_mesh(args.file), limits)
     if args.json:

@@ -77,7 +77,7 @@ def model_section(ctx: DemoContext) -> list[str]:
     from nailkit.model.study import SweepConfig, design_cables, run_sweep
 
     folder = ctx.out_dir / "model"
-    config = SweepConfig(design=ctx.design, cables=design_cables(ctx.design, cable_catalogue().values())).validate()
+    config = SweepConfig(design=ctx.design, cables=design_cables(ctx.design, cable_catalogue().values()))
     result = run_sweep(config, folder)
     return ["== force-stroke model (analytic, paper Eqs. 1-8)", *sweep_summary_lines(config, result, folder)]
 

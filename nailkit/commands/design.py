@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.all_shipped == (args.design is not None):
         raise NailkitError("give either a DESIGN (TOML file or shipped name) or --all-shipped")
-    options = apply(ExportOptions(), args, {"format": "formats", "stroke": "stroke_mm"}).validate()
+    options = apply(ExportOptions(), args, {"format": "formats", "stroke": "stroke_mm"})
     manifests = (
         _export_all_shipped(args.out, options) if args.all_shipped else _export_one(args.design, args.out, options)
     )

@@ -57,11 +57,10 @@ def run(args) -> int:
     from nailkit.routing_world.scenario import Scenario, declared_layout
 
     overlay = _check_overlay_path(args.overlay)
-    chosen = apply(Scenario(seed=args.seed), args, SCENARIO).validate()
+    chosen = apply(Scenario(seed=args.seed), args, SCENARIO)
     scenario = declared_layout(args.layout).scenario(chosen.seed, chosen.cable, chosen.n_slots, chosen.noise)
     settings = PerceptionSettings()
     settings = dataclasses.replace(settings, cable=apply(settings.cable, args, {"nodes": "n_nodes"}))
-    settings.cable.validate()
     observed = perceive_scene(scenario, settings)
     if overlay is not None:
         from nailkit.perception.overlay import write_overlay

@@ -60,7 +60,7 @@ def run(args) -> int:
         )
     design = load_design(args.design)
     cable = load_cable(args.cable)
-    settings = apply(PickupSettings(), args, SETTINGS).validate()
+    settings = apply(PickupSettings(), args, SETTINGS)
     if args.gripper == "nails" or args.force is not None:
         result = run_pickup(design, cable, settings, args.gripper, args.force)
         print(json.dumps(result.to_dict(), indent=1) if args.json else "\n".join(pickup_lines(result)))

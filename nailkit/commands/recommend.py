@@ -66,7 +66,7 @@ def settings_from(args):
     from nailkit.model.recommend import RecommendSettings
 
     given = {field: getattr(args, flag) for flag, field in SETTING_FLAGS.items() if getattr(args, flag) is not None}
-    return dataclasses.replace(RecommendSettings(), **given).validate()
+    return dataclasses.replace(RecommendSettings(), **given)
 
 
 def run(args) -> int:

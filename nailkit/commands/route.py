@@ -60,7 +60,7 @@ def run(args) -> int:
     settings = chosen_settings(args.settings, args.retries)
     config = TrialConfig(seed=args.seed, cable=args.cable, n_slots=args.slots, design=args.design, noise=args.noise,
                          robot=args.robot, strategy=args.strategy, video=video, out_dir=out,
-                         settings=settings).validate()
+                         settings=settings)
     check_routable(trial_design(args.design)[0], [args.cable], [args.strategy])
     record = run_trial(config)
     if args.json:

@@ -96,7 +96,7 @@ def _config(args):
 
     design = load_design(args.design) if args.design else default_design()
     if args.gripper:
-        design = dataclasses.replace(design, gripper=load_gripper(args.gripper)).validate()
+        design = dataclasses.replace(design, gripper=load_gripper(args.gripper))
     if args.cables:
         cables = tuple(load_cable(name) for name in args.cables)
     else:

@@ -64,7 +64,7 @@ def run(args) -> int:
     if args.plot:  # a bad file name fails before the simulations run
         figure_format(check_folder(args.plot))
     design = load_design(args.design)
-    settings = apply(ValidationSettings(), args, SETTINGS).validate()
+    settings = apply(ValidationSettings(), args, SETTINGS)
     counts = {} if args.strokes is None else {"count": args.strokes}
     result = validate_force(design, cable_for_diameter(args.cable_diameter), settings=settings, **counts)
     if args.plot:

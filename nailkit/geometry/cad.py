@@ -170,7 +170,6 @@ def jaw_part(design: NailDesign, jaw: str, settings: CadSettings = CadSettings()
     """The printable part of jaw "A" (two nails) or "B" (one nail) in its part frame."""
     import cadquery as cq
 
-    settings.validate()
     _check_jaw(jaw)
     profile = Profile.from_design(design)
     t = design.mount_thickness_mm

@@ -21,7 +21,7 @@ from nailkit.catalogue import (
     shipped_dir,
     table_catalogue,
 )
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError, InputFileError, NailkitError
 from nailkit.geometry.printability import PrintLimits
 
@@ -102,7 +102,7 @@ class Fastening:
 
 
 @dataclass(frozen=True)
-class GripperProfile:
+class GripperProfile(Validated):
     """A parallel-jaw gripper, as far as the nails care."""
 
     name: str
@@ -129,7 +129,7 @@ class GripperProfile:
     """Smallest commanded change of the opening (one position step), mm; None: not known.
     The TOML gives it as ``stroke_resolution_mm`` or as ``position_counts`` over ``stroke_mm``."""
 
-    def validate(self) -> None:
+    def validate(self) -> "GripperProfile":
         for attr in ("stroke_mm", "force_max_n", "pad_width_mm", "pad_height_mm", "pad_thickness_mm"):
             require_positive(f"gripper.{attr}", getattr(self, attr))
         if self.stroke_resolution_mm is not None:
@@ -145,6 +145,7 @@ class GripperProfile:
         for z, y in self.fastening.holes_mm:
             if abs(z) >= self.pad_width_mm / 2 or not 0 < y < self.pad_height_mm:
                 raise DesignError("gripper.fastening.holes_mm", [z, y], "hole centre must lie on the pad")
+        return self
 
 
 @dataclass(frozen=True)
@@ -162,7 +163,7 @@ class Material:
 
 
 @dataclass(frozen=True)
-class NailDesign:
+class NailDesign(Validated):
     """One 2+1 interleaved fingernail set for one gripper (all lengths mm)."""
 
     name: str
@@ -205,8 +206,7 @@ class NailDesign:
         return self.gripper.stroke_mm - 2 * self.mount_thickness_mm
 
     def validate(self) -> "NailDesign":
-        """Raise :class:`DesignError` on the first out-of-range parameter; return self."""
-        self.gripper.validate()
+        """Raise :class:`DesignError` on the first out-of-range parameter; return self (its gripper checked itself)."""
         for attr in (
             "inner_radius_mm",
             "outer_radius_mm",
@@ -276,7 +276,7 @@ def load_gripper(name: str) -> GripperProfile:
 def _gripper_from_dict(name: str, data: dict[str, Any]) -> GripperProfile:
     try:
         pad, fast = data["pad"], data["fastening"]
-        gripper = GripperProfile(
+        fields = dict(
             name=name,
             display_name=data.get("display_name", name),
             stroke_mm=float(data["stroke_mm"]),
@@ -296,8 +296,7 @@ def _gripper_from_dict(name: str, data: dict[str, Any]) -> GripperProfile:
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise InputFileError(f"gripper profile {name!r}: missing or malformed field {exc}") from None
-    gripper.validate()
-    return gripper
+    return GripperProfile(**fields)  # validated as it is built
 
 
 def _stroke_resolution(name: str, data: dict[str, Any]) -> float | None:
@@ -407,7 +406,7 @@ def design_from_dict(name: str, data: dict[str, Any]) -> NailDesign:
         raise
     except (KeyError, TypeError, ValueError) as exc:
         raise InputFileError(f"{where}: missing or malformed field {exc}") from None
-    return NailDesign(**fields).validate()
+    return NailDesign(**fields)  # validated as it is built
 
 
 def design_path(path_or_name: str | Path) -> Path:

@@ -93,7 +93,6 @@ class ExportOptions(Validated):
         tess = self.tessellation
         for name in ("linear_tolerance_mm", "angular_tolerance_deg"):
             require_positive(name, getattr(tess, name))
-        self.cad.validate()
         return self
 
 
@@ -195,8 +194,6 @@ def build_nail_set(
     from nailkit.geometry.printability import PrintLimits
     from nailkit.geometry.profile import Profile
 
-    design.validate()
-    options.validate()
     holes = fastening_holes(design, options.cad)
     if options.stroke_mm is not None:
         _check_stroke(options.stroke_mm, None, design.max_stroke_mm)  # the upper limit before the slow part

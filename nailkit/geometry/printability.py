@@ -337,7 +337,6 @@ def check_mesh(mesh, limits: PrintLimits = PrintLimits()) -> PrintabilityReport:
     A mesh with no surface area raises :class:`InputFileError`; on an open (not watertight)
     mesh the wall thickness is not defined, so ``min_wall`` fails like ``volume``.
     """
-    limits.validate()
     if len(mesh.faces) == 0 or not float(mesh.area) > 0:
         raise InputFileError("mesh has no surface area (no triangles, or all of zero area)")
     watertight = bool(mesh.is_watertight and mesh.is_winding_consistent)

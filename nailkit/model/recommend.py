@@ -456,7 +456,6 @@ class Recommendation:
 def recommend(gripper: GripperProfile, cables, settings: RecommendSettings = RecommendSettings(),
               material: str | None = None) -> Recommendation:
     """Search R_i for the smallest nail serving every cable of ``cables`` on ``gripper`` (module docstring)."""
-    settings.validate()
     cables = tuple(cables)
     if not cables:
         raise DesignError("cables", [], "needs at least one cable")

@@ -246,7 +246,6 @@ def run_sweep(config: SweepConfig, out_dir: str | Path, *, progress: bool = Fals
     one succeeded; on an error ``out_dir`` is left as it was. ``SweepResult.paths`` name the
     files in ``out_dir``.
     """
-    config.validate()
     out = Path(out_dir)
     with staged_folder(out) as stage:
         result = _write_sweep(config, stage, progress)

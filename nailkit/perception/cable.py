@@ -238,7 +238,6 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
     Raises :class:`PerceptionError` when the cable is not visible, leaves the field of view,
     is not attached to the fixed-end marker, or breaks into pieces.
     """
-    settings.validate()
     if np.count_nonzero(mask) < settings.min_pixels:
         raise PerceptionError("cable", f"no cable visible ({np.count_nonzero(mask)} cable-coloured pixels)")
     valid = depth_m > 0

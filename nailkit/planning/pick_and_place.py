@@ -114,7 +114,7 @@ def plan_pick_and_place(
     ``design`` gives the gripper and the hand sizes (its nails are not used: flat pads),
     ``cable`` the catalogue cable the pinch is sized for. Rules in the module docstring.
     """
-    settings = (settings or PickAndPlaceSettings()).validate()
+    settings = settings or PickAndPlaceSettings()
     check_task(task)
     _check_slot_index(slot_index, len(task.slots))
     check_cable_fits(task, mm_to_m(cable.diameter_mm))

@@ -95,7 +95,7 @@ class PlannerSettings(Validated):
 
     @classmethod
     def from_dict(cls, data: dict) -> "PlannerSettings":
-        return cls(**data).validate()
+        return cls(**data)
 
 
 @dataclass(frozen=True)

@@ -311,7 +311,7 @@ def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = No
     (shift m, turn rad, farther along m) per slot from the first: added to the inserts' fitted ends (a retry after
     a check, :mod:`nailkit.planning.insert_check`).
     """
-    settings = (settings or PlannerSettings()).validate()
+    settings = settings or PlannerSettings()
     rounds = settings.max_adjust_rounds
     if isinstance(adjust_round, bool) or not isinstance(adjust_round, int) or not 0 <= adjust_round <= rounds:
         raise DesignError("adjust_round", adjust_round, f"must be an integer in 0..{rounds} (max_adjust_rounds)")
@@ -370,5 +370,5 @@ def _route_shape(task, design, cable, settings: PlannerSettings, insert_correcti
 def insert_end_poses(task, design, cable, settings: PlannerSettings | None = None, insert_corrections=()) -> tuple:
     """The inserts' end poses (:class:`~nailkit.planning.cable_shape.InsertPose` per slot) the single-grasp plan of
     the same arguments uses (:func:`plan_single_grasp`); empty for the paper's points."""
-    settings = (settings or PlannerSettings()).validate()
+    settings = settings or PlannerSettings()
     return _route_shape(task, design, cable, settings, insert_corrections).insert_poses

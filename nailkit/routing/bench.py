@@ -58,6 +58,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nailkit.checks import Validated
 from nailkit.errors import DesignError, InputFileError, MissingExtraError, NailkitError, SimulationError
 from nailkit.files import atomic_write, json_safe, sweep_stale_files
 from nailkit.interrupts import SIGNALS, deferred, handled
@@ -87,7 +88,7 @@ Log = Callable[[str], None]
 
 
 @dataclass(frozen=True)
-class TrialTask:
+class TrialTask(Validated):
     """One benchmark trial: what the trial function runs and what its record is filed under."""
 
     design: DesignRef
@@ -164,7 +165,7 @@ def make_tasks(design: DesignRef, cables: Sequence[str], seeds: Sequence[int], s
                robot: str, noise: str) -> list[TrialTask]:
     """Every (cable, seed, strategy) task, cable-major, validated."""
     return [
-        TrialTask(design, c, int(s), st, robot, noise).validate() for c in cables for s in seeds for st in strategies
+        TrialTask(design, c, int(s), st, robot, noise) for c in cables for s in seeds for st in strategies
     ]
 
 
@@ -383,7 +384,7 @@ def run_benchmark(
         raise DesignError("executor", executor, f"must be one of {', '.join(EXECUTORS)}")
     if not (isinstance(workers, int) and workers >= 1):
         raise DesignError("workers", workers, "must be an integer >= 1")
-    tasks = [t.validate() for t in tasks]
+    tasks = list(tasks)
     names = [t.file_name for t in tasks]
     if len(set(names)) != len(names):
         repeated = sorted({n for n in names if names.count(n) > 1})

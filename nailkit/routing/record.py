@@ -286,7 +286,7 @@ def make_record(
     """
     if robot not in ROBOTS:
         raise DesignError("robot", robot, f"must be one of {', '.join(ROBOTS)}")
-    settings = (settings or ScoreSettings()).validate()
+    settings = settings or ScoreSettings()
     floors = slot_floors_m(truth.slots)
     result = score(truth.centreline_m, truth.slots, truth.cable_diameter_m, truth.fixed_end_m, floors, event, settings)
     failure = result.failure

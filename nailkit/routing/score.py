@@ -125,7 +125,7 @@ class ScoreSettings(Validated):
         unknown = sorted(set(values) - known)
         if unknown:
             raise DesignError("score settings", unknown, f"unknown keys; known: {', '.join(sorted(known))}")
-        return cls(**values).validate()
+        return cls(**values)
 
 
 @dataclass(frozen=True)
@@ -428,7 +428,7 @@ def score(
     default: the slot catalogue's base thickness of each ``slot_type``); ``event`` an executor
     event (reason C).
     """
-    settings = (settings or ScoreSettings()).validate()
+    settings = settings or ScoreSettings()
     if not cable_diameter_m > 0:
         raise DesignError("cable_diameter_m", cable_diameter_m, "must be > 0")
     if floors_m is None:

@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nailkit.checks import Validated
 from nailkit.errors import DesignError, PerceptionError, PlanningError
 from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP, STRATEGIES, Sequence
 from nailkit.provenance import process_provenance
@@ -51,7 +52,7 @@ SETTLE_AFTER_S = 1.0
 
 
 @dataclass(frozen=True)
-class TrialConfig:
+class TrialConfig(Validated):
     """What one trial runs (JSON-able: plain strings and numbers)."""
 
     seed: int
@@ -93,7 +94,6 @@ class TrialConfig:
             raise DesignError("robot", self.robot, f"must be one of {', '.join(ROBOTS)}")
         if self.strategy not in STRATEGIES:
             raise DesignError("strategy", self.strategy, f"must be one of {', '.join(STRATEGIES)}")
-        self.settings.validate()
         return self
 
     def to_dict(self) -> dict:
@@ -106,7 +106,7 @@ class TrialConfig:
         """The config of :meth:`to_dict`'s output."""
         values = dict(data)
         settings = RoutingSettings.from_dict(values.pop("settings", {}))
-        return cls(**values, settings=settings).validate()
+        return cls(**values, settings=settings)
 
 
 def _scenario(config: TrialConfig):
@@ -117,7 +117,7 @@ def _scenario(config: TrialConfig):
     wanted = (config.seed, config.cable, config.n_slots, config.noise)
     for scene in scenario_set(config.scenario_set):
         if (scene.seed, scene.cable, scene.n_slots, scene.noise) == wanted:
-            return scene.validate()
+            return scene
     raise DesignError("scenario_set", config.scenario_set, f"has no scene with seed, cable, slots, noise = {wanted}")
 
 
@@ -440,7 +440,6 @@ def run_trial(config: TrialConfig) -> TrialRecord:
 
     started = time.perf_counter()
     process_provenance()  # the record names the code this process runs, as the trial begins
-    config.validate()
     scenario, cable = _scenario(config), load_cable(config.cable)
     design, design_ref = trial_design(config.design)
     out = None

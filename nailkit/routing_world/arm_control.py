@@ -158,7 +158,7 @@ class ArmTracker:
         prefix: str = ARM_PREFIX,
     ):
         self.kin = kinematics
-        self.settings = settings.validate()
+        self.settings = settings
         self.prefix = prefix
         self.period_s = 1.0 / settings.control_rate_hz
         joints = [model.joint(prefix + n).id for n in JOINT_NAMES]

@@ -74,7 +74,7 @@ class FloatingTracker:
     def __init__(self, model: mujoco.MjModel, kinematics: ArmKinematics, settings: TrackerSettings = TrackerSettings(),
                  prefix: str = FLOATING_PREFIX):
         self.kin = kinematics
-        self.settings = settings.validate()
+        self.settings = settings
         self.period_s = 1.0 / settings.control_rate_hz
         self._flange = model.body(prefix + FLANGE).id
         self._mocap = int(model.body_mocapid[model.body(prefix + TARGET).id])

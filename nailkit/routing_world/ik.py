@@ -124,10 +124,10 @@ class ArmKinematics:
         tcp_quat: Sequence[float] = (1.0, 0.0, 0.0, 0.0),
         ik: IkSettings = IkSettings(),
     ):
-        self.settings = settings.validate()
+        self.settings = settings
         self.placement = placement
         self.tcp_offset_m = tuple(float(v) for v in tcp_offset_m)
-        self.ik = ik.validate()
+        self.ik = ik
         spec = mujoco.MjSpec()
         spec.modelname = "arm_ik"
         flange = add_arm(spec, settings, placement, ARM_PREFIX)

@@ -218,11 +218,11 @@ def _noise_from_row(name: str, row: dict) -> DepthNoise:
         edge_jump_mm=float(row["edge_jump_mm"]),
         edge_dropout=float(row["edge_dropout"]),
         rgb_sigma=float(row["rgb_sigma"]),
-    ).validate()
+    )
 
 
 @dataclass(frozen=True)
-class Scenario:
+class Scenario(Validated):
     """A routing scene: a seed plus the choices it is sampled under."""
 
     seed: int
@@ -269,7 +269,6 @@ class Scenario:
             raise DesignError("cable_length_mm", self.cable_length_mm, "must lie in 150..1500 mm")
         if self.near_slot not in (None, True, False):
             raise DesignError("near_slot", self.near_slot, "must be true, false or absent")
-        self.rules.validate()
         return self
 
     def cable_type(self) -> CableType:
@@ -285,7 +284,6 @@ class Scenario:
 
     def layout(self) -> Layout:
         """The sampled layout (deterministic in the scenario)."""
-        self.validate()
         return sample_layout(self, self.rng(0))
 
     def to_dict(self) -> dict:
@@ -320,7 +318,7 @@ def _scenario_set_from_row(name: str, row: dict) -> list[Scenario]:
         raise DesignError(f"set.{name}.near_share", share, "must be a number in 0..1")
     return [
         Scenario(seed=seed0 + i, cable=cables[i % len(cables)], n_slots=slots[i % len(slots)], noise=noise,
-                 rules=rules, near_slot=None if share is None else _is_near(i, share)).validate()
+                 rules=rules, near_slot=None if share is None else _is_near(i, share))
         for noise in noises for i in range(scenes)
     ]
 
@@ -365,7 +363,7 @@ class DeclaredLayout:
     def scenario(self, seed: int, cable: str, n_slots: int, noise: str) -> Scenario:
         """The scene of ``seed`` under this layout."""
         return Scenario(seed=seed, cable=cable, n_slots=n_slots, noise=noise, rules=self.rules,
-                        near_slot=self.near_slot(seed)).validate()
+                        near_slot=self.near_slot(seed))
 
 
 DEFAULT_LAYOUT = "paper"

@@ -212,7 +212,7 @@ def arm_spec(settings: ArmSettings = ArmSettings()) -> mujoco.MjSpec:
     named by :data:`JOINT_NAMES`, ctrl = joint target, rad), ``flange`` (DH frame 6) and
     ``camera_mount`` (a child of the flange at ``settings.camera_mount_pos_m``).
     """
-    s = settings.validate()
+    s = settings
     spec = mujoco.MjSpec()
     spec.modelname = "ur10_like"
     spec.compiler.degree = False

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import mujoco
 
+from nailkit.checks import Validated
 from nailkit.errors import DesignError
 from nailkit.sim.health import ensure_healthy
 
@@ -83,7 +84,7 @@ def step_until(
 
 
 @dataclass(frozen=True)
-class Phase:
+class Phase(Validated):
     """One named phase of a timeline: what to command, and when to stop.
 
     Callbacks get simulated times (s): ``command(t, start)`` before every step and
@@ -172,8 +173,6 @@ def run_phases(model: mujoco.MjModel, data: mujoco.MjData, phases: Sequence[Phas
     A NaN or MuJoCo warning raises :class:`~nailkit.errors.SimulationError` naming ``context``
     and the phase.
     """
-    for phase in phases:
-        phase.validate()
     records: list[PhaseRecord] = []
     start = float(data.time)
     for phase in phases:

@@ -400,7 +400,6 @@ def validate_force(
     settings: ValidationSettings = ValidationSettings(),
 ) -> ValidationResult:
     """Sweep strokes (default: ``count`` evenly inside the slack window) and compare with the model."""
-    settings.validate()
     if settings.facet_angle_deg is None:
         settings = replace(settings, facet_angle_deg=design.facet_angle_deg)
     check_nails_hold(design, cable)

@@ -160,7 +160,7 @@ def jaw_spec(
         name = "pad"
     pieces = 1
     if pads == "flat" and pad is not None:
-        pieces, contact_kw = pad.validate().pieces, pad.contact.geom_kwargs()
+        pieces, contact_kw = pad.pieces, pad.contact.geom_kwargs()
     piece = span / pieces
     for k in range(pieces):
         body.add_geom(

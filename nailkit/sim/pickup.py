@@ -319,7 +319,6 @@ def run_pickup(
     closing_force_n: float | None = None,
 ) -> PickupResult:
     """Simulate one pickup; ``closing_force_n`` (N per jaw) is required for flat pads."""
-    settings.validate()
     if pads not in PAD_KINDS:
         raise DesignError("gripper", pads, f"must be one of {PAD_KINDS}")
     if pads == "flat" and not (closing_force_n and closing_force_n > 0):

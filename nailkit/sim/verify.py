@@ -38,7 +38,7 @@ def verify_settings(
         )
     return dataclasses.replace(
         base, cable_model="flex", clamp_first_end=True, cable_length_mm=cable_length_mm
-    ).validate()
+    )
 
 
 @dataclass(frozen=True)
