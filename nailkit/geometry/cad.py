@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nailkit.checks import Validated
 from nailkit.errors import DesignError, GeometryError, UnknownNameError
 from nailkit.geometry.design import NailDesign, load_screw
 from nailkit.geometry.layout import jaw_slots
@@ -44,7 +45,7 @@ _OVERCUT_MM = 0.5
 
 
 @dataclass(frozen=True)
-class CadSettings:
+class CadSettings(Validated):
     """Resolution and mount rules of the CAD build (all mm unless stated)."""
 
     arc_step_deg: float = 1.0
@@ -169,7 +170,6 @@ def jaw_part(design: NailDesign, jaw: str, settings: CadSettings = CadSettings()
     """The printable part of jaw "A" (two nails) or "B" (one nail) in its part frame."""
     import cadquery as cq
 
-    settings.validate()
     _check_jaw(jaw)
     profile = Profile.from_design(design)
     t = design.mount_thickness_mm

@@ -28,7 +28,7 @@ import numpy as np
 
 from nailkit import __version__
 from nailkit.catalogue import catalogue_entry_path, shipped_dir
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError, InputFileError, UnknownNameError
 from nailkit.files import atomic_write, staged_folder
 from nailkit.interrupts import deferred
@@ -72,7 +72,7 @@ class Tessellation:
 
 
 @dataclass(frozen=True)
-class ExportOptions:
+class ExportOptions(Validated):
     """What :func:`build_nail_set` makes and how finely."""
 
     formats: tuple[str, ...] = FORMATS
@@ -93,7 +93,6 @@ class ExportOptions:
         tess = self.tessellation
         for name in ("linear_tolerance_mm", "angular_tolerance_deg"):
             require_positive(name, getattr(tess, name))
-        self.cad.validate()
         return self
 
 
@@ -195,8 +194,6 @@ def build_nail_set(
     from nailkit.geometry.printability import PrintLimits
     from nailkit.geometry.profile import Profile
 
-    design.validate()
-    options.validate()
     holes = fastening_holes(design, options.cad)
     if options.stroke_mm is not None:
         _check_stroke(options.stroke_mm, None, design.max_stroke_mm)  # the upper limit before the slow part

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from nailkit.catalogue import lookup
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError, InputFileError, UnknownNameError
 from nailkit.tolerances import TOL
 
@@ -49,7 +49,7 @@ ROTATIONS: dict[str, tuple[tuple[float, ...], ...]] = {
 
 
 @dataclass(frozen=True)
-class PrintLimits:
+class PrintLimits(Validated):
     """Printer and check settings (mm and degrees)."""
 
     nozzle_mm: float = 0.4
@@ -337,7 +337,6 @@ def check_mesh(mesh, limits: PrintLimits = PrintLimits()) -> PrintabilityReport:
     A mesh with no surface area raises :class:`InputFileError`; on an open (not watertight)
     mesh the wall thickness is not defined, so ``min_wall`` fails like ``volume``.
     """
-    limits.validate()
     if len(mesh.faces) == 0 or not float(mesh.area) > 0:
         raise InputFileError("mesh has no surface area (no triangles, or all of zero area)")
     watertight = bool(mesh.is_watertight and mesh.is_winding_consistent)

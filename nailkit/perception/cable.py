@@ -26,7 +26,7 @@ from scipy import ndimage, sparse
 from scipy.sparse import csgraph
 from scipy.spatial import cKDTree
 
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError
 from nailkit.limits import MAX_TASK_NODES, check_count
 from nailkit.camera_model import CameraModel
@@ -38,7 +38,7 @@ from nailkit.units import m_to_mm
 
 
 @dataclass(frozen=True)
-class CableSettings:
+class CableSettings(Validated):
     """Parameters of the cable estimate."""
 
     n_nodes: int = 20
@@ -238,7 +238,6 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
     Raises :class:`PerceptionError` when the cable is not visible, leaves the field of view,
     is not attached to the fixed-end marker, or breaks into pieces.
     """
-    settings.validate()
     if np.count_nonzero(mask) < settings.min_pixels:
         raise PerceptionError("cable", f"no cable visible ({np.count_nonzero(mask)} cable-coloured pixels)")
     valid = depth_m > 0

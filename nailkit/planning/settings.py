@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields
 
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError
 from nailkit.model.grasp import DEFAULT_MU
 
@@ -18,7 +18,7 @@ TIGHT_COMMANDS = ("stroke", "force")
 
 
 @dataclass(frozen=True)
-class PlannerSettings:
+class PlannerSettings(Validated):
     """Everything the single-grasp planner does not read from the task, the design or the cable."""
 
     delta_m: float = 0.010
@@ -107,7 +107,7 @@ class PlannerSettings:
 
     @classmethod
     def from_dict(cls, data: dict) -> "PlannerSettings":
-        return cls(**data).validate()
+        return cls(**data)
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from nailkit.catalogue import build_entries, lookup, read_toml, shipped_dir
+from nailkit.checks import Validated
 from nailkit.errors import DesignError, SimulationError
 from nailkit.limits import MAX_SEED
 from nailkit.polyline import polyline_length, routing_directions
@@ -52,7 +53,7 @@ OPEN_KIND = "open"
 
 
 @dataclass(frozen=True)
-class LayoutRules:
+class LayoutRules(Validated):
     """How slots and the cable are placed relative to each other (mm, deg).
 
     Two route models. ``"centres"`` (the default, the ``wide-turns`` layout): the route's heading is a
@@ -223,11 +224,11 @@ def _noise_from_row(name: str, row: dict) -> DepthNoise:
         edge_jump_mm=float(row["edge_jump_mm"]),
         edge_dropout=float(row["edge_dropout"]),
         rgb_sigma=float(row["rgb_sigma"]),
-    ).validate()
+    )
 
 
 @dataclass(frozen=True)
-class Scenario:
+class Scenario(Validated):
     """A routing scene: a seed plus the choices it is sampled under."""
 
     seed: int
@@ -274,7 +275,6 @@ class Scenario:
             raise DesignError("cable_length_mm", self.cable_length_mm, "must lie in 150..1500 mm")
         if self.near_slot not in (None, True, False):
             raise DesignError("near_slot", self.near_slot, "must be true, false or absent")
-        self.rules.validate()
         return self
 
     def cable_type(self) -> CableType:
@@ -290,7 +290,6 @@ class Scenario:
 
     def layout(self) -> Layout:
         """The sampled layout (deterministic in the scenario)."""
-        self.validate()
         return sample_layout(self, self.rng(0))
 
     def to_dict(self) -> dict:
@@ -325,7 +324,7 @@ def _scenario_set_from_row(name: str, row: dict) -> list[Scenario]:
         raise DesignError(f"set.{name}.near_share", share, "must be a number in 0..1")
     return [
         Scenario(seed=seed0 + i, cable=cables[i % len(cables)], n_slots=slots[i % len(slots)], noise=noise,
-                 rules=rules, near_slot=None if share is None else _is_near(i, share)).validate()
+                 rules=rules, near_slot=None if share is None else _is_near(i, share))
         for noise in noises for i in range(scenes)
     ]
 
@@ -333,7 +332,7 @@ def _scenario_set_from_row(name: str, row: dict) -> list[Scenario]:
 def _layout_rules_from_row(name: str, row: dict, kind: str = "set", table: str = "layout") -> LayoutRules:
     from nailkit.overrides import override
 
-    return override(LayoutRules(), row, f"{kind}.{name}.{table}").validate()
+    return override(LayoutRules(), row, f"{kind}.{name}.{table}")
 
 
 def _is_near(index: int, share: float) -> bool:
@@ -370,7 +369,7 @@ class DeclaredLayout:
     def scenario(self, seed: int, cable: str, n_slots: int, noise: str) -> Scenario:
         """The scene of ``seed`` under this layout."""
         return Scenario(seed=seed, cable=cable, n_slots=n_slots, noise=noise, rules=self.rules,
-                        near_slot=self.near_slot(seed)).validate()
+                        near_slot=self.near_slot(seed))
 
 
 DEFAULT_LAYOUT = "paper"

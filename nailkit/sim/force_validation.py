@@ -33,7 +33,7 @@ from dataclasses import asdict, dataclass, field, replace
 import mujoco
 import numpy as np
 
-from nailkit.checks import require_positive
+from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError, SimulationError
 from nailkit.geometry.design import NailDesign
 from nailkit.model.contact import cable_center, contact_angle
@@ -67,7 +67,7 @@ SETTLE_CHECK_EVERY = 10
 
 
 @dataclass(frozen=True)
-class ValidationSettings:
+class ValidationSettings(Validated):
     """How the force validation is simulated."""
 
     cable_model: str = "rigid"
@@ -400,7 +400,6 @@ def validate_force(
     settings: ValidationSettings = ValidationSettings(),
 ) -> ValidationResult:
     """Sweep strokes (default: ``count`` evenly inside the slack window) and compare with the model."""
-    settings.validate()
     if settings.facet_angle_deg is None:
         settings = replace(settings, facet_angle_deg=design.facet_angle_deg)
     check_nails_hold(design, cable)
