@@ -118,6 +118,7 @@ def test_a_folder_of_another_benchmark_is_refused(tmp_path, capsys):
     (["--strategies", "single-grasp,teleport"], "--strategies"),
     (["--trials", "0"], "--trials"),
     (["--seed-base", "-1"], "--seed-base"),
+    (["--seed-base", str(2**32 - 2), "--trials", "3"], "MAX_SEED"),
     (["--workers", "0"], "--workers"),
     (["--slots", "9"], "n_slots"),
     (["--trials", "1000"], "at most"),

@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from nailkit.errors import DesignError
-from nailkit.limits import MAX_BENCH_TRIALS
+from nailkit.limits import MAX_BENCH_TRIALS, MAX_SEED
 from nailkit.routing_world.robots import ROBOTS
 
 DESIGN_FOLDER = "design"
@@ -80,6 +80,10 @@ def check_counts(args, n_cables: int, n_strategies: int) -> None:
     ):
         if value < low:
             raise DesignError(flag, value, f"must be >= {low}")
+    last = args.seed_base + args.trials - 1
+    if last > MAX_SEED:
+        raise DesignError("--seed-base", args.seed_base, f"leaves no room for --trials {args.trials}: the last seed "
+                          f"{last} is above {MAX_SEED} (MAX_SEED)")
     total = args.trials * n_cables * n_strategies
     if total > MAX_BENCH_TRIALS:
         raise DesignError("trials x cables x strategies", total, f"must be at most {MAX_BENCH_TRIALS} per run "
