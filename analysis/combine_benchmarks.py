@@ -3,7 +3,7 @@ anchor-N --out DIR`` per angle): their trial records together into one set of ta
 
 The folders must hold trials of one design, robot and noise model (the tables refuse a mix). Each
 folder's ``bench.json`` is kept in results.json under ``produced_by.bench_settings`` by folder. The
-report shows no trial videos (they stay in each folder's ``media``).
+report's example trials show their videos from the folders' ``media``.
 
     python analysis/combine_benchmarks.py bench-anchor-0 bench-anchor-30 bench-anchor-60 --out bench-sweep
 """
@@ -16,7 +16,7 @@ from pathlib import Path
 
 from nailkit.errors import InputFileError, NailkitError
 from nailkit.routing.bench import read_trials
-from nailkit.routing.report import write_report
+from nailkit.routing.report import MEDIA_FOLDER, write_report
 from nailkit.routing.results import read_bench_settings, write_results
 from nailkit.routing.tables import write_tables
 
@@ -32,7 +32,8 @@ def combine(folders: list[Path], out: Path) -> list[Path]:
         settings[str(folder)] = read_bench_settings(folder)
     written = write_tables(out, records)
     written.append(write_results(out, records, bench_settings={"folders": settings}))
-    written.append(write_report(out, records))
+    media = [folder / MEDIA_FOLDER for folder in folders if (folder / MEDIA_FOLDER).is_dir()]
+    written.append(write_report(out, records, media_dir=media))
     return written
 
 

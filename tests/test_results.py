@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import imageio.v3 as iio
+import numpy as np
 import pytest
 
 from nailkit import __version__
@@ -128,8 +130,11 @@ def test_benchmark_folders_combine_into_one_report(tmp_path):
     for folder, cable in zip(folders, ("usb-6mm", "nylon-rope-4mm")):
         (folder / "trials").mkdir(parents=True)
         (folder / SETTINGS_FILE).write_text(json.dumps({"n_slots": 3, "cable": cable}))
+        (folder / "media").mkdir()
         for record in (r for r in RECORDS if r.cable == cable):
             record.write(folder / "trials" / task_of(record).file_name)
+            frames = np.full((3, 8, 8, 3), 40 * (1 + record.seed), dtype=np.uint8)  # each trial's own "video"
+            iio.imwrite(folder / "media" / (Path(task_of(record).file_name).stem + ".gif"), frames)
     script = ROOT / "analysis" / "combine_benchmarks.py"
     run = subprocess.run([sys.executable, str(script), *map(str, folders), "--out", str(tmp_path / "both")],
                          capture_output=True, text=True, timeout=300, cwd=ROOT)
@@ -139,7 +144,9 @@ def test_benchmark_folders_combine_into_one_report(tmp_path):
     assert values["cable_table"] == whole["cable_table"]  # the two folders' trials as one benchmark
     assert values["produced_by"]["bench_settings"]["folders"][str(folders[1])] == {"n_slots": 3,
                                                                                    "cable": "nylon-rope-4mm"}
-    assert "<table class=\"cables\">" in (tmp_path / "both" / "report.html").read_text()
+    page = (tmp_path / "both" / "report.html").read_text()
+    assert "<table class=\"cables\">" in page
+    assert "keyframe 1 of " in page and "No trial video" not in page  # the examples' videos from their folders
 
     (tmp_path / "empty" / "trials").mkdir(parents=True)
     run = subprocess.run([sys.executable, str(script), str(tmp_path / "empty"), "--out", str(tmp_path / "x")],

@@ -285,7 +285,7 @@ def top_view_png(record: TrialRecord) -> bytes:
         return path.read_bytes()
 
 
-def example_html(record: TrialRecord | None, outcome: str, strategy: str, media_dir: Path | None) -> str:
+def example_html(record: TrialRecord | None, outcome: str, strategy: str, media_dirs: Sequence[Path]) -> str:
     if record is None:
         return f'<div class="example"><h3>{_e(outcome)}</h3><p class="none">{_e(strategy)} has no {outcome} ' \
                "in this benchmark.</p></div>"
@@ -300,7 +300,7 @@ def example_html(record: TrialRecord | None, outcome: str, strategy: str, media_
         parts.append('<p class="none">No top view: the trial recorded no final cable state.</p>')
     else:
         parts.append(_img(top_view_png(record), f"top view {task_stem(record)}"))
-    video = _find_video(media_dir, record)
+    video = _find_video(media_dirs, record)
     if video is None:
         parts.append('<p class="note">No trial video in the media folder.</p>')
     else:
@@ -315,14 +315,23 @@ def example_html(record: TrialRecord | None, outcome: str, strategy: str, media_
     return f'<div class="example">{"".join(parts)}</div>'
 
 
-def _find_video(media_dir: Path | None, record: TrialRecord) -> Path | None:
-    if media_dir is None:
-        return None
-    for suffix in (".mp4", ".gif"):
-        path = media_dir / f"{task_stem(record)}{suffix}"
-        if path.is_file():
-            return path
+def _find_video(media_dirs: Sequence[Path], record: TrialRecord) -> Path | None:
+    """The record's video in the first of ``media_dirs`` that has one (mp4 before gif), or None."""
+    for folder in media_dirs:
+        for suffix in (".mp4", ".gif"):
+            path = folder / f"{task_stem(record)}{suffix}"
+            if path.is_file():
+                return path
     return None
+
+
+def _media_folders(media_dir) -> tuple[Path, ...]:
+    """``media_dir`` (None, one folder or several) as a tuple of folders."""
+    if media_dir is None:
+        return ()
+    if isinstance(media_dir, (str, Path)):
+        return (Path(media_dir),)
+    return tuple(Path(m) for m in media_dir)
 
 
 # --- provenance -------------------------------------------------------------------------------
@@ -354,11 +363,13 @@ def provenance_section(records: Sequence[TrialRecord]) -> str:
 # --- the page ----------------------------------------------------------------------------------
 
 def report_html(records: Sequence[TrialRecord], design_dir: str | Path | None = None,
-                media_dir: str | Path | None = None, catalogue: Mapping[str, CableType] | None = None) -> str:
-    """The report page as one HTML string (see the module docstring)."""
+                media_dir: str | Path | Sequence[str | Path] | None = None,
+                catalogue: Mapping[str, CableType] | None = None) -> str:
+    """The report page as one HTML string (see the module docstring); ``media_dir``: one folder of trial videos or
+    several (a report over several benchmark folders), searched in order."""
     if not records:
         raise DesignError("records", 0, "need at least one trial record")
-    media = None if media_dir is None else Path(media_dir)
+    media = _media_folders(media_dir)
     table = cable_table(records, catalogue)
     examples = []
     for strategy in table.strategies:
@@ -382,7 +393,8 @@ def report_html(records: Sequence[TrialRecord], design_dir: str | Path | None = 
 
 
 def write_report(out_dir: str | Path, records: Sequence[TrialRecord], design_dir: str | Path | None = None,
-                 media_dir: str | Path | None = None, catalogue: Mapping[str, CableType] | None = None) -> Path:
+                 media_dir: str | Path | Sequence[str | Path] | None = None,
+                 catalogue: Mapping[str, CableType] | None = None) -> Path:
     """Write ``OUT/report.html`` atomically; ``media_dir`` defaults to ``OUT/media`` when it exists."""
     out_dir = Path(out_dir)
     if media_dir is None and (out_dir / MEDIA_FOLDER).is_dir():
