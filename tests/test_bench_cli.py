@@ -27,7 +27,7 @@ def test_tiny_benchmark_writes_its_outputs_and_a_rerun_skips_finished_trials(tmp
         "--trials",
         "1",
         "--slots",
-        "2",
+        "1",  # one slot: the test is about the benchmark machinery, not routing two slots
         "--strategies",
         "single-grasp,pick-and-place",
         "--workers",
@@ -74,7 +74,7 @@ def test_sigint_keeps_the_finished_trials_stops_the_workers_and_a_rerun_resumes(
         "--trials",
         "1",
         "--slots",
-        "2",
+        "1",
         "--strategies",
         "pick-and-place",
         "--out",
