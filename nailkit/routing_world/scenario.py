@@ -475,9 +475,10 @@ def _slot_fits(ws: Workspace, centre: np.ndarray, yaw: float, slot: SlotType, cl
             and _distance_to_rectangle(clamp_centre[None], centre, yaw, *half)[0] >= 0.08)
 
 
-def slot_exit_m(placement: SlotPlacement) -> np.ndarray:
-    """Where the cable leaves a slot: its centre + half its length along its axis, (x, y) m."""
-    length = mm_to_m(load_slot(placement.slot_type).length_mm)
+def slot_exit_m(placement: SlotPlacement, slot: SlotType | None = None) -> np.ndarray:
+    """Where the cable leaves a slot: its centre + half its length along its axis, (x, y) m (``slot``: the
+    placement's slot type, when the caller holds it; else it is looked up)."""
+    length = mm_to_m((load_slot(placement.slot_type) if slot is None else slot).length_mm)
     return np.asarray(placement.centre_xy_m) + 0.5 * length * placement.axis[:2]
 
 
@@ -518,7 +519,7 @@ def _sample_anchored_slots(ws: Workspace, rules: LayoutRules, fixed_xy: np.ndarr
             return None
         placement = SlotPlacement(slot.name, (float(centre[0]), float(centre[1])), float(yaw))
         placements.append(placement)
-        anchor, reference, previous_distance = slot_exit_m(placement), float(yaw), distance
+        anchor, reference, previous_distance = slot_exit_m(placement, slot), float(yaw), distance
     return placements
 
 
@@ -542,39 +543,42 @@ def _sample_curve(start_xy: np.ndarray, yaw0: float, length: float, n_points: in
     return start_xy + np.vstack([[0.0, 0.0], np.cumsum(steps, axis=0)])
 
 
-def collision_circle_m(placement: SlotPlacement, margin_mm: float) -> float:
-    """Radius of a slot's collision circle: footprint half-diagonal (R_s) + ``margin_mm`` (R_g), m."""
-    slot = load_slot(placement.slot_type)
+def collision_circle_m(placement: SlotPlacement, margin_mm: float, slot: SlotType | None = None) -> float:
+    """Radius of a slot's collision circle: footprint half-diagonal (R_s) + ``margin_mm`` (R_g), m (``slot`` as for
+    :func:`slot_exit_m`)."""
+    slot = load_slot(placement.slot_type) if slot is None else slot
     return slot_radius_m(mm_to_m(slot.length_mm), mm_to_m(slot.outer_width_mm)) + mm_to_m(margin_mm)
 
 
-def slot_gap_m(points_xy: np.ndarray, placement: SlotPlacement) -> float:
-    """Least distance from points (N, 2) to a slot's footprint outline (0 inside), m."""
-    slot = load_slot(placement.slot_type)
+def slot_gap_m(points_xy: np.ndarray, placement: SlotPlacement, slot: SlotType | None = None) -> float:
+    """Least distance from points (N, 2) to a slot's footprint outline (0 inside), m (``slot`` as for
+    :func:`slot_exit_m`)."""
+    slot = load_slot(placement.slot_type) if slot is None else slot
     half = (mm_to_m(slot.length_mm) / 2, mm_to_m(slot.outer_width_mm) / 2)
     return float(np.min(_distance_to_rectangle(points_xy, placement.centre_xy_m, placement.yaw_rad, *half)))
 
 
-def _near_slot_ok(curve: np.ndarray, radius: float, slots: list[SlotPlacement], rules: LayoutRules,
-                  near_slot: bool | None) -> bool:
-    """The cable's slot clearances and collision-circle promise (see the module docstring)."""
+def _near_slot_ok(curve: np.ndarray, radius: float, slots: list[SlotPlacement], types: list[SlotType],
+                  rules: LayoutRules, near_slot: bool | None) -> bool:
+    """The cable's slot clearances and collision-circle promise (see the module docstring); ``types``: the slot
+    type of each placement."""
     gap = mm_to_m(rules.near_gap_mm if near_slot else rules.slot_clearance_mm)
-    if any(slot_gap_m(curve, placement) < radius + gap for placement in slots):
+    if any(slot_gap_m(curve, placement, slot) < radius + gap for placement, slot in zip(slots, types)):
         return False
     if near_slot is None:
         return True
     margin = rules.near_circle_margin_mm if near_slot else rules.clear_circle_margin_mm
-    inside = [np.min(np.linalg.norm(curve - placement.centre_xy_m, axis=1)) < collision_circle_m(placement, margin)
-              for placement in slots]
+    inside = [np.min(np.linalg.norm(curve - placement.centre_xy_m, axis=1))
+              < collision_circle_m(placement, margin, slot) for placement, slot in zip(slots, types)]
     return any(inside) if near_slot else not any(inside)
 
 
 def _curve_ok(curve: np.ndarray, length: float, radius: float, ws: Workspace, rules: LayoutRules,
-              near_slot: bool | None, slots: list[SlotPlacement],
+              near_slot: bool | None, slots: list[SlotPlacement], types: list[SlotType],
               clamp_centre: np.ndarray, clamp_yaw: float, clamp_half: np.ndarray) -> bool:
     if not ws.inside(curve, radius + 0.015):
         return False
-    if not _near_slot_ok(curve, radius, slots, rules, near_slot):
+    if not _near_slot_ok(curve, radius, slots, types, rules, near_slot):
         return False
     beyond_clamp = curve[1:]
     if np.min(
@@ -613,7 +617,7 @@ def sample_layout(scenario: Scenario, rng: np.random.Generator) -> Layout:
         clamp_centre = fixed_xy - clamp_half[0] * np.array([math.cos(clamp_yaw), math.sin(clamp_yaw)])
         for _ in range(40):
             curve = _sample_curve(fixed_xy, clamp_yaw, length, n_points, min_radius, rng)
-            if _curve_ok(curve, length, radius, ws, scenario.rules, scenario.near_slot, slots,
+            if _curve_ok(curve, length, radius, ws, scenario.rules, scenario.near_slot, slots, types,
                          clamp_centre, clamp_yaw, clamp_half):
                 points = np.column_stack([curve, np.full(len(curve), radius + 0.0005)])
                 return Layout(
