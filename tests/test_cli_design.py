@@ -40,6 +40,17 @@ def _one_line_error(result: subprocess.CompletedProcess, fragment: str) -> str:
     return lines[0]
 
 
+def _in_process(capsys, *args: str) -> subprocess.CompletedProcess:
+    """``nailkit args`` run by :func:`nailkit.cli.main` in this process (no interpreter start-up), as a
+    CompletedProcess; the real command's exit code and one line are checked once per kind of input below."""
+    try:
+        code = main(list(args))
+    except SystemExit as exit_:  # argparse refuses a flag by exiting
+        code = exit_.code
+    captured = capsys.readouterr()
+    return subprocess.CompletedProcess(["nailkit", *args], code, captured.out, captured.err)
+
+
 @pytest.mark.parametrize(
     "toml, fragment",
     [
@@ -64,12 +75,12 @@ def _one_line_error(result: subprocess.CompletedProcess, fragment: str) -> str:
         ),
     ],
 )
-def test_bad_design_files_give_one_line_and_write_nothing(tmp_path, toml, fragment):
+def test_bad_design_files_give_one_line_and_write_nothing(tmp_path, capsys, toml, fragment):
     path = tmp_path / "design.toml"
     if toml is not None:
         path.write_text(toml)
     out = tmp_path / "out"
-    line = _one_line_error(_nailkit("design", str(path), "--out", str(out), cwd=tmp_path), fragment)
+    line = _one_line_error(_in_process(capsys, "design", str(path), "--out", str(out)), fragment)
     assert not out.exists()
     if "gripper" in fragment:
         assert all(name in line for name in gripper_names())  # lists the known grippers
@@ -85,13 +96,24 @@ def test_bad_design_files_give_one_line_and_write_nothing(tmp_path, toml, fragme
         ([], "either a DESIGN"),
     ],
 )
-def test_bad_arguments_give_one_line_and_write_nothing(tmp_path, args, fragment):
+def test_bad_arguments_give_one_line_and_write_nothing(tmp_path, capsys, args, fragment):
     out = tmp_path / "out"
-    line = _one_line_error(_nailkit("design", *args, "--out", str(out), cwd=tmp_path), fragment)
+    line = _one_line_error(_in_process(capsys, "design", *args, "--out", str(out)), fragment)
     assert not out.exists()
     if "unknown design" in fragment:
         assert all(name in line for name in design_names())
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["design.toml"], "malformed TOML"),  # a bad design file
+    (["robotiq-2f140-default", "--stroke", "wide"], "--stroke: 'wide': not a number"),  # a bad flag
+])
+def test_the_real_design_command_refuses_in_one_line_with_exit_2(tmp_path, args, fragment):
+    (tmp_path / "design.toml").write_text("[nail\n")
+    out = tmp_path / "out"
+    _one_line_error(_nailkit("design", *args, "--out", str(out), cwd=tmp_path), fragment)
+    assert not out.exists()
 
 
 def test_check_bad_input_is_one_line_exit_2(tmp_path):
