@@ -8,12 +8,7 @@ copies under ``nailkit/_shipped/``. :func:`shipped_dir` finds whichever exists.
 from __future__ import annotations
 
 import difflib
-import functools
-import os
-import pickle
-import stat
 import sys
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
@@ -38,38 +33,8 @@ def shipped_dir(name: str) -> Path:
     raise InputFileError(f"shipped data folder {name!r} not found next to the nailkit package")
 
 
-SETTLED_S = 2.0
-"""A file unchanged for this long (s) is parsed once per process while it stays unchanged (:func:`read_toml`)."""
-
-
 def read_toml(path: str | Path) -> dict[str, Any]:
-    """Parse a TOML file; a missing, unreadable or malformed file raises :class:`InputFileError`.
-
-    A settled regular file (unchanged for :data:`SETTLED_S`) is parsed once and then copied while its
-    identity (device, inode, size, mtime, ctime) stays the same: the layout sampler looks slots up in
-    ``sim/slots.toml`` thousands of times per layout. A file changed since is read again; one changed
-    within the last :data:`SETTLED_S` is never cached (an edit in the same clock tick keeps its mtime).
-    Each call returns a fresh copy, so no caller sees another's changes.
-    """
-    try:
-        info = os.stat(path)
-    except OSError:
-        info = None
-    if info is None or not stat.S_ISREG(info.st_mode):
-        return _parse_toml(path)  # its one-line error
-    if time.time_ns() - max(info.st_mtime_ns, info.st_ctime_ns) < SETTLED_S * 1e9:
-        return _parse_toml(path)
-    identity = (info.st_dev, info.st_ino, info.st_size, info.st_mtime_ns, info.st_ctime_ns)
-    return pickle.loads(_settled_toml(path, identity))  # the identity tells files of one relative name apart
-
-
-@functools.lru_cache(maxsize=64)
-def _settled_toml(path: str | Path, identity: tuple[int, ...]) -> bytes:
-    """The parsed TOML of ``path`` as it was with ``identity`` (see :func:`read_toml`), pickled."""
-    return pickle.dumps(_parse_toml(path))
-
-
-def _parse_toml(path: str | Path) -> dict[str, Any]:
+    """Parse a TOML file; a missing, unreadable or malformed file raises :class:`InputFileError`."""
     from nailkit.input_files import read_input_text
 
     text = read_input_text(path, "a TOML file")
