@@ -120,11 +120,10 @@ class LayoutRules(Validated):
                 raise DesignError(f"layout.{f.name}", value, "must be a finite number >= 0")
         if self.route_model not in ROUTE_MODELS:
             raise DesignError("layout.route_model", self.route_model, f"must be one of {', '.join(ROUTE_MODELS)}")
-        if not (isinstance(self.slot_kind, str) and self.slot_kind):
-            raise DesignError("layout.slot_kind", self.slot_kind, "must be a slot kind name, e.g. \"open\"")
-        if not (isinstance(self.slot_series, str) and self.slot_series):
-            raise DesignError("layout.slot_series", self.slot_series,
-                              "must be a catalogue series name, e.g. \"standard\"")
+        for name, example in (("slot_kind", OPEN_KIND), ("slot_series", DEFAULT_SERIES)):
+            value = getattr(self, name)
+            if not (isinstance(value, str) and value):
+                raise DesignError(f"layout.{name}", value, f"must be a catalogue name, e.g. \"{example}\"")
         if self.anchor_angle_deg is not None:
             if self.route_model != "anchors":
                 raise DesignError("layout.anchor_angle_deg", self.anchor_angle_deg, 'needs route_model = "anchors"')
@@ -429,10 +428,10 @@ def _slot_types_for(scenario: Scenario, cable: CableType, rng: np.random.Generat
         return [load_slot(n) for n in names]
     # fitting clips of the layout's kind that are not absurdly wide for the cable
     kind, series = scenario.rules.slot_kind, scenario.rules.slot_series
-    of_kind = [s for s in slot_catalogue().values() if s.kind == kind and s.series == series]
-    fitting = [s for s in of_kind if s.fits(cable.diameter_mm) and s.inner_width_mm <= cable.diameter_mm + 14.0]
+    drawn = [s for s in slot_catalogue().values() if s.kind == kind and s.series == series]
+    fitting = [s for s in drawn if s.fits(cable.diameter_mm) and s.inner_width_mm <= cable.diameter_mm + 14.0]
     if not fitting:
-        fitting = [min((s for s in of_kind if s.fits(cable.diameter_mm)), key=lambda s: s.inner_width_mm, default=None)]
+        fitting = [min((s for s in drawn if s.fits(cable.diameter_mm)), key=lambda s: s.inner_width_mm, default=None)]
         if fitting[0] is None:
             raise DesignError("cable", cable.name, f"no catalogue slot of kind {kind!r} in series {series!r} fits this "
                               "cable")
