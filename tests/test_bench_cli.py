@@ -37,8 +37,9 @@ def test_tiny_benchmark_writes_its_outputs_and_a_rerun_skips_finished_trials(tmp
         "--no-progress",
     ]
     assert main(argv) == 0
-    first = capsys.readouterr().out
+    first, err = capsys.readouterr()
     assert "2 trials (2 run, 0 kept)" in first
+    assert "re-run" not in err, err  # the example videos' re-runs ended as the benchmark's trials did
     trials = sorted((out / "trials").glob("*.json"))
     assert len(trials) == 2
     strategies = {json.loads(p.read_text())["strategy"] for p in trials}

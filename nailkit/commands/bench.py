@@ -103,22 +103,29 @@ def export_for_report(design, design_arg: str | None, out: Path) -> Path:
     return folder
 
 
-def example_videos(records, strategies, settings, media: Path) -> list[Path]:
-    """Run one success and one failure per strategy again with a video (``media/<task stem>.mp4``, kept if there)."""
-    import dataclasses
+def example_videos(records, strategies, settings, media: Path, executor: str, workers: int) -> list[Path]:
+    """Run one success and one failure per strategy again with a video (``media/<task stem>.mp4``, kept if there),
+    on the benchmark's workers; a re-run that ends otherwise than its record is said on stderr."""
+    import functools
+    import sys
 
-    from nailkit.routing.bench import task_of
+    from nailkit.routing.bench import running, task_of
+    from nailkit.routing.benchmark import video_trial
     from nailkit.routing.report import pick_examples, task_stem
-    from nailkit.routing.trial import bench_config, run_trial
 
-    videos = []
-    for strategy in strategies:
-        for record in filter(None, pick_examples(records, strategy)):
-            path = media / f"{task_stem(record)}.mp4"
-            if not path.is_file():
-                media.mkdir(parents=True, exist_ok=True)
-                run_trial(dataclasses.replace(bench_config(settings, task_of(record)), video=str(path)))
-            videos.append(path)
+    examples = [r for strategy in strategies for r in pick_examples(records, strategy) if r is not None]
+    videos = [media / f"{task_stem(r)}.mp4" for r in examples]
+    missing = {task_of(r): r for r, path in zip(examples, videos) if not path.is_file()}
+    if missing:
+        media.mkdir(parents=True, exist_ok=True)
+        with running(functools.partial(video_trial, settings, media), missing, executor, workers) as finished:
+            for task, again in finished:
+                first = missing[task]
+                if (again.success, again.slots_routed, again.failure_reason) != (
+                        first.success, first.slots_routed, first.failure_reason):
+                    print(f"warning: the video's re-run of {task_stem(first)} ended otherwise than the benchmark's "
+                          f"trial ({again.slots_routed} slots, {again.failure_reason or 'routed'} against "
+                          f"{first.slots_routed}, {first.failure_reason or 'routed'})", file=sys.stderr)
     return videos
 
 
@@ -160,7 +167,7 @@ def run(args) -> int:
         written = write_tables(out, records)
         written.append(write_results(out, records))  # OUT/results.json: the tables and what produced them
         design_dir = export_for_report(design, args.design, out)
-        example_videos(records, strategies, settings, out / MEDIA_FOLDER)
+        example_videos(records, strategies, settings, out / MEDIA_FOLDER, args.executor, args.workers)
         report = write_report(out, records, design_dir=design_dir)
     print(f"bench {ref.name}: {len(tasks)} trials ({result.ran} run, {result.skipped} kept), "
           f"{result.successes} successes; {args.slots} slots, robot {args.robot}; variant {routing.variant} "

@@ -407,9 +407,7 @@ def run_benchmark(
     skipped = len(records)
     bar = _progress_bar(len(tasks), skipped, sum(r.success for r in records.values()), progress)
     try:
-        run = _run_local if executor == "local" else _run_ray
-        # closing: stop the workers at once
-        with handled(), contextlib.closing(run(trial_fn, pending, workers)) as finished:
+        with running(trial_fn, pending, executor, workers) as finished:
             for task, record in finished:
                 record = dataclasses.replace(record, digest=digests[task.file_name])
                 with deferred():
@@ -423,6 +421,16 @@ def run_benchmark(
 
 
 # --- executors --------------------------------------------------------------------------------
+
+@contextlib.contextmanager
+def running(trial_fn: TrialFn, tasks: Sequence[TrialTask], executor: str = "local",
+            workers: int = 1) -> Iterator[Iterator[tuple[TrialTask, TrialRecord]]]:
+    """The (task, ``trial_fn(task)``) pairs as they finish, on the ``executor``'s ``workers`` (module docstring);
+    leaving the block (an interrupt, an error) stops the workers at once."""
+    run = _run_local if executor == "local" else _run_ray
+    with handled(), contextlib.closing(run(trial_fn, list(tasks), workers)) as finished:
+        yield finished
+
 
 class _PoolBroke(Exception):
     """A worker of the pool died; which tasks were in flight and which had not started."""

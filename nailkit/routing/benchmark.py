@@ -20,7 +20,8 @@ from pathlib import Path
 from nailkit.errors import DesignError
 from nailkit.provenance import provenance
 from nailkit.routing.bench import BenchResult, TrialTask, pin_settings, run_benchmark
-from nailkit.routing.trial import BenchSettings, bench_config, bench_trial
+from nailkit.routing.record import TrialRecord
+from nailkit.routing.trial import BenchSettings, bench_config, bench_trial, run_trial
 
 TRIALS_PER_PAIR = 5
 """Default trials (seeds) per cable and strategy of a benchmark run (``nailkit bench --trials``,
@@ -42,6 +43,12 @@ def pinned_settings(settings: BenchSettings, tasks: Sequence[TrialTask]) -> dict
 def trial_config(settings: BenchSettings, task: TrialTask) -> dict:
     """The whole configuration one trial runs (``TrialConfig.to_dict()``), digested into its record."""
     return bench_config(settings, task).to_dict()
+
+
+def video_trial(settings: BenchSettings, media: Path, task: TrialTask) -> TrialRecord:
+    """:func:`~nailkit.routing.trial.bench_trial` again, with its video written to ``media/<task stem>.mp4``."""
+    config = bench_config(settings, task)
+    return run_trial(dataclasses.replace(config, video=str(media / f"{Path(task.file_name).stem}.mp4")))
 
 
 def run_routing_benchmark(out: str | Path, tasks: Sequence[TrialTask], settings: BenchSettings,

@@ -197,7 +197,8 @@ class Executor:
         self.insert_checks: list[dict] = []
         """The trial's insert checks in order (:class:`~nailkit.planning.insert_check.InsertCheck` dicts), kept here
         with the other measurements so that a trial stopped midway still reports them."""
-        self._flex_eq = np.flatnonzero(model.eq_type == mujoco.mjtEq.mjEQ_FLEX)
+        self._is_flex_eq = model.eq_type == mujoco.mjtEq.mjEQ_FLEX
+        """Per equality constraint id, whether it is the cable's flex edge constraint (its rows carry the tension)."""
 
     # ------------------------------------------------------------------ the loop
     def _before(self) -> None:
@@ -241,11 +242,9 @@ class Executor:
         per_jaw = [c.normal_sum_n for c in contacts.values()]
         self.peak_jaw_force_n = max(self.peak_jaw_force_n, max(per_jaw))
         self._grip.add(min(per_jaw))
-        n = data.nefc
-        if len(self._flex_eq) and n:
-            rows = (data.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & np.isin(
-                data.efc_id[:n], self._flex_eq
-            )
+        n = data.ne  # the equality rows come first in efc (MuJoCo's constraint order)
+        if n:
+            rows = self._is_flex_eq[data.efc_id[:n]]
             if rows.any():
                 tension = float(np.abs(data.efc_force[:n][rows]).max())
                 self.peak_tension_n = max(self.peak_tension_n, tension)

@@ -91,6 +91,12 @@ def contact_frame_forces(model: mujoco.MjModel, data: mujoco.MjData, rows: np.nd
     return np.where(columns < dim[:, None], efc[np.minimum(adr[:, None] + columns, last)], 0.0)
 
 
+_CABLE = 1 << 20
+"""Contact-side code of the cable (see :class:`CableContactReader`): above any jaw index."""
+_OTHER = -(1 << 22)
+"""Contact-side code of any other geom: a pair with it adds up to below zero."""
+
+
 class CableContactReader:
     """Per-jaw contacts with the cable in one compiled model (its geom tables built once).
 
@@ -103,29 +109,27 @@ class CableContactReader:
         self.cable_geoms = _cable_geoms(model, cable_geoms)
         self.jaws = tuple(jaw_geoms)
         self.indices = np.arange(len(self.jaws))
-        # per geom id, and a last entry that geom = -1 (a flex side) indexes: owning jaw (-1: none), is it cable
-        self.owner = np.full(model.ngeom + 1, -1)
+        # per geom id, and a last entry that geom = -1 (a flex side: the cable) indexes: the jaw's index, CABLE,
+        # or OTHER; a contact's two codes add up to CABLE + k exactly when it is between jaw k and the cable
+        self.code = np.full(model.ngeom + 1, _OTHER)
         for index, ids in enumerate(jaw_geoms.values()):
-            self.owner[np.asarray(ids, int)] = index
-        self.is_cable = np.zeros(model.ngeom + 1, dtype=bool)
-        self.is_cable[self.cable_geoms] = True
+            self.code[np.asarray(ids, int)] = index
+        self.code[self.cable_geoms] = _CABLE
+        self.code[-1] = _CABLE
 
     def __call__(self, data: mujoco.MjData) -> dict[str, JawContact]:
         ncon = data.ncon
         if ncon == 0:
             return self._none()
         contact = data.contact
-        geom = contact.geom[:ncon]
-        cable_side = (contact.flex[:ncon] >= 0) | self.is_cable[geom]
-        jaw_side = self.owner[geom]
-        on_side1 = cable_side[:, 0] & (jaw_side[:, 1] >= 0)  # force on side 1 (jaw) is +f: on the cable it is -f
-        chosen = (on_side1 | (cable_side[:, 1] & (jaw_side[:, 0] >= 0))) & (contact.efc_address[:ncon] >= 0)
-        rows = np.flatnonzero(chosen)
+        codes = self.code[contact.geom[:ncon]]
+        jaw_of = codes.sum(axis=1) - _CABLE
+        rows = np.flatnonzero((jaw_of >= 0) & (jaw_of < len(self.jaws)) & (contact.efc_address[:ncon] >= 0))
         if not len(rows):
             return self._none()
-        side1 = on_side1[rows]
-        jaw_of = np.where(side1, jaw_side[rows, 1], jaw_side[rows, 0])
-        sign = np.where(side1, -1.0, 1.0)
+        jaw_of = jaw_of[rows]
+        on_side1 = codes[rows, 0] == _CABLE  # force on side 1 (jaw) is +f: on the cable it is -f
+        sign = np.where(on_side1, -1.0, 1.0)
         local = contact_frame_forces(self.model, data, rows)
         frame = contact.frame[rows].reshape(-1, 3, 3)
         # columns: normal force, world force (3), force-weighted normal (3)
