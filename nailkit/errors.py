@@ -85,9 +85,12 @@ class MissingExtraError(NailkitError, ImportError):
 class PerceptionError(NailkitError):
     """The cable, its fixed end or a slot is not (fully) visible, so no task configuration is returned."""
 
-    def __init__(self, stage: str, reason: str):
+    def __init__(self, stage: str, reason: str, leaves_view_at_m: tuple[float, float, float] | None = None):
         self.stage = stage
         self.reason = reason
+        self.leaves_view_at_m = leaves_view_at_m
+        """Where the cable runs out of the image, when it does: the mean of its pixels at the border, cut at the
+        cable's axis height above the table (world, m); None otherwise."""
         super().__init__(f"perception ({stage}): {reason}")
 
 

@@ -128,8 +128,17 @@ def test_cable_leaving_the_view_is_reported(scenes):
     scenario, world, frame, _, _ = scenes[0]
     u, v = frame.camera.project(np.array([world.truth.fixed_end_m]))[0]
     window = _crop(frame, slice(max(int(v) - 80, 0), int(v) + 80), slice(max(int(u) - 80, 0), int(u) + 120))
-    with pytest.raises(PerceptionError, match="out of the field of view"):
+    with pytest.raises(PerceptionError, match="out of the field of view") as error:
         perceive(window.rgb, window.depth_m, window.camera, _segmenter(scenario), scenario.clamp_rgb)
+    # where it leaves: on the window's border, at the cable's axis height, on the cable's side of the fixed end
+    leaves = np.array(error.value.leaves_view_at_m)
+    u, v = window.camera.project(leaves[None, :])[0]
+    k = window.camera.intrinsics
+    assert min(u, v, k.width - 1 - u, k.height - 1 - v) < 3
+    polyline = np.asarray(world.truth.centreline_m)
+    t = np.linspace(0.0, 1.0, 20)[:, None, None]
+    dense = (polyline[:-1] + t * (polyline[1:] - polyline[:-1])).reshape(-1, 3)
+    assert np.min(np.linalg.norm(dense - leaves, axis=1)) < 0.01  # within 1 cm of the true centreline
 
 
 def test_border_margin_zero_checks_nothing_and_margins_count_pixels(scenes):

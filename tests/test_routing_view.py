@@ -7,7 +7,8 @@ import pytest
 
 from nailkit.errors import DesignError
 from nailkit.planning.settings import PickAndPlaceSettings
-from nailkit.routing.view import carried_chain, expected_points, observation_pose, recentred_pose, sees_all
+from nailkit.routing.view import (LOOK_STEP, LOOK_ZOOM, carried_chain, expected_points, looked_towards,
+                                  observation_pose, recentred_pose, sees_all)
 from nailkit.sim.camera import CameraPose, observation_camera
 
 MARGIN_PX = 20.0
@@ -103,3 +104,17 @@ def test_a_real_render_from_the_recentred_pose_is_taken_where_the_view_asked():
     centre = frame.depth_m[200:280, 280:360]
     along = np.linalg.norm(np.subtract(pose.eye_m, pose.target_m))
     assert np.median(centre) == pytest.approx(along, abs=0.03)  # the table (top at z = 0) at the new target
+
+
+def test_a_look_again_moves_the_target_part_way_towards_where_the_cable_left_within_the_reach():
+    fixed = CameraPose()
+    leaves = np.add(fixed.target_m, (0.12, -0.04, 0.0))
+    pose = looked_towards(fixed, fixed, leaves, SHIFT_M)
+    assert np.subtract(pose.target_m, fixed.target_m)[:2] == pytest.approx(LOOK_STEP * np.array([0.12, -0.04]))
+    # backed off along the same viewing direction: a wider view
+    assert np.subtract(pose.eye_m, pose.target_m) == pytest.approx(LOOK_ZOOM * np.subtract(fixed.eye_m, fixed.target_m))
+    # a second look goes on from the first; the shift from the fixed pose never passes the reach
+    again = looked_towards(fixed, pose, np.add(fixed.target_m, (2.0, 0.0, 0.0)), SHIFT_M)
+    assert np.linalg.norm(np.subtract(again.target_m, fixed.target_m)) == pytest.approx(SHIFT_M)
+    with pytest.raises(DesignError, match="observe_looks"):
+        PickAndPlaceSettings(observe_looks=4)

@@ -5,7 +5,8 @@
    cable surface points P.
 2. Euclidean clustering (cKDTree radius graph) drops noise; the cable is the cluster at the
    fixed-end marker plus the clusters within ``bridge_gap_m`` of it (missing depth can
-   split the cloud); everything else (look-alike pixels elsewhere) is dropped.
+   split the cloud), or on the far side of a known slot it runs through (a retaining clip's
+   lips hide it there); everything else (look-alike pixels elsewhere) is dropped.
 3. The cable lies on the table, so its axis runs at height r above the plane (first from the
    surface points' top height 2r, then refined by fitting the cylinder about the chain of
    step 4, :func:`cylinder_radius`). Every pixel of the mask components holding
@@ -19,6 +20,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -111,8 +113,31 @@ def _components(points: np.ndarray, radius: float) -> np.ndarray:
     return csgraph.connected_components(graph, directed=False)[1]
 
 
-def _grow_from(labels: np.ndarray, points: np.ndarray, seeds: np.ndarray, gap: float, min_size: int) -> np.ndarray:
-    """Boolean selection: the components holding ``seeds`` plus those within ``gap`` of the selection."""
+def slot_of_points(points_m: np.ndarray, plane: Plane, slots: Sequence, margin_m: float) -> np.ndarray:
+    """Per point (N, 3), the index of the known slot whose footprint, grown by ``margin_m`` on every side, holds it
+    in the table plane; -1 where none does (``slots``: :class:`~nailkit.perception.task_config.SlotEstimate`)."""
+    inside = np.full(len(points_m), -1)
+    for index, slot in enumerate(slots):
+        axis = np.asarray(slot.axis, dtype=float)
+        across = np.cross(plane.n, axis)
+        offset = np.asarray(points_m) - np.asarray(slot.centre_m, dtype=float)
+        held = ((np.abs(offset @ axis) <= slot.length_m / 2 + margin_m)
+                & (np.abs(offset @ across) <= slot.width_m / 2 + margin_m))
+        inside[held & (inside < 0)] = index
+    return inside
+
+
+def _share_a_slot(slot_of: np.ndarray | None, first: np.ndarray, second: np.ndarray) -> bool:
+    """True if the points ``first`` and ``second`` (boolean selections) both have points in one known slot."""
+    if slot_of is None:
+        return False
+    return bool(set(slot_of[first].tolist()) & set(slot_of[second].tolist()) - {-1})
+
+
+def _grow_from(labels: np.ndarray, points: np.ndarray, seeds: np.ndarray, gap: float, min_size: int,
+               slot_of: np.ndarray | None = None) -> np.ndarray:
+    """Boolean selection: the components holding ``seeds`` plus those within ``gap`` of the selection, or sharing a
+    known slot with it (``slot_of``: per point, :func:`slot_of_points`; the cable runs on under a clip's lips)."""
     sizes = np.bincount(labels)
     selected = np.zeros(len(sizes), dtype=bool)
     selected[np.unique(labels[seeds])] = True
@@ -121,9 +146,11 @@ def _grow_from(labels: np.ndarray, points: np.ndarray, seeds: np.ndarray, gap: f
     grew = True
     while grew and candidates:
         grew = False
-        chosen = cKDTree(points[selected[labels]])
+        chosen_points = selected[labels]
+        chosen = cKDTree(points[chosen_points])
         for k in list(candidates):
-            if np.isfinite(trees[k].query(chosen.data, k=1, distance_upper_bound=gap)[0]).any():
+            if (np.isfinite(trees[k].query(chosen.data, k=1, distance_upper_bound=gap)[0]).any()
+                    or _share_a_slot(slot_of, labels == k, chosen_points)):
                 selected[k] = True
                 candidates.remove(k)
                 grew = True
@@ -131,8 +158,25 @@ def _grow_from(labels: np.ndarray, points: np.ndarray, seeds: np.ndarray, gap: f
     return selected[labels]
 
 
-def _connect_pieces(points: np.ndarray, graph: sparse.coo_matrix, gap: float) -> sparse.csr_matrix:
-    """Add the shortest bridge (<= ``gap``) between graph pieces, repeatedly, so gaps in the mask are crossed."""
+def _slot_bridge(points: np.ndarray, piece: np.ndarray, main: np.ndarray, slot_of: np.ndarray | None):
+    """The shortest bridge (length, piece point, main point) between points of ``piece`` and ``main`` (indices)
+    inside one known slot, or None."""
+    best = None
+    if slot_of is None:
+        return None
+    for slot in set(slot_of[piece].tolist()) & set(slot_of[main].tolist()) - {-1}:
+        ends, starts = piece[slot_of[piece] == slot], main[slot_of[main] == slot]
+        dist, nearest = cKDTree(points[starts]).query(points[ends], k=1)
+        i = int(np.argmin(dist))
+        if best is None or dist[i] < best[0]:
+            best = (dist[i], ends[i], starts[nearest[i]])
+    return best
+
+
+def _connect_pieces(points: np.ndarray, graph: sparse.coo_matrix, gap: float,
+                    slot_of: np.ndarray | None = None) -> sparse.csr_matrix:
+    """Add the shortest bridge between graph pieces, repeatedly, so gaps in the mask are crossed: one of at most
+    ``gap``, or one inside a known slot (``slot_of``: per point, :func:`slot_of_points`), where lips hide it."""
     graph = graph.tocsr()
     count, labels = csgraph.connected_components(graph, directed=False)
     while count > 1:
@@ -144,8 +188,10 @@ def _connect_pieces(points: np.ndarray, graph: sparse.coo_matrix, gap: float) ->
             piece = np.flatnonzero(labels == k)
             dist, nearest = tree.query(points[piece], k=1)
             i = int(np.argmin(dist))
-            if dist[i] <= gap and (best is None or dist[i] < best[0]):
-                best = (dist[i], piece[i], main_index[nearest[i]])
+            bridge = (dist[i], piece[i], main_index[nearest[i]]) if dist[i] <= gap else _slot_bridge(
+                points, piece, main_index, slot_of)
+            if bridge is not None and (best is None or bridge[0] < best[0]):
+                best = bridge
         if best is None:
             break
         graph = (graph + sparse.coo_matrix(([best[0]], ([best[1]], [best[2]])), shape=graph.shape)).tocsr()
@@ -153,12 +199,17 @@ def _connect_pieces(points: np.ndarray, graph: sparse.coo_matrix, gap: float) ->
     return graph
 
 
-def touches_border(mask: np.ndarray, margin_px: int) -> bool:
-    """True if ``mask`` has a pixel within ``margin_px`` of the image border (never for 0)."""
+def border_pixels(mask: np.ndarray, margin_px: int) -> np.ndarray:
+    """``mask``'s pixels within ``margin_px`` of the image border (none for 0), as a mask."""
     height, width = mask.shape
     inner = np.zeros(mask.shape, dtype=bool)
     inner[margin_px:height - margin_px, margin_px:width - margin_px] = True
-    return bool((mask & ~inner).any())
+    return mask & ~inner
+
+
+def touches_border(mask: np.ndarray, margin_px: int) -> bool:
+    """True if ``mask`` has a pixel within ``margin_px`` of the image border (never for 0)."""
+    return bool(border_pixels(mask, margin_px).any())
 
 
 def _near_footprint(points_m: np.ndarray, plane: Plane, footprint: cKDTree, distance_m: float) -> np.ndarray:
@@ -229,11 +280,14 @@ def move_along_rays(points_m: np.ndarray, camera_m: np.ndarray, plane: Plane, ri
 
 
 def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, plane: Plane,
-                   marker_footprint_m: np.ndarray, settings: CableSettings = CableSettings()) -> CableEstimate:
+                   marker_footprint_m: np.ndarray, settings: CableSettings = CableSettings(),
+                   known_slots: Sequence = ()) -> CableEstimate:
     """The node chain of the cable in ``mask`` starting at the fixed-end marker.
 
     ``marker_footprint_m`` (N, 3): points of the marker's footprint on the table plane; the
-    cable starts where it leaves the footprint.
+    cable starts where it leaves the footprint. ``known_slots``: the work cell's slots
+    (:class:`~nailkit.perception.task_config.SlotEstimate`, from an earlier frame): the cable
+    seen on both sides of one, its stretch under the clip's lips hidden, is one cable.
 
     Raises :class:`PerceptionError` when the cable is not visible, leaves the field of view,
     is not attached to the fixed-end marker, or breaks into pieces.
@@ -259,7 +313,8 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
     if len(seeds) == 0:
         raise PerceptionError("cable", "the cable is not attached to the fixed-end marker in the image")
     labels = _components(surface, settings.cluster_tolerance_m)
-    keep = _grow_from(labels, surface, seeds, settings.bridge_gap_m, settings.min_cluster_points)
+    slot_of = slot_of_points(surface, plane, known_slots, settings.bridge_gap_m) if known_slots else None
+    keep = _grow_from(labels, surface, seeds, settings.bridge_gap_m, settings.min_cluster_points, slot_of)
     rows, cols, surface, heights = rows[keep], cols[keep], surface[keep], heights[keep]
     radius = 0.5 * float(np.percentile(heights, 90))  # first guess; refined on the chain below
     if radius <= 0:
@@ -271,8 +326,10 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
     attached[components[rows, cols]] = True
     attached[0] = False
     region = attached[components]
-    if touches_border(region, settings.border_margin_px):
-        raise PerceptionError("cable", "the cable runs out of the field of view")
+    edge_rows, edge_cols = np.nonzero(border_pixels(region, settings.border_margin_px))
+    if len(edge_rows):
+        leaves = camera.ray_plane(edge_rows, edge_cols, plane.n, plane.offset_m + radius).mean(axis=0)
+        raise PerceptionError("cable", "the cable runs out of the field of view", tuple(leaves.tolist()))
     region_rows, region_cols = np.nonzero(region)
     axis_points = camera.ray_plane(region_rows, region_cols, plane.n, plane.offset_m + radius)
 
@@ -281,7 +338,8 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
     pairs = cKDTree(axis_points).query_pairs(link, output_type="ndarray")
     lengths = np.linalg.norm(axis_points[pairs[:, 0]] - axis_points[pairs[:, 1]], axis=1)
     graph = sparse.coo_matrix((lengths, (pairs[:, 0], pairs[:, 1])), shape=(len(axis_points),) * 2)
-    graph = _connect_pieces(axis_points, graph, settings.bridge_gap_m)
+    axis_slot_of = slot_of_points(axis_points, plane, known_slots, settings.bridge_gap_m) if known_slots else None
+    graph = _connect_pieces(axis_points, graph, settings.bridge_gap_m, axis_slot_of)
     sources = _near_footprint(axis_points, plane, footprint, seed_distance)
     if len(sources) == 0:
         raise PerceptionError("cable", "the cable does not leave the fixed-end marker in the image")

@@ -146,7 +146,7 @@ def perceive(rgb: np.ndarray, depth_m: np.ndarray, camera: CameraModel, cable_se
     lap("segmentation")
 
     footprint = marker_footprint(marker, depth, heights, camera, plane)
-    cable = estimate_cable(cable_mask & ~marker, depth, camera, plane, footprint, settings.cable)
+    cable = estimate_cable(cable_mask & ~marker, depth, camera, plane, footprint, settings.cable, known_slots or ())
     lap("cable")
 
     if known_slots is None:

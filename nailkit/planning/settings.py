@@ -11,6 +11,7 @@ from dataclasses import asdict, dataclass, fields
 
 from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError
+from nailkit.limits import MAX_OBSERVE_LOOKS
 from nailkit.model.grasp import DEFAULT_MU
 
 TIGHT_COMMANDS = ("stroke", "force")
@@ -84,6 +85,10 @@ class PlannerSettings(Validated):
             elif field.name == "max_adjust_rounds":
                 if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                     raise DesignError(field.name, value, "must be an integer >= 0")
+            elif field.name == "observe_looks":
+                if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_OBSERVE_LOOKS:
+                    raise DesignError(field.name, value, f"must be an integer in [0, {MAX_OBSERVE_LOOKS}] "
+                                                         "(MAX_OBSERVE_LOOKS)")
             elif field.name in ("delta_m", "insert_tip_clearance_m", "slack_angle_margin_deg", "insert_max_shift_m",
                                 "insert_max_turn_rad", "insert_growth_scale"):
                 if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
@@ -148,6 +153,9 @@ class PickAndPlaceSettings(PlannerSettings):
     observe_max_shift_m: float = 0.20
     """Largest horizontal shift of the observation pose after a carry from the fixed one, m: it is re-centred on the
     previous perception's chain and that chain as the plan carried it (``routing.view``)."""
+    observe_looks: int = 2
+    """Looks again after an observation that finds the cable running out of the image, each from a pose shifted
+    towards where it left (``routing.view``); 0: none."""
     carry_acceleration_m_s2: float = 2.0
     """Largest acceleration of the pinched cable the squeeze is sized for in the carry (the arm's tool, with the
     wrist turn), m/s^2 (class docstring)."""

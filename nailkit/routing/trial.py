@@ -42,7 +42,7 @@ from nailkit.routing.record import DesignRef, TrialMetrics, TrialRecord, make_re
 from nailkit.routing.score import TrialEvent, slot_floors_m
 from nailkit.routing.settings import RoutingSettings
 from nailkit.routing.trace import phase_state
-from nailkit.routing.view import carried_chain, expected_points, observation_pose
+from nailkit.routing.view import carried_chain, expected_points, looked_towards, observation_pose
 from nailkit.routing_world.robots import ROBOTS, UR10
 from nailkit.routing_world.scenario import Scenario
 from nailkit.units import m_to_mm
@@ -179,33 +179,59 @@ class _Observer:
         self.frames = 0
         self.last = None
 
-    def pose_joints(self, expected_m=None, settings=None):
-        """Joint angles of the observation: the fixed pose, or that pose re-centred on ``expected_m`` (N, 3), where
-        perception and the plan expect the cable (:mod:`nailkit.routing.view`), if the arm reaches it (``settings``:
-        the :class:`~nailkit.planning.settings.PickAndPlaceSettings` whose observe_max_shift_m applies)."""
+    def pose(self, expected_m=None, settings=None):
+        """The observation's camera pose: the fixed one, or that pose re-centred on ``expected_m`` (N, 3), where
+        perception and the plan expect the cable (:mod:`nailkit.routing.view`; ``settings``: the
+        :class:`~nailkit.planning.settings.PickAndPlaceSettings` whose observe_max_shift_m applies)."""
+        from nailkit.sim.camera import CameraPose
+
+        fixed = CameraPose()
+        return fixed if expected_m is None else observation_pose(fixed, expected_m, settings.observe_max_shift_m)
+
+    def pose_joints(self, pose):
+        """Joint angles that put the wrist camera at ``pose``; None if the arm does not reach it (the fixed pose is
+        always reached)."""
         from nailkit.errors import ExecutionError
         from nailkit.sim.camera import CameraPose, observation_camera
         from nailkit.routing_world.ik import camera_pose_joints
 
-        fixed = CameraPose()
-        if expected_m is None:
-            return self.q_observe
-        pose = observation_pose(fixed, expected_m, settings.observe_max_shift_m)
-        if pose == fixed:
+        if pose == CameraPose():
             return self.q_observe
         try:
             return camera_pose_joints(self.scene.kinematics, observation_camera(pose, self.scene.intrinsics),
                                       self.q_observe)
         except ExecutionError:
-            return self.q_observe
+            return None
 
     def observe(self, expected_m=None, settings=None):
-        """Move to the observation pose (:meth:`pose_joints`), render, perceive; returns the Perception."""
+        """Move to the observation pose (:meth:`pose`; the fixed pose where the arm does not reach it), render,
+        perceive; returns the Perception. A cable running out of the image is looked at again from a pose shifted
+        towards where it left, up to ``settings.observe_looks`` times (:func:`~nailkit.routing.view.looked_towards`)."""
+        from nailkit.sim.camera import CameraPose
+
+        pose = self.pose(expected_m, settings)
+        q = self.pose_joints(pose)
+        if q is None:
+            pose, q = CameraPose(), self.q_observe
+        looks = 0 if settings is None else settings.observe_looks
+        for look in range(looks + 1):
+            self.executor.move_joints(q, "observe")
+            try:
+                return self._perceive()
+            except PerceptionError as exc:
+                if exc.leaves_view_at_m is None or look == looks:
+                    raise
+                pose = looked_towards(CameraPose(), pose, exc.leaves_view_at_m, settings.observe_max_shift_m)
+                q = self.pose_joints(pose)
+                if q is None:
+                    raise
+
+    def _perceive(self):
+        """Render the wrist camera where the arm stands and perceive the frame."""
         from nailkit.camera_model import CameraModel
         from nailkit.perception.pipeline import perceive
         from nailkit.routing_world.ik import CAMERA_SITE
 
-        self.executor.move_joints(self.pose_joints(expected_m, settings), "observe")
         data = self.scene.data
         frame = self.scene.world.degrade(self.renderer.render(data), self.frames)
         self.frames += 1

@@ -9,6 +9,12 @@ shifted across the table so that its target lies at the centre of the expected p
 (:func:`recentred_pose`), by at most ``max_shift_m`` (``PickAndPlaceSettings.observe_max_shift_m``, within the
 arm's reach; the caller falls back to the fixed pose when the IK fails). The first observation, with nothing
 expected yet, is the fixed pose.
+
+When perception finds the cable running out of the image after a carry, the camera looks again
+(``PickAndPlaceSettings.observe_looks`` times at most) from a pose shifted towards where the cable left it
+(:func:`looked_towards`), as a robot moves its wrist camera: the point where it left is brought
+:data:`LOOK_STEP` of the way to the image centre, within the same ``max_shift_m`` of the fixed pose, and the
+camera backs off along its optical axis by :data:`LOOK_ZOOM` (a wider view that keeps the fixed end in it).
 """
 
 from __future__ import annotations
@@ -19,6 +25,14 @@ from dataclasses import replace
 import numpy as np
 
 from nailkit.errors import DesignError
+
+
+LOOK_STEP = 0.5
+"""Fraction of the way from the camera's target to the point where the cable left the image that a look again
+moves the target (dimensionless)."""
+LOOK_ZOOM = 1.25
+"""Factor by which a look again moves the camera away from its target along its optical axis, from the previous
+look's distance (dimensionless)."""
 
 
 def carried_chain(chain_m, grasp_node: int, grasp_xy, grasp_yaw_rad: float, place_xy,
@@ -44,19 +58,35 @@ def sees_all(camera, points_m, margin_px: float) -> bool:
                        & (uv[:, 1] >= margin_px) & (uv[:, 1] <= k.height - 1 - margin_px)))
 
 
-def recentred_pose(pose, points_m, max_shift_m: float):
-    """``pose`` (a :class:`~nailkit.sim.camera.CameraPose`) shifted horizontally so that its target lies at the centre
-    of the points' (N, 3) xy bounding box, the shift clipped to ``max_shift_m`` (m)."""
+def shifted_pose(pose, target_xy, max_shift_m: float):
+    """``pose`` (a :class:`~nailkit.sim.camera.CameraPose`) shifted horizontally so that its target lies at
+    ``target_xy`` (m), the shift clipped to ``max_shift_m`` (m)."""
     if not (math.isfinite(max_shift_m) and max_shift_m > 0):
         raise DesignError("max_shift_m", max_shift_m, "must be a finite number > 0")
-    xy = np.asarray(points_m, dtype=float)[:, :2]
-    shift = (xy.min(axis=0) + xy.max(axis=0)) / 2 - np.asarray(pose.target_m[:2], dtype=float)
+    shift = np.asarray(target_xy, dtype=float) - np.asarray(pose.target_m[:2], dtype=float)
     norm = float(np.linalg.norm(shift))
     if norm > max_shift_m:
         shift *= max_shift_m / norm
     move = np.array([shift[0], shift[1], 0.0])
     return replace(pose, eye_m=tuple((np.asarray(pose.eye_m) + move).tolist()),
                    target_m=tuple((np.asarray(pose.target_m) + move).tolist()))
+
+
+def recentred_pose(pose, points_m, max_shift_m: float):
+    """``pose`` shifted horizontally so that its target lies at the centre of the points' (N, 3) xy bounding box,
+    the shift clipped to ``max_shift_m`` (m)."""
+    xy = np.asarray(points_m, dtype=float)[:, :2]
+    return shifted_pose(pose, (xy.min(axis=0) + xy.max(axis=0)) / 2, max_shift_m)
+
+
+def looked_towards(fixed, looked, leaves_m, max_shift_m: float):
+    """The pose of a look again: ``looked``'s target moved :data:`LOOK_STEP` of the way towards ``leaves_m`` (where
+    the cable left the image, world, m), the shift from the ``fixed`` pose clipped to ``max_shift_m`` (m), and the
+    eye :data:`LOOK_ZOOM` times ``looked``'s distance from the target, along the same viewing direction."""
+    target = np.asarray(looked.target_m[:2], dtype=float)
+    shifted = shifted_pose(fixed, target + LOOK_STEP * (np.asarray(leaves_m[:2], dtype=float) - target), max_shift_m)
+    back = LOOK_ZOOM * (np.asarray(looked.eye_m, dtype=float) - np.asarray(looked.target_m, dtype=float))
+    return replace(shifted, eye_m=tuple((np.asarray(shifted.target_m) + back).tolist()))
 
 
 def expected_points(chain_m, carried_m) -> np.ndarray:
