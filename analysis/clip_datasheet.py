@@ -36,7 +36,8 @@ from nailkit.files import atomic_write, json_safe
 from nailkit.geometry.design import default_design
 from nailkit.planning.hand import tight_stroke_mm
 from nailkit.planning.settings import PlannerSettings
-from nailkit.sim.clip_rig import ROUTING_SEGMENT_M, RigSettings, insertion_force, pullout_force
+from nailkit.sim.cable import ROUTING_EDGE_M
+from nailkit.sim.clip_rig import RigSettings, insertion_force, pullout_force
 from nailkit.slots import SLOT_KINDS, slot_catalogue
 
 LIFTED_LENGTH_M = 0.3
@@ -122,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         rows = measure(kinds, rig)
         clips = [r for r in rows if r["kind"] == "clip"]
         ok = all(r["retains"] and r["insertable"] for r in clips)
-        summary = {"rig": asdict(rig) | {"segment_m": ROUTING_SEGMENT_M}, "retention_min_n": RETENTION_MIN_N,
+        summary = {"rig": asdict(rig) | {"segment_m": ROUTING_EDGE_M}, "retention_min_n": RETENTION_MIN_N,
                    "insertion_max_n": INSERTION_MAX_N,
                    "lifted_length_m": LIFTED_LENGTH_M, "rows": rows,
                    "clips_accepted": ok}

@@ -37,6 +37,7 @@ BAD = [  # (a good instance's maker, a bad change, the parameter named)
     (ExecutorSettings, {"time_limit_s": -1.0}, "time_limit_s"),
     (TrackerSettings, {"max_tool_speed_m_s": 0.0}, "max_tool_speed_m_s"),
     (SceneSettings, {"palm_length_mm": -5.0}, "palm_length_mm"),
+    (SceneSettings, {"cable_edge_mm": 20.0}, "cable_edge_mm"),
     (ScoreSettings, {"min_inside_fraction": 1.5}, "min_inside_fraction"),
     (CheckSettings, {"retries": 99}, "retries"),
     (LayoutRules, {"slot_step_scale": 0.0}, "layout.slot_step_scale"),

@@ -42,7 +42,7 @@ from nailkit.routing_world.scenario import (
 from nailkit.sim.scene import add_table, new_spec
 from nailkit.sim.slots import add_slot, slot_boxes_m
 from nailkit.slots import FIT_CLEARANCE_MM, load_slot, slot_catalogue
-from nailkit.routing_world.world import build_world
+from nailkit.routing_world.world import build_world, cable_vertices
 from nailkit.units import mm_to_m
 
 
@@ -207,6 +207,21 @@ def test_layouts_of_existing_sets_and_scenarios_are_unchanged():
         else:
             scenario = Scenario(seed=int(parts[1]), cable=parts[0], n_slots=int(parts[2]))
         assert _layout_digest(scenario.layout()) == digest, key
+
+
+def test_a_finer_cable_keeps_the_layouts_shape():
+    """Finer flex edges: a spline through the layout's 15 mm polyline, through its points, the same length."""
+    layout = Scenario(seed=3, cable="usb-6mm", n_slots=3).layout()
+    assert np.array_equal(cable_vertices(layout), layout.points)
+    fine = cable_vertices(layout, 0.005)
+    steps = np.linalg.norm(np.diff(fine, axis=0), axis=1)
+    assert np.max(steps) <= 0.005 * 1.01 and np.ptp(steps) < 1e-4  # the spline's chords: within 1 %
+    assert np.allclose(fine[[0, -1]], layout.points[[0, -1]])
+    assert polyline_length(fine) == pytest.approx(layout.cable_length_m, rel=2e-3)
+    gaps, _ = project_on_polyline(layout.points, fine)
+    assert np.max(gaps) < 2e-4  # the layout's points lie on the finer cable (within 0.2 mm)
+    world = build_world(Scenario(seed=3, cable="usb-6mm", n_slots=3), cable_edge_m=0.0075)
+    assert len(world.truth.centreline_m) == len(cable_vertices(layout, 0.0075))
 
 
 def _planner_finds_nodes_in_circles(scenario: Scenario, layout) -> set[bool]:

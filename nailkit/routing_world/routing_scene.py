@@ -32,7 +32,7 @@ from nailkit.errors import DesignError
 from nailkit.geometry.design import NailDesign
 from nailkit.sim.arm import ARM_PREFIX, CAMERA_MOUNT, FLANGE, LINK_NAMES, BasePlacement, add_arm, flange_frame
 from nailkit.sim.camera import add_camera, l515_intrinsics
-from nailkit.sim.cable import ContactSettings
+from nailkit.sim.cable import ROUTING_EDGE_M, ContactSettings
 from nailkit.sim.contacts import CableContactReader
 from nailkit.routing_world.arm_control import ArmTracker, TrackerSettings
 from nailkit.routing_world.floating import FLOATING_PREFIX, FloatingTracker, add_floating_flange
@@ -43,6 +43,7 @@ from nailkit.routing_world.scenario import Scenario
 from nailkit.routing_world.tracker import Tracker
 from nailkit.sim.video import add_overview_camera
 from nailkit.routing_world.world import RoutingWorld, build_world
+from nailkit.units import m_to_mm, mm_to_m
 
 HAND = "hand/"
 """Name prefix of the hand attached at the flange."""
@@ -80,10 +81,16 @@ class SceneSettings(Validated):
     """One of :data:`~nailkit.routing_world.robots.ROBOTS`."""
     contact: ContactSettings = ContactSettings()
     """Contact parameters of the hand's nails or pads (friction, solref, solimp)."""
+    cable_edge_mm: float = m_to_mm(ROUTING_EDGE_M)
+    """Longest edge of the flex cable, mm (finer than the layout's polyline: a spline through it,
+    :func:`~nailkit.routing_world.world.cable_vertices`)."""
 
     def validate(self) -> "SceneSettings":
         require_positive("palm_length_mm", self.palm_length_mm)
         require_positive("facet_angle_deg", self.facet_angle_deg)
+        if not (isinstance(self.cable_edge_mm, (int, float)) and 2.0 <= self.cable_edge_mm <= m_to_mm(ROUTING_EDGE_M)):
+            raise DesignError("cable_edge_mm", self.cable_edge_mm,
+                              f"must be 2-{m_to_mm(ROUTING_EDGE_M):g} mm (the layout's polyline spacing)")
         for name in ("max_closing_speed_mm_s", "jaw_force_limit_n"):
             if getattr(self, name) is not None:
                 require_positive(name, getattr(self, name))
@@ -213,7 +220,7 @@ def build_routing_scene(
         HandControl(model, design, HAND, hand_settings).place_open(data, design.max_stroke_mm)
         mujoco.mj_forward(model, data)
 
-    world = build_world(scenario, parts=[part], initial_state=start)
+    world = build_world(scenario, parts=[part], initial_state=start, cable_edge_m=mm_to_m(settings.cable_edge_mm))
     model, data = world.model, world.data
     offset, quat = site_in_flange(model, data, HAND + TCP_SITE, MOUNTS[settings.robot].prefix)
     kinematics = ArmKinematics(placement=settings.placement, tcp_offset_m=offset, tcp_quat=quat)

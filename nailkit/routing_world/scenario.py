@@ -35,6 +35,7 @@ from nailkit.errors import DesignError, SimulationError
 from nailkit.limits import MAX_SEED
 from nailkit.polyline import polyline_length, routing_directions
 from nailkit.cables import CableType, load_cable
+from nailkit.sim.cable import ROUTING_EDGE_M
 from nailkit.sim.camera import DepthNoise
 from nailkit.slots import DEFAULT_SERIES, SlotType, load_slot, slot_catalogue, slot_radius_m
 from nailkit.units import mm_to_m
@@ -618,7 +619,7 @@ def sample_layout(scenario: Scenario, rng: np.random.Generator) -> Layout:
             length = float(
                 np.clip(1.2 * polyline_length(np.vstack([fixed_xy, [s.centre_xy_m for s in slots]])) + 0.12, 0.40, 1.00)
             )
-        n_points = int(math.ceil(length / 0.015)) + 1
+        n_points = int(math.ceil(length / ROUTING_EDGE_M)) + 1
         clamp_centre = fixed_xy - clamp_half[0] * np.array([math.cos(clamp_yaw), math.sin(clamp_yaw)])
         for _ in range(40):
             curve = _sample_curve(fixed_xy, clamp_yaw, length, n_points, min_radius, rng)

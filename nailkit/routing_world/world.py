@@ -20,11 +20,12 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from nailkit.errors import DesignError
 from nailkit.camera_model import CameraModel
-from nailkit.polyline import polyline_length
-from nailkit.sim.cable import FlexSettings, add_flex_cable, flex_vertices
+from nailkit.polyline import arc_lengths, polyline_length, segment_lengths
+from nailkit.sim.cable import ROUTING_EDGE_M, FlexSettings, add_flex_cable, flex_vertices
 from nailkit.sim.camera import RgbdFrame, RgbdRenderer, add_camera, apply_noise, observation_camera
 from nailkit.sim.control import step_until
 from nailkit.sim.health import compile_spec
@@ -186,8 +187,10 @@ def world_spec(
     camera: CameraModel | None = None,
     parts: Sequence[Part] = (),
     include_cable: bool = True,
+    cable_edge_m: float = ROUTING_EDGE_M,
 ) -> mujoco.MjSpec:
-    """The uncompiled routing world of ``scenario`` (its sampled layout unless one is given)."""
+    """The uncompiled routing world of ``scenario`` (its sampled layout unless one is given), the cable's flex
+    edges about ``cable_edge_m`` long or shorter (:func:`cable_vertices`)."""
     layout = layout or scenario.layout()
     camera = camera or observation_camera()
     cable = scenario.cable_type()
@@ -198,12 +201,25 @@ def world_spec(
     add_clamp(spec, layout, clamp_half_size_m(cable), scenario.clamp_rgb)
     if include_cable:
         add_flex_cable(
-            spec, cable, layout.points, pin_first_end=True, name=CABLE_NAME, flex=FlexSettings(damping_s=0.002)
+            spec, cable, cable_vertices(layout, cable_edge_m), pin_first_end=True, name=CABLE_NAME, flex=FlexSettings(damping_s=0.002)
         )
     add_camera(spec, camera, CAMERA_NAME)
     for part in parts:
         part(spec)
     return spec
+
+
+def cable_vertices(layout: Layout, edge_m: float = ROUTING_EDGE_M) -> np.ndarray:
+    """The flex cable's initial vertices (N, 3), m: the layout's polyline itself when its spacing is within
+    ``edge_m``, else a cubic spline through it (by its chord lengths) at equal steps of ``edge_m`` or less (the
+    spline's chords within 1 % of them), so that a finer cable keeps the layout's smooth shape rather than its
+    15 mm chords."""
+    points = layout.points
+    if np.max(segment_lengths(points)) <= edge_m * (1 + 1e-9):
+        return points
+    arc = arc_lengths(points)
+    count = int(np.ceil(arc[-1] / edge_m - 1e-9)) + 1
+    return CubicSpline(arc, points, axis=0)(np.linspace(0.0, arc[-1], count))
 
 
 def slot_truth(layout: Layout) -> tuple[SlotTruth, ...]:
@@ -234,6 +250,7 @@ def build_world(
     settle_s: float = SETTLE_S,
     include_cable: bool = True,
     initial_state: Callable[[mujoco.MjModel, mujoco.MjData], None] | None = None,
+    cable_edge_m: float = ROUTING_EDGE_M,
 ) -> RoutingWorld:
     """Compile the routing world, let the cable settle on the table, record the ground truth.
 
@@ -241,7 +258,7 @@ def build_world(
     """
     layout = scenario.layout()
     camera = camera or observation_camera()
-    spec = world_spec(scenario, layout, camera, parts, include_cable)
+    spec = world_spec(scenario, layout, camera, parts, include_cable, cable_edge_m)
     model = compile_spec(spec, f"routing world of scenario seed {scenario.seed}")
     data = mujoco.MjData(model)
     if initial_state is not None:

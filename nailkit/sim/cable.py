@@ -23,6 +23,8 @@ from nailkit.tolerances import TOL
 from nailkit.units import g_to_kg, mm_to_m, mpa_to_pa
 
 
+ROUTING_EDGE_M = 0.015
+"""Edge length of the routing world's flex cable (and the spacing of a sampled layout's cable polyline), m."""
 STIFF_EDGE_SOLREF = (0.002, 1.0)
 STIFF_EDGE_SOLIMP = (0.99, 0.999, 0.001)
 """Edge-constraint settings that keep a flex cable inextensible (stretch < 1 % at 2 mm edges).

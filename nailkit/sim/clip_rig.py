@@ -27,7 +27,7 @@ import numpy as np
 
 from nailkit.cables import CableType
 from nailkit.errors import DesignError
-from nailkit.sim.cable import add_flex_cable, flex_vertices
+from nailkit.sim.cable import ROUTING_EDGE_M, add_flex_cable, flex_vertices
 from nailkit.sim.control import step_until
 from nailkit.sim.health import compile_spec
 from nailkit.sim.scene import PhysicsSettings, add_table, new_spec
@@ -35,8 +35,6 @@ from nailkit.sim.slots import add_slot
 from nailkit.slots import SlotType
 from nailkit.units import mm_to_m
 
-ROUTING_SEGMENT_M = 0.015
-"""Edge length of the rig's cable, m: the routing world's cable points are 15 mm apart."""
 PRESSER_BIT = 2
 """Contact bit of the presser: the rig's cable has it in its conaffinity, nothing else does."""
 
@@ -94,7 +92,7 @@ class ClipRig:
         add_table(spec, size_m=(0.6, 0.3))
         add_slot(spec, slot, (0.0, 0.0), 0.0, prefix="slot_")
         z = self.floor_m + self.radius_m + 0.0005 if seated else self._resting_height_m()
-        n = max(3, math.ceil(settings.cable_length_m / ROUTING_SEGMENT_M - 1e-9) + 1) | 1  # odd: a middle vertex
+        n = max(3, math.ceil(settings.cable_length_m / ROUTING_EDGE_M - 1e-9) + 1) | 1  # odd: a middle vertex
         x = np.linspace(-settings.cable_length_m / 2, settings.cable_length_m / 2, n)
         points = np.stack([x, np.zeros(n), np.full(n, z)], axis=1)
         flex = add_flex_cable(spec, cable, points, pin_first_end=settings.pin_first_end, name="cable")
