@@ -153,6 +153,25 @@ def test_wide_turns_is_harsher_than_paper():
     assert max(angles) > 30.0
 
 
+def test_paper_gentle_lays_the_cable_no_tighter_than_its_bend_radius():
+    """The gentle layout keeps the paper layout's slot rules; its cable's sharpest bend is 150 mm or wider, where
+    the paper layout's reaches the 60 mm floor."""
+    def sharpest_radius_mm(layout) -> float:
+        p = layout.points[:, :2]
+        heading = np.unwrap(np.arctan2(np.diff(p[:, 1]), np.diff(p[:, 0])))
+        steps = np.linalg.norm(np.diff(p, axis=0), axis=1)
+        return float(1e3 / np.max(np.abs(np.diff(heading)) / (0.5 * (steps[1:] + steps[:-1]))))
+
+    gentle, paper = declared_layout("paper-gentle"), declared_layout("paper")
+    assert dataclasses.replace(gentle.rules, cable_bend_radius_mm=None) == paper.rules
+    for seed in (1, 3):
+        scenario = gentle.scenario(seed, "usb-6mm", 3, "l515")
+        layout = scenario.layout()
+        _assert_common_promises(scenario, layout)
+        assert sharpest_radius_mm(layout) >= 150.0 * 0.99
+    assert min(sharpest_radius_mm(paper.scenario(seed, "usb-6mm", 3, "l515").layout()) for seed in (1, 3)) < 120.0
+
+
 @pytest.mark.parametrize("angle", SWEEP)
 def test_anchor_angle_sweep_sets_every_axis_at_its_angle(angle):
     point = declared_layout(f"anchor-{angle}")
@@ -205,6 +224,7 @@ def test_slot_series_selects_the_catalogue_slots(cable):
     (dict(first_turn_deg=200.0), "first_turn_deg"),
     (dict(slot_kind=""), "slot_kind"),
     (dict(slot_series=""), "slot_series"),
+    (dict(cable_bend_radius_mm=0.0), "cable_bend_radius_mm"),
 ])
 def test_bad_layout_rules_name_the_field(rules, field):
     with pytest.raises(DesignError, match=field):

@@ -105,6 +105,9 @@ class LayoutRules(Validated):
     clear_circle_margin_mm: float = 100.0
     """Clear scene (``near_slot=False``): every cable point lies farther than half-diagonal + this from every slot
     centre."""
+    cable_bend_radius_mm: float | None = None
+    """Smallest bend radius of the laid cable (its curvature's peak; the cable is relaxed as laid, so this is also
+    its rest shape's), mm; None: the larger of 60 mm and 4 cable diameters."""
     self_clearance_radii: float = 6.0
     """Least distance between two far-apart stretches of the cable, in cable radii ..."""
     self_clearance_min_mm: float = 30.0
@@ -114,7 +117,7 @@ class LayoutRules(Validated):
         for f in fields(self):
             value = getattr(self, f.name)
             textual = f.name in ("route_model", "slot_kind", "slot_series")
-            if textual or (f.name == "anchor_angle_deg" and value is None):
+            if textual or (f.name in ("anchor_angle_deg", "cable_bend_radius_mm") and value is None):
                 continue
             if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
                     and value >= 0):
@@ -132,6 +135,8 @@ class LayoutRules(Validated):
                 raise DesignError("layout.anchor_angle_deg", self.anchor_angle_deg, "must lie in 0..90 deg")
         if not self.axis_spread_deg <= 90:
             raise DesignError("layout.axis_spread_deg", self.axis_spread_deg, "must lie in 0..90 deg")
+        if self.cable_bend_radius_mm is not None and not self.cable_bend_radius_mm > 0:
+            raise DesignError("layout.cable_bend_radius_mm", self.cable_bend_radius_mm, "must be > 0 mm (or unset)")
         if not self.slot_step_scale > 0:
             raise DesignError("layout.slot_step_scale", self.slot_step_scale, "must be > 0")
         for name in ("route_turn_deg", "first_turn_deg"):
@@ -605,7 +610,8 @@ def sample_layout(scenario: Scenario, rng: np.random.Generator) -> Layout:
     radius = mm_to_m(cable.radius_mm)
     clamp_half = clamp_half_size_m(cable)
     types = _slot_types_for(scenario, cable, rng)
-    min_radius = max(0.06, 4 * mm_to_m(cable.diameter_mm))
+    min_radius = (max(0.06, 4 * mm_to_m(cable.diameter_mm)) if scenario.rules.cable_bend_radius_mm is None
+                  else mm_to_m(scenario.rules.cable_bend_radius_mm))
     for _ in range(MAX_TRIES):
         fixed_xy = np.array([ws.x_range_m[0] + 2 * clamp_half[0] + 0.02,
                              rng.uniform(ws.y_range_m[0] + 0.08, ws.y_range_m[1] - 0.08)])
