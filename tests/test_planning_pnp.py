@@ -63,6 +63,25 @@ def test_grasp_node_and_placement_by_hand(design):
     assert names == [("grasp", "tight"), ("place", "tight"), ("release", "release")]
 
 
+def test_taut_lay_takes_up_the_grasped_nodes_excess_along_the_axis(design):
+    """By hand (the case above): N_12 at arc 0.22 m against the target 0.2166 m; with taut_lay the place point moves
+    on along the axis until the carried length (the larger) is 0.22 / 1.05, and stops short of another slot's circle."""
+    plain = plan_pick_and_place(straight_task(), design, USB6, 1)
+    settings = replace(PickAndPlaceSettings(), taut_lay=True)
+    taut = plan_pick_and_place(straight_task(), design, USB6, 1, settings)
+    assert taut.node_index == plain.node_index and taut.target_arc_m == plain.target_arc_m
+    extend = taut.beyond_m - plain.beyond_m
+    assert extend > 0.001
+    np.testing.assert_allclose(np.subtract(taut.place_point_m, plain.place_point_m), (extend, 0.0, 0.0), atol=1e-12)
+    hold, carry = taut.hold_depth_m, taut.carry_height_m
+    carried = math.sqrt((0.15 + taut.beyond_m) ** 2 + 0.05**2 + (carry - hold - 0.003) ** 2)
+    assert carried == pytest.approx(0.22 / 1.05, abs=1e-6)
+    # A second slot on the axis ahead: the place point stays outside its collision circle (R_s + R_g = 46.9 mm).
+    blocked = task_from([slot(-0.15, 0.05), slot(-0.15 + plain.beyond_m + 0.0479, 0.05)], straight_task().node_array)
+    near = plan_pick_and_place(blocked, design, USB6, 1, settings)
+    assert near.beyond_m - plain.beyond_m == pytest.approx(0.001, abs=2e-4)
+
+
 def test_grasp_skips_nodes_where_the_pads_would_come_down_on_a_slot(design):
     # R_c = R_s + R_g = hypot(40, 16) / 2 + hypot(16 / 2 + 6 + 7.5, 27 / 2) mm = 46.9 mm about a second slot at
     # (-0.08, 0.02): N_12..N_14 (x = -0.08, -0.06, -0.04) lie inside it, N_15 (x = -0.02, 63 mm away) is clear.

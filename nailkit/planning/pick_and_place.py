@@ -25,7 +25,11 @@ more, skipping nodes inside a slot's collision circle R_s + R_g (R_g of the open
 the pads would come down on that slot) while a clear one follows. When the chain ends before
 the target, the last node, if it still lies at least s_A + L along (less slack); a cable
 shorter than that is a :class:`PlanningError` naming the lengths. The plan records whether
-the grasp node is clear of every circle.
+the grasp node is clear of every circle. The grasped node lies up to a node spacing past the target, and
+laid, that excess bows the stretch beside the slot. With ``taut_lay`` (off by default; measured in
+docs/experiments/pick-and-place-lay.md) the place point moves on along O_j until the larger taut length is the
+held length (the node's arc length less s_A) over 1 + slack_fraction, so that the laid stretch has the slack
+it was given and no more; at most ``LAY_EXTENSION_MAX_M``, and never into another slot's collision circle.
 
 **Heights.** The flat pads' bottom edge lies h_g = R_i + t_tip below the TCP (as the nail tips
 do; :mod:`nailkit.planning.hand`). Pinch: TCP at table + h_g + ``pad_table_clearance_m``, so
@@ -69,6 +73,9 @@ from nailkit.planning.single_grasp import table_axes, table_height_m
 from nailkit.polyline import arc_lengths, project_on_polyline
 from nailkit.units import mm_to_m
 
+LAY_EXTENSION_MAX_M = 0.08
+"""Longest move of the place point beyond its b that takes up a grasped node's excess length, m (two node spacings)."""
+
 
 def chain(task) -> np.ndarray:
     """The perceived cable as a polyline (Q + 1, 3): the fixed end, then N_1..N_Q, m."""
@@ -99,6 +106,53 @@ def place_yaw(grasp_yaw: float, grasp_direction, axis) -> float:
     """Yaw at the place: ``grasp_yaw`` turned by the angle taking ``grasp_direction`` onto ``axis`` (in (-pi, pi])."""
     turn = math.atan2(axis[1], axis[0]) - math.atan2(grasp_direction[1], grasp_direction[0])
     return grasp_yaw + math.remainder(turn, 2 * math.pi)
+
+
+def _lay_lengths(a, entry, place_point, carry_centre_z: float, half_length_m: float, beyond_m: float
+                 ) -> tuple[float, float]:
+    """(laid, carried): the taut lengths from the anchor ``a`` to the grasped point at ``place_point`` laid (straight
+    to the slot's ``entry``, then along the channel: its half length and ``beyond_m`` past its centre) and carried
+    (straight to above it, the held centre at ``carry_centre_z``), m."""
+    laid = float(np.linalg.norm(entry - a)) + half_length_m + beyond_m
+    carried = float(np.linalg.norm(np.array([place_point[0], place_point[1], carry_centre_z]) - a))
+    return laid, carried
+
+
+def _lay_extension(a, entry, place_point, axis, carry_centre_z: float, half_length_m: float, beyond_m: float,
+                   held_m: float, room_m: float) -> float:
+    """How far beyond ``place_point`` along ``axis`` the grasped point goes so that the larger of its laid and
+    carried lengths (:func:`_lay_lengths`) is ``held_m``, the held length less the slack: the grasped node lies up to
+    a node spacing past the target, and that excess would otherwise bow the laid stretch beside the slot. At most
+    ``room_m``, never negative, m."""
+    def taut(e: float) -> float:
+        return max(_lay_lengths(a, entry, place_point + e * axis, carry_centre_z, half_length_m, beyond_m + e))
+
+    if room_m <= 0 or taut(0.0) >= held_m:
+        return 0.0
+    if taut(room_m) <= held_m:
+        return room_m
+    low, high = 0.0, room_m
+    for _ in range(40):  # both lengths grow with e: bisection to well under a micrometre
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if taut(mid) < held_m else (low, mid)
+    return low
+
+
+def _room_beyond(task, slot_index: int, place_point, axis, radii) -> float:
+    """How far the grasped point may move beyond ``place_point`` along ``axis`` while it stays outside every other
+    slot's collision circle (``radii``, R_s + R_g), m (0 if it is already inside one)."""
+    room = LAY_EXTENSION_MAX_M
+    for k, (centre, radius) in enumerate(zip(task.slot_centres, radii), start=1):
+        if k == slot_index:
+            continue
+        d = np.asarray(centre, dtype=float)[:2] - np.asarray(place_point, dtype=float)[:2]
+        if d @ d < radius ** 2:
+            return 0.0
+        along = float(d @ axis[:2])
+        across_sq = float(d @ d) - along ** 2
+        if across_sq < radius ** 2 and along > 0:  # the line ahead enters this circle
+            room = min(room, along - math.sqrt(radius ** 2 - across_sq))
+    return room
 
 
 def _check_slot_index(slot_index, n_slots: int) -> None:
@@ -144,9 +198,7 @@ def plan_pick_and_place(
 
     a, s_a, offset = anchor(task, j)
     entry = centre - slot.length_m / 2 * axis
-    laid = float(np.linalg.norm(entry - a)) + slot.length_m / 2 + beyond
-    carried = float(np.linalg.norm(np.array([*place_point[:2], carry_z - hold]) - a))
-    taut = max(laid, carried)
+    taut = max(_lay_lengths(a, entry, place_point, carry_z - hold, slot.length_m / 2, beyond))
     target = s_a + (1 + settings.slack_fraction) * taut
     arcs = arc_lengths(chain(task))[1:]
     _, r_g = flat_open_footprint(design, cable.diameter_mm, settings)
@@ -160,6 +212,11 @@ def plan_pick_and_place(
                 f"shorter than the {taut:.3f} m it needs taut to be placed"
             )
         g = len(arcs) - 1
+    extend = 0.0 if not settings.taut_lay else _lay_extension(
+        a, entry, place_point, axis, carry_z - hold, slot.length_m / 2, beyond,
+        (arcs[g] - s_a) / (1 + settings.slack_fraction), _room_beyond(task, j, place_point, axis, radii))
+    beyond += extend
+    place_point = place_point + extend * axis
     hand = flat_pad_parameters(design, cable, arcs[g] - s_a, carry_z - hold - table_z - d_c / 2, settings)
     node, direction = task.node_array[g], task.direction_array[g]
     yaw = line_yaw(direction)

@@ -287,7 +287,8 @@ class PickAndPlacePlan:
     h_s_m: float
     """Slot j's height (wall tops above the table), m."""
     beyond_m: float
-    """b = L_jaw / 2 + w_s / 2 + delta: the grasped point ends this far beyond S_j along O_j, m."""
+    """b = L_jaw / 2 + w_s / 2 + delta, plus the lay's extension (:mod:`~nailkit.planning.pick_and_place`): the
+    grasped point ends this far beyond S_j along O_j, m."""
     place_point_m: Vec3
     """Where the grasped point (the cable's centre under the TCP) is released: S_j + b O_j at the cable height, m."""
     place_yaw_rad: float

@@ -82,6 +82,9 @@ class PlannerSettings(Validated):
             if field.name == "tight_command":
                 if value not in TIGHT_COMMANDS:
                     raise DesignError(field.name, value, f"must be one of {', '.join(TIGHT_COMMANDS)}")
+            elif field.name == "taut_lay":
+                if not isinstance(value, bool):
+                    raise DesignError(field.name, value, "must be true or false")
             elif field.name == "max_adjust_rounds":
                 if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                     raise DesignError(field.name, value, "must be an integer >= 0")
@@ -156,6 +159,9 @@ class PickAndPlaceSettings(PlannerSettings):
     observe_looks: int = 2
     """Looks again after an observation that finds the cable running out of the image, each from a pose shifted
     towards where it left (``routing.view``); 0: none."""
+    taut_lay: bool = False
+    """Move the place point on along the slot axis until the laid stretch keeps only ``slack_fraction`` of slack
+    (the grasped node's excess past the target taken up; ``planning.pick_and_place``); False: the place point at b."""
     carry_acceleration_m_s2: float = 2.0
     """Largest acceleration of the pinched cable the squeeze is sized for in the carry (the arm's tool, with the
     wrist turn), m/s^2 (class docstring)."""
