@@ -201,7 +201,8 @@ def world_spec(
     add_clamp(spec, layout, clamp_half_size_m(cable), scenario.clamp_rgb)
     if include_cable:
         add_flex_cable(
-            spec, cable, cable_vertices(layout, cable_edge_m), pin_first_end=True, name=CABLE_NAME, flex=FlexSettings(damping_s=0.002)
+            spec, cable, cable_vertices(layout, cable_edge_m), pin_first_end=True, name=CABLE_NAME,
+            flex=FlexSettings(damping_s=0.002),
         )
     add_camera(spec, camera, CAMERA_NAME)
     for part in parts:
