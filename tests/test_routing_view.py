@@ -7,8 +7,8 @@ import pytest
 
 from nailkit.errors import DesignError
 from nailkit.planning.settings import PickAndPlaceSettings
-from nailkit.routing.view import (LOOK_STEP, LOOK_ZOOM, carried_chain, expected_points, looked_towards,
-                                  observation_pose, recentred_pose, sees_all)
+from nailkit.routing.view import (LOOK_STEP, LOOK_ZOOM, carried_chain, expected_points, look_again_towards,
+                                  looked_towards, observation_pose, recentred_pose, sees_all)
 from nailkit.sim.camera import CameraPose, observation_camera
 
 MARGIN_PX = 20.0
@@ -118,3 +118,15 @@ def test_a_look_again_moves_the_target_part_way_towards_where_the_cable_left_wit
     assert np.linalg.norm(np.subtract(again.target_m, fixed.target_m)) == pytest.approx(SHIFT_M)
     with pytest.raises(DesignError, match="observe_looks"):
         PickAndPlaceSettings(observe_looks=4)
+
+
+def test_a_look_again_goes_where_the_cable_left_or_where_the_clamp_was_last_seen():
+    from nailkit.errors import PerceptionError
+    from nailkit.perception.pipeline import FIXED_END_STAGE
+
+    left = PerceptionError("cable", "the cable runs out of the field of view", leaves_view_at_m=(0.3, 0.1, 0.01))
+    assert look_again_towards(left, (-0.3, 0.0, 0.005)) == (0.3, 0.1, 0.01)
+    marker = PerceptionError(FIXED_END_STAGE, "the fixed-end clamp marker is not visible")
+    assert look_again_towards(marker, np.array([-0.3, 0.0, 0.005])) == (-0.3, 0.0, 0.005)
+    assert look_again_towards(marker, None) is None  # the first observation: nothing seen before
+    assert look_again_towards(PerceptionError("slots", "2 slots visible, 3 expected"), (-0.3, 0.0, 0.005)) is None

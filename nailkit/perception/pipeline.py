@@ -30,6 +30,9 @@ from nailkit.perception.slots import SlotSettings, detect_slots
 from nailkit.perception.task_config import SlotEstimate, TaskConfig, orient_along_route
 from nailkit.units import s_to_ms
 
+FIXED_END_STAGE = "fixed end"
+"""The :class:`~nailkit.errors.PerceptionError` stage of a fixed-end clamp marker not seen (or without depth)."""
+
 
 @dataclass(frozen=True)
 class PerceptionSettings:
@@ -76,7 +79,7 @@ def marker_mask(rgb: np.ndarray, clamp_rgb, settings: PerceptionSettings) -> np.
     mask = ColourContrastSegmenter(tuple(clamp_rgb), min_area_px=settings.marker_min_area_px).segment(rgb)
     labels, count = ndimage.label(mask, structure=np.ones((3, 3)))
     if count == 0:
-        raise PerceptionError("fixed end", "the fixed-end clamp marker is not visible")
+        raise PerceptionError(FIXED_END_STAGE, "the fixed-end clamp marker is not visible")
     return labels == np.bincount(labels.ravel())[1:].argmax() + 1
 
 
@@ -88,7 +91,7 @@ def marker_footprint(marker: np.ndarray, depth_m: np.ndarray, heights_m: np.ndar
     """
     rows, cols = np.nonzero(marker & (depth_m > 0))
     if len(rows) < 10:
-        raise PerceptionError("fixed end", "the fixed-end marker has no depth")
+        raise PerceptionError(FIXED_END_STAGE, "the fixed-end marker has no depth")
     points = camera.world_points(depth_m[rows, cols], rows, cols)
     return points - np.outer(heights_m[rows, cols], plane.n)
 

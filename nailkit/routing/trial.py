@@ -42,7 +42,7 @@ from nailkit.routing.record import DesignRef, TrialMetrics, TrialRecord, make_re
 from nailkit.routing.score import TrialEvent, slot_floors_m
 from nailkit.routing.settings import RoutingSettings
 from nailkit.routing.trace import phase_state
-from nailkit.routing.view import carried_chain, expected_points, looked_towards, observation_pose
+from nailkit.routing.view import carried_chain, expected_points, look_again_towards, looked_towards, observation_pose
 from nailkit.routing_world.robots import ROBOTS, UR10
 from nailkit.routing_world.scenario import Scenario
 from nailkit.units import m_to_mm
@@ -206,7 +206,8 @@ class _Observer:
     def observe(self, expected_m=None, settings=None):
         """Move to the observation pose (:meth:`pose`; the fixed pose where the arm does not reach it), render,
         perceive; returns the Perception. A cable running out of the image is looked at again from a pose shifted
-        towards where it left, up to ``settings.observe_looks`` times (:func:`~nailkit.routing.view.looked_towards`)."""
+        towards where it left, and a fixed-end marker not seen towards where the previous observation saw it, up to
+        ``settings.observe_looks`` times (:func:`~nailkit.routing.view.looked_towards`)."""
         from nailkit.sim.camera import CameraPose
 
         pose = self.pose(expected_m, settings)
@@ -219,9 +220,10 @@ class _Observer:
             try:
                 return self._perceive()
             except PerceptionError as exc:
-                if exc.leaves_view_at_m is None or look == looks:
+                towards = look_again_towards(exc, None if self.last is None else self.last[2].fixed_end_m)
+                if towards is None or look == looks:
                     raise
-                pose = looked_towards(CameraPose(), pose, exc.leaves_view_at_m, settings.observe_max_shift_m)
+                pose = looked_towards(CameraPose(), pose, towards, settings.observe_max_shift_m)
                 q = self.pose_joints(pose)
                 if q is None:
                     raise

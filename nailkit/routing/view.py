@@ -14,7 +14,9 @@ When perception finds the cable running out of the image after a carry, the came
 (``PickAndPlaceSettings.observe_looks`` times at most) from a pose shifted towards where the cable left it
 (:func:`looked_towards`), as a robot moves its wrist camera: the point where it left is brought
 :data:`LOOK_STEP` of the way to the image centre, within the same ``max_shift_m`` of the fixed pose, and the
-camera backs off along its optical axis by :data:`LOOK_ZOOM` (a wider view that keeps the fixed end in it).
+camera backs off along its optical axis by :data:`LOOK_ZOOM` (a wider view that keeps the fixed end in it). A
+fixed-end marker not seen is looked for likewise, towards where the previous observation saw the clamp
+(:func:`look_again_towards`).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from dataclasses import replace
 import numpy as np
 
 from nailkit.errors import DesignError
+from nailkit.perception.pipeline import FIXED_END_STAGE
 
 
 LOOK_STEP = 0.5
@@ -87,6 +90,17 @@ def looked_towards(fixed, looked, leaves_m, max_shift_m: float):
     shifted = shifted_pose(fixed, target + LOOK_STEP * (np.asarray(leaves_m[:2], dtype=float) - target), max_shift_m)
     back = LOOK_ZOOM * (np.asarray(looked.eye_m, dtype=float) - np.asarray(looked.target_m, dtype=float))
     return replace(shifted, eye_m=tuple((np.asarray(shifted.target_m) + back).tolist()))
+
+
+def look_again_towards(error, last_fixed_end_m=None):
+    """Where a look again after the :class:`~nailkit.errors.PerceptionError` ``error`` goes (world, m): where the
+    cable ran out of the image; for a fixed-end marker not seen, where the last observation saw it
+    (``last_fixed_end_m``: the clamp is a fixture); None where no look again helps."""
+    if error.leaves_view_at_m is not None:
+        return error.leaves_view_at_m
+    if error.stage == FIXED_END_STAGE and last_fixed_end_m is not None:
+        return tuple(float(v) for v in last_fixed_end_m)
+    return None
 
 
 def expected_points(chain_m, carried_m) -> np.ndarray:
