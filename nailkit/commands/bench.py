@@ -110,11 +110,11 @@ def example_videos(records, strategies, settings, media: Path, executor: str, wo
     import sys
 
     from nailkit.routing.bench import running, task_of
-    from nailkit.routing.benchmark import video_trial
+    from nailkit.routing.benchmark import video_path, video_trial
     from nailkit.routing.report import pick_examples, task_stem
 
     examples = [r for strategy in strategies for r in pick_examples(records, strategy) if r is not None]
-    videos = [media / f"{task_stem(r)}.mp4" for r in examples]
+    videos = [video_path(media, task_of(r)) for r in examples]
     missing = {task_of(r): r for r, path in zip(examples, videos) if not path.is_file()}
     if missing:
         media.mkdir(parents=True, exist_ok=True)

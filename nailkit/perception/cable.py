@@ -161,9 +161,9 @@ def _grow_from(labels: np.ndarray, points: np.ndarray, seeds: np.ndarray, gap: f
 def _slot_bridge(points: np.ndarray, piece: np.ndarray, main: np.ndarray, slot_of: np.ndarray | None):
     """The shortest bridge (length, piece point, main point) between points of ``piece`` and ``main`` (indices)
     inside one known slot, or None."""
-    best = None
     if slot_of is None:
         return None
+    best = None
     for slot in set(slot_of[piece].tolist()) & set(slot_of[main].tolist()) - {-1}:
         ends, starts = piece[slot_of[piece] == slot], main[slot_of[main] == slot]
         dist, nearest = cKDTree(points[starts]).query(points[ends], k=1)

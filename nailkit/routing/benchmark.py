@@ -45,10 +45,14 @@ def trial_config(settings: BenchSettings, task: TrialTask) -> dict:
     return bench_config(settings, task).to_dict()
 
 
+def video_path(media: Path, task: TrialTask) -> Path:
+    """Where a task's example video goes: ``media/<task stem>.mp4``."""
+    return media / f"{Path(task.file_name).stem}.mp4"
+
+
 def video_trial(settings: BenchSettings, media: Path, task: TrialTask) -> TrialRecord:
-    """:func:`~nailkit.routing.trial.bench_trial` again, with its video written to ``media/<task stem>.mp4``."""
-    config = bench_config(settings, task)
-    return run_trial(dataclasses.replace(config, video=str(media / f"{Path(task.file_name).stem}.mp4")))
+    """:func:`~nailkit.routing.trial.bench_trial` again, with its video written to :func:`video_path`."""
+    return run_trial(dataclasses.replace(bench_config(settings, task), video=str(video_path(media, task))))
 
 
 def run_routing_benchmark(out: str | Path, tasks: Sequence[TrialTask], settings: BenchSettings,
