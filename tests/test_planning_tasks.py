@@ -11,12 +11,13 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, reject, settings
+from hypothesis import HealthCheck, assume, given, reject, settings
 from hypothesis import strategies as st
 
 from nailkit.cables import load_cable
 from nailkit.errors import PlanningError
 from nailkit.geometry.design import default_design
+from nailkit.limits import MAX_TASK_RADIUS_M
 from nailkit.perception.task_config import SlotEstimate, TaskConfig, orient_along_route
 from nailkit.planning.plan import Plan
 from nailkit.planning.single_grasp import plan_single_grasp
@@ -63,6 +64,7 @@ def random_tasks(draw) -> TaskConfig:
     turns = np.cumsum(rng.normal(0.0, 0.3, q - 1)) + rng.uniform(-math.pi, math.pi)
     walk = np.vstack([[0.0, 0.0], np.cumsum(step * np.column_stack([np.cos(turns), np.sin(turns)]), axis=0)])
     nodes = np.column_stack([fixed[:2] + walk, np.full(q, fixed[2])])
+    assume(np.max(np.linalg.norm(nodes, axis=1)) <= MAX_TASK_RADIUS_M)  # a longer walk is refused as input
     sizes = [dict(CLIP), dict(length_m=0.054, width_m=0.028, height_m=0.032, inner_width_m=0.018)]
     dims = [sizes[int(rng.integers(2))] for _ in range(k)]
     centres3 = np.array([[c[0], c[1], d["height_m"] / 2] for c, d in zip(centres, dims)])
