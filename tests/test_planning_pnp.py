@@ -186,6 +186,26 @@ def test_pads_stay_just_above_the_table_and_every_waypoint_above_it(design):
     assert low.place_point_m[2] == pytest.approx(0.003) and _pad_bottoms(low).min() >= 0.001 - 1e-15
 
 
+def test_a_grasp_node_perceived_held_up_is_pinched_where_it_is(design):
+    """N_11..N_14 (about the grasped node of the hand-computed case) perceived 40 mm up: the pads' bottoms come down to
+    raised_pad_margin_m below the grasped node's underside, and the carry stays lift_m above the pinch; 10 mm up
+    (a resting cable's height misjudged) the pinch is the table's."""
+    flat = plan_pick_and_place(straight_task(), design, USB6, 1)
+    margin = PickAndPlaceSettings().raised_pad_margin_m
+    for rise, held_up in ((0.040, True), (0.010, False)):
+        nodes = straight_task().node_array.copy()
+        nodes[10:14, 2] += rise  # N_11..N_14
+        plan = plan_pick_and_place(task_from([slot(-0.15, 0.05)], nodes), design, USB6, 1)
+        grasp = plan.routing.primitives[0]
+        assert 11 <= plan.node_index <= 14  # the rise lengthens the chain: N_11 may now reach the target
+        if held_up:
+            underside = 0.003 + rise - 0.003  # the node's perceived height less D_c / 2
+            assert grasp.position_m[2] - plan.hand.pad_depth_m == pytest.approx(underside - margin, abs=1e-12)
+            assert plan.carry_height_m >= grasp.position_m[2] + PickAndPlaceSettings().lift_m - 1e-12
+        else:
+            assert grasp.position_m[2] == flat.routing.primitives[0].position_m[2]
+
+
 def test_bad_slot_index_short_cable_and_high_pads_are_refused(design):
     task = straight_task()
     for bad in (0, 2, 1.0, True):

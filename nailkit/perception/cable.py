@@ -7,13 +7,14 @@
    fixed-end marker plus the clusters within ``bridge_gap_m`` of it (missing depth can
    split the cloud), or on the far side of a known slot it runs through (a retaining clip's
    lips hide it there); everything else (look-alike pixels elsewhere) is dropped.
-3. The cable lies on the table, so its axis runs at height r above the plane (first from the
-   surface points' top height 2r, then refined by fitting the cylinder about the chain of
-   step 4, :func:`cylinder_radius`). Every pixel of the mask components holding
-   the kept points, with or without depth, has its viewing ray cut with that plane: for a
-   cylinder these points spread symmetrically about the axis.
-4. Reeb-graph-style chain: geodesic distance from the fixed end over a radius neighbour graph
-   (scipy.sparse.csgraph.dijkstra), level sets every max(``level_spacing_m``, r), their
+3. Where the cable lies on the table its axis runs at height r above the plane (first from the
+   resting surface points' top height 2r, then refined by fitting the cylinder about the chain of
+   step 4, :func:`cylinder_radius`); where a stretch is held up (a stiff cable standing out of
+   a clip after a place), a radius below its local top (:func:`axis_heights`). Every pixel of the
+   mask components holding the kept points, with or without depth, has its viewing ray cut at
+   that axis height: for a cylinder these points spread symmetrically about the axis.
+4. Reeb-graph-style chain: geodesic distance from the fixed end over a radius neighbour graph of
+   the axis points seen in plan (scipy.sparse.csgraph.dijkstra), level sets every max(``level_spacing_m``, r), their
    centroids in order, closed at the clamp and at the (flat) free end; the length is the arc
    length of that polyline, and Q nodes are spaced equally along it from the fixed end.
 """
@@ -58,7 +59,14 @@ class CableSettings(Validated):
     min_pixels: int = 40
     """Fewer cable pixels than this: the cable is not visible."""
     max_height_m: float = 0.04
-    """Surface points higher than this above the table are not cable, m."""
+    """Surface points higher than this above the table do not rest on it: the cable's radius is measured below
+    this, m."""
+    max_raised_height_m: float = 0.3
+    """Surface points higher than this above the table are not cable (a stiff stretch that a clip or its own
+    bending holds up stands lower), m."""
+    raised_margin_m: float = 0.008
+    """Where the cable's local top stands more than this above a resting cable's top (2 r), the cable is held up
+    there: its axis lies a radius below that top, not a radius above the table, m."""
     border_margin_px: int = 2
     """Cable pixels this close to the border mean the cable leaves the field of view, px."""
 
@@ -68,8 +76,12 @@ class CableSettings(Validated):
         check_count("n_nodes", self.n_nodes, MAX_TASK_NODES, "MAX_TASK_NODES", "the node chain")
         if not (isinstance(self.border_margin_px, (int, np.integer)) and self.border_margin_px >= 0):
             raise DesignError("border_margin_px", self.border_margin_px, "must be an integer >= 0")
-        for attr in ("filter_sigma_px", "cluster_tolerance_m", "bridge_gap_m", "level_spacing_m", "max_height_m"):
+        for attr in ("filter_sigma_px", "cluster_tolerance_m", "bridge_gap_m", "level_spacing_m", "max_height_m",
+                     "max_raised_height_m", "raised_margin_m"):
             require_positive(attr, getattr(self, attr))
+        if not self.max_raised_height_m >= self.max_height_m:
+            raise DesignError("max_raised_height_m", self.max_raised_height_m,
+                              f"must be at least max_height_m = {self.max_height_m:g} m")
         return self
 
 
@@ -273,10 +285,33 @@ def cylinder_radius(points_m: np.ndarray, heights_m: np.ndarray, chain_m: np.nda
     return float(np.median((d**2 + h**2) / (2 * h)))
 
 
-def move_along_rays(points_m: np.ndarray, camera_m: np.ndarray, plane: Plane, rise_m: float) -> np.ndarray:
-    """Points (N, 3) moved along their viewing rays from ``camera_m`` so they rise by ``rise_m`` above ``plane``."""
+def move_along_rays(points_m: np.ndarray, camera_m: np.ndarray, plane: Plane, rise_m) -> np.ndarray:
+    """Points (N, 3) moved along their viewing rays from ``camera_m`` so they rise by ``rise_m`` (m, one or one per
+    point) above ``plane``."""
     rays = points_m - camera_m
     return points_m + rays * (rise_m / (rays @ plane.n))[:, None]
+
+
+def axis_heights(shape: tuple[int, int], pixels: tuple[np.ndarray, np.ndarray],
+                 surface: tuple[np.ndarray, np.ndarray, np.ndarray], radius: float, window_px: int,
+                 margin_m: float) -> np.ndarray:
+    """Height of the cable's axis above the table (m) at each of ``pixels`` (rows, cols) of an image of ``shape``.
+
+    ``surface`` holds the rows, columns and heights above the table of the surface points seen. The cable's
+    local top is the highest surface point within ``window_px`` (a square window); where it stands more than
+    ``margin_m`` above a resting cable's top 2 ``radius``, the cable is held up and its axis lies ``radius``
+    below that top; up to half the margin, the cable rests on the table, its axis ``radius`` above it; in
+    between, the axis rises linearly from the one to the other (no step, so the chain's graph stays joined).
+    """
+    rows, cols, heights = surface
+    pad = window_px
+    r0, r1 = max(min(rows.min(), pixels[0].min()) - pad, 0), min(max(rows.max(), pixels[0].max()) + pad + 1, shape[0])
+    c0, c1 = max(min(cols.min(), pixels[1].min()) - pad, 0), min(max(cols.max(), pixels[1].max()) + pad + 1, shape[1])
+    top = np.full((r1 - r0, c1 - c0), -np.inf)
+    top[rows - r0, cols - c0] = heights
+    local = ndimage.maximum_filter(top, size=window_px, mode="constant", cval=-np.inf)[pixels[0] - r0, pixels[1] - c0]
+    rise = np.clip(2 * (local - 2 * radius - margin_m / 2), 0.0, None)  # 0 up to half the margin, then ramps ...
+    return radius + np.where(local >= 2 * radius + margin_m, local - 2 * radius, rise)  # ... to the top less r
 
 
 def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, plane: Plane,
@@ -300,7 +335,7 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
     rows, cols = np.nonzero(has_depth)
     surface = camera.world_points(depth[rows, cols], rows, cols)
     heights = plane.height(surface)
-    plausible = (heights > -0.005) & (heights < settings.max_height_m)
+    plausible = (heights > -0.005) & (heights < settings.max_raised_height_m)
     rows, cols, surface, heights = rows[plausible], cols[plausible], surface[plausible], heights[plausible]
     if len(surface) < settings.min_pixels:
         raise PerceptionError("cable", f"no cable visible ({len(surface)} cable pixels with depth on the table)")
@@ -316,7 +351,10 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
     slot_of = slot_of_points(surface, plane, known_slots, settings.bridge_gap_m) if known_slots else None
     keep = _grow_from(labels, surface, seeds, settings.bridge_gap_m, settings.min_cluster_points, slot_of)
     rows, cols, surface, heights = rows[keep], cols[keep], surface[keep], heights[keep]
-    radius = 0.5 * float(np.percentile(heights, 90))  # first guess; refined on the chain below
+    resting = heights < settings.max_height_m
+    if not resting.any():
+        raise PerceptionError("cable", "no cable point rests on the table")
+    radius = 0.5 * float(np.percentile(heights[resting], 90))  # first guess; refined on the chain below
     if radius <= 0:
         raise PerceptionError("cable", "cable points do not stand above the table")
 
@@ -331,15 +369,20 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
         leaves = camera.ray_plane(edge_rows, edge_cols, plane.n, plane.offset_m + radius).mean(axis=0)
         raise PerceptionError("cable", "the cable runs out of the field of view", tuple(leaves.tolist()))
     region_rows, region_cols = np.nonzero(region)
-    axis_points = camera.ray_plane(region_rows, region_cols, plane.n, plane.offset_m + radius)
+    window_px = 2 * int(np.ceil(radius / spacing)) + 1  # a diameter: from its edge, a window reaches the top
+    axis_height = axis_heights(mask.shape, (region_rows, region_cols), (rows, cols, heights), radius, window_px,
+                               settings.raised_margin_m)
+    axis_points = camera.ray_plane(region_rows, region_cols, plane.n, plane.offset_m + axis_height)
 
-    # geodesic distance from the fixed end over a neighbour graph
+    # geodesic distance from the fixed end over a neighbour graph of the axis points dropped to a radius above the
+    # table (a held-up stretch seen from above spreads its axis heights over neighbouring pixels; in plan it is one)
     link = 2.2 * spacing
-    pairs = cKDTree(axis_points).query_pairs(link, output_type="ndarray")
-    lengths = np.linalg.norm(axis_points[pairs[:, 0]] - axis_points[pairs[:, 1]], axis=1)
+    in_plan = axis_points - (axis_height - radius)[:, None] * plane.n
+    pairs = cKDTree(in_plan).query_pairs(link, output_type="ndarray")
+    lengths = np.linalg.norm(in_plan[pairs[:, 0]] - in_plan[pairs[:, 1]], axis=1)
     graph = sparse.coo_matrix((lengths, (pairs[:, 0], pairs[:, 1])), shape=(len(axis_points),) * 2)
     axis_slot_of = slot_of_points(axis_points, plane, known_slots, settings.bridge_gap_m) if known_slots else None
-    graph = _connect_pieces(axis_points, graph, settings.bridge_gap_m, axis_slot_of)
+    graph = _connect_pieces(in_plan, graph, settings.bridge_gap_m, axis_slot_of)
     sources = _near_footprint(axis_points, plane, footprint, seed_distance)
     if len(sources) == 0:
         raise PerceptionError("cable", "the cable does not leave the fixed-end marker in the image")
@@ -354,11 +397,12 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
     axis_points, geodesic = axis_points[reached], geodesic[reached]
 
     chain = level_set_chain(axis_points, geodesic, radius, spacing, footprint, plane, camera.t, settings)
-    raw = valid[rows, cols]
+    raw = valid[rows, cols] & (heights < settings.max_height_m)
     raw_points = camera.world_points(depth_m[rows, cols][raw], rows[raw], cols[raw])
     refined = cylinder_radius(raw_points, plane.height(raw_points), chain, plane)
     if refined is not None:
-        chain = move_along_rays(chain, camera.t, plane, refined - radius)
+        held_up = plane.height(chain) > radius + settings.raised_margin_m  # the axis a radius below the top there
+        chain = move_along_rays(chain, camera.t, plane, np.where(held_up, radius - refined, refined - radius))
         radius = refined
     return CableEstimate(
         nodes_m=resample(chain, settings.n_nodes),

@@ -35,7 +35,10 @@ it was given and no more; at most ``LAY_EXTENSION_MAX_M``, and never into anothe
 do; :mod:`nailkit.planning.hand`). Pinch: TCP at table + h_g + ``pad_table_clearance_m``, so
 the pads' bottoms are just above the table and their faces meet the cable at its equator
 (the clearance must stay below D_c / 2); the pinched centre then lies
-hold = h_g + clearance - D_c / 2 below the TCP. Carry: the pads' bottoms
+hold = h_g + clearance - D_c / 2 below the TCP. After a place a stiff stretch can stand up out of the
+clip: the pads' bottoms come down to ``raised_pad_margin_m`` below the grasp node's perceived underside
+(its height less D_c / 2) when that lies above the table's pinch (the tall pads take the cable anywhere
+along their face); the carry then lies at least ``lift_m`` above the pinch. Carry: the pads' bottoms
 ``carry_clearance_m`` above the highest wall top of the task. Place: the held cable's centre
 at the slot's mid-height (S_j's height; never lower than resting on the table), so the
 stretch the pads hold straight along O_j runs level into the channel between the walls;
@@ -217,8 +220,10 @@ def plan_pick_and_place(
         (arcs[g] - s_a) / (1 + settings.slack_fraction), _room_beyond(task, j, place_point, axis, radii))
     beyond += extend
     place_point = place_point + extend * axis
-    hand = flat_pad_parameters(design, cable, arcs[g] - s_a, carry_z - hold - table_z - d_c / 2, settings)
     node, direction = task.node_array[g], task.direction_array[g]
+    grasp_z = max(grasp_z, float(node[2] - d_c / 2 - settings.raised_pad_margin_m + h_g))
+    carry_z = max(carry_z, grasp_z + settings.lift_m)
+    hand = flat_pad_parameters(design, cable, arcs[g] - s_a, carry_z - hold - table_z - d_c / 2, settings)
     yaw = line_yaw(direction)
     primitives = [
         Grasp(

@@ -121,7 +121,7 @@ class PlannerSettings(Validated):
 @dataclass(frozen=True)
 class PickAndPlaceSettings(PlannerSettings):
     """The pick-and-place baseline's settings: the planner's speeds, heights, clearances, mu and safety
-    factor (inherited, one default each) plus the baseline's own six.
+    factor (inherited, one default each) plus the baseline's own.
 
     Of the inherited fields it uses delta_m (pad-to-slot clearance along the axis), the speeds,
     approach_height_m, lift_m, jaw_clearance_mm and mu.
@@ -159,6 +159,10 @@ class PickAndPlaceSettings(PlannerSettings):
     observe_looks: int = 2
     """Looks again after an observation that finds the cable running out of the image, each from a pose shifted
     towards where it left (``routing.view``); 0: none."""
+    raised_pad_margin_m: float = 0.015
+    """The pads' bottom edge comes down to this far below the grasp node's perceived underside, m: a stretch that a
+    clip or its own stiffness holds up is pinched where it is (the flat pads hold it anywhere along their tall
+    face), one resting on the table, whose perceived height errs by a few mm, at the table's pinch height."""
     taut_lay: bool = False
     """Move the place point on along the slot axis until the laid stretch keeps only ``slack_fraction`` of slack
     (the grasped node's excess past the target taken up; ``planning.pick_and_place``); False: the place point at b."""
