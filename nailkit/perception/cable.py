@@ -397,7 +397,7 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
     axis_points, geodesic = axis_points[reached], geodesic[reached]
 
     chain = level_set_chain(axis_points, geodesic, radius, spacing, footprint, plane, camera.t, settings)
-    raw = valid[rows, cols] & (heights < settings.max_height_m)
+    raw = valid[rows, cols] & resting
     raw_points = camera.world_points(depth_m[rows, cols][raw], rows[raw], cols[raw])
     refined = cylinder_radius(raw_points, plane.height(raw_points), chain, plane)
     if refined is not None:
