@@ -1,12 +1,14 @@
 """The observation after a carry follows the cable: the fixed pose re-centred on the expected (perceived) chain."""
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from nailkit.errors import DesignError
 from nailkit.planning.settings import PickAndPlaceSettings
+from nailkit.routing.trial import _Observer
 from nailkit.routing.view import (LOOK_STEP, LOOK_ZOOM, carried_chain, expected_points, look_again_towards,
                                   looked_towards, observation_pose, recentred_pose, sees_all)
 from nailkit.sim.camera import CameraPose, observation_camera
@@ -130,3 +132,40 @@ def test_a_look_again_goes_where_the_cable_left_or_where_the_clamp_was_last_seen
     assert look_again_towards(marker, np.array([-0.3, 0.0, 0.005])) == (-0.3, 0.0, 0.005)
     assert look_again_towards(marker, None) is None  # the first observation: nothing seen before
     assert look_again_towards(PerceptionError("slots", "2 slots visible, 3 expected"), (-0.3, 0.0, 0.005)) is None
+
+
+class _StillCheck:
+    """A stand-in observer for ``_Observer.observe_at_rest``: each look perceives the next of ``shifts_m`` (a chain
+    moved that far along x since the look before); the executor's waits are counted."""
+
+    observe_at_rest = _Observer.observe_at_rest
+
+    def __init__(self, shifts_m):
+        self.shifts, self.x, self.looks, self.waits = list(shifts_m), 0.0, 0, []
+        self.executor = self
+
+    def wait(self, duration_s, label):
+        self.waits.append((duration_s, label))
+
+    def observe(self, expected_m=None, settings=None):
+        self.x += self.shifts[self.looks]
+        self.looks += 1
+        nodes = np.column_stack([np.linspace(0.0, 0.3, 20) + self.x, np.zeros(20), np.full(20, 0.003)])
+        return SimpleNamespace(config=SimpleNamespace(node_array=nodes))
+
+
+@pytest.mark.parametrize("shifts_mm, looks", [((0, 50, 20, 2), 4), ((0, 5), 2), ((0, 50, 50, 50, 50), 4)])
+def test_after_a_carry_the_cable_is_looked_at_until_it_is_at_rest(shifts_mm, looks):
+    """Looks again while the chain moved more than observe_still_m (10 mm) since the look before, at most
+    observe_still_looks (here 3) times, with the wait between looks; the last look is the one planned from."""
+    settings = PickAndPlaceSettings(observe_still_looks=3).validate()
+    check = _StillCheck(np.array(shifts_mm) / 1000)
+    perception = check.observe_at_rest(None, settings)
+    assert check.looks == looks and check.waits == [(settings.observe_still_wait_s, "observe")] * (looks - 1)
+    assert perception.config.node_array[0, 0] == pytest.approx(sum(shifts_mm[:looks]) / 1000)
+    assert _StillCheck([0.0, 0.05]).observe_at_rest(None, PickAndPlaceSettings(observe_still_looks=0)) is not None
+
+
+def test_still_looks_are_bounded():
+    with pytest.raises(DesignError, match="observe_still_looks"):
+        PickAndPlaceSettings(observe_still_looks=4).validate()

@@ -88,7 +88,7 @@ class PlannerSettings(Validated):
             elif field.name == "max_adjust_rounds":
                 if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                     raise DesignError(field.name, value, "must be an integer >= 0")
-            elif field.name == "observe_looks":
+            elif field.name in ("observe_looks", "observe_still_looks"):
                 if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_OBSERVE_LOOKS:
                     raise DesignError(field.name, value, f"must be an integer in [0, {MAX_OBSERVE_LOOKS}] "
                                                          "(MAX_OBSERVE_LOOKS)")
@@ -159,6 +159,14 @@ class PickAndPlaceSettings(PlannerSettings):
     observe_looks: int = 2
     """Looks again after an observation that finds the cable running out of the image, each from a pose shifted
     towards where it left (``routing.view``); 0: none."""
+    observe_still_looks: int = 2
+    """After a carry, look again up to this many times, ``observe_still_wait_s`` apart, while the perceived cable moved
+    more than ``observe_still_m`` between two looks (a stiff stretch still falling or springing back after the
+    release: the plan is made from the cable at rest); 0: plan from the first look."""
+    observe_still_wait_s: float = 0.5
+    """Time between two looks at a cable that may still move, s."""
+    observe_still_m: float = 0.01
+    """A perceived node chain that moved less than this (its largest node displacement) is at rest, m."""
     raised_pad_margin_m: float = 0.015
     """The pads' bottom edge comes down to this far below the grasp node's perceived underside, m: a stretch that a
     clip or its own stiffness holds up is pinched where it is (the flat pads hold it anywhere along their tall

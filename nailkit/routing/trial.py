@@ -228,6 +228,20 @@ class _Observer:
                 if q is None:
                     raise
 
+    def observe_at_rest(self, expected_m, settings):
+        """:meth:`observe`, then again every ``settings.observe_still_wait_s`` while the perceived node chain moved more
+        than ``settings.observe_still_m`` since the look before, at most ``settings.observe_still_looks`` times; the
+        last Perception."""
+        perception = self.observe(expected_m, settings)
+        for _ in range(settings.observe_still_looks):
+            self.executor.wait(settings.observe_still_wait_s, "observe")
+            again = self.observe(expected_m, settings)
+            moved = np.linalg.norm(again.config.node_array - perception.config.node_array, axis=1).max()
+            perception = again
+            if moved <= settings.observe_still_m:
+                break
+        return perception
+
     def _perceive(self):
         """Render the wrist camera where the arm stands and perceive the frame."""
         from nailkit.camera_model import CameraModel
@@ -423,12 +437,14 @@ def set_gripper_force(scene, plan) -> None:
 
 
 def _route_pick_and_place(config: TrialConfig, observer: _Observer, executor, design, cable, out: Path | None) -> None:
-    """Per slot j = 1..K: observe, perceive, plan slot j, pinch at the plan's squeeze, place, release."""
+    """Per slot j = 1..K: observe (after a carry, until the cable is at rest), perceive, plan slot j, pinch at the
+    plan's squeeze, place, release."""
     from nailkit.planning.pick_and_place import chain, plan_pick_and_place
 
     expected = None  # the first observation: the fixed pose
     for j in range(1, config.n_slots + 1):
-        task = observer.observe(expected, config.settings.pick_and_place).config
+        pnp = config.settings.pick_and_place
+        task = (observer.observe(expected, pnp) if expected is None else observer.observe_at_rest(expected, pnp)).config
         plan = plan_pick_and_place(task, design, cable, j, config.settings.pick_and_place)
         _write_plan(out, f"_slot{j}", plan, observer)
         set_gripper_force(executor.scene, plan)
