@@ -441,11 +441,11 @@ def _route_pick_and_place(config: TrialConfig, observer: _Observer, executor, de
     plan's squeeze, place, release."""
     from nailkit.planning.pick_and_place import chain, plan_pick_and_place
 
+    pnp = config.settings.pick_and_place
     expected = None  # the first observation: the fixed pose
     for j in range(1, config.n_slots + 1):
-        pnp = config.settings.pick_and_place
         task = (observer.observe(expected, pnp) if expected is None else observer.observe_at_rest(expected, pnp)).config
-        plan = plan_pick_and_place(task, design, cable, j, config.settings.pick_and_place)
+        plan = plan_pick_and_place(task, design, cable, j, pnp)
         _write_plan(out, f"_slot{j}", plan, observer)
         set_gripper_force(executor.scene, plan)
         command = squeeze_command_mm(executor.scene, plan.hand.tight_stroke_mm, plan.hand.tight_force_n)
