@@ -241,7 +241,8 @@ def staged_folder(out_dir: str | Path, *, replaces: Iterable[str] = ()) -> Itera
     try:
         sweep_stale(out_dir)
         out_dir.parent.mkdir(parents=True, exist_ok=True)
-        stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}{STAGE_TAG}{os.getpid()}-", dir=out_dir.parent))
+        with deferred():  # a signal waits until the new staging folder is named, so that it is removed below
+            stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}{STAGE_TAG}{os.getpid()}-", dir=out_dir.parent))
         yield stage
         if out_dir.is_dir():
             _carry_over(out_dir, stage, replaces)
