@@ -198,12 +198,16 @@ def test_all_shipped_regenerates_every_design_and_drops_stale_ones(tmp_path, cap
 
 
 @pytest.mark.slow
-def test_demo_runs_every_section_on_the_default_design(tmp_path, capsys):
+def test_demo_runs_every_section_on_the_default_design(tmp_path, capsys, monkeypatch):
+    from nailkit.commands import demo
+
+    # one slot (the demo's default is 3): the test is about the sections and their files, not routing three slots
+    monkeypatch.setattr(demo, "DEMO_SLOTS", 1)
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out)]) == 0
     captured = capsys.readouterr()
     text = captured.out
-    ends = [line for line in captured.err.splitlines() if " trial (usb-6mm, seed 1, 3 slots): " in line]
+    ends = [line for line in captured.err.splitlines() if " trial (usb-6mm, seed 1, 1 slots): " in line]
     assert len(ends) == 2 and all(line.endswith(" s)") for line in ends), captured.err  # one timed line per trial
     assert all(": success, " in line or "failed (" in line for line in ends), ends  # a failure names its reason
     assert "robotiq-2f140-default" in text and "jaw_a" in text and "printable" in text
