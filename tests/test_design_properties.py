@@ -1,7 +1,7 @@
 """Property-based: random valid designs give printable single bodies; invalid ones raise and write nothing.
 
-Coarse CAD and meshing settings keep 200 full jaw-part builds fast; the geometry rules are the
-same at any resolution.
+Coarse CAD and meshing settings keep the full jaw-part builds fast (50 random designs, each two
+parts and a clearance scan); the geometry rules are the same at any resolution.
 """
 
 from __future__ import annotations
@@ -59,7 +59,7 @@ def valid_designs(draw) -> NailDesign:
 
 
 @pytest.mark.slow
-@PROPERTY_SETTINGS
+@settings(PROPERTY_SETTINGS, max_examples=50)  # about 0.25 s of CAD per example
 @given(valid_designs())
 def test_valid_designs_give_watertight_single_bodies(design):
     solids = {}
