@@ -49,6 +49,12 @@ def test_shipped_variants_load_and_name_their_declared_layouts():
     assert RoutingSettings().layout == "paper"
 
 
+def test_a_folder_named_like_a_variant_does_not_hide_it(tmp_path, monkeypatch):
+    (tmp_path / "paper-gentle").mkdir()  # e.g. the --out folder of a benchmark of that variant
+    monkeypatch.chdir(tmp_path)
+    assert load_routing_settings("paper-gentle").layout == "paper-gentle"
+
+
 @pytest.mark.parametrize("text, error, message", [
     ("[planner]\ninsert_sped_m_s = 0.01\n", InputFileError,
      "unknown key 'insert_sped_m_s'; did you mean 'insert_speed_m_s'"),

@@ -96,7 +96,7 @@ class RoutingSettings(Validated):
 def load_routing_settings(path: str | Path) -> RoutingSettings:
     """The settings of a TOML file (or a shipped variant's name); ``variant`` defaults to the file's stem."""
     path = Path(path)
-    if path.suffix != ".toml" and not path.exists():  # a shipped variant's name (which may hold a '.')
+    if path.suffix != ".toml" and not path.is_file():  # a variant's name (may hold a '.'; a folder does not hide it)
         path = shipped_dir("sim") / VARIANTS_FOLDER / f"{path.name}.toml"
         if not path.is_file():
             raise InputFileError(f"--settings {path.stem}: no such file and no shipped variant of that name "
