@@ -136,3 +136,23 @@ def test_a_target_the_arm_cannot_reach_stops_the_trial_as_ik_unreachable(scene, 
         executor.move_to(target_m, 0.0, "observe")
     event = stopped.value.event
     assert (event.kind, event.primitive) == ("ik_unreachable", "observe") and why in event.message, event
+
+
+def test_the_jaws_window_holds_what_lies_between_the_plates_above_the_nail_tips(scene):
+    """A slack-held cable may slide between the plates touching nothing: the window, not a contact, says it is held."""
+    import mujoco
+
+    hand, data = scene.hand, scene.data
+    mujoco.mj_forward(scene.model, data)
+    design, stroke = hand.design, hand.stroke_mm(data) / 1000
+    half_span, tips, top = design.span_mm / 2000, (design.inner_radius_mm + design.tip_thickness_mm) / 1000, \
+        design.gripper.pad_height_mm / 1000
+    rotation, tcp = data.site_xmat[hand.tcp_site].reshape(3, 3), data.site_xpos[hand.tcp_site]
+
+    def holds(*tool_m):  # a point given in the tool frame (x closing, y along the span, z towards the nail tips)
+        return hand.window_holds(data, (tcp + rotation @ np.array(tool_m))[None, :])
+
+    assert holds(0.0, 0.0, 0.0) and holds(0.0, 0.0, -0.9 * top) and holds(0.0, 0.0, 0.9 * tips)
+    assert holds(0.45 * stroke, 0.9 * half_span, 0.0)
+    assert not holds(0.55 * stroke, 0.0, 0.0) and not holds(0.0, 1.1 * half_span, 0.0)
+    assert not holds(0.0, 0.0, 1.1 * tips) and not holds(0.0, 0.0, -1.1 * top)

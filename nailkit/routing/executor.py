@@ -11,9 +11,11 @@ the hand's settings). All of it runs in the one health-checked loop,
 :func:`~nailkit.sim.control.step_until`.
 
 What stops a trial early is a :class:`~nailkit.routing.score.TrialEvent` (the scorer's reason
-C), raised as :class:`TrialStopped`: ``grasp_lost`` (no jaw touches the cable for
-``grasp_lost_s`` while the plan holds it: from the end of a grasp's closing to the start of
-its release), ``ik_unreachable`` (the tracker's ExecutionError: unreachable target, QP
+C), raised as :class:`TrialStopped`: ``grasp_lost`` (for ``grasp_lost_s`` while the plan holds
+the cable -- from the end of a grasp's closing to the start of its release -- no jaw touches it
+and no stretch of it lies in the window the jaws close around,
+:meth:`~nailkit.sim.gripper.HandControl.window_holds`: a slack-held cable may slide between the
+plates touching nothing), ``ik_unreachable`` (the tracker's ExecutionError: unreachable target, QP
 without solution, arm blocked), ``unstable`` (SimulationError: NaN or a MuJoCo warning),
 ``time_limit`` (more than ``time_limit_s`` of simulated time).
 
@@ -46,6 +48,7 @@ from nailkit.routing.score import TrialEvent
 from nailkit.routing_world.arm_control import SETTLE, TrackerSettings, settled
 from nailkit.sim.control import step_until
 from nailkit.routing_world.routing_scene import RoutingScene
+from nailkit.routing_world.world import CABLE_NAME
 
 MOVE_SETTLE_SPEED_RAD_S = 0.02
 """A segment move has arrived once every joint is slower than this, rad/s (looser than the arm's
@@ -62,7 +65,8 @@ class ExecutorSettings(Validated):
     hold_s: float = 0.3
     """Extra time at a sequence's last waypoint, s."""
     grasp_lost_s: float = 0.3
-    """No jaw contact with the cable for this long while the plan holds it: grasp lost, s."""
+    """No jaw contact with the cable and none of it in the jaws' window for this long while the plan holds it: grasp
+    lost, s."""
     time_limit_s: float = 240.0
     """Simulated time budget of a whole trial, s."""
     settle_position_m: float = SETTLE.position_m
@@ -199,6 +203,9 @@ class Executor:
         with the other measurements so that a trial stopped midway still reports them."""
         self._is_flex_eq = model.eq_type == mujoco.mjtEq.mjEQ_FLEX
         """Per equality constraint id, whether it is the cable's flex edge constraint (its rows carry the tension)."""
+        flex = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_FLEX, f"{CABLE_NAME}_flex")
+        first = int(model.flex_vertadr[flex])
+        self._cable_vertices = slice(first, first + int(model.flex_vertnum[flex]))
 
     # ------------------------------------------------------------------ the loop
     def _before(self) -> None:
@@ -252,7 +259,7 @@ class Executor:
         if self._held is None:
             return
         start, end = self._held
-        if not start <= data.time <= end or any(c.count for c in contacts.values()):
+        if not start <= data.time <= end or any(c.count for c in contacts.values()) or self._cable_in_window(data):
             self._no_contact_since = None
             return
         if self._no_contact_since is None:
@@ -262,11 +269,17 @@ class Executor:
                 TrialEvent(
                     "grasp_lost",
                     self.label,
-                    f"no jaw touched the cable for {self.settings.grasp_lost_s} s "
-                    f"while the plan held it (since t = {self._no_contact_since:.3f} s)",
+                    f"no jaw touched the cable and none of it lay between the jaws for {self.settings.grasp_lost_s} "
+                    f"s while the plan held it (since t = {self._no_contact_since:.3f} s)",
                     float(data.time),
                 )
             )
+
+    def _cable_in_window(self, data: mujoco.MjData) -> bool:
+        """Whether a vertex of the cable or an edge's midpoint lies in the jaws' window (truth: for the grasp-lost
+        event only, which ends the trial; it steers nothing)."""
+        vertices = data.flexvert_xpos[self._cable_vertices]
+        return self.scene.hand.window_holds(data, np.vstack([vertices, (vertices[1:] + vertices[:-1]) / 2]))
 
     def _step(self, context: str, until: Callable[[], bool] | None = None, duration_s: float | None = None) -> bool:
         """Step until ``until`` or the duration; reason-C events raise :class:`TrialStopped`."""

@@ -398,6 +398,22 @@ class HandControl:
         data.qpos[self.qpos[0]], data.qpos[self.qpos[1]] = -half, half
         self.set_jaw_targets(data, half)
 
+    def window_holds(self, data: mujoco.MjData, points_m: np.ndarray) -> bool:
+        """True if any of ``points_m`` ((N, 3) world, m: a cable's centreline) lies in the window the jaws close
+        around: between the jaw planes, within the nail span, from the nail tips up to the pads' top (tool frame).
+
+        With the jaws at a slack or tight stroke the nails close the window below, so a stretch in it is held even
+        where it touches nothing (it slides between the plates).
+        """
+        rotation = data.site_xmat[self.tcp_site].reshape(3, 3)
+        tool = (np.asarray(points_m, dtype=float) - data.site_xpos[self.tcp_site]) @ rotation
+        design = self.design
+        inside = ((np.abs(tool[:, 0]) <= mm_to_m(self.stroke_mm(data)) / 2)
+                  & (np.abs(tool[:, 1]) <= mm_to_m(design.span_mm) / 2)
+                  & (tool[:, 2] <= mm_to_m(design.inner_radius_mm + design.tip_thickness_mm))
+                  & (tool[:, 2] >= -mm_to_m(design.gripper.pad_height_mm)))
+        return bool(inside.any())
+
     def command_stroke(self, data: mujoco.MjData, stroke_mm: float) -> float:
         """Command a stroke (mm), rate-limited as :meth:`command_half_stroke`; returns the half stroke commanded, m."""
         return self.command_half_stroke(data, jaw_targets_m(self.design, stroke_mm))
