@@ -83,9 +83,10 @@ def summarise(folder: Path) -> None:
         residuals = np.array([r["residual_mm"] for r in cable_rows])
         fits = [r for r in cable_rows if r["inserted"] is not None and r["residual_mm"] <= r["room_mm"]]
         misses = [r for r in cable_rows if r["inserted"] is not None and r["residual_mm"] > r["room_mm"]]
+        fit_in, miss_in = sum(r["inserted"] for r in fits), sum(r["inserted"] for r in misses)
         print(f"  {cable:16s} room {cable_rows[0]['room_mm']:4.1f} mm, residual median {np.median(residuals):4.1f} "
-              f"max {residuals.max():4.1f} mm; in where it fits the room {sum(r['inserted'] for r in fits)}/{len(fits)},"
-              f" where it does not {sum(r['inserted'] for r in misses)}/{len(misses)}")
+              f"max {residuals.max():4.1f} mm; in where it fits the room {fit_in}/{len(fits)}, where it does not "
+              f"{miss_in}/{len(misses)}")
 
 
 def main(argv: list[str]) -> int:
