@@ -403,7 +403,8 @@ class HandControl:
         around: between the jaw planes, within the nail span, from the nail tips up to the pads' top (tool frame).
 
         With the jaws at a slack or tight stroke the nails close the window below, so a stretch in it is held even
-        where it touches nothing (it slides between the plates).
+        where it touches nothing (it slides between the plates). Flat pads (the same window) leave it open below: a
+        cable they do not pinch falls out of it.
         """
         rotation = data.site_xmat[self.tcp_site].reshape(3, 3)
         tool = (np.asarray(points_m, dtype=float) - data.site_xpos[self.tcp_site]) @ rotation
