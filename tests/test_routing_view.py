@@ -140,8 +140,9 @@ class _StillCheck:
 
     observe_at_rest = _Observer.observe_at_rest
 
-    def __init__(self, shifts_m):
+    def __init__(self, shifts_m, counts=None):
         self.shifts, self.x, self.looks, self.waits = list(shifts_m), 0.0, 0, []
+        self.counts = list(counts) if counts is not None else [20] * len(self.shifts)  # nodes per look
         self.executor = self
 
     def wait(self, duration_s, label):
@@ -149,8 +150,9 @@ class _StillCheck:
 
     def observe(self, expected_m=None, settings=None):
         self.x += self.shifts[self.looks]
+        n = self.counts[self.looks]
         self.looks += 1
-        nodes = np.column_stack([np.linspace(0.0, 0.3, 20) + self.x, np.zeros(20), np.full(20, 0.003)])
+        nodes = np.column_stack([np.linspace(0.0, 0.3, n) + self.x, np.zeros(n), np.full(n, 0.003)])
         return SimpleNamespace(config=SimpleNamespace(node_array=nodes))
 
 
@@ -164,6 +166,13 @@ def test_after_a_carry_the_cable_is_looked_at_until_it_is_at_rest(shifts_mm, loo
     assert check.looks == looks and check.waits == [(settings.observe_still_wait_s, "observe")] * (looks - 1)
     assert perception.config.node_array[0, 0] == pytest.approx(sum(shifts_mm[:looks]) / 1000)
     assert _StillCheck([0.0, 0.05]).observe_at_rest(None, PickAndPlaceSettings(observe_still_looks=0)) is not None
+
+
+def test_a_look_that_perceives_another_node_count_counts_as_moved():
+    settings = PickAndPlaceSettings(observe_still_looks=3).validate()
+    check = _StillCheck([0.0, 0.0, 0.0], counts=[20, 21, 21])  # the chain grew by a node, then stayed
+    check.observe_at_rest(None, settings)
+    assert check.looks == 3
 
 
 def test_still_looks_are_bounded():

@@ -236,10 +236,10 @@ class _Observer:
         for _ in range(settings.observe_still_looks):
             self.executor.wait(settings.observe_still_wait_s, "observe")
             again = self.observe(expected_m, settings)
-            moved = np.linalg.norm(again.config.node_array - perception.config.node_array, axis=1).max()
+            before, after = perception.config.node_array, again.config.node_array
             perception = again
-            if moved <= settings.observe_still_m:
-                break
+            if before.shape == after.shape and np.linalg.norm(after - before, axis=1).max() <= settings.observe_still_m:
+                break  # (a chain perceived with another node count has moved)
         return perception
 
     def _perceive(self):
