@@ -26,6 +26,7 @@ from insert_phase_summary import ROUTED, last_state
 from nailkit.cables import load_cable
 from nailkit.planning.cable_shape import insert_pose
 from nailkit.planning.hand import hand_parameters
+from nailkit.planning.single_grasp import past_end_m
 from nailkit.routing.settings import RoutingSettings
 from nailkit.geometry.design import load_design
 from nailkit.slots import load_slot
@@ -50,7 +51,7 @@ def insert_rows(record: dict) -> list[dict]:
         length = mm_to_m(slot.length_mm)
         centre = np.array(placement.centre_xy_m)
         axis = np.array([math.cos(placement.yaw_rad), math.sin(placement.yaw_rad)])
-        past_end = hand.w_g_m / 2 + length / 2 + planner.delta_m  # |d^h| (planning.single_grasp.slot_offsets)
+        past_end = float(past_end_m(hand.w_g_m, length, planner.delta_m))
         pose = insert_pose(anchor, direction, centre, axis, length, past_end, hand.r_g_m, planner.insert_max_shift_m,
                            planner.insert_max_turn_rad)
         state = last_state(record["phase_trace"], f"insert_{j}")

@@ -70,12 +70,17 @@ def table_axes(task) -> np.ndarray:
     return axes / np.linalg.norm(axes, axis=1, keepdims=True)
 
 
+def past_end_m(w_g_m: float, w_s_m, delta_m: float):
+    """|d^h| = w_g / 2 + w_s / 2 + delta: how far past a slot's centre along its axis the TCP ends its insert, m
+    (scalar or per slot)."""
+    return w_g_m / 2 + np.asarray(w_s_m) / 2 + delta_m
+
+
 def slot_offsets(task, w_g_m: float, h_g_m: float, delta_m: float) -> tuple[np.ndarray, np.ndarray]:
     """(d^h, d^v), each (K, 3), m; d^h along the slot axes O_j."""
     w_s = np.array([s.length_m for s in task.slots])
     h_s = np.array([s.height_m for s in task.slots])
-    length = w_g_m / 2 + w_s / 2 + delta_m
-    d_h = length[:, None] * table_axes(task)
+    d_h = past_end_m(w_g_m, w_s, delta_m)[:, None] * table_axes(task)
     d_v = (h_g_m / 2 + h_s / 2 + delta_m)[:, None] * E_Z
     return d_h, d_v
 
