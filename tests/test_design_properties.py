@@ -70,9 +70,10 @@ def test_valid_designs_give_watertight_single_bodies(design):
         assert mesh.body_count == 1
         assert mesh.volume > 0
         solids[jaw] = to_manifold(vertices, faces)  # a closed 2-manifold for the clearance booleans
-    # The interleaved nails never collide: only the plates stop the closing, at d = 0.
+    # The interleaved nails never collide: only the plates stop the closing, at d = 0 (found by bisection to within
+    # its tolerance on either side: a touch below 0 overlaps by less than the volume tolerance).
     gap = clearance(design, solids["A"], solids["B"], ClearanceSettings(scan_step_mm=2.0))
-    assert 0.0 <= gap.d_min_mm <= gap.settings.tolerance_mm
+    assert abs(gap.d_min_mm) <= gap.settings.tolerance_mm
 
 
 def _hole_off_the_plate(d: NailDesign, f: float) -> NailDesign:
