@@ -66,3 +66,17 @@ def test_robotiq_mapping_is_linear_in_the_pad_opening(design):
     assert robotiq_position(128.0, design) == 0
     assert robotiq_position(58.0, design) == round(255 * (1 - 70 / 140))
     assert robotiq_position(0.0, design) == round(255 * (1 - 12 / 140))
+
+
+def test_the_force_setting_is_the_tight_squeeze_or_the_grippers_largest_force(design):
+    from nailkit.planning.hand import grip_force_n
+    from nailkit.planning.settings import PlannerSettings
+
+    cable, gripper = load_cable("usb-6mm"), design.gripper
+    tight = plan_single_grasp(line_task(), design, cable)
+    held = plan_single_grasp(line_task(), design, cable, PlannerSettings(grip_force="max"))
+    assert grip_force_n(tight, gripper) == tight.hand.tight_force_n < gripper.force_max_n
+    assert grip_force_n(held, gripper) == gripper.force_max_n
+    share = round(100 * (tight.hand.tight_force_n - gripper.force_min_n) / (gripper.force_max_n - gripper.force_min_n))
+    assert f"  rq_set_force_norm({share})" in plan_urscript(tight, design).splitlines()
+    assert "  rq_set_force_norm(100)" in plan_urscript(held, design).splitlines()

@@ -49,6 +49,7 @@ def test_force_commands_the_tight_stroke_below_the_cable_by_the_servo_deflection
     assert commanded.waypoints.t_s == sequence.waypoints.t_s
 
 
-def test_an_unknown_tight_command_is_refused_by_name():
-    with pytest.raises(DesignError, match="tight_command"):
-        replace(PlannerSettings(), tight_command="squeeze").validate()
+@pytest.mark.parametrize("name", ["tight_command", "grip_force"])
+def test_an_unknown_tight_command_or_force_setting_is_refused_by_name(name):
+    with pytest.raises(DesignError, match=name):
+        replace(PlannerSettings(), **{name: "squeeze"}).validate()

@@ -16,6 +16,8 @@ from nailkit.model.grasp import DEFAULT_MU
 
 TIGHT_COMMANDS = ("stroke", "force")
 """Ways of commanding the tight mode's jaws (:attr:`PlannerSettings.tight_command`)."""
+GRIP_FORCES = ("tight", "max")
+"""The gripper's force settings a plan may ask for (:attr:`PlannerSettings.grip_force`)."""
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,12 @@ class PlannerSettings(Validated):
     model compression is 0.04 mm); "force", below that stroke by the servo's deflection at the force limit, so the
     jaws stop on the cable and squeeze it with the plan's tight force, as a real gripper closes at its set force
     (the pick-and-place pinch's command, ``routing.trial.squeeze_command_mm``)."""
+    grip_force: str = "tight"
+    """The gripper's force setting for the whole plan (the jaw actuators' force limit; the URScript export's
+    ``rq_set_force_norm``), one of :data:`GRIP_FORCES`: "tight", the plan's tight squeeze, so that a jaw yields once
+    the cable pushes it open harder than that; "max", the gripper's maximum, so that the jaws hold the planned slack
+    and tight strokes against the cable and the strokes alone set the squeeze, as the paper's force-stroke coupling
+    N_c = F(d) assumes (``planning.hand.grip_force_n``)."""
     arc_step_deg: float = 1.0
     """Angular step of the sampled insert arc, degrees."""
     max_adjust_rounds: int = 3
@@ -79,9 +87,10 @@ class PlannerSettings(Validated):
         """Raise :class:`DesignError` naming the first out-of-range field; return self."""
         for field in fields(self):
             value = getattr(self, field.name)
-            if field.name == "tight_command":
-                if value not in TIGHT_COMMANDS:
-                    raise DesignError(field.name, value, f"must be one of {', '.join(TIGHT_COMMANDS)}")
+            if field.name in ("tight_command", "grip_force"):
+                choices = TIGHT_COMMANDS if field.name == "tight_command" else GRIP_FORCES
+                if value not in choices:
+                    raise DesignError(field.name, value, f"must be one of {', '.join(choices)}")
             elif field.name == "taut_lay":
                 if not isinstance(value, bool):
                     raise DesignError(field.name, value, "must be true or false")

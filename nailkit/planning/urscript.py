@@ -7,8 +7,8 @@ vector rad), at the plan's segment speed (distance / duration). A waypoint whose
 from the previous one is preceded by a gripper command: the Robotiq URCap's
 ``rq_move_and_wait(pos)`` with pos = round(255 (1 - opening / gripper stroke)), the opening
 between the fingertip pads being the stroke d plus both mount plates (a linear map of the
-0-255 range; calibrate yours), and ``rq_set_force_norm`` from the tight squeeze within the
-gripper's force range. ``set_tcp`` carries the flange-to-TCP offset. Adjust steps come first,
+0-255 range; calibrate yours), and ``rq_set_force_norm`` from the plan's force setting
+(:func:`~nailkit.planning.hand.grip_force_n`) within the gripper's force range. ``set_tcp`` carries the flange-to-TCP offset. Adjust steps come first,
 each followed by a ``popup`` asking to re-perceive (a real run re-plans there).
 """
 
@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nailkit.frames import tool_rotation
+from nailkit.planning.hand import grip_force_n
 
 HEADER = "# nailkit plan {schema}: URScript for a UR arm with a Robotiq 2F gripper (Robotiq URCap).\n" \
          "# UNTESTED ON HARDWARE: check poses, speeds and gripper mapping in simulation first.\n"
@@ -59,7 +60,7 @@ def robotiq_position(stroke_mm: float, design) -> int:
 def _force_percent(plan, design) -> int:
     gripper = design.gripper
     span = gripper.force_max_n - gripper.force_min_n
-    share = 0.0 if span == 0 else (plan.hand.tight_force_n - gripper.force_min_n) / span
+    share = 0.0 if span == 0 else (grip_force_n(plan, gripper) - gripper.force_min_n) / span
     return int(np.clip(round(100 * share), 0, 100))
 
 

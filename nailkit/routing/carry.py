@@ -146,7 +146,7 @@ def carry_cable(scenario, scene_settings=None, design=None, squeeze_n: float | N
     from nailkit.planning.pick_and_place import plan_pick_and_place
     from nailkit.planning.settings import PickAndPlaceSettings
     from nailkit.routing.executor import Executor, ExecutorSettings, TrialStopped, held_window_s
-    from nailkit.routing.trial import closing_at_plan_speed, pinch_sequence, set_gripper_force, squeeze_command_mm
+    from nailkit.routing.trial import closing_at_plan_speed, pinch_sequence, squeeze_command_mm
     from nailkit.routing_world.routing_scene import SceneSettings, build_routing_scene
 
     started = time.perf_counter()
@@ -156,7 +156,6 @@ def carry_cable(scenario, scene_settings=None, design=None, squeeze_n: float | N
     scene = build_routing_scene(scenario, design,
                                 closing_at_plan_speed(scene_settings or SceneSettings(pads="flat"), planner))
     plan = plan_pick_and_place(truth_task(scene.world), design, cable, 1, planner)
-    set_gripper_force(scene, plan)
     squeeze = plan.hand.tight_force_n if squeeze_n is None else float(squeeze_n)
     scene.set_jaw_force_limit(squeeze)
     command = squeeze_command_mm(scene, plan.hand.tight_stroke_mm, squeeze)
