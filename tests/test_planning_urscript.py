@@ -73,8 +73,8 @@ def test_the_force_setting_is_the_tight_squeeze_or_the_grippers_largest_force(de
     from nailkit.planning.settings import PlannerSettings
 
     cable, gripper = load_cable("usb-6mm"), design.gripper
-    tight = plan_single_grasp(line_task(), design, cable)
-    held = plan_single_grasp(line_task(), design, cable, PlannerSettings(grip_force="max"))
+    tight = plan_single_grasp(line_task(), design, cable, PlannerSettings(grip_force="tight"))
+    held = plan_single_grasp(line_task(), design, cable)  # the default: the gripper's maximum
     assert grip_force_n(tight, gripper) == tight.hand.tight_force_n < gripper.force_max_n
     assert grip_force_n(held, gripper) == gripper.force_max_n
     share = round(100 * (tight.hand.tight_force_n - gripper.force_min_n) / (gripper.force_max_n - gripper.force_min_n))

@@ -24,6 +24,7 @@ from nailkit.cli import main
 from nailkit.geometry.design import default_design
 from nailkit.routing.bench import TrialTask
 from nailkit.routing.record import TrialRecord
+from nailkit.routing.settings import chosen_settings
 from nailkit.routing.trial import BenchSettings, TrialConfig, bench_trial, run_trial, trial_design
 
 
@@ -87,14 +88,29 @@ def test_record_is_the_benchmark_task_of_its_config(trial):
 
 
 @pytest.mark.slow
-def test_single_grasp_squeezes_near_the_plans_gripper_force_even_where_the_rope_wedges(tmp_path):
-    """nylon-rope-24mm seed 1 wedges the slack jaws apart (27 -> 33-40 mm): with the jaws' force limit at the
-    gripper's maximum it was squeezed with 58 N; the gripper is set to the plan's force, as on the real one."""
-    record = run_trial(TrialConfig(seed=1, cable="nylon-rope-24mm", out_dir=str(tmp_path)))
+def test_the_tight_force_setting_caps_the_squeeze_even_where_the_rope_wedges(tmp_path):
+    """nylon-rope-24mm seed 1 wedges the slack jaws apart (27 -> 33-40 mm) against the gripper's maximum force
+    (58 N squeeze); with the gripper set to the plan's tight squeeze (``grip_force = "tight"``) it is squeezed with
+    at most twice that."""
+    record = run_trial(TrialConfig(seed=1, cable="nylon-rope-24mm", out_dir=str(tmp_path),
+                                   settings=chosen_settings("grip-tight")))
     force = json.loads((tmp_path / "plan.json").read_text())["hand"]["tight_force_n"]
     gripper = default_design().gripper
     assert gripper.force_min_n <= force <= gripper.force_max_n
     assert 0 < record.peak_squeeze_N <= 2 * force, (record.peak_squeeze_N, force)
+
+
+@pytest.mark.slow
+def test_jaws_that_hold_their_strokes_insert_the_hose_that_pushes_weaker_jaws_open():
+    """pvc-hose-20mm seed 1 of paper-gentle-roomy: set to its 10 N tight squeeze, the jaws are pushed open on
+    guide_1 (22 -> 31 mm), the hose climbs out of the slack window and insert_1 never puts it in; at the gripper's
+    maximum (the default) the jaws hold their strokes and all three slots are routed
+    (docs/experiments/grip-force.md)."""
+    held = run_trial(TrialConfig(seed=1, cable="pvc-hose-20mm", settings=chosen_settings("paper-gentle-roomy")))
+    weak = run_trial(TrialConfig(seed=1, cable="pvc-hose-20mm",
+                                 settings=chosen_settings("paper-gentle-roomy-grip-tight")))
+    assert outcome(weak)[:4] == (False, 0, "misaligned", "insert_1"), outcome(weak)
+    assert outcome(held)[:2] == (True, 3), outcome(held)
 
 
 def test_pick_and_place_trial_pinches_with_the_set_force_one_grasp_per_slot():

@@ -72,12 +72,12 @@ class PlannerSettings(Validated):
     model compression is 0.04 mm); "force", below that stroke by the servo's deflection at the force limit, so the
     jaws stop on the cable and squeeze it with the plan's tight force, as a real gripper closes at its set force
     (the pick-and-place pinch's command, ``routing.trial.squeeze_command_mm``)."""
-    grip_force: str = "tight"
+    grip_force: str = "max"
     """The gripper's force setting for the whole plan (the jaw actuators' force limit; the URScript export's
-    ``rq_set_force_norm``), one of :data:`GRIP_FORCES`: "tight", the plan's tight squeeze, so that a jaw yields once
-    the cable pushes it open harder than that; "max", the gripper's maximum, so that the jaws hold the planned slack
-    and tight strokes against the cable and the strokes alone set the squeeze, as the paper's force-stroke coupling
-    N_c = F(d) assumes (``planning.hand.grip_force_n``)."""
+    ``rq_set_force_norm``), one of :data:`GRIP_FORCES`: "max", the gripper's maximum, so that the jaws hold the
+    planned slack and tight strokes against the cable and the strokes alone set the squeeze, as the paper's
+    force-stroke coupling N_c = F(d) assumes; "tight", the plan's tight squeeze, so that a jaw yields once the cable
+    pushes it open harder than that (``planning.hand.grip_force_n``; docs/experiments/grip-force.md)."""
     arc_step_deg: float = 1.0
     """Angular step of the sampled insert arc, degrees."""
     max_adjust_rounds: int = 3

@@ -8,8 +8,9 @@ from the previous one is preceded by a gripper command: the Robotiq URCap's
 ``rq_move_and_wait(pos)`` with pos = round(255 (1 - opening / gripper stroke)), the opening
 between the fingertip pads being the stroke d plus both mount plates (a linear map of the
 0-255 range; calibrate yours), and ``rq_set_force_norm`` from the plan's force setting
-(:func:`~nailkit.planning.hand.grip_force_n`) within the gripper's force range. ``set_tcp`` carries the flange-to-TCP offset. Adjust steps come first,
-each followed by a ``popup`` asking to re-perceive (a real run re-plans there).
+(:func:`~nailkit.planning.hand.grip_force_n`) within the gripper's force range. ``set_tcp``
+carries the flange-to-TCP offset. Adjust steps come first, each followed by a ``popup``
+asking to re-perceive (a real run re-plans there).
 """
 
 from __future__ import annotations
