@@ -80,3 +80,8 @@ def test_the_force_setting_is_the_tight_squeeze_or_the_grippers_largest_force(de
     share = round(100 * (tight.hand.tight_force_n - gripper.force_min_n) / (gripper.force_max_n - gripper.force_min_n))
     assert f"  rq_set_force_norm({share})" in plan_urscript(tight, design).splitlines()
     assert "  rq_set_force_norm(100)" in plan_urscript(held, design).splitlines()
+    # the baseline's flat pads are set to their pinch whatever the (inherited) grip_force says
+    from nailkit.planning.pick_and_place import plan_pick_and_place
+
+    pinch = plan_pick_and_place(line_task(), design, cable, 1)
+    assert pinch.settings.grip_force == "max" and grip_force_n(pinch, gripper) == pinch.hand.tight_force_n

@@ -38,7 +38,6 @@ from nailkit.model.contact import stroke_for_angle_mm
 from nailkit.model.force import cable_weight_n, parallel_force_n
 from nailkit.model.grasp import SLACK, grasp_state
 from nailkit.model.tight import TightModel
-from nailkit.planning.settings import PlannerSettings
 from nailkit.units import GRAVITY, m_to_mm, mm_to_m
 
 
@@ -81,7 +80,7 @@ def grip_force_n(plan, gripper) -> float:
     """The gripper's force setting for ``plan``, N: its tight squeeze (a pick-and-place plan's pinch), or
     ``gripper``'s (a :class:`~nailkit.geometry.design.GripperProfile`) largest force when a single-grasp plan's
     settings ask for "max" (:attr:`~nailkit.planning.settings.PlannerSettings.grip_force`)."""
-    held = isinstance(plan.settings, PlannerSettings) and plan.settings.grip_force == "max"
+    held = isinstance(plan.hand, HandParameters) and plan.settings.grip_force == "max"  # not the flat pads
     return gripper.force_max_n if held else plan.hand.tight_force_n
 
 
