@@ -102,6 +102,16 @@ def test_the_deep_series_lip_line_stands_above_a_cable_held_at_the_nails_root():
     assert load_slot("snap-8mm").lips.height_mm < held_mm + 6.0 / 2
 
 
+def test_the_roomy_series_lip_line_stands_above_the_centre_of_its_thinnest_cable_held_at_the_nails_root():
+    """The roomy clips' longer flaps reach lower than the standard ones': their walls and hinges stand higher, so that
+    the thinnest cable a roomy clip takes, held at the nails' root at an insert's end, has its centre below the lip
+    line and is pressed past the flaps' tips (docs/experiments/grip-force.md)."""
+    held_mm = Profile.from_design(default_design()).height_mm + PlannerSettings().insert_tip_clearance_m * 1e3
+    for slot in (s for s in slot_catalogue().values() if s.series == "roomy"):
+        thinnest = min(c.diameter_mm for c in cable_catalogue().values() if slot.fits(c.diameter_mm))
+        assert slot.lips.height_mm >= held_mm + thinnest / 2, (slot.name, thinnest)
+
+
 @pytest.mark.parametrize("slot, cable", [("snap-6mm", "usb-4mm"), ("snap-8mm", "usb-6mm"), ("deep-8mm", "usb-6mm")])
 def test_a_stretch_pressed_from_above_with_a_small_force_snaps_in_and_needs_far_more_to_come_out(slot, cable):
     """One-way: the light USB stretches, which the paper's insert presses with a few tenths of a newton,
