@@ -18,6 +18,7 @@ TIGHT_COMMANDS = ("stroke", "force")
 """Ways of commanding the tight mode's jaws (:attr:`PlannerSettings.tight_command`)."""
 GRIP_FORCES = ("tight", "max")
 """The gripper's force settings a plan may ask for (:attr:`PlannerSettings.grip_force`)."""
+_CHOICES = {"tight_command": TIGHT_COMMANDS, "grip_force": GRIP_FORCES}
 
 
 @dataclass(frozen=True)
@@ -87,10 +88,9 @@ class PlannerSettings(Validated):
         """Raise :class:`DesignError` naming the first out-of-range field; return self."""
         for field in fields(self):
             value = getattr(self, field.name)
-            if field.name in ("tight_command", "grip_force"):
-                choices = TIGHT_COMMANDS if field.name == "tight_command" else GRIP_FORCES
-                if value not in choices:
-                    raise DesignError(field.name, value, f"must be one of {', '.join(choices)}")
+            if field.name in _CHOICES:
+                if value not in _CHOICES[field.name]:
+                    raise DesignError(field.name, value, f"must be one of {', '.join(_CHOICES[field.name])}")
             elif field.name == "taut_lay":
                 if not isinstance(value, bool):
                     raise DesignError(field.name, value, "must be true or false")

@@ -46,6 +46,7 @@ from nailkit.planning.plan import Sequence
 from nailkit.routing.reference import SmoothedReference
 from nailkit.routing.score import TrialEvent
 from nailkit.routing_world.arm_control import SETTLE, TrackerSettings, settled
+from nailkit.sim.cable import flex_vertices
 from nailkit.sim.control import step_until
 from nailkit.routing_world.routing_scene import RoutingScene
 from nailkit.routing_world.world import CABLE_NAME
@@ -203,9 +204,6 @@ class Executor:
         with the other measurements so that a trial stopped midway still reports them."""
         self._is_flex_eq = model.eq_type == mujoco.mjtEq.mjEQ_FLEX
         """Per equality constraint id, whether it is the cable's flex edge constraint (its rows carry the tension)."""
-        flex = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_FLEX, f"{CABLE_NAME}_flex")
-        first = int(model.flex_vertadr[flex])
-        self._cable_vertices = slice(first, first + int(model.flex_vertnum[flex]))
 
     # ------------------------------------------------------------------ the loop
     def _before(self) -> None:
@@ -278,7 +276,7 @@ class Executor:
     def _cable_in_window(self, data: mujoco.MjData) -> bool:
         """Whether a vertex of the cable or an edge's midpoint lies in the jaws' window (truth: for the grasp-lost
         event only, which ends the trial; it steers nothing)."""
-        vertices = data.flexvert_xpos[self._cable_vertices]
+        vertices = flex_vertices(self.scene.model, data, f"{CABLE_NAME}_flex")
         return self.scene.hand.window_holds(data, np.vstack([vertices, (vertices[1:] + vertices[:-1]) / 2]))
 
     def _step(self, context: str, until: Callable[[], bool] | None = None, duration_s: float | None = None) -> bool:

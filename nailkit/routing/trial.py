@@ -36,6 +36,7 @@ import numpy as np
 
 from nailkit.checks import Validated
 from nailkit.errors import DesignError, PerceptionError, PlanningError
+from nailkit.planning.hand import grip_force_n
 from nailkit.planning.plan import PICK_AND_PLACE, SINGLE_GRASP, STRATEGIES, Sequence
 from nailkit.provenance import process_provenance
 from nailkit.routing.record import DesignRef, TrialMetrics, TrialRecord, make_record
@@ -296,21 +297,20 @@ def _write_plan(out: Path | None, suffix: str, plan, observer: _Observer) -> Non
 def _route_single_grasp(config: TrialConfig, observer: _Observer, executor, design, cable, out: Path | None) -> None:
     """Plan, adjust while the plan asks for it (re-observing), then the one routing sequence (with checks and
     retries of its inserts where the settings ask for them, :func:`_route_with_checks`)."""
-    from nailkit.planning.hand import grip_force_n
     from nailkit.planning.single_grasp import plan_single_grasp
 
     round_, planner = 0, config.settings.planner
     perception = observer.observe()
     plan = plan_single_grasp(perception.config, design, cable, planner, adjust_round=round_)
     while plan.preprocessing.adjustments:
-        executor.scene.set_jaw_force_limit(grip_force_n(plan, design.gripper))
+        set_gripper_force(executor.scene, plan)
         for steps in plan.adjust_steps:
             executor.run_sequence(steps)
         round_ += 1
         perception = observer.observe()
         plan = plan_single_grasp(perception.config, design, cable, planner, adjust_round=round_)
     _write_plan(out, "", plan, observer)
-    executor.scene.set_jaw_force_limit(grip_force_n(plan, design.gripper))
+    set_gripper_force(executor.scene, plan)
     if config.settings.check.retries == 0:
         executor.run_sequence(tight_commanded(plan.routing, plan, executor.scene, planner))  # the paper's open loop
     else:
@@ -431,6 +431,12 @@ def tight_commanded(sequence: Sequence, plan, scene, planner) -> Sequence:
     return pinch_sequence(sequence, tight, squeeze_command_mm(scene, tight, plan.hand.tight_force_n))
 
 
+def set_gripper_force(scene, plan) -> None:
+    """Set the jaws' force limit to the plan's force setting (:func:`~nailkit.planning.hand.grip_force_n`) for the
+    whole plan, as a real gripper is set once per plan (the URScript export's ``rq_set_force_norm``)."""
+    scene.set_jaw_force_limit(grip_force_n(plan, scene.hand.design.gripper))
+
+
 def _route_pick_and_place(config: TrialConfig, observer: _Observer, executor, design, cable, out: Path | None) -> None:
     """Per slot j = 1..K: observe (after a carry, until the cable is at rest), perceive, plan slot j, pinch at the
     plan's squeeze, place, release."""
@@ -442,7 +448,7 @@ def _route_pick_and_place(config: TrialConfig, observer: _Observer, executor, de
         task = (observer.observe(expected, pnp) if expected is None else observer.observe_at_rest(expected, pnp)).config
         plan = plan_pick_and_place(task, design, cable, j, pnp)
         _write_plan(out, f"_slot{j}", plan, observer)
-        executor.scene.set_jaw_force_limit(plan.hand.tight_force_n)  # once per plan, as on the real gripper
+        set_gripper_force(executor.scene, plan)
         command = squeeze_command_mm(executor.scene, plan.hand.tight_stroke_mm, plan.hand.tight_force_n)
         executor.run_sequence(pinch_sequence(plan.routing, plan.hand.tight_stroke_mm, command))
         grasp, place = plan.routing.primitives[0], plan.routing.primitives[1]
