@@ -109,7 +109,7 @@ def test_sweep_points_group_the_records_that_carry_an_anchor_angle():
 
 def test_written_tables_and_figures(tmp_path):
     paths = write_tables(tmp_path / "out", RECORDS)
-    assert sorted(p.name for p in paths) == sorted(["trials.csv", "table.md", "table.csv"] +
+    assert sorted(p.name for p in paths) == sorted(["trials.csv", "table.md", "table.csv", "inserts.csv"] +
                                                    [f"{f}.{x}" for f in FIGURES for x in ("png", "svg")])
     rows = list(csv.DictReader(io.StringIO((tmp_path / "out" / "table.csv").read_text())))
     usb = rows[0]

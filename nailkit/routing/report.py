@@ -3,7 +3,8 @@
 The page leads with the answer: the cable table in the paper's Table I layout per strategy
 next to the paper's real-robot column, and the success per cable; then success against the
 anchor angle (when the records ran an anchor-angle scenario set, else a line saying there is
-no sweep), where the trials failed (reason and phase per strategy), the squeeze / tension /
+no sweep), where the trials failed (reason and phase per strategy), insert success per anchor-angle
+band and per cable, the squeeze / tension /
 grasps / time summary with each strategy's force distributions, and per strategy one
 successful and one failed trial: its top view from the record's truth, plus keyframes and
 the video when a trial video is in the media folder (``<media>/<task stem>.mp4`` or ``.gif``,
@@ -34,6 +35,7 @@ from nailkit.errors import DesignError, InputFileError
 from nailkit.files import atomic_write
 from nailkit.routing.bench import task_of
 from nailkit.routing.bench_figures import distribution_figure, shared_bins, sweep_figure
+from nailkit.routing.inserts import INSERT_BANDS_NOTE, insert_band_table
 from nailkit.routing.record import TrialRecord, rescore
 from nailkit.routing.tables import (
     FAILURE_PHASE_NOTE,
@@ -53,6 +55,7 @@ from nailkit.routing.tables import (
     success_figure,
     summary_cells,
     sweep_points,
+    table_cables,
     table_cells,
     table_header,
 )
@@ -224,6 +227,12 @@ def sweep_html(records: Sequence[TrialRecord], table: CableTable, catalogue: Map
             + note)
 
 
+def insert_bands_html(records: Sequence[TrialRecord], table: CableTable) -> str:
+    """Insert success per anchor-angle band and per cable."""
+    header, rows = insert_band_table(records, table.strategies, table_cables(table))
+    return _table(header, rows, "inserts") + f'<p class="note">{_e(INSERT_BANDS_NOTE)}</p>'
+
+
 def failure_phase_html(records: Sequence[TrialRecord], table: CableTable) -> str:
     """Where the trials failed: reason and phase, counted per strategy."""
     lines = failure_phase_table(records, table.strategies)
@@ -380,6 +389,7 @@ def report_html(records: Sequence[TrialRecord], design_dir: str | Path | None = 
     sections = [("Cable routing with different cables", cable_table_html(table)),
                 ("Success against the anchor angle", sweep_html(records, table, catalogue)),
                 ("Where the trials failed", failure_phase_html(records, table)),
+                ("Inserts against the anchor angle", insert_bands_html(records, table)),
                 ("Squeeze force, tension, grasps and time", forces_html(records, table))]
     title = "nailkit routing benchmark"
     return (f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>{title}</title>'

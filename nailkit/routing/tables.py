@@ -10,6 +10,8 @@
   the low-rigidity ones and all cables; ``table.md`` adds per strategy the peak squeeze, jaw
   force and tension (mean, median, max), grasps and time per trial, and where the trials
   failed (reason and phase, per strategy);
+* ``inserts.csv``: one row per insert tried, with its slot's anchor angle (:mod:`nailkit.routing.inserts`);
+  ``table.md`` ends with insert success per anchor-angle band and per cable;
 * ``success_per_cable.png/.svg`` and ``squeeze_and_grasps.png/.svg``.
 
 The same functions build ``results.json`` (:mod:`nailkit.routing.results`) and the report.
@@ -33,6 +35,7 @@ from nailkit.errors import DesignError, NailkitError
 from nailkit.files import staged_folder
 from nailkit.planning.plan import SINGLE_GRASP, STRATEGIES
 from nailkit.routing.bench import CRASH_KIND
+from nailkit.routing.inserts import INSERT_BANDS_NOTE, INSERTS_CSV, insert_band_table, inserts_csv
 from nailkit.routing.record import TrialRecord
 from nailkit.routing.score import FOLDED, MISALIGNED, OTHER
 from nailkit.units import m_to_mm
@@ -355,7 +358,14 @@ def table_markdown(records: Sequence[TrialRecord], table: CableTable) -> str:
              "", squeeze_note(), "", "## Where the trials failed", "", FAILURE_PHASE_NOTE, ""]
     lines += (markdown_table(failure_phase_header(table.strategies), [failure_phase_cells(f) for f in phases])
               if phases else ["No failures."])
+    header, rows = insert_band_table(records, table.strategies, table_cables(table))
+    lines += ["", "## Inserts against the anchor angle", "", INSERT_BANDS_NOTE, "", *markdown_table(header, rows)]
     return "\n".join(lines) + "\n"
+
+
+def table_cables(table: CableTable) -> list[str]:
+    """The table's cable names in row order (no totals)."""
+    return [row.cable for row in table.rows if row.cable]
 
 
 # --- anchor-angle sweeps -----------------------------------------------------------------------
@@ -597,7 +607,8 @@ def write_tables(out_dir: str | Path, records: Sequence[TrialRecord],
     if not records:
         raise DesignError("records", 0, "need at least one trial record")
     table = cable_table(records, catalogue)
-    texts = {TRIALS_CSV: trials_csv(records), TABLE_MD: table_markdown(records, table), TABLE_CSV: table_csv(table)}
+    texts = {TRIALS_CSV: trials_csv(records), TABLE_MD: table_markdown(records, table), TABLE_CSV: table_csv(table),
+             INSERTS_CSV: inserts_csv(records)}
     figures = dict(zip(FIGURES, (success_figure(table), squeeze_grasps_figure(records, table))))
     out_dir = Path(out_dir)
     with staged_folder(out_dir) as stage:

@@ -493,15 +493,19 @@ def slot_exit_m(placement: SlotPlacement, slot: SlotType | None = None) -> np.nd
     return np.asarray(placement.centre_xy_m) + 0.5 * length * placement.axis[:2]
 
 
-def anchor_angles_deg(layout: Layout) -> np.ndarray:
+def anchor_angles_deg(fixed_end_m, centres_m, axes, lengths_m) -> np.ndarray:
     """Per slot, the signed angle from the line from its anchor (the fixed end for slot 1, the previous slot's
-    exit after) to its centre, to its channel axis, deg (the quantity the ``anchors`` route model bounds)."""
-    anchor, out = np.asarray(layout.fixed_end_m[:2]), []
-    for slot in layout.slots:
-        line = np.asarray(slot.centre_xy_m) - anchor
-        turn = slot.yaw_rad - math.atan2(line[1], line[0])
+    exit after) to its centre, to its channel axis, deg (the quantity the ``anchors`` route model bounds).
+
+    From the fixed end (x, y[, z]) m and per slot its centre (x, y[, z]) m, unit channel axis (x, y[, z]) and
+    length along it, m (a layout's placements or a record's ``slots_truth`` serve)."""
+    anchor, out = np.asarray(fixed_end_m[:2], dtype=float), []
+    for centre, axis, length in zip(centres_m, axes, lengths_m):
+        centre, axis = np.asarray(centre[:2], dtype=float), np.asarray(axis[:2], dtype=float)
+        line = centre - anchor
+        turn = math.atan2(axis[1], axis[0]) - math.atan2(line[1], line[0])
         out.append(math.degrees(math.atan2(math.sin(turn), math.cos(turn))))
-        anchor = slot_exit_m(slot)
+        anchor = centre + 0.5 * length * axis
     return np.array(out)
 
 
