@@ -5,9 +5,12 @@ catalogue cable, the routing world's 15 mm flex edges, both ends free): the **in
 is the peak vertical force on a flat presser coming down at 10 mm/s from above the resting
 stretch to the seated cable's top; the **pull-out** force is the upward force, growing at 2 N/s
 on the stretch's middle vertex, at which the middle's underside passes the lip line (the wall
-tops of an open slot). Next to them, what the tight-mode nails can push: the plan's tight
-squeeze P per side (:func:`nailkit.planning.hand.tight_stroke_mm`, the shipped default design,
-300 mm lifted) held by friction on both jaws, 2 mu P, mu the planner's cable/jaw friction.
+tops of an open slot); the **lever-out** moment is that of an upward force 30 mm past the
+slot's exit, the stretch's far end pinned (where the nails lift the cable on the climb to the
+next slot), about the exit when the middle leaves, N m ("held": still in at 40 N). Next to them,
+what the tight-mode nails can push: the plan's tight squeeze P per side
+(:func:`nailkit.planning.hand.tight_stroke_mm`, the shipped default design, 300 mm lifted) held
+by friction on both jaws, 2 mu P, mu the planner's cable/jaw friction.
 The arm itself (UR10-like, 150-330 N m shoulder/elbow torques) pushes far more than that, so the
 nails' grip is the limit. But the paper's insert stands the nails just past the slot's end, so the
 stretch inside the clip is pressed down only by the cable's own bending and tension, a few tenths
@@ -37,7 +40,7 @@ from nailkit.geometry.design import default_design
 from nailkit.planning.hand import tight_stroke_mm
 from nailkit.planning.settings import PlannerSettings
 from nailkit.sim.cable import ROUTING_EDGE_M
-from nailkit.sim.clip_rig import RigSettings, insertion_force, pullout_force
+from nailkit.sim.clip_rig import RigSettings, insertion_force, lever_out_moment, pullout_force
 from nailkit.slots import SLOT_KINDS, slot_catalogue
 
 LIFTED_LENGTH_M = 0.3
@@ -48,7 +51,7 @@ INSERTION_MAX_N = 1.0
 """A clip takes a stretch pressed in with less than this, N: the paper's insert presses the stretch inside
 the clip with a few tenths of a newton only (the cable's bending and tension; the nails stay outside)."""
 COLUMNS = ("slot", "kind", "cable", "diameter_mm", "rest_gap_mm", "lip_line_mm", "insertion_n", "seated", "pullout_n",
-           "tight_squeeze_n", "nail_push_n", "retains", "insertable", "wall_s")
+           "lever_out_nm", "tight_squeeze_n", "nail_push_n", "retains", "insertable", "wall_s")
 
 
 def nail_push_n(cable, design, settings: PlannerSettings) -> tuple[float, float]:
@@ -69,6 +72,7 @@ def measure(kinds: tuple[str, ...], rig: RigSettings) -> list[dict]:
             started = time.perf_counter()
             inserted = insertion_force(slot, cable, rig)
             pulled = pullout_force(slot, cable, rig)
+            levered = lever_out_moment(slot, cable, rig)
             squeeze, push = nail_push_n(cable, design, planner)
             rows.append({
                 "slot": slot.name, "kind": slot.kind, "cable": cable.name, "diameter_mm": cable.diameter_mm,
@@ -76,6 +80,7 @@ def measure(kinds: tuple[str, ...], rig: RigSettings) -> list[dict]:
                 "lip_line_mm": round(slot.lips.height_mm if slot.lips else slot.wall_height_mm, 2),
                 "insertion_n": round(float(inserted.peak_force_n), 3),
                 "seated": bool(inserted.seated), "pullout_n": None if pulled is None else round(pulled, 3),
+                "lever_out_nm": None if levered is None else round(levered, 3),
                 "tight_squeeze_n": round(squeeze, 2), "nail_push_n": round(push, 2),
                 "retains": bool(pulled is None or pulled >= RETENTION_MIN_N),
                 "insertable": bool(inserted.seated and inserted.peak_force_n < min(push, INSERTION_MAX_N)),
@@ -87,14 +92,16 @@ def measure(kinds: tuple[str, ...], rig: RigSettings) -> list[dict]:
 
 def _line(row: dict) -> str:
     pull = "held" if row["pullout_n"] is None else f"{row['pullout_n']:.2f}"
+    lever = "held" if row["lever_out_nm"] is None else f"{row['lever_out_nm']:.3f}"
     return (f"{row['slot']:<10} {row['kind']:<5} {row['cable']:<16} {row['diameter_mm']:>5.1f} "
             f"{row['rest_gap_mm']:>5.1f} {row['lip_line_mm']:>5.1f} "
-            f"{row['insertion_n']:>7.2f} {'yes' if row['seated'] else 'NO':>6} {pull:>7} {row['nail_push_n']:>7.1f} "
+            f"{row['insertion_n']:>7.2f} {'yes' if row['seated'] else 'NO':>6} {pull:>7} {lever:>8} "
+            f"{row['nail_push_n']:>7.1f} "
             f"{'yes' if row['retains'] else 'no':>7} {'yes' if row['insertable'] else 'no':>6}")
 
 
 HEADER = (f"{'slot':<10} {'kind':<5} {'cable':<16} {'D mm':>5} {'gap':>5} {'line':>5} {'in N':>7} {'seated':>6} "
-          f"{'out N':>7} {'push N':>7} {'retains':>7} {'insert':>6}")
+          f"{'out N':>7} {'lever Nm':>8} {'push N':>7} {'retains':>7} {'insert':>6}")
 
 
 def _csv(rows: list[dict]) -> str:

@@ -11,7 +11,8 @@ from nailkit.errors import DesignError
 from nailkit.geometry.design import default_design
 from nailkit.geometry.profile import Profile
 from nailkit.planning.settings import PlannerSettings
-from nailkit.sim.clip_rig import RigSettings, insertion_force, lift, lift_holds, pullout_force, seated_rig
+from nailkit.sim.clip_rig import (RigSettings, insertion_force, lever_out_moment, lift, lift_holds, pullout_force,
+                                  seated_rig)
 from nailkit.slots import LIP_FIELDS, SLOT_KINDS, load_slot, slot_catalogue
 
 SNAP = """
@@ -121,6 +122,16 @@ def test_a_stretch_pressed_from_above_with_a_small_force_snaps_in_and_needs_far_
     assert result.seated and result.peak_force_n < 0.5 and result.lip_open_deg < 2.0, result
     out = pullout_force(load_slot(slot), load_cable(cable))
     assert out is None or out > 3.0, out
+
+
+def test_a_lift_past_the_exit_levers_a_thick_stretch_out_that_a_lift_at_its_middle_does_not():
+    """The 34 mm clip holds a 20 mm rope against 40 N at its middle, but a lift 30 mm past its exit, far end pinned,
+    levers it out at about 1 N m (docs/experiments/thick-lever-out.md); the 14 mm hose in its clip stays in."""
+    slot = load_slot("roomy-34mm")
+    assert pullout_force(slot, load_cable("nylon-rope-20mm")) is None
+    moment = lever_out_moment(slot, load_cable("nylon-rope-20mm"))
+    assert moment is not None and 0.5 < moment < 1.5, moment
+    assert lever_out_moment(load_slot("roomy-21mm"), load_cable("pvc-hose-14mm")) is None
 
 
 @pytest.mark.parametrize("cable, slot, noise", [("usb-6mm", "snap-8mm", "none"),

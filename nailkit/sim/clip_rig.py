@@ -11,6 +11,10 @@ channel of an open slot) or seated on the channel floor. Nothing holds the cable
 * **pull-out** (:func:`pullout_force`): from the seated state, an upward force on the middle
   vertex grows at a constant rate until the cable's middle is above the lip line (the wall tops
   for an open slot); the figure is the force at that moment.
+* **lever-out** (:func:`lever_out_moment`): the stretch's far end pinned (it runs on to the previous
+  slot), an upward force growing on the vertex nearest ``lever_past_exit_m`` past the slot's exit
+  (where the nails lift the cable on the climb to the next slot) until the stretch's middle leaves;
+  the figure is that force times its lever arm from the exit, N m (the moment the clip holds);
 * **lift** (:func:`lift_holds`): an upward force on the middle vertex, grown to a value and held;
   does the stretch stay in (its middle's centre below the lip line)?
 
@@ -20,7 +24,7 @@ SI units. Each run is health-checked (a MuJoCo warning or NaN raises).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -57,6 +61,8 @@ class RigSettings:
     """Growth rate of the pull-out force, N/s."""
     pull_max_n: float = 40.0
     """The pull-out run gives up at this force, N."""
+    lever_past_exit_m: float = 0.03
+    """Where the lever-out force acts, m past the slot's exit (about the nails' near edge at an insert's end)."""
 
 
 @dataclass(frozen=True)
@@ -206,6 +212,27 @@ def pullout_force(slot: SlotType, cable: CableType, settings: RigSettings = RigS
              until=lambda: rig.middle_height_m() > out_height)
     left = rig.middle_height_m() > out_height
     return float(rig.data.xfrc_applied[body, 2]) if left else None
+
+
+def lever_out_moment(slot: SlotType, cable: CableType, settings: RigSettings = RigSettings()) -> float | None:
+    """Moment about the slot's exit, N m, of an upward force past the exit (far end pinned) when the stretch's middle
+    leaves the slot (None: held at ``settings.pull_max_n``)."""
+    rig = seated_rig(slot, cable, replace(settings, pin_first_end=True))
+    x = rig.vertices()[:, 0]
+    exit_m = mm_to_m(slot.length_mm) / 2
+    k = int(np.argmin(np.abs(x - (exit_m + settings.lever_past_exit_m))))
+    arm = float(x[k] - exit_m)
+    body = int(rig.model.flex_vertbodyid[rig.model.flex_vertadr[0] + k])
+    t0 = rig.data.time
+    out_height = lip_line_m(slot) + rig.radius_m
+
+    def pull():
+        rig.data.xfrc_applied[body, 2] = settings.pull_rate_n_s * (rig.data.time - t0)
+
+    rig.step(settings.pull_max_n / settings.pull_rate_n_s, before_step=pull,
+             until=lambda: rig.middle_height_m() > out_height)
+    left = rig.middle_height_m() > out_height
+    return float(rig.data.xfrc_applied[body, 2]) * arm if left else None
 
 
 def lift_holds(slot: SlotType, cable: CableType, force_n: float, hold_s: float = 1.0,
