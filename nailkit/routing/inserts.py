@@ -21,8 +21,9 @@ from nailkit.routing_world.scenario import anchor_angles_deg
 
 BAND_EDGES_DEG = (10.0, 20.0, 30.0)
 """Upper edges of the anchor-angle bands, deg: under 10, 10-20, 20-30, 30 and over (issue 21's bands)."""
-BANDS = ("< 10", "10-20", "20-30", ">= 30")
-"""Band labels, deg, in order."""
+BANDS = (f"< {BAND_EDGES_DEG[0]:g}", *(f"{a:g}-{b:g}" for a, b in zip(BAND_EDGES_DEG, BAND_EDGES_DEG[1:])),
+         f">= {BAND_EDGES_DEG[-1]:g}")
+"""Band labels, deg, in order ("< 10", "10-20", "20-30", ">= 30")."""
 ALL_CABLES = "all cables"
 """The row over every cable."""
 INSERTS_CSV = "inserts.csv"
