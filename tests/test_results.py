@@ -63,6 +63,18 @@ def test_results_json_holds_the_tables(results):
                          "cells": ["A", "place_1", "0", "2"]}
     assert sum(sum(row["counts"].values()) for row in phases) == 7  # every failure, once
     assert values["anchor_angle_sweep"] == []
+    bands = {(r["strategy"], r["cable"], r["band"]): (r["seated"], r["tried"]) for r in values["insert_bands"]["rows"]}
+    assert bands[(SINGLE_GRASP, "all cables", "< 10")] == (11, 15)  # hand-counted in test_inserts
+    assert bands[(PICK_AND_PLACE, "nylon-rope-4mm", "< 10")] == (3, 9)
+    assert bands[(SINGLE_GRASP, "usb-6mm", ">= 30")] == (0, 0)
+
+
+def test_the_block_shows_the_inserts_per_band_and_reads_results_written_before_them(results):
+    _, values = results
+    block = results_markdown(values, "r.json")
+    assert f"| {SINGLE_GRASP} | 11/15 | - | - | - |" in block and f"| {PICK_AND_PLACE} | 10/18 | - | - | - |" in block
+    older = {k: v for k, v in values.items() if k != "insert_bands"}
+    assert "Inserts against the anchor angle" not in results_markdown(older, "r.json")
 
 
 def test_results_json_names_what_produced_them(results):

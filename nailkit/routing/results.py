@@ -11,6 +11,8 @@
 * ``failure_phases``: where the trials failed (reason letter, phase, count per strategy);
 * ``anchor_angle_sweep``: success per strategy, rigidity group and anchor angle (empty: no sweep),
   and ``anchor_angle_sweep_left_out``: the trials of a sweep whose records name no angle (crashed);
+* ``insert_bands``: per strategy, cable (and all cables) and anchor-angle band, the inserts tried and
+  those that went in (:mod:`nailkit.routing.inserts`);
 * ``produced_by``: the records' provenance (one entry per distinct one, with its trial count),
   the benchmark's pinned settings (``OUT/bench.json``) and the settings the records carry.
 
@@ -30,6 +32,7 @@ from nailkit.cables import CableType
 from nailkit.errors import DesignError, InputFileError
 from nailkit.files import atomic_write, json_safe
 from nailkit.routing.bench import SETTINGS_FILE
+from nailkit.routing.inserts import ALL_CABLES, BANDS, INSERT_BANDS_NOTE, insert_bands
 from nailkit.routing.record import TrialRecord
 from nailkit.routing.tables import (
     FAILURE_PHASE_NOTE,
@@ -48,6 +51,7 @@ from nailkit.routing.tables import (
     strategy_summaries,
     summary_cells,
     sweep_points,
+    table_cables,
     table_cells,
     table_header,
 )
@@ -192,6 +196,10 @@ def results_dict(records: Sequence[TrialRecord], bench_settings: Mapping | None 
         "anchor_angle_sweep": [{"strategy": p.strategy, "cables": p.cables, "anchor_angle_deg": p.anchor_angle_deg,
                                 **_tally(p.tally)} for p in sweep],
         "anchor_angle_sweep_left_out": len(records) - sum(p.tally.trials for p in sweep) if sweep else 0,
+        "insert_bands": {"bands": list(BANDS), "note": INSERT_BANDS_NOTE,
+                         "rows": [{"strategy": b.strategy, "cable": b.cable, "band": b.band, "tried": b.tried,
+                                   "seated": b.seated}
+                                  for b in insert_bands(records, strategies, table_cables(table))]},
         "produced_by": {"provenance": provenance, "provenance_from": source,
                         "bench_settings": None if bench_settings is None else dict(bench_settings),
                         "score_settings": _distinct(r.score_settings.to_dict() for r in records),
@@ -280,6 +288,14 @@ def results_markdown(results: Mapping, source: str) -> str:
                   *markdown_table(["Strategy", "Cables", "Anchor angle / deg", "Success"],
                                   [[p["strategy"], p["cables"], f"{p['anchor_angle_deg']:g}",
                                     f"{p['success']}/{p['trials']}"] for p in sweep])]
+    bands = results.get("insert_bands")  # absent from results written before it was added
+    if bands:
+        every = {(r["strategy"], r["band"]): r for r in bands["rows"] if r["cable"] == ALL_CABLES}
+        lines += ["", "Inserts against the anchor angle, all cables (went in / tried, deg; per cable in table.md):", "",
+                  *markdown_table(["Strategy", *bands["bands"]],
+                                  [[s, *(f"{every[(s, b)]['seated']}/{every[(s, b)]['tried']}"
+                                         if every[(s, b)]["tried"] else "-" for b in bands["bands"])]
+                                   for s in bench["strategies"]])]
     return "\n".join(lines) + "\n"
 
 
