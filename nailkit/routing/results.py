@@ -255,7 +255,7 @@ def describe_provenance(values: Mapping) -> str:
     return ", ".join(parts + [f"{k} {v or 'not installed'}" for k, v in packages.items()])
 
 
-README_FAILURE_ROWS = 8
+README_FAILURE_ROWS = 6
 """The README's "where the trials failed" table lists this many phases (the most failures first); the rest are
 summed up in one line (all of them: ``results.json``, ``table.md``, ``report.html``)."""
 
