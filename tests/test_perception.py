@@ -19,7 +19,8 @@ from nailkit.perception.segmentation import ColourContrastSegmenter, Segmenter, 
 from nailkit.perception.slots import detect_slots
 from nailkit.perception.task_config import TaskConfig
 from nailkit.sim.camera import RgbdFrame
-from nailkit.routing_world.scenario import Scenario, scenario_set
+from nailkit.routing.observe import perceive_scene
+from nailkit.routing_world.scenario import Scenario, declared_layout, scenario_set
 from nailkit.routing_world.world import build_world
 
 QUICK = scenario_set("perception-quick")
@@ -251,3 +252,13 @@ def test_known_slots_survive_a_frame_where_a_slot_is_hidden(scenes):
     again = perceive(frame.rgb, depth, frame.camera, _segmenter(scenario), scenario.clamp_rgb, n_slots=scenario.n_slots,
                      known_slots=perception.config.slots)
     assert len(again.config.slots) == scenario.n_slots
+
+
+def test_a_clip_the_cable_runs_along_is_still_found():
+    """usb-4mm seed 3 on paper-gentle-roomy (a near-slot scene, L515 noise): the cable runs along slot 1's wall tops
+    and its exclusion band leaves 69 px of that clip (the others 270-310 px); it is found, near its true place."""
+    scenario = declared_layout("paper-gentle-roomy").scenario(3, "usb-4mm", 3, "l515")
+    observed = perceive_scene(scenario)
+    assert len(observed.perception.config.slots) == 3
+    assert max(observed.score.slot_centre_errors_m) < 0.003
+    assert observed.score.slot_axis_errors_deg[0] < 8.0 and max(observed.score.slot_axis_errors_deg[1:]) < 1.0

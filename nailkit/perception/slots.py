@@ -41,8 +41,9 @@ class SlotSettings:
     """Pixels higher than this above the table plane are slot candidates, m."""
     top_fraction: float = 0.75
     """Points above this fraction of the slot height are its wall tops (the axis is fitted to them)."""
-    min_area_px: int = 80
-    """Smaller components are ignored, px."""
+    min_area_px: int = 40
+    """Smaller components are ignored, px. The clips show 270-310 px when whole; one a cable runs along (a near-slot
+    scene) can keep under 80 px outside the cable's exclusion band (``PerceptionSettings.exclude_px``)."""
     min_length_m: float = 0.015
     """A slot is at least this long, m."""
     min_slot_height_m: float = 0.008
