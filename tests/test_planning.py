@@ -17,7 +17,7 @@ from nailkit.frames import line_yaw, nearest_line_yaw, tool_rotation
 from nailkit.planning.hand import footprint_radius_mm, hand_parameters, slack_stroke_mm
 from nailkit.planning.inputs import check_cable_fits, task_from_document
 from nailkit.planning.plan import Plan
-from nailkit.planning.preprocess import plan_adjustments, preprocess
+from nailkit.planning.preprocess import adjust_progress, plan_adjustments, preprocess
 from nailkit.slots import slot_radius_m
 from nailkit.planning.primitives import APPROACH, TRAVEL, Insert, segment_duration
 from nailkit.planning.settings import PlannerSettings
@@ -123,6 +123,32 @@ def test_adjust_rounds_run_out():
     assert first.adjustments and not first.clear
     last = preprocess(task, 0.037, adjust_round=3, max_rounds=3)
     assert last.adjustments == () and last.inside == ((1, 2),) and not last.clear
+
+
+def test_a_round_that_did_not_move_the_cable_is_not_asked_again():
+    """The nearest node, 0.01 m from the slot's centre, was asked out to R_c; perceived after the round, the plan
+    asks again only if it came at least min_progress of the way (here R_c = R_s + 0.037)."""
+    nodes = [(-0.3, 0.0, 0.003), (-0.16, 0.01, 0.003), (0.0, 0.0, 0.003), (0.1, 0.0, 0.003)]
+    first = preprocess(task_from([slot(-0.15, 0.0)], nodes), 0.037, adjust_round=0, max_rounds=3)
+    (step,) = first.adjustments
+    for moved, stalled in ((0.1, True), (0.3, False)):  # the nearest node moved outwards by this share of |T|
+        x, y = np.array([-0.16, 0.01]) + moved * np.asarray(step.translation_m[:2])  # along T, which is radial
+        after = task_from([slot(-0.15, 0.0)], [nodes[0], (x, y, 0.003), *nodes[2:]])
+        assert adjust_progress(first, after.node_array, after.slot_centres) == pytest.approx(moved, abs=0.02)
+        again = preprocess(after, 0.037, adjust_round=1, max_rounds=3, previous=first, min_progress=0.25)
+        assert again.stalled is stalled and bool(again.adjustments) is not stalled and not again.clear
+    assert not preprocess(after, 0.037, adjust_round=1, max_rounds=3, previous=first, min_progress=0.0).stalled
+
+
+def test_a_stalled_plan_routes_and_says_so(design):
+    task = task_from(
+        [slot(-0.15, 0.0), slot(0.0, 0.0)],
+        [(-0.3, 0.0, 0.003), (-0.2, -0.02, 0.003), (-0.15, -0.03, 0.003), (-0.05, -0.1, 0.003), (0.1, -0.1, 0.003)],
+    )
+    first = plan_single_grasp(task, design, USB6)
+    again = plan_single_grasp(task, design, USB6, adjust_round=1, previous=first.preprocessing)  # nothing moved
+    assert first.adjust_steps and not again.adjust_steps and again.preprocessing.stalled
+    assert again.to_dict()["next"] == "route" and Plan.from_json(again.to_json()) == again
 
 
 # --- hand: R_g and strokes --------------------------------------------------------------------------

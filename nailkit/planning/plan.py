@@ -191,6 +191,7 @@ class Plan:
                 ],
                 "inside": [list(p) for p in pre.inside],
                 "clear": pre.clear,
+                "stalled": pre.stalled,
             },
             "offsets": {"w_g_m": hand.w_g_m, "h_g_m": hand.h_g_m, "delta_m": self.settings.delta_m,
                         "w_s_m": list(self.w_s_m), "h_s_m": list(self.h_s_m)},
@@ -227,6 +228,7 @@ class Plan:
                     adjustments=adjustments,
                     inside=tuple(tuple(p) for p in pre["inside"]),
                     adjust_round=int(pre["adjust_round"]),
+                    stalled=bool(pre.get("stalled", False)),  # absent from plans written before it
                 ),
                 adjust_steps=tuple(Sequence.from_dict(a) for a in pre["adjustments"]),
                 vote=VoteTable.from_dict(data["grasp"]),

@@ -118,6 +118,9 @@ class Preprocessing:
     """(slot, node) pairs, 1-based, of the nodes inside a circle in this task."""
     adjust_round: int
     """Adjust rounds already executed before this task was perceived."""
+    stalled: bool = False
+    """The previous round's adjust steps moved the cable, as perceived now, by less than the planner's
+    ``min_adjust_progress`` of what they asked (:func:`adjust_progress`): no adjust step is planned again."""
 
     @property
     def clear(self) -> bool:
@@ -125,15 +128,39 @@ class Preprocessing:
         return not self.inside
 
 
-def preprocess(task, r_g_m: float, adjust_round: int, max_rounds: int) -> Preprocessing:
+def preprocess(task, r_g_m: float, adjust_round: int, max_rounds: int, previous: Preprocessing | None = None,
+               min_progress: float = 0.0) -> Preprocessing:
     """Circles and adjust steps of ``task`` (a :class:`~nailkit.perception.task_config.TaskConfig`).
 
-    From round ``max_rounds`` on no adjust step is emitted; what remains is in ``inside``.
+    From round ``max_rounds`` on no adjust step is emitted; what remains is in ``inside``. Nor is one when the
+    ``previous`` round's steps made less than ``min_progress`` of the way they asked (deviation from the paper,
+    whose motion-coherence assumption has every round succeed: a cable that springs back to where it lay is not
+    dragged again).
     """
     r_s = tuple(slot_radius_m(s.length_m, s.width_m) for s in task.slots)
     radii = tuple(r + r_g_m for r in r_s)
     nodes, centres = task.node_array, task.slot_centres
     inside = nodes_inside(nodes, centres, radii)
-    steps = plan_adjustments(nodes, centres, task.slot_axes, radii) if inside and adjust_round < max_rounds else ()
+    stalled = bool(inside) and previous is not None and adjust_progress(previous, nodes, centres) < min_progress
+    steps = (plan_adjustments(nodes, centres, task.slot_axes, radii)
+             if inside and adjust_round < max_rounds and not stalled else ())
     return Preprocessing(r_s_m=r_s, r_g_m=r_g_m, collision_radius_m=radii, adjustments=steps,
-                         inside=inside, adjust_round=adjust_round)
+                         inside=inside, adjust_round=adjust_round, stalled=stalled)
+
+
+def adjust_progress(previous: Preprocessing, nodes_m, centres_m) -> float:
+    """How far ``previous``'s adjust steps moved the cable, as perceived now (``nodes_m``; the same slots'
+    ``centres_m``): per adjusted slot S_j, the gain in distance from S_j of the chain's nearest node over the gain
+    asked, |T| (T is radial: it asked the nearest node from R_c - |T| out to R_c); the best slot's. 1 when the
+    previous round asked nothing."""
+    if not previous.adjustments:
+        return 1.0
+    distances = planar_distances(nodes_m, centres_m)
+    gains = []
+    for step in previous.adjustments:
+        asked = float(np.linalg.norm(step.translation_m[:2]))
+        if asked <= 0.0:
+            return 1.0
+        before = previous.collision_radius_m[step.slot - 1] - asked
+        gains.append((float(distances[:, step.slot - 1].min()) - before) / asked)
+    return max(gains)

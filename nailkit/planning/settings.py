@@ -83,6 +83,10 @@ class PlannerSettings(Validated):
     """Angular step of the sampled insert arc, degrees."""
     max_adjust_rounds: int = 3
     """Preprocessing rounds (adjust, re-perceive, re-plan) before the planner routes anyway."""
+    min_adjust_progress: float = 0.25
+    """An adjust round whose steps moved the cable, as perceived after it, by less than this fraction of the way
+    they asked (the nearest node out towards the collision circle) is not repeated: the planner routes
+    (``planning.preprocess.adjust_progress``; 0 repeats every round, the paper's reading)."""
 
     def validate(self) -> "PlannerSettings":
         """Raise :class:`DesignError` naming the first out-of-range field; return self."""
@@ -102,7 +106,7 @@ class PlannerSettings(Validated):
                     raise DesignError(field.name, value, f"must be an integer in [0, {MAX_OBSERVE_LOOKS}] "
                                                          "(MAX_OBSERVE_LOOKS)")
             elif field.name in ("delta_m", "insert_tip_clearance_m", "slack_angle_margin_deg", "insert_max_shift_m",
-                                "insert_max_turn_rad", "insert_growth_scale"):
+                                "insert_max_turn_rad", "insert_growth_scale", "min_adjust_progress"):
                 if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                     raise DesignError(field.name, value, "must be a finite number >= 0")
             else:

@@ -308,13 +308,16 @@ def table_height_m(task) -> float:
 
 
 def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = None, adjust_round: int = 0,
-                      insert_corrections=()) -> Plan:
+                      insert_corrections=(), previous=None) -> Plan:
     """The :class:`Plan` for one perceived ``task`` (TaskConfig), nail ``design`` and catalogue ``cable``.
 
     ``adjust_round`` counts the adjust rounds already executed; from ``settings.max_adjust_rounds``
     on the plan carries no adjust step and reports the nodes still inside a circle. ``insert_corrections``
     (shift m, turn rad, farther along m) per slot from the first: added to the inserts' fitted ends (a retry after
-    a check, :mod:`nailkit.planning.insert_check`).
+    a check, :mod:`nailkit.planning.insert_check`). ``previous``: the last round's
+    :class:`~nailkit.planning.preprocess.Preprocessing`, whose adjust steps were executed before ``task`` was
+    perceived; when they moved the cable by less than ``settings.min_adjust_progress`` of what they asked, the plan
+    carries no adjust step (``preprocessing.stalled``).
     """
     settings = settings or PlannerSettings()
     rounds = settings.max_adjust_rounds
@@ -322,7 +325,8 @@ def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = No
         raise DesignError("adjust_round", adjust_round, f"must be an integer in 0..{rounds} (max_adjust_rounds)")
     shape = _route_shape(task, design, cable, settings, insert_corrections)
     vote, hand, table_z = shape.vote, shape.hand, shape.table_z
-    pre = preprocess(task, hand.r_g_m, adjust_round, settings.max_adjust_rounds)
+    pre = preprocess(task, hand.r_g_m, adjust_round, settings.max_adjust_rounds, previous,
+                     settings.min_adjust_progress)
     routing = routing_primitives(task, vote, hand, shape.g, shape.arc_centres, shape.directions, shape.tcp_above_g,
                                  table_z, settings, design.max_stroke_mm, cable.bending_stiffness_nm2)
     adjust_steps = tuple(

@@ -295,7 +295,8 @@ def _write_plan(out: Path | None, suffix: str, plan, observer: _Observer) -> Non
 
 
 def _route_single_grasp(config: TrialConfig, observer: _Observer, executor, design, cable, out: Path | None) -> None:
-    """Plan, adjust while the plan asks for it (re-observing), then the one routing sequence (with checks and
+    """Plan, adjust while the plan asks for it (re-observing; each re-plan sees what the last round achieved), then
+    the one routing sequence (with checks and
     retries of its inserts where the settings ask for them, :func:`_route_with_checks`)."""
     from nailkit.planning.single_grasp import plan_single_grasp
 
@@ -308,7 +309,8 @@ def _route_single_grasp(config: TrialConfig, observer: _Observer, executor, desi
             executor.run_sequence(steps)
         round_ += 1
         perception = observer.observe()
-        plan = plan_single_grasp(perception.config, design, cable, planner, adjust_round=round_)
+        plan = plan_single_grasp(perception.config, design, cable, planner, adjust_round=round_,
+                                 previous=plan.preprocessing)
     _write_plan(out, "", plan, observer)
     set_gripper_force(executor.scene, plan)
     if config.settings.check.retries == 0:
