@@ -39,7 +39,7 @@ MAX_INSERT_RETRIES = 3
 a lift, a look and an insert, about 3 s of simulated time."""
 MAX_OBSERVE_LOOKS = 3
 """Most looks again of one observation that finds the cable running out of the image
-(``PickAndPlaceSettings.observe_looks``): each costs an arm move and a perception, about 2 s of simulated time."""
+(``PlannerSettings.observe_looks``): each costs an arm move and a perception, about 2 s of simulated time."""
 MIN_TASK_CHAIN_M = 0.001
 """Shortest node chain of a task, m (nodes at one point are no cable)."""
 

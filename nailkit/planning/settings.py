@@ -87,6 +87,21 @@ class PlannerSettings(Validated):
     """An adjust round whose steps moved the cable, as perceived after it, by less than this fraction of the way
     they asked (the nearest node out towards the collision circle) is not repeated: the planner routes
     (``planning.preprocess.adjust_progress``; 0 repeats every round, the paper's reading)."""
+    observe_max_shift_m: float = 0.20
+    """Largest horizontal shift of an observation pose from the fixed one, m: after a carry it is re-centred on the
+    previous perception's chain and that chain as the plan carried it, and a look again is shifted towards where the
+    cable left the image (``routing.view``)."""
+    observe_looks: int = 2
+    """Looks again after an observation that finds the cable running out of the image, each from a pose shifted
+    towards where it left (``routing.view``); 0: none."""
+    observe_still_looks: int = 2
+    """After a carry or a preprocessing round, look again up to this many times, ``observe_still_wait_s`` apart, while
+    the perceived cable moved more than ``observe_still_m`` between two looks (a stretch still falling or springing
+    back after the release: the plan is made from the cable at rest); 0: plan from the first look."""
+    observe_still_wait_s: float = 0.5
+    """Time between two looks at a cable that may still move, s."""
+    observe_still_m: float = 0.01
+    """A perceived node chain that moved less than this (its largest node displacement) is at rest, m."""
 
     def validate(self) -> "PlannerSettings":
         """Raise :class:`DesignError` naming the first out-of-range field; return self."""
@@ -166,20 +181,6 @@ class PickAndPlaceSettings(PlannerSettings):
     """Cable allowed beyond the taut length from the anchor to the grasped point, as a fraction of it, in (0, 1)."""
     pinch_safety_factor: float = 5.0
     """k of the squeeze rule (class docstring): the squeeze over the load it is sized for, dimensionless."""
-    observe_max_shift_m: float = 0.20
-    """Largest horizontal shift of the observation pose after a carry from the fixed one, m: it is re-centred on the
-    previous perception's chain and that chain as the plan carried it (``routing.view``)."""
-    observe_looks: int = 2
-    """Looks again after an observation that finds the cable running out of the image, each from a pose shifted
-    towards where it left (``routing.view``); 0: none."""
-    observe_still_looks: int = 2
-    """After a carry, look again up to this many times, ``observe_still_wait_s`` apart, while the perceived cable moved
-    more than ``observe_still_m`` between two looks (a stiff stretch still falling or springing back after the
-    release: the plan is made from the cable at rest); 0: plan from the first look."""
-    observe_still_wait_s: float = 0.5
-    """Time between two looks at a cable that may still move, s."""
-    observe_still_m: float = 0.01
-    """A perceived node chain that moved less than this (its largest node displacement) is at rest, m."""
     raised_pad_margin_m: float = 0.015
     """The pads' bottom edge comes down to this far below the grasp node's perceived underside, m: a stretch that a
     clip or its own stiffness holds up is pinched where it is (the flat pads hold it anywhere along their tall

@@ -183,7 +183,7 @@ class _Observer:
     def pose(self, expected_m=None, settings=None):
         """The observation's camera pose: the fixed one, or that pose re-centred on ``expected_m`` (N, 3), where
         perception and the plan expect the cable (:mod:`nailkit.routing.view`; ``settings``: the
-        :class:`~nailkit.planning.settings.PickAndPlaceSettings` whose observe_max_shift_m applies)."""
+        :class:`~nailkit.planning.settings.PlannerSettings` whose observe_max_shift_m applies)."""
         from nailkit.sim.camera import CameraPose
 
         fixed = CameraPose()
@@ -295,20 +295,20 @@ def _write_plan(out: Path | None, suffix: str, plan, observer: _Observer) -> Non
 
 
 def _route_single_grasp(config: TrialConfig, observer: _Observer, executor, design, cable, out: Path | None) -> None:
-    """Plan, adjust while the plan asks for it (re-observing; each re-plan sees what the last round achieved), then
-    the one routing sequence (with checks and
-    retries of its inserts where the settings ask for them, :func:`_route_with_checks`)."""
+    """Plan, adjust while the plan asks for it (re-observing once the released cable lies still; each re-plan sees
+    what the last round achieved), then the one routing sequence (with checks and retries of its inserts where the
+    settings ask for them, :func:`_route_with_checks`)."""
     from nailkit.planning.single_grasp import plan_single_grasp
 
     round_, planner = 0, config.settings.planner
-    perception = observer.observe()
+    perception = observer.observe(None, planner)
     plan = plan_single_grasp(perception.config, design, cable, planner, adjust_round=round_)
     while plan.preprocessing.adjustments:
         set_gripper_force(executor.scene, plan)
         for steps in plan.adjust_steps:
             executor.run_sequence(steps)
         round_ += 1
-        perception = observer.observe()
+        perception = observer.observe_at_rest(None, planner)
         plan = plan_single_grasp(perception.config, design, cable, planner, adjust_round=round_,
                                  previous=plan.preprocessing)
     _write_plan(out, "", plan, observer)

@@ -6,12 +6,12 @@ end first) together with that chain as the plan carried it, the nodes beyond the
 pinch from its grasp pose to its place pose (:func:`carried_chain`: the carry drags the free end; the real free end,
 rubbing on the table, lies somewhere between the two). The camera keeps its height and viewing direction and is
 shifted across the table so that its target lies at the centre of the expected points' bounding box
-(:func:`recentred_pose`), by at most ``max_shift_m`` (``PickAndPlaceSettings.observe_max_shift_m``, within the
+(:func:`recentred_pose`), by at most ``max_shift_m`` (``PlannerSettings.observe_max_shift_m``, within the
 arm's reach; the caller falls back to the fixed pose when the IK fails). The first observation, with nothing
 expected yet, is the fixed pose.
 
 When perception finds the cable running out of the image after a carry, the camera looks again
-(``PickAndPlaceSettings.observe_looks`` times at most) from a pose shifted towards where the cable left it
+(``PlannerSettings.observe_looks`` times at most) from a pose shifted towards where the cable left it
 (:func:`looked_towards`), as a robot moves its wrist camera: the point where it left is brought
 :data:`LOOK_STEP` of the way to the image centre, within the same ``max_shift_m`` of the fixed pose, and the
 camera backs off along its optical axis by :data:`LOOK_ZOOM` (a wider view that keeps the fixed end in it). A
