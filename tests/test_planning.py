@@ -11,13 +11,13 @@ import pytest
 from test_planning_tasks import line_task, slot, task_from
 
 from nailkit.cables import load_cable
-from nailkit.errors import InputFileError, PlanningError
+from nailkit.errors import DesignError, InputFileError, PlanningError
 from nailkit.model.tight import TightModel
 from nailkit.frames import line_yaw, nearest_line_yaw, tool_rotation
 from nailkit.planning.hand import footprint_radius_mm, hand_parameters, slack_stroke_mm
 from nailkit.planning.inputs import check_cable_fits, task_from_document
 from nailkit.planning.plan import Plan
-from nailkit.planning.preprocess import adjust_progress, plan_adjustments, preprocess
+from nailkit.planning.preprocess import adjust_progress, clamp_keep_out_m, plan_adjustments, preprocess
 from nailkit.slots import slot_radius_m
 from nailkit.planning.primitives import APPROACH, TRAVEL, Insert, segment_duration
 from nailkit.planning.settings import PlannerSettings
@@ -113,6 +113,53 @@ def test_fixed_end_is_never_the_adjust_node_and_a_node_on_the_centre_moves_acros
     (step,) = plan_adjustments(nodes, [(0.0, 0.0, 0.01)], [(1.0, 0.0, 0.0)], [0.15])
     assert step.closest_node == 2 and step.adjust_node == 3  # N1 is outside too, and as near, but clamped
     np.testing.assert_allclose(step.vector_m, (0.0, 0.15, 0.0), atol=1e-15)
+
+
+def test_no_node_nearer_the_clamp_than_its_keep_out_is_grasped_to_adjust():
+    # R_c = 0.07 about (-0.03, 0); nodes along y = 0.03 at x = -0.15 .. 0.1: N3 closest, N3 and N4 inside. N2 is the
+    # nearest outside node, but 0.05 m from the clamp along the chain: with a 0.06 m keep-out N5 is grasped instead.
+    nodes = [(x, 0.03, 0.003) for x in (-0.15, -0.1, -0.05, 0.0, 0.05, 0.1)]
+    args = ([(-0.03, 0.0, 0.011)], [(1.0, 0.0, 0.0)], [0.07])
+    (near,) = plan_adjustments(nodes, *args)
+    (kept,) = plan_adjustments(nodes, *args, keep_out_m=0.06)
+    assert (near.closest_node, near.adjust_node, kept.adjust_node) == (3, 2, 5)
+    # with no node outside the circles beyond the keep-out, the slot is not adjusted (the planner stops asking)
+    assert plan_adjustments(nodes[:5], *args, keep_out_m=0.21) == ()
+    # a clamped cantilever lifted 30 mm under 10 N: (3 EI h / F)^(1/3); no keep-out at 0 N (the setting's off)
+    assert clamp_keep_out_m(0.0942, 0.03, 10.0) == pytest.approx((3 * 0.0942 * 0.03 / 10.0) ** (1 / 3))
+    assert clamp_keep_out_m(0.0942, 0.03, 0.0) == 0.0
+
+
+def test_a_look_after_every_adjust_step_plans_one_step_per_round(design):
+    """Two slots with a node in their circles: one step each in the paper's round; with adjust_steps_per_look 1 only
+    the first slot's, the second planned from the next look."""
+    task = task_from(
+        [slot(-0.15, 0.0), slot(0.0, 0.0)],
+        [(-0.3, 0.0, 0.003), (-0.2, -0.02, 0.003), (-0.15, -0.03, 0.003), (-0.05, -0.1, 0.003), (0.0, -0.03, 0.003),
+         (0.1, -0.1, 0.003)],
+    )
+    both = preprocess(task, 0.037, adjust_round=0, max_rounds=3)
+    (first,) = preprocess(task, 0.037, adjust_round=0, max_rounds=3, steps_per_look=1).adjustments
+    assert [a.slot for a in both.adjustments] == [1, 2] and first == both.adjustments[0]
+    plan = plan_single_grasp(task, design, USB6, PlannerSettings(adjust_steps_per_look=1))
+    assert len(plan.adjust_steps) == 1 and len(plan_single_grasp(task, design, USB6).adjust_steps) == 2
+    for bad in ({"adjust_steps_per_look": -1}, {"adjust_steps_per_look": 1.5}, {"clamp_lift_force_n": -1.0}):
+        with pytest.raises(DesignError, match=next(iter(bad))):
+            PlannerSettings(**bad).validate()
+
+
+def test_the_grasp_vote_can_leave_out_nodes_inside_a_collision_circle(design):
+    """A cable passing 0.04 m from each slot (R_c = R_s + R_g = 0.06 m): the paper's vote takes the candidate nearest
+    S_1, inside its circle (N9, 0.048 m); with grasp_clear_of_circles the winner is the best candidate outside it."""
+    x = np.linspace(-0.3, 0.3, 40)
+    nodes = np.column_stack([x, -0.04 * (1 - np.exp(-(x + 0.3) / 0.03)), np.full(40, 0.003)])
+    task = task_from([slot(sx, 0.0) for sx in (-0.15, 0.0, 0.15)], nodes)
+    plain = plan_single_grasp(task, design, USB6)
+    clear = plan_single_grasp(task, design, USB6, PlannerSettings(grasp_clear_of_circles=True))
+    r_c = plain.preprocessing.collision_radius_m[0]
+    distance = {n: d for n, d in zip(plain.vote.candidates, plain.vote.distance_m)}
+    assert distance[plain.vote.node_index] < r_c <= distance[clear.vote.node_index]
+    assert all(distance[n] < r_c for n in plain.vote.candidates if n > clear.vote.node_index)
 
 
 def test_adjust_rounds_run_out():

@@ -45,13 +45,15 @@ class Adjustment:
     """T = (S_j + V_a) - N_i (z = 0), m."""
 
 
-def adjust_node(inside_any: np.ndarray, closest: int) -> int | None:
-    """0-based index of the node outside every circle nearest along the chain to ``closest``.
+def adjust_node(inside_any: np.ndarray, closest: int, first: int = 1) -> int | None:
+    """0-based index of the node outside every circle nearest along the chain to ``closest``, from node ``first``
+    (0-based) on.
 
-    N_1 sits at the clamped fixed end and cannot be moved, so it is never the adjust node.
+    N_1 sits at the clamped fixed end and cannot be moved, so it is never the adjust node; nor is a node before
+    ``first`` (:func:`clamp_keep_out_m`: too near the clamp for the grasp's lift).
     """
     outside = np.flatnonzero(~inside_any)
-    outside = outside[outside > 0]
+    outside = outside[outside >= max(first, 1)]
     if outside.size == 0:
         return None
     steps = np.abs(outside - closest)
@@ -59,12 +61,23 @@ def adjust_node(inside_any: np.ndarray, closest: int) -> int | None:
     return int(best.max())  # toward the free end on a tie
 
 
-def plan_adjustments(nodes_m, centres_m, axes, collision_radii_m) -> tuple[Adjustment, ...]:
-    """One :class:`Adjustment` per slot whose circle holds a node; () when the cable is clear.
+def clamp_keep_out_m(bending_stiffness_nm2: float, lift_m: float, force_n: float) -> float:
+    """How far from the clamp a grasp can lift the cable by ``lift_m`` with at most ``force_n``: the cable a
+    cantilever clamped at the fixed end, F = 3 EI h / L^3, so L = (3 EI h / F)^(1/3), m; 0 for ``force_n`` 0 (no
+    keep-out)."""
+    return 0.0 if force_n == 0 else (3 * bending_stiffness_nm2 * lift_m / force_n) ** (1 / 3)
+
+
+def plan_adjustments(nodes_m, centres_m, axes, collision_radii_m, keep_out_m: float = 0.0) -> tuple[Adjustment, ...]:
+    """One :class:`Adjustment` per slot whose circle holds a node; () when the cable is clear. No node nearer the
+    clamp along the chain than ``keep_out_m`` is grasped; a slot whose only nodes clear of the circles lie within it
+    is not adjusted.
 
     A node exactly on S_j is moved across the slot axis (V_a perpendicular to O_j).
     """
     nodes = np.asarray(nodes_m, dtype=float)
+    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(nodes, axis=0), axis=1))])
+    first = int(np.searchsorted(along, keep_out_m))
     axes = np.asarray(axes, dtype=float)
     centres = np.asarray(centres_m, dtype=float)
     radii = np.asarray(collision_radii_m, dtype=float)
@@ -74,7 +87,9 @@ def plan_adjustments(nodes_m, centres_m, axes, collision_radii_m) -> tuple[Adjus
     steps = []
     for j in np.flatnonzero(inside.any(axis=0)):
         i = int(np.argmin(distances[:, j]))
-        k = adjust_node(inside_any, i)
+        k = adjust_node(inside_any, i, first)
+        if k is None and adjust_node(inside_any, i) is not None:
+            continue  # only nodes too near the clamp to lift are clear of the circles: the planner stops asking
         if k is None:
             raise PlanningError(
                 f"every node lies inside a collision circle (slot {j + 1}: R_c = {radii[j]:.4f} m): no node to adjust "
@@ -100,6 +115,11 @@ def nodes_inside(nodes_m, centres_m, collision_radii_m) -> tuple[tuple[int, int]
     """(slot, node) pairs, 1-based, of every node inside a collision circle."""
     inside = planar_distances(nodes_m, centres_m) < np.asarray(collision_radii_m, dtype=float)[None, :]
     return tuple((int(j) + 1, int(i) + 1) for i, j in zip(*np.nonzero(inside)))
+
+
+def collision_radii_m(task, r_g_m: float) -> tuple[float, ...]:
+    """R_c = R_s + R_g of each slot of ``task``, m."""
+    return tuple(slot_radius_m(s.length_m, s.width_m) + r_g_m for s in task.slots)
 
 
 @dataclass(frozen=True)
@@ -129,8 +149,10 @@ class Preprocessing:
 
 
 def preprocess(task, r_g_m: float, adjust_round: int, max_rounds: int, previous: Preprocessing | None = None,
-               min_progress: float = 0.0) -> Preprocessing:
-    """Circles and adjust steps of ``task`` (a :class:`~nailkit.perception.task_config.TaskConfig`).
+               min_progress: float = 0.0, keep_out_m: float = 0.0, steps_per_look: int = 0) -> Preprocessing:
+    """Circles and adjust steps of ``task`` (a :class:`~nailkit.perception.task_config.TaskConfig`), grasping no
+    node nearer the clamp than ``keep_out_m`` along the chain (:func:`plan_adjustments`); the first
+    ``steps_per_look`` of them only (0: one per slot with a node inside its circle, the paper's round).
 
     From round ``max_rounds`` on no adjust step is emitted; what remains is in ``inside``. Nor is one when the
     ``previous`` round's steps made less than ``min_progress`` of the way they asked (deviation from the paper,
@@ -138,12 +160,13 @@ def preprocess(task, r_g_m: float, adjust_round: int, max_rounds: int, previous:
     dragged again).
     """
     r_s = tuple(slot_radius_m(s.length_m, s.width_m) for s in task.slots)
-    radii = tuple(r + r_g_m for r in r_s)
+    radii = collision_radii_m(task, r_g_m)
     nodes, centres = task.node_array, task.slot_centres
     inside = nodes_inside(nodes, centres, radii)
     stalled = bool(inside) and previous is not None and adjust_progress(previous, nodes, centres) < min_progress
-    steps = (plan_adjustments(nodes, centres, task.slot_axes, radii)
+    steps = (plan_adjustments(nodes, centres, task.slot_axes, radii, keep_out_m)
              if inside and adjust_round < max_rounds and not stalled else ())
+    steps = steps[:steps_per_look] if steps_per_look else steps
     return Preprocessing(r_s_m=r_s, r_g_m=r_g_m, collision_radius_m=radii, adjustments=steps,
                          inside=inside, adjust_round=adjust_round, stalled=stalled)
 

@@ -87,6 +87,17 @@ class PlannerSettings(Validated):
     """An adjust round whose steps moved the cable, as perceived after it, by less than this fraction of the way
     they asked (the nearest node out towards the collision circle) is not repeated: the planner routes
     (``planning.preprocess.adjust_progress``; 0 repeats every round, the paper's reading)."""
+    adjust_steps_per_look: int = 0
+    """Adjust steps run between two looks at the cable: 1 re-perceives after each step, so that the next is planned
+    from where the cable lies after the last (each look a round of ``max_adjust_rounds``); 0: all of a round's steps
+    (one per slot with a node inside its circle) from one look, the paper's round."""
+    grasp_clear_of_circles: bool = False
+    """The routing grasp's vote leaves out the candidate nodes inside a collision circle (where the open jaws would
+    meet the slot), unless all are; False: every candidate votes, the paper's (its preprocessing has cleared them)."""
+    clamp_lift_force_n: float = 0.0
+    """Largest force an adjust step's lift may need to raise the cable where it grasps, N: no node nearer the clamp
+    than a cantilever of the cable lifted by ``lift_m`` under this load is grasped
+    (``preprocess.clamp_keep_out_m``); 0: no keep-out, the paper's."""
     observe_max_shift_m: float = 0.20
     """Largest horizontal shift of an observation pose from the fixed one, m: after a carry it is re-centred on the
     previous perception's chain and that chain as the plan carried it, and a look again is shifted towards where the
@@ -110,10 +121,10 @@ class PlannerSettings(Validated):
             if field.name in _CHOICES:
                 if value not in _CHOICES[field.name]:
                     raise DesignError(field.name, value, f"must be one of {', '.join(_CHOICES[field.name])}")
-            elif field.name == "taut_lay":
+            elif field.name in ("taut_lay", "grasp_clear_of_circles"):
                 if not isinstance(value, bool):
                     raise DesignError(field.name, value, "must be true or false")
-            elif field.name == "max_adjust_rounds":
+            elif field.name in ("max_adjust_rounds", "adjust_steps_per_look"):
                 if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                     raise DesignError(field.name, value, "must be an integer >= 0")
             elif field.name in ("observe_looks", "observe_still_looks"):
@@ -121,7 +132,8 @@ class PlannerSettings(Validated):
                     raise DesignError(field.name, value, f"must be an integer in [0, {MAX_OBSERVE_LOOKS}] "
                                                          "(MAX_OBSERVE_LOOKS)")
             elif field.name in ("delta_m", "insert_tip_clearance_m", "slack_angle_margin_deg", "insert_max_shift_m",
-                                "insert_max_turn_rad", "insert_growth_scale", "min_adjust_progress"):
+                                "insert_max_turn_rad", "insert_growth_scale", "min_adjust_progress",
+                                "clamp_lift_force_n"):
                 if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                     raise DesignError(field.name, value, "must be a finite number >= 0")
             else:

@@ -50,7 +50,7 @@ from nailkit.planning.cable_shape import hermite_curve, insert_pose
 from nailkit.planning.hand import hand_parameters
 from nailkit.planning.inputs import check_cable_fits, check_task
 from nailkit.planning.plan import Plan, Sequence
-from nailkit.planning.preprocess import preprocess
+from nailkit.planning.preprocess import clamp_keep_out_m, collision_radii_m, nodes_inside, preprocess
 from nailkit.slots import slot_radius_m
 from nailkit.planning.primitives import Adjust, Grasp, Guide, Insert, Offset, Release, timed_waypoints
 from nailkit.planning.settings import PlannerSettings
@@ -325,8 +325,9 @@ def plan_single_grasp(task, design, cable, settings: PlannerSettings | None = No
         raise DesignError("adjust_round", adjust_round, f"must be an integer in 0..{rounds} (max_adjust_rounds)")
     shape = _route_shape(task, design, cable, settings, insert_corrections)
     vote, hand, table_z = shape.vote, shape.hand, shape.table_z
+    keep_out = clamp_keep_out_m(cable.bending_stiffness_nm2, settings.lift_m, settings.clamp_lift_force_n)
     pre = preprocess(task, hand.r_g_m, adjust_round, settings.max_adjust_rounds, previous,
-                     settings.min_adjust_progress)
+                     settings.min_adjust_progress, keep_out, settings.adjust_steps_per_look)
     routing = routing_primitives(task, vote, hand, shape.g, shape.arc_centres, shape.directions, shape.tcp_above_g,
                                  table_z, settings, design.max_stroke_mm, cable.bending_stiffness_nm2)
     adjust_steps = tuple(
@@ -358,15 +359,28 @@ class RouteShape:
     insert_poses: tuple
 
 
+def _voted_grasp(task, design, cable, settings: PlannerSettings):
+    """The grasp node's vote and the hand's parameters for it. With ``settings.grasp_clear_of_circles`` the vote
+    leaves out the candidates inside a collision circle (R_g of the first vote's hand), unless all are."""
+    def voted(excluded=()):
+        vote = vote_grasp_node(task.node_array, task.direction_array, task.cable_length_m, task.fixed_end_m,
+                               task.slot_centres[0], task.slot_axes[0], excluded)
+        lifted = task.cable_length_m / len(task.nodes) * vote.node_index
+        return vote, hand_parameters(design, cable, lifted, settings)
+
+    vote, hand = voted()
+    if not settings.grasp_clear_of_circles:
+        return vote, hand
+    inside = {i - 1 for _, i in nodes_inside(task.node_array, task.slot_centres, collision_radii_m(task, hand.r_g_m))}
+    return voted(inside) if vote.node_index - 1 in inside else (vote, hand)
+
+
 def _route_shape(task, design, cable, settings: PlannerSettings, insert_corrections=()) -> RouteShape:
     check_task(task)
     check_cable_fits(task, mm_to_m(cable.diameter_mm))
     if not math.isfinite(task.table_normal[2]) or task.table_normal[2] <= 0.5:
         raise PlanningError(f"table normal {task.table_normal} is not close to +z: the plan assumes a level table")
-    vote = vote_grasp_node(task.node_array, task.direction_array, task.cable_length_m, task.fixed_end_m,
-                           task.slot_centres[0], task.slot_axes[0])
-    lifted = task.cable_length_m / len(task.nodes) * vote.node_index
-    hand = hand_parameters(design, cable, lifted, settings)
+    vote, hand = _voted_grasp(task, design, cable, settings)
     table_z = table_height_m(task)
     d_h, d_v = slot_offsets(task, hand.w_g_m, hand.h_g_m, settings.delta_m)
     tcp_above_g = hand.h_g_m / 2

@@ -112,8 +112,9 @@ class VoteTable:
         )
 
 
-def vote_grasp_node(nodes_m, directions, cable_length_m: float, fixed_end_m, s1_m, o1) -> VoteTable:
-    """The paper's grasp-node vote; no candidate is a :class:`PlanningError` naming the distances."""
+def vote_grasp_node(nodes_m, directions, cable_length_m: float, fixed_end_m, s1_m, o1, excluded=()) -> VoteTable:
+    """The paper's grasp-node vote; no candidate is a :class:`PlanningError` naming the distances. The nodes in
+    ``excluded`` (0-based) are no candidates, unless every candidate is among them."""
     nodes = np.asarray(nodes_m, dtype=float)
     fixed_to_s1 = float(np.linalg.norm(np.asarray(s1_m, dtype=float) - np.asarray(fixed_end_m, dtype=float)))
     index = candidate_indices(len(nodes), cable_length_m, fixed_to_s1)
@@ -123,6 +124,8 @@ def vote_grasp_node(nodes_m, directions, cable_length_m: float, fixed_end_m, s1_
             "m "
             f"is not below the fixed-end-to-S_1 distance {fixed_to_s1:.4f} m"
         )
+    kept = index[~np.isin(index, list(excluded))]
+    index = kept if kept.size else index
     distance = np.linalg.norm(nodes[index] - np.asarray(s1_m, dtype=float), axis=1)
     angle = line_angles(np.asarray(directions, dtype=float)[index], o1)
     d_norm, theta_norm = distance_scores(distance), angle_scores(angle)
