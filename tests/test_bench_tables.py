@@ -91,20 +91,30 @@ def test_where_the_trials_failed_counts_reason_and_phase_per_strategy():
 
 
 def test_sweep_points_group_the_records_that_carry_an_anchor_angle():
+    """Per strategy, cable group and angle: trials routed / run and inserts seated / tried; every record counts in
+    its rigidity class, and a stiff one also in the medium + high total."""
     assert sweep_points(RECORDS, (SINGLE_GRASP, PICK_AND_PLACE)) == []  # the default layout fixes no angle
     swept = []
     for record in RECORDS:
         record = dataclasses.replace(record)
         object.__setattr__(record, "anchor_angle_deg", 30.0 if record.seed == 1 else 0.0)
         swept.append(record)
-    points = {(p.strategy, p.cables, p.anchor_angle_deg): (p.tally.success, p.tally.trials)
+    # seed 3's USB record stands for a high-rigidity cable (its catalogue entry, the hose's)
+    hose = next(r for r in swept if (r.cable, r.strategy, r.seed) == (USB, SINGLE_GRASP, 3))
+    object.__setattr__(hose, "cable", "pvc-hose-20mm")
+    points = {(p.strategy, p.cables, p.anchor_angle_deg): (p.tally.success, p.tally.trials,
+                                                           p.inserts_seated, p.inserts_tried)
               for p in sweep_points(swept, (SINGLE_GRASP, PICK_AND_PLACE))}
-    assert points == {(SINGLE_GRASP, "medium + high rigidity", 0.0): (1, 2),
-                      (SINGLE_GRASP, "medium + high rigidity", 30.0): (1, 1),
-                      (SINGLE_GRASP, "low rigidity", 0.0): (1, 2), (SINGLE_GRASP, "low rigidity", 30.0): (0, 1),
-                      (PICK_AND_PLACE, "medium + high rigidity", 0.0): (0, 2),
-                      (PICK_AND_PLACE, "medium + high rigidity", 30.0): (1, 1),
-                      (PICK_AND_PLACE, "low rigidity", 0.0): (1, 2), (PICK_AND_PLACE, "low rigidity", 30.0): (0, 1)}
+    stiff, medium, high, low = "medium + high rigidity", "medium rigidity", "high rigidity", "low rigidity"
+    assert points == {
+        (SINGLE_GRASP, stiff, 0.0): (1, 2, 3, 6), (SINGLE_GRASP, stiff, 30.0): (1, 1, 3, 3),
+        (SINGLE_GRASP, medium, 0.0): (1, 1, 3, 3), (SINGLE_GRASP, medium, 30.0): (1, 1, 3, 3),
+        (SINGLE_GRASP, high, 0.0): (0, 1, 0, 3),
+        (SINGLE_GRASP, low, 0.0): (1, 2, 3, 3), (SINGLE_GRASP, low, 30.0): (0, 1, 2, 3),  # the crash tried none
+        (PICK_AND_PLACE, stiff, 0.0): (0, 2, 4, 6), (PICK_AND_PLACE, stiff, 30.0): (1, 1, 3, 3),
+        (PICK_AND_PLACE, medium, 0.0): (0, 2, 4, 6), (PICK_AND_PLACE, medium, 30.0): (1, 1, 3, 3),
+        (PICK_AND_PLACE, low, 0.0): (1, 2, 3, 6), (PICK_AND_PLACE, low, 30.0): (0, 1, 0, 3)}
+    assert not any(p.total for p in sweep_points(swept, (SINGLE_GRASP,)) if p.cables != stiff)
 
 
 def test_written_tables_and_figures(tmp_path):

@@ -125,8 +125,10 @@ def test_report_draws_the_anchor_angle_curve_when_the_records_carry_angles(tmp_p
     assert "1 of the 9 trials are not on the curve" in page
     sweep = page[page.index('<table class="sweep">'):].split("</table>", 1)[0]
     assert (f"<th>Cables</th><th>Anchor angle / deg</th><th>{SINGLE_GRASP} success</th>"
-            f"<th>{PICK_AND_PLACE} success</th>") in sweep
-    assert "<tr><td>medium + high rigidity</td><td>30</td><td>1/2</td><td>0/2</td></tr>" in sweep
+            f"<th>{SINGLE_GRASP} inserts went in</th><th>{PICK_AND_PLACE} success</th>"
+            f"<th>{PICK_AND_PLACE} inserts went in</th>") in sweep
+    for group in ("medium + high rigidity", "medium rigidity"):  # the USB records: a medium class, in the total
+        assert f"<tr><td>{group}</td><td>30</td><td>1/2</td><td>3/6</td><td>0/2</td><td>4/6</td></tr>" in sweep
 
 
 def test_the_report_figures_keep_their_text_inside_and_apart():

@@ -3,8 +3,8 @@
 * :func:`distribution_figure`: one strategy's peak squeeze, peak jaw force and peak tension per
   trial as histograms (successes and failures stacked), on bins shared by every strategy
   (:func:`shared_bins`) so that the strategies' figures compare at a glance;
-* :func:`sweep_figure`: success rate against the anchor angle, one line per strategy, one panel
-  per rigidity group (:func:`~nailkit.routing.tables.sweep_points`).
+* :func:`sweep_figure`: success rate and the rate of inserts that went in against the anchor angle, two
+  lines per strategy, one panel per cable group (:func:`~nailkit.routing.tables.sweep_points`).
 """
 
 from __future__ import annotations
@@ -80,7 +80,8 @@ def _trials(n: int) -> str:
 
 
 def sweep_figure(points: Sequence[SweepPoint], strategies: Sequence[str]):
-    """Success rate against the anchor angle: one panel per rigidity group, one line per strategy."""
+    """Success rate (solid) and inserts that went in (dotted) against the anchor angle: one panel per cable group,
+    two lines per strategy."""
     from matplotlib.figure import Figure
 
     groups = list(dict.fromkeys(p.cables for p in points))
@@ -94,9 +95,12 @@ def sweep_figure(points: Sequence[SweepPoint], strategies: Sequence[str]):
                 continue
             rates = [p.tally.success / p.tally.trials if p.tally.trials else math.nan for p in mine]
             trials = sum(p.tally.trials for p in mine)
-            ax.plot([p.anchor_angle_deg for p in mine], rates, MARKERS[k % len(MARKERS)],
-                    color=STRATEGY_COLOURS[k % len(STRATEGY_COLOURS)], ms=7 - 2 * (k % 2),
+            angles = [p.anchor_angle_deg for p in mine]
+            colour = STRATEGY_COLOURS[k % len(STRATEGY_COLOURS)]
+            ax.plot(angles, rates, MARKERS[k % len(MARKERS)], color=colour, ms=7 - 2 * (k % 2),
                     label=f"{strategy} ({_trials(trials)})")
+            inserts = [p.inserts_seated / p.inserts_tried if p.inserts_tried else math.nan for p in mine]
+            ax.plot(angles, inserts, ":", color=colour, marker="x", ms=5, label=f"{strategy}: inserts went in")
         ax.set_title(group, fontsize=9)
         ax.set_xlabel("anchor angle [deg]", fontsize=8)
         ax.set_ylim(-0.05, 1.05)

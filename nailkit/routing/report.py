@@ -213,18 +213,27 @@ def sweep_html(records: Sequence[TrialRecord], table: CableTable, catalogue: Map
     if not points:
         return ('<p class="none">No sweep in this benchmark: no trial ran an anchor-angle scenario set '
                 "(a layout that fixes the anchor angle).</p>")
-    cells = {(p.cables, p.anchor_angle_deg, p.strategy): p.tally.rate for p in points}
+    cells = {(p.cables, p.anchor_angle_deg, p.strategy): p for p in points}
     keys = sorted({(p.cables, p.anchor_angle_deg) for p in points},
                   key=lambda k: ([p.cables for p in points].index(k[0]), k[1]))
-    rows = [[group, f"{angle:g}", *(cells.get((group, angle, s), "-") for s in table.strategies)]
+    rows = [[group, f"{angle:g}",
+             *(cell for s in table.strategies for cell in _sweep_cells(cells.get((group, angle, s))))]
             for group, angle in keys]
-    placed = sum(p.tally.trials for p in points)
+    placed = sum(p.tally.trials for p in points if not p.total)
     note = "" if placed == len(records) else (
         f'<p class="none">{len(records) - placed} of the {len(records)} trials are not on the curve: their records '
         "name no anchor-angle scenario set (e.g. a crashed trial's record holds no routing settings).</p>")
     return (_img(figure_png(sweep_figure(points, table.strategies)), "success against the anchor angle")
-            + _table(["Cables", "Anchor angle / deg", *(f"{s} success" for s in table.strategies)], rows, "sweep")
+            + _table(["Cables", "Anchor angle / deg",
+                      *(h for s in table.strategies for h in (f"{s} success", f"{s} inserts went in"))], rows, "sweep")
             + note)
+
+
+def _sweep_cells(point) -> tuple[str, str]:
+    """A sweep point's success and inserts-seated cells ("-" where the strategy has no point)."""
+    if point is None:
+        return "-", "-"
+    return point.tally.rate, f"{point.inserts_seated}/{point.inserts_tried}" if point.inserts_tried else "-"
 
 
 def insert_bands_html(records: Sequence[TrialRecord], table: CableTable) -> str:

@@ -9,7 +9,8 @@
 * ``summary``: per strategy mean / median / max of the peak squeeze, jaw force and tension (N),
   the mean grasps and the mean wall and simulated time per trial (s);
 * ``failure_phases``: where the trials failed (reason letter, phase, count per strategy);
-* ``anchor_angle_sweep``: success per strategy, rigidity group and anchor angle (empty: no sweep),
+* ``anchor_angle_sweep``: success and inserts seated per strategy, cable group (the medium + high total, then each
+  rigidity class) and anchor angle (empty: no sweep),
   and ``anchor_angle_sweep_left_out``: the trials of a sweep whose records name no angle (crashed);
 * ``insert_bands``: per strategy, cable (and all cables) and anchor-angle band, the inserts tried and
   those that went in (:mod:`nailkit.routing.inserts`);
@@ -194,8 +195,10 @@ def results_dict(records: Sequence[TrialRecord], bench_settings: Mapping | None 
                            "rows": [{"failure": f.letter, "during": f.phase, "counts": dict(zip(strategies, f.counts)),
                                      "cells": failure_phase_cells(f)} for f in phases]},
         "anchor_angle_sweep": [{"strategy": p.strategy, "cables": p.cables, "anchor_angle_deg": p.anchor_angle_deg,
-                                **_tally(p.tally)} for p in sweep],
-        "anchor_angle_sweep_left_out": len(records) - sum(p.tally.trials for p in sweep) if sweep else 0,
+                                **_tally(p.tally), "inserts_tried": p.inserts_tried,
+                                "inserts_seated": p.inserts_seated} for p in sweep],
+        "anchor_angle_sweep_left_out": len(records) - sum(p.tally.trials for p in sweep if not p.total) if sweep
+        else 0,
         "insert_bands": {"bands": list(BANDS), "note": INSERT_BANDS_NOTE,
                          "rows": [{"strategy": b.strategy, "cable": b.cable, "band": b.band, "tried": b.tried,
                                    "seated": b.seated}
@@ -285,9 +288,11 @@ def results_markdown(results: Mapping, source: str) -> str:
         left_out = results["anchor_angle_sweep_left_out"]
         lines += ["", "Success against the anchor angle" + (f" ({left_out} trials name no angle, not counted)"
                                                              if left_out else "") + ":", "",
-                  *markdown_table(["Strategy", "Cables", "Anchor angle / deg", "Success"],
+                  *markdown_table(["Strategy", "Cables", "Anchor angle / deg", "Success", "Inserts went in"],
                                   [[p["strategy"], p["cables"], f"{p['anchor_angle_deg']:g}",
-                                    f"{p['success']}/{p['trials']}"] for p in sweep])]
+                                    f"{p['success']}/{p['trials']}",
+                                    f"{p['inserts_seated']}/{p['inserts_tried']}" if "inserts_tried" in p else "-"]
+                                   for p in sweep])]
     bands = results.get("insert_bands")  # absent from results written before it was added
     if bands:
         every = {(r["strategy"], r["band"]): r for r in bands["rows"] if r["cable"] == ALL_CABLES}

@@ -35,7 +35,7 @@ from nailkit.errors import DesignError, NailkitError
 from nailkit.files import staged_folder
 from nailkit.planning.plan import SINGLE_GRASP, STRATEGIES
 from nailkit.routing.bench import CRASH_KIND
-from nailkit.routing.inserts import INSERT_BANDS_NOTE, INSERTS_CSV, insert_band_table, inserts_csv
+from nailkit.routing.inserts import INSERT_BANDS_NOTE, INSERTS_CSV, insert_band_table, inserts_csv, trial_inserts
 from nailkit.routing.record import TrialRecord
 from nailkit.routing.score import FOLDED, MISALIGNED, OTHER
 from nailkit.units import m_to_mm
@@ -417,18 +417,34 @@ class SweepPoint:
     strategy: str
     """Strategy name."""
     cables: str
-    """The cables' rigidity group, as the table's totals name it ("medium + high rigidity", "low rigidity"),
-    or "other cables" (uncatalogued)."""
+    """The cables' group: a rigidity class ("medium rigidity", "high rigidity", "low rigidity"), "other cables"
+    (uncatalogued), or the paper's headline total over classes ("medium + high rigidity")."""
     anchor_angle_deg: float
     """Anchor angle of the scenario set, deg."""
     tally: Tally
     """Outcomes."""
+    inserts_tried: int = 0
+    """Slot inserts (pick-and-place: placements) the trials tried (:mod:`nailkit.routing.inserts`)."""
+    inserts_seated: int = 0
+    """... and of those, the ones that went in."""
+
+    @property
+    def total(self) -> bool:
+        """True for a total over rigidity classes (its trials are also counted in their classes' points)."""
+        return self.cables == STIFF_TOTAL
+
+
+STIFF_TOTAL = f"{' + '.join(STIFF_CLASSES)} rigidity"
+"""The sweep's total over the stiff classes (the paper's headline group)."""
+OTHER_CABLES = "other cables"
+"""The sweep group of uncatalogued cables."""
 
 
 def sweep_points(records: Sequence[TrialRecord], strategies: Sequence[str],
                  catalogue: Mapping[str, CableType] | None = None) -> list[SweepPoint]:
-    """Success per strategy, rigidity group and anchor angle over the records that carry an anchor angle
-    (empty: no sweep in these records); in strategy, group, angle order."""
+    """Success and inserts per strategy, cable group and anchor angle over the records that carry an anchor angle
+    (empty: no sweep in these records): the stiff total first, then each rigidity class; in strategy, group, angle
+    order."""
     catalogue = cable_catalogue() if catalogue is None else catalogue
     per_set: dict[str | None, float | None] = {}  # one layout look-up per scenario set
 
@@ -440,19 +456,25 @@ def sweep_points(records: Sequence[TrialRecord], strategies: Sequence[str],
             per_set[name] = anchor_angle_deg(r)
         return per_set[name]
 
-    swept = [(r, _rigidity_group(catalogue.get(r.cable)), a) for r in records if (a := angle_of(r)) is not None]
-    groups = [f"{' + '.join(c)} rigidity" for c in (STIFF_CLASSES, LIMP_CLASSES)] + ["other cables"]
+    groups = [STIFF_TOTAL, *(f"{c} rigidity" for c in (*STIFF_CLASSES, *LIMP_CLASSES)), OTHER_CABLES]
+    swept = [(r, g, a) for r in records if (a := angle_of(r)) is not None
+             for g in _sweep_groups(catalogue.get(r.cable))]
     keys = {(r.strategy, g, a) for r, g, a in swept}
-    return [SweepPoint(s, g, a, Tally.of([r for r, gr, an in swept if (r.strategy, gr, an) == (s, g, a)]))
-            for s, g, a in sorted(keys, key=lambda k: (list(strategies).index(k[0]) if k[0] in strategies
-                                                       else len(strategies), groups.index(k[1]), k[2]))]
+    points = []
+    for s, g, a in sorted(keys, key=lambda k: (list(strategies).index(k[0]) if k[0] in strategies
+                                                else len(strategies), groups.index(k[1]), k[2])):
+        mine = [r for r, gr, an in swept if (r.strategy, gr, an) == (s, g, a)]
+        inserts = [i for r in mine for i in trial_inserts(r)]
+        points.append(SweepPoint(s, g, a, Tally.of(mine), len(inserts), sum(i.seated for i in inserts)))
+    return points
 
 
-def _rigidity_group(entry: CableType | None) -> str:
-    for classes in (STIFF_CLASSES, LIMP_CLASSES):
-        if entry is not None and entry.rigidity in classes:
-            return f"{' + '.join(classes)} rigidity"
-    return "other cables"
+def _sweep_groups(entry: CableType | None) -> tuple[str, ...]:
+    """The sweep groups a cable counts in: its rigidity class, and the stiff total for a stiff class."""
+    if entry is None or entry.rigidity not in (*STIFF_CLASSES, *LIMP_CLASSES):
+        return (OTHER_CABLES,)
+    own = f"{entry.rigidity} rigidity"
+    return (STIFF_TOTAL, own) if entry.rigidity in STIFF_CLASSES else (own,)
 
 
 def table_csv(table: CableTable) -> str:
