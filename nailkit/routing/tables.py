@@ -140,7 +140,7 @@ def cable_table(records: Sequence[TrialRecord], catalogue: Mapping[str, CableTyp
     for classes in (STIFF_CLASSES, LIMP_CLASSES):
         members = [row for row in cable_rows if row.rigidity in classes]
         if members and len(members) < len(cable_rows):
-            totals.append((f"{' + '.join(classes)} rigidity", members))
+            totals.append((_classes_label(classes), members))
     totals.append(("all cables", cable_rows))
     for label, members in totals:
         tallies = tuple(_sum_tallies([m.tallies[k] for m in members]) for k in range(len(strategies)))
@@ -434,7 +434,12 @@ class SweepPoint:
         return self.cables == STIFF_TOTAL
 
 
-STIFF_TOTAL = f"{' + '.join(STIFF_CLASSES)} rigidity"
+def _classes_label(classes: Sequence[str]) -> str:
+    """A group's name from its rigidity classes: "medium + high rigidity", "low rigidity"."""
+    return f"{' + '.join(classes)} rigidity"
+
+
+STIFF_TOTAL = _classes_label(STIFF_CLASSES)
 """The sweep's total over the stiff classes (the paper's headline group)."""
 OTHER_CABLES = "other cables"
 """The sweep group of uncatalogued cables."""
@@ -456,16 +461,19 @@ def sweep_points(records: Sequence[TrialRecord], strategies: Sequence[str],
             per_set[name] = anchor_angle_deg(r)
         return per_set[name]
 
-    groups = [STIFF_TOTAL, *(f"{c} rigidity" for c in (*STIFF_CLASSES, *LIMP_CLASSES)), OTHER_CABLES]
-    swept = [(r, g, a) for r in records if (a := angle_of(r)) is not None
-             for g in _sweep_groups(catalogue.get(r.cable))]
-    keys = {(r.strategy, g, a) for r, g, a in swept}
+    groups = [STIFF_TOTAL, *(_classes_label((c,)) for c in (*STIFF_CLASSES, *LIMP_CLASSES)), OTHER_CABLES]
+    swept = []  # (record, group, angle, its inserts' seated flags): a stiff record stands in two groups
+    for r in records:
+        if (a := angle_of(r)) is not None:
+            seated = [i.seated for i in trial_inserts(r)]
+            swept += [(r, g, a, seated) for g in _sweep_groups(catalogue.get(r.cable))]
+    keys = {(r.strategy, g, a) for r, g, a, _ in swept}
     points = []
     for s, g, a in sorted(keys, key=lambda k: (list(strategies).index(k[0]) if k[0] in strategies
                                                 else len(strategies), groups.index(k[1]), k[2])):
-        mine = [r for r, gr, an in swept if (r.strategy, gr, an) == (s, g, a)]
-        inserts = [i for r in mine for i in trial_inserts(r)]
-        points.append(SweepPoint(s, g, a, Tally.of(mine), len(inserts), sum(i.seated for i in inserts)))
+        mine = [(r, seated) for r, gr, an, seated in swept if (r.strategy, gr, an) == (s, g, a)]
+        points.append(SweepPoint(s, g, a, Tally.of([r for r, _ in mine]), sum(len(f) for _, f in mine),
+                                 sum(sum(f) for _, f in mine)))
     return points
 
 
@@ -473,7 +481,7 @@ def _sweep_groups(entry: CableType | None) -> tuple[str, ...]:
     """The sweep groups a cable counts in: its rigidity class, and the stiff total for a stiff class."""
     if entry is None or entry.rigidity not in (*STIFF_CLASSES, *LIMP_CLASSES):
         return (OTHER_CABLES,)
-    own = f"{entry.rigidity} rigidity"
+    own = _classes_label((entry.rigidity,))
     return (STIFF_TOTAL, own) if entry.rigidity in STIFF_CLASSES else (own,)
 
 
