@@ -62,6 +62,11 @@ class HandParameters(_Figures):
     """Nail height R_i + t_tip: the nail tips lie this far below the TCP, m."""
     r_g_m: float
     """Radius of the gripper's top-view footprint about the TCP with the jaws open, m."""
+    jaw_length_m: float
+    """Jaw extent along the cable (nails, mount plate, fingertip pad), m."""
+    jaw_back_m: float
+    """How far each jaw reaches behind its nails' face across the cable (mount plate + fingertip pad), m: the
+    footprint's half width across the cable at stroke d is d / 2 + this."""
     open_stroke_mm: float
     """Stroke of the open jaws on approach and release (model mode release), mm."""
     slack_stroke_mm: float
@@ -107,10 +112,14 @@ def jaw_length_mm(design) -> float:
     return max(design.span_mm, design.gripper.pad_width_mm)
 
 
+def jaw_back_mm(design) -> float:
+    """How far a jaw reaches behind its nails' face across the cable: mount plate + fingertip pad, mm."""
+    return design.mount_thickness_mm + design.gripper.pad_thickness_mm
+
+
 def footprint_radius_mm(design, stroke_mm: float) -> float:
     """R_g (mm): circle about the TCP containing jaws, mounts and pads at this stroke (module docstring)."""
-    across = stroke_mm / 2 + design.mount_thickness_mm + design.gripper.pad_thickness_mm
-    return math.hypot(across, jaw_length_mm(design) / 2)
+    return math.hypot(stroke_mm / 2 + jaw_back_mm(design), jaw_length_mm(design) / 2)
 
 
 def slack_stroke_mm(inner_radius_mm: float, cable_diameter_mm: float, settings) -> tuple[float, float]:
@@ -181,6 +190,8 @@ def hand_parameters(design, cable, lifted_length_m: float, settings) -> HandPara
         w_g_m=mm_to_m(design.span_mm),
         h_g_m=nail_height_m(design),
         r_g_m=mm_to_m(footprint_radius_mm(design, opened)),
+        jaw_length_m=mm_to_m(jaw_length_mm(design)),
+        jaw_back_m=mm_to_m(jaw_back_mm(design)),
         open_stroke_mm=opened,
         slack_stroke_mm=slack,
         slack_theta_deg=theta,
@@ -200,6 +211,11 @@ class FlatPadParameters(_Figures):
     """Depth of the flat pads' bottom edge below the TCP (h_g = R_i + t_tip, as the nail tips), m."""
     r_g_m: float
     """Radius of the gripper's top-view footprint about the TCP with the jaws open, m."""
+    jaw_length_m: float
+    """Jaw extent along the cable (nails, mount plate, fingertip pad), m."""
+    jaw_back_m: float
+    """How far each jaw reaches behind its nails' face across the cable (mount plate + fingertip pad), m: the
+    footprint's half width across the cable at stroke d is d / 2 + this."""
     open_stroke_mm: float
     """Stroke of the open pads on approach and release, D_c + 2 x jaw clearance, mm."""
     tight_stroke_mm: float

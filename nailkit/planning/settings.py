@@ -18,7 +18,9 @@ TIGHT_COMMANDS = ("stroke", "force")
 """Ways of commanding the tight mode's jaws (:attr:`PlannerSettings.tight_command`)."""
 GRIP_FORCES = ("tight", "max")
 """The gripper's force settings a plan may ask for (:attr:`PlannerSettings.grip_force`)."""
-_CHOICES = {"tight_command": TIGHT_COMMANDS, "grip_force": GRIP_FORCES}
+CLIMB_KEEP_OUTS = ("circles", "footprints")
+"""How a climb keeps clear of the next slot (:attr:`PlannerSettings.climb_keep_out`)."""
+_CHOICES = {"tight_command": TIGHT_COMMANDS, "grip_force": GRIP_FORCES, "climb_keep_out": CLIMB_KEEP_OUTS}
 
 
 @dataclass(frozen=True)
@@ -40,6 +42,11 @@ class PlannerSettings(Validated):
     """Largest tension of the held cable on the climb from a seated slot towards the next guide point, N: the climb
     rises no faster than a cantilever from the slot's channel to the nails bends under this load
     (``single_grasp.climb_points``); the executor reports the measured peak above it."""
+    climb_keep_out: str = "circles"
+    """Where that climb must have risen by, before the next slot: "circles", where the hand's open footprint
+    circle (R_g) comes within the slot's circle (R_s); "footprints", where the hand's rectangle at the slack stroke
+    it climbs with comes within ``delta_m`` of the slot's rectangle (``single_grasp.footprint_run_m``): a longer,
+    gentler climb."""
     insert_speed_m_s: float = 0.02
     """v_insert: constant TCP speed along the insert arc, m/s."""
     travel_speed_m_s: float = 0.10

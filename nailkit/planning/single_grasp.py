@@ -213,6 +213,34 @@ def climb_length_m(start, direction, slot_centre, wanted_m: float, keep_out_m: f
     return float(min(wanted_m, max(0.0, along - math.sqrt(keep_out_m**2 - lateral_sq))))
 
 
+def footprint_run_m(start, direction, yaw_rad: float, half_along_m: float, half_across_m: float, slot,
+                    slot_centre, slot_axis, margin_m: float) -> float:
+    """Longest run from ``start`` along the unit ``direction`` (table plane) over which the hand's rectangular
+    footprint (``half_along_m`` along ``yaw_rad``, ``half_across_m`` across) keeps ``margin_m`` clear of ``slot``'s
+    footprint rectangle about ``slot_centre`` along ``slot_axis`` (the slot grown by the margin on every side); 0 when
+    the start is nearer, ``math.inf`` when the run never meets it, m. Separating axes of the moving rectangle."""
+    hand_axes = np.array([[math.cos(yaw_rad), math.sin(yaw_rad)], [-math.sin(yaw_rad), math.cos(yaw_rad)]])
+    along = np.asarray(slot_axis, dtype=float)[:2] / np.linalg.norm(np.asarray(slot_axis, dtype=float)[:2])
+    slot_axes = np.array([along, [-along[1], along[0]]])
+    hand_half = np.array([half_along_m, half_across_m])
+    slot_half = np.array([slot.length_m / 2, slot.width_m / 2]) + margin_m
+    rel = np.asarray(slot_centre, dtype=float)[:2] - np.asarray(start, dtype=float)[:2]
+    u = np.asarray(direction, dtype=float)[:2]
+    enter, leave = -math.inf, math.inf  # the runs r over which the rectangles overlap on every axis
+    for k in (*hand_axes, *slot_axes):
+        reach = float(np.abs(hand_axes @ k) @ hand_half + np.abs(slot_axes @ k) @ slot_half)
+        gap, speed = float(rel @ k), float(u @ k)  # the slot's centre ahead of the hand's on k, and r's rate
+        if abs(speed) < 1e-12:
+            if abs(gap) >= reach:
+                return math.inf  # separated on k for every r
+            continue
+        lo, hi = sorted(((gap - reach) / speed, (gap + reach) / speed))
+        enter, leave = max(enter, lo), min(leave, hi)
+    if enter >= leave or leave <= 0:
+        return math.inf
+    return max(0.0, enter)
+
+
 def climb_points(start, direction, exit_xy, top_z: float, line_run_m: float, allowed_run_m: float, nail_half_m: float,
                  bending_stiffness_nm2: float, force_limit_n: float, samples: int = CLIMB_SAMPLES) -> list[np.ndarray]:
     """TCP points of the climb from a seated slot (``start``, just past its exit ``exit_xy``) on along the table-plane
@@ -262,8 +290,13 @@ def routing_primitives(task, vote, hand, g, arc_centres, directions, tcp_above_g
             # (2 |C_j - S_(j-1)|, shortened so that its footprint keeps clear of slot j's)
             # and no steeper than the held stretch's bending force allows (climb_points)
             line_run = 2 * float(np.linalg.norm(arc_centres[j - 1][:2] - task.slot_centres[j - 2][:2]))
-            keep_out = slot_radius_m(slot.length_m, slot.width_m) + hand.r_g_m
-            allowed = climb_length_m(position, directions[j - 2], task.slot_centres[j - 1], math.inf, keep_out)
+            if settings.climb_keep_out == "footprints":
+                allowed = footprint_run_m(position, directions[j - 2], yaw, hand.jaw_length_m / 2,
+                                          mm_to_m(hand.slack_stroke_mm) / 2 + hand.jaw_back_m, slot,
+                                          task.slot_centres[j - 1], table_axes(task)[j - 1], settings.delta_m)
+            else:
+                keep_out = slot_radius_m(slot.length_m, slot.width_m) + hand.r_g_m
+                allowed = climb_length_m(position, directions[j - 2], task.slot_centres[j - 1], math.inf, keep_out)
             before = task.slots[j - 2]
             exit_xy = task.slot_centres[j - 2][:2] + before.length_m / 2 * table_axes(task)[j - 2][:2]
             via = climb_points(position, directions[j - 2], exit_xy, target[2], line_run, allowed, hand.w_g_m / 2,
