@@ -529,3 +529,38 @@ def test_the_climb_keeps_clear_of_the_next_slot_until_it_is_at_the_guide_height(
         low = via[via[:, 2] < top - 1e-9]
         centre = np.array([-0.15 + (j - 1) * 0.15, 0.0])
         assert np.all(np.linalg.norm(low[:, :2] - centre, axis=1) >= keep_out - 1e-9)
+
+
+def test_the_footprint_run_ends_where_the_hands_rectangle_comes_within_the_margin_of_the_slots():
+    from nailkit.planning.single_grasp import footprint_run_m
+
+    clip = SimpleNamespace(length_m=0.075, width_m=0.052)
+    x, run = (1.0, 0.0, 0.0), lambda centre, axis=(1.0, 0.0), yaw=0.0: footprint_run_m(
+        (0, 0, 0), x, yaw, 0.0135, 0.0245, clip, centre, axis, 0.01)
+    assert run((0.2, 0.0)) == pytest.approx(0.2 - 0.0375 - 0.01 - 0.0135)  # ahead on the line: front to back
+    assert run((0.2, 0.0), (0.0, 1.0)) == pytest.approx(0.2 - 0.026 - 0.01 - 0.0135)  # the slot turned across
+    assert run((0.2, 0.0), yaw=math.pi / 2) == pytest.approx(0.2 - 0.0375 - 0.01 - 0.0245)  # the hand turned
+    assert run((0.2, 0.0245 + 0.026 + 0.01 + 1e-4)) == math.inf  # passes beside it
+    assert run((0.2, 0.0245 + 0.026 + 0.01 - 1e-3)) == pytest.approx(0.2 - 0.0375 - 0.01 - 0.0135)  # grazes it
+    assert run((-0.2, 0.0)) == math.inf  # behind the start
+    assert run((0.03, 0.0)) == 0.0  # already within the margin: straight up
+
+
+def test_the_footprint_climb_runs_farther_than_the_circles_and_keeps_the_hand_clear_of_the_next_slot(design):
+    task = _hose_task(0.15)
+    circles = plan_single_grasp(task, design, HOSE14)
+    footprints = plan_single_grasp(task, design, HOSE14, PlannerSettings(climb_keep_out="footprints"))
+    hand, delta = footprints.hand, footprints.settings.delta_m
+    for j in (2, 3):
+        start, via, _, _ = _climb(footprints, j)
+        _, via_circles, _, _ = _climb(circles, j)
+        run, run_circles = (np.linalg.norm(v[-1][:2] - start[:2]) for v in (via, via_circles))
+        assert run > run_circles + 0.015  # 29 against 11 mm (slot 2), 45 against 22 mm (slot 3)
+        top = footprints.g_m[j][2] + footprints.tcp_above_g_m
+        # every point below the guide height: the slot's footprint (along x) grown by delta stays clear of the hand's
+        # rectangle (the jaw length along x, the slack stroke across)
+        low = via[via[:, 2] < top - 1e-9]
+        front = low[:, 0] + hand.jaw_length_m / 2
+        assert np.all(front <= -0.15 + (j - 1) * 0.15 - CLIP14["length_m"] / 2 - delta + 1e-9)
+    with pytest.raises(DesignError, match="climb_keep_out"):
+        PlannerSettings(climb_keep_out="squares").validate()

@@ -211,11 +211,6 @@ class FlatPadParameters(_Figures):
     """Depth of the flat pads' bottom edge below the TCP (h_g = R_i + t_tip, as the nail tips), m."""
     r_g_m: float
     """Radius of the gripper's top-view footprint about the TCP with the jaws open, m."""
-    jaw_length_m: float
-    """Jaw extent along the cable (nails, mount plate, fingertip pad), m."""
-    jaw_back_m: float
-    """How far each jaw reaches behind its nails' face across the cable (mount plate + fingertip pad), m: the
-    footprint's half width across the cable at stroke d is d / 2 + this."""
     open_stroke_mm: float
     """Stroke of the open pads on approach and release, D_c + 2 x jaw clearance, mm."""
     tight_stroke_mm: float
