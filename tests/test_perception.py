@@ -262,3 +262,22 @@ def test_a_clip_the_cable_runs_along_is_still_found():
     assert len(observed.perception.config.slots) == 3
     assert max(observed.score.slot_centre_errors_m) < 0.003
     assert observed.score.slot_axis_errors_deg[0] < 8.0 and max(observed.score.slot_axis_errors_deg[1:]) < 1.0
+
+
+def test_the_chain_starts_from_the_axis_points_nearest_the_clamp_marker_when_an_oblique_view_casts_them_off_it():
+    from scipy.spatial import cKDTree
+
+    from nailkit.perception.cable import _footprint_sources
+    from nailkit.perception.plane import Plane
+
+    table = Plane((0.0, 0.0, 1.0), 0.0)
+    marker = cKDTree(np.array([[x, y] for x in np.linspace(-0.01, 0.0, 11) for y in np.linspace(-0.01, 0.01, 21)]))
+
+    def cable(gap_m):  # a straight cable along +x from gap_m past the marker's edge, a point every mm
+        return np.column_stack([gap_m + np.arange(0.0, 0.1, 0.001), np.zeros(100), np.full(100, 0.003)])
+
+    sources = _footprint_sources(cable(0.001), table, marker, 0.0036, 0.0236)
+    assert sources.tolist() == [0, 1, 2]  # within 3.6 mm of the marker's edge
+    sources = _footprint_sources(cable(0.0041), table, marker, 0.0036, 0.0236)  # none within 3.6 mm: the nearest
+    assert sources.tolist() == [0, 1, 2, 3]  # 4.1 mm off and those within 3.6 mm of it
+    assert _footprint_sources(cable(0.03), table, marker, 0.0036, 0.0236).size == 0  # beyond the seeds' reach

@@ -230,6 +230,19 @@ def _near_footprint(points_m: np.ndarray, plane: Plane, footprint: cKDTree, dist
     return np.flatnonzero(np.isfinite(gap))
 
 
+def _footprint_sources(points_m: np.ndarray, plane: Plane, footprint: cKDTree, distance_m: float,
+                       tolerance_m: float) -> np.ndarray:
+    """Indices of the axis points the chain starts from: those within ``distance_m`` of the marker footprint (in
+    plane); if none, those within ``distance_m`` of the nearest one, when it lies within ``tolerance_m`` (the seeds'
+    reach): where the cable rises into the clamp its axis height is underestimated, and an oblique view then casts
+    its axis points a few millimetres off the footprint."""
+    gap = footprint.query(points_m @ plane.basis().T, k=1)[0]
+    nearest = float(gap.min()) if len(gap) else np.inf
+    if nearest > distance_m and nearest <= tolerance_m:
+        distance_m = nearest + distance_m
+    return np.flatnonzero(gap <= distance_m)
+
+
 def level_set_chain(axis_points: np.ndarray, geodesic: np.ndarray, radius: float, pixel_m: float,
                     footprint: cKDTree, plane: Plane, camera_m: np.ndarray, settings: CableSettings) -> np.ndarray:
     """Ordered centreline (M, 3) from the fixed end to the free end.
@@ -383,7 +396,8 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
     graph = sparse.coo_matrix((lengths, (pairs[:, 0], pairs[:, 1])), shape=(len(axis_points),) * 2)
     axis_slot_of = slot_of_points(axis_points, plane, known_slots, settings.bridge_gap_m) if known_slots else None
     graph = _connect_pieces(in_plan, graph, settings.bridge_gap_m, axis_slot_of)
-    sources = _near_footprint(axis_points, plane, footprint, seed_distance)
+    sources = _footprint_sources(axis_points, plane, footprint, seed_distance,
+                                 seed_distance + 0.5 * settings.max_height_m)
     if len(sources) == 0:
         raise PerceptionError("cable", "the cable does not leave the fixed-end marker in the image")
     geodesic = csgraph.dijkstra(graph, directed=False, indices=sources, min_only=True)
