@@ -9,7 +9,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from nailkit.catalogue import build_entries, lookup, shipped_dir, table_catalogue
+from nailkit.catalogue import build_entries, lookup, shipped_dir, shipped_once, table_catalogue
 from nailkit.checks import Validated, require_poisson, require_positive
 from nailkit.errors import DesignError
 from nailkit.units import mm_to_m, mpa_to_pa
@@ -107,6 +107,7 @@ class CableType(Validated):
         return self
 
 
+@shipped_once
 def cable_catalogue(path: str | Path | None = None) -> dict[str, CableType]:
     """All cables of a catalogue file (default: the shipped ``sim/cables.toml``), by name."""
     path = Path(path) if path is not None else shipped_dir("sim") / "cables.toml"

@@ -8,6 +8,7 @@ copies under ``nailkit/_shipped/``. :func:`shipped_dir` finds whichever exists.
 from __future__ import annotations
 
 import difflib
+import functools
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -80,6 +81,19 @@ def table_catalogue(kind: str, path: Path) -> dict[str, dict[str, Any]]:
     if not data or not all(isinstance(v, dict) for v in data.values()):
         raise InputFileError(f"{path}: expected one table per {kind}")
     return data
+
+
+def shipped_once(build: Callable[..., dict[str, T]]) -> Callable[..., dict[str, T]]:
+    """Wrap a catalogue reader ``build(path=None) -> {name: frozen entry}`` so that the shipped file (``path`` None:
+    package data, unchanged while the process runs) is parsed once per process; every call returns a fresh dict. A
+    user's file (a path) is read every time."""
+    shipped = functools.cache(lambda: build(None))
+
+    @functools.wraps(build)
+    def catalogue(path: str | Path | None = None) -> dict[str, T]:
+        return build(path) if path is not None else dict(shipped())
+
+    return catalogue
 
 
 def build_entries(

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nailkit.catalogue import build_entries, lookup, shipped_dir, table_catalogue
+from nailkit.catalogue import build_entries, lookup, shipped_dir, shipped_once, table_catalogue
 from nailkit.checks import Validated, require_positive
 from nailkit.errors import DesignError
 
@@ -176,6 +176,7 @@ class SlotType(Validated):
                               f"leaves no room to swing a {lips.reach_mm:g} mm lip down above the base")
 
 
+@shipped_once
 def slot_catalogue(path: str | Path | None = None) -> dict[str, SlotType]:
     """All slots of a catalogue file (default: the shipped ``sim/slots.toml``), by name."""
     path = Path(path) if path is not None else shipped_dir("sim") / "slots.toml"

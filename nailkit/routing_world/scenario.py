@@ -29,12 +29,12 @@ from pathlib import Path
 
 import numpy as np
 
-from nailkit.catalogue import build_entries, lookup, read_toml, shipped_dir
+from nailkit.catalogue import build_entries, lookup, read_toml, shipped_dir, shipped_once
 from nailkit.checks import Validated
 from nailkit.errors import DesignError, SimulationError
 from nailkit.limits import MAX_SEED
 from nailkit.polyline import polyline_length, routing_directions
-from nailkit.cables import CableType, load_cable
+from nailkit.cables import CableType, cable_catalogue, load_cable
 from nailkit.sim.cable import ROUTING_EDGE_M
 from nailkit.sim.camera import DepthNoise
 from nailkit.slots import DEFAULT_SERIES, SlotType, load_slot, slot_catalogue, slot_radius_m
@@ -214,6 +214,7 @@ def clamp_half_size_m(cable: CableType) -> np.ndarray:
     return np.array([0.015, d / 2 + 0.010, (d + 0.010) / 2])
 
 
+@shipped_once
 def noise_models(path: str | Path | None = None) -> dict[str, DepthNoise]:
     """The depth-noise models of ``sim/scenarios.toml`` by name ("none" is implicit)."""
     path = Path(path) if path is not None else shipped_dir("sim") / "scenarios.toml"
@@ -382,13 +383,16 @@ DEFAULT_LAYOUT = "paper"
 _LAYOUT_KEYS = ("description", "near_share", "cables", "seeds", "rules")
 
 
+@shipped_once
 def declared_layouts(path: str | Path | None = None) -> dict[str, DeclaredLayout]:
     """The ``[layout.NAME]`` entries of ``sim/scenarios.toml``."""
     path = Path(path) if path is not None else shipped_dir("sim") / "scenarios.toml"
-    return build_entries("layout", path, read_toml(path).get("layout", {}), _layout_from_row)
+    cables = cable_catalogue()  # read once: a layout row names up to every cable
+    return build_entries("layout", path, read_toml(path).get("layout", {}),
+                         lambda name, row: _layout_from_row(name, row, cables))
 
 
-def _layout_from_row(name: str, row: dict) -> DeclaredLayout:
+def _layout_from_row(name: str, row: dict, catalogue: dict[str, CableType]) -> DeclaredLayout:
     from nailkit.catalogue import check_keys
 
     check_keys(f"layout.{name}", row, {k: None for k in _LAYOUT_KEYS})
@@ -398,7 +402,7 @@ def _layout_from_row(name: str, row: dict) -> DeclaredLayout:
     if seeds is not None and not (isinstance(seeds, int) and not isinstance(seeds, bool) and seeds >= 1):
         raise DesignError(f"layout.{name}.seeds", seeds, "must be an integer >= 1")
     for cable in cables:
-        load_cable(cable)
+        lookup("cable", catalogue, cable)
     return DeclaredLayout(name=name, description=str(row["description"]),
                           rules=_layout_rules_from_row(name, row.get("rules", {}), "layout", "rules"),
                           near_share=None if share is None else float(share), cables=cables, seeds=seeds)
