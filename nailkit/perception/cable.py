@@ -236,11 +236,11 @@ def _footprint_sources(points_m: np.ndarray, plane: Plane, footprint: cKDTree, d
     plane); if none, those within ``distance_m`` of the nearest one, when it lies within ``tolerance_m`` (the seeds'
     reach): where the cable rises into the clamp its axis height is underestimated, and an oblique view then casts
     its axis points a few millimetres off the footprint."""
-    gap = footprint.query(points_m @ plane.basis().T, k=1)[0]
-    nearest = float(gap.min()) if len(gap) else np.inf
-    if nearest > distance_m and nearest <= tolerance_m:
-        distance_m = nearest + distance_m
-    return np.flatnonzero(gap <= distance_m)
+    sources = _near_footprint(points_m, plane, footprint, distance_m)
+    if len(sources) or not len(points_m):
+        return sources
+    nearest = float(footprint.query(points_m @ plane.basis().T, k=1)[0].min())
+    return _near_footprint(points_m, plane, footprint, nearest + distance_m) if nearest <= tolerance_m else sources
 
 
 def level_set_chain(axis_points: np.ndarray, geodesic: np.ndarray, radius: float, pixel_m: float,
