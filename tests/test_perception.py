@@ -18,6 +18,7 @@ from nailkit.perception.plane import fit_table_plane
 from nailkit.perception.segmentation import ColourContrastSegmenter, Segmenter, YoloSegmenter
 from nailkit.perception.slots import detect_slots
 from nailkit.perception.task_config import TaskConfig
+from nailkit.polyline import project_on_polyline
 from nailkit.sim.camera import RgbdFrame
 from nailkit.routing.observe import perceive_scene
 from nailkit.routing_world.scenario import Scenario, declared_layout, scenario_set
@@ -140,6 +141,31 @@ def test_cable_leaving_the_view_is_reported(scenes):
     t = np.linspace(0.0, 1.0, 20)[:, None, None]
     dense = (polyline[:-1] + t * (polyline[1:] - polyline[:-1])).reshape(-1, 3)
     assert np.min(np.linalg.norm(dense - leaves, axis=1)) < 0.01  # within 1 cm of the true centreline
+
+
+def test_a_cable_leaving_the_view_can_be_cut_at_the_edge_into_the_chain_of_its_stretch_in_view(scenes):
+    scenario, world, frame, perception, _ = scenes[0]
+    u, v = frame.camera.project(np.array([world.truth.fixed_end_m]))[0]
+    window = _crop(frame, slice(max(int(v) - 80, 0), int(v) + 80), slice(max(int(u) - 80, 0), int(u) + 120))
+    with pytest.raises(PerceptionError, match="out of the field of view") as error:
+        perceive(window.rgb, window.depth_m, window.camera, _segmenter(scenario), scenario.clamp_rgb,
+                 known_slots=perception.config.slots)
+    cut = perceive(window.rgb, window.depth_m, window.camera, _segmenter(scenario), scenario.clamp_rgb,
+                   known_slots=perception.config.slots, cut_at_view_edge=True)
+    config, truth = cut.config, np.asarray(world.truth.centreline_m)
+    assert not config.free_end_seen and np.allclose(cut.cable.leaves_view_m, error.value.leaves_view_at_m)
+    assert TaskConfig.from_json(config.to_json()) == config
+    # the chain lies on the true centreline and runs from the fixed end to a diameter or so short of the border
+    distance, arc = project_on_polyline(config.node_array, truth)
+    assert distance.max() < 0.003 and np.all(np.diff(arc) > 0)
+    leaves_arc = project_on_polyline(np.array([error.value.leaves_view_at_m]), truth)[1][0]
+    diameter = world.truth.cable_diameter_m
+    assert leaves_arc - 2 * diameter - 0.01 < config.cable_length_m < leaves_arc < world.truth.cable_length_m
+    assert np.linalg.norm(np.subtract(config.fixed_end_m, perception.config.fixed_end_m)) < 0.002
+    # a cable in view is perceived as without the cut
+    whole = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb,
+                     n_slots=scenario.n_slots, cut_at_view_edge=True)
+    assert whole.config == perception.config and whole.config.free_end_seen
 
 
 def test_border_margin_zero_checks_nothing_and_margins_count_pixels(scenes):

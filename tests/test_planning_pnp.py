@@ -223,6 +223,17 @@ def test_bad_slot_index_short_cable_and_high_pads_are_refused(design):
         plan_pick_and_place(task, design, USB6, 1, PickAndPlaceSettings(slack_fraction=1.5))
 
 
+def test_a_chain_cut_at_the_image_edge_is_placed_alike_and_too_short_a_one_says_so(design):
+    task = straight_task()
+    seen = replace(task, free_end_seen=False)  # the same chain, ending where the cable left the image
+    assert plan_pick_and_place(seen, design, USB6, 1).routing == plan_pick_and_place(task, design, USB6, 1).routing
+    short = replace(task_from([slot(-0.15, 0.05)], task.node_array[:8]), free_end_seen=False)
+    with pytest.raises(PlanningError, match="0.140 m .* out of the image; its free end is out of view.* 0.206 m"):
+        plan_pick_and_place(short, design, USB6, 1)
+    with pytest.raises(PlanningError, match="single-grasp plan needs the whole cable"):
+        plan_single_grasp(seen, design, USB6)
+
+
 def test_json_round_trip_and_strategy_dispatch(design):
     plan = plan_pick_and_place(line_task(), design, USB6, 2, PickAndPlaceSettings(delta_m=0.02))
     data = json.loads(plan.to_json())

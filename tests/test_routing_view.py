@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from nailkit.errors import DesignError
-from nailkit.planning.settings import PickAndPlaceSettings
+from nailkit.planning.settings import PickAndPlaceSettings, PlannerSettings
 from nailkit.routing.trial import _Observer
 from nailkit.routing.view import (LOOK_STEP, LOOK_ZOOM, carried_chain, expected_points, look_again_towards,
                                   looked_towards, observation_pose, recentred_pose, sees_all)
@@ -148,7 +148,7 @@ class _StillCheck:
     def wait(self, duration_s, label):
         self.waits.append((duration_s, label))
 
-    def observe(self, expected_m=None, settings=None):
+    def observe(self, expected_m=None, settings=None, stretch_in_view=False):
         self.x += self.shifts[self.looks]
         n = self.counts[self.looks]
         self.looks += 1
@@ -173,6 +173,48 @@ def test_a_look_that_perceives_another_node_count_counts_as_moved():
     check = _StillCheck([0.0, 0.0, 0.0], counts=[20, 21, 21])  # the chain grew by a node, then stayed
     check.observe_at_rest(None, settings)
     assert check.looks == 3
+
+
+class _OutOfView:
+    """A stand-in observer for ``_Observer.observe`` whose every frame shows the cable running out of the image;
+    records whether each perception was asked to cut the chain at the image's edge."""
+
+    observe = _Observer.observe
+
+    def __init__(self):
+        self.executor, self.last, self.cuts = self, None, []
+
+    def pose(self, expected_m, settings):
+        return CameraPose()
+
+    def pose_joints(self, pose):
+        return "q"
+
+    def move_joints(self, q, label):
+        pass
+
+    def _perceive(self, cut_at_view_edge=False):
+        from nailkit.errors import PerceptionError
+
+        self.cuts.append(cut_at_view_edge)
+        if not cut_at_view_edge:
+            raise PerceptionError("cable", "the cable runs out of the field of view", leaves_view_at_m=(0.3, 0.1, 0.01))
+        return "the stretch in view"
+
+
+def test_after_the_last_look_the_stretch_in_view_is_perceived_only_when_asked():
+    from nailkit.errors import PerceptionError
+
+    settings = PickAndPlaceSettings(observe_looks=2).validate()
+    observer = _OutOfView()
+    assert observer.observe(None, settings, stretch_in_view=True) == "the stretch in view"
+    assert observer.cuts == [False, False, False, True]  # the first look and two looks again, then the same frame cut
+    observer = _OutOfView()
+    with pytest.raises(PerceptionError, match="out of the field of view"):
+        observer.observe(None, settings)
+    assert observer.cuts == [False, False, False]
+    assert PickAndPlaceSettings().plan_from_stretch_in_view  # the baseline's default; the single grasp has none
+    assert not hasattr(PlannerSettings(), "plan_from_stretch_in_view")
 
 
 def test_still_looks_are_bounded():

@@ -101,6 +101,9 @@ class CableEstimate:
     """Estimated diameter (twice the axis height above the table), m."""
     pixels: tuple[np.ndarray, np.ndarray]
     """Rows and columns of the pixels used (for overlays and for excluding the cable from slots)."""
+    leaves_view_m: np.ndarray | None = None
+    """Where the cable runs out of the image, on its axis plane, (3,) m; None when the whole cable is in view (the
+    chain ends at its free end). When set, the chain ends before that point and ``length_m`` is a lower bound."""
 
 
 def filtered_depth(depth_m: np.ndarray, support: np.ndarray, sigma_px: float) -> tuple[np.ndarray, np.ndarray]:
@@ -244,14 +247,16 @@ def _footprint_sources(points_m: np.ndarray, plane: Plane, footprint: cKDTree, d
 
 
 def level_set_chain(axis_points: np.ndarray, geodesic: np.ndarray, radius: float, pixel_m: float,
-                    footprint: cKDTree, plane: Plane, camera_m: np.ndarray, settings: CableSettings) -> np.ndarray:
+                    footprint: cKDTree, plane: Plane, camera_m: np.ndarray, settings: CableSettings,
+                    free_end: bool = True) -> np.ndarray:
     """Ordered centreline (M, 3) from the fixed end to the free end.
 
     Centroids of the geodesic level sets (spacing ``level_spacing_m`` or half a diameter,
     whichever is larger); the start is moved back along the first centroids to the marker
     footprint; the last few centroids (the level sets are skewed near the flat end) give way
     to a straight tail continuing the chain, ending at the farthest tail point plus half a
-    pixel ``pixel_m``, corrected for the view from ``camera_m``.
+    pixel ``pixel_m``, corrected for the view from ``camera_m``. ``free_end`` False (the points
+    stop where the cable leaves the image, not at its end): the chain ends at the last centroid.
     """
     spacing = max(settings.level_spacing_m, radius)
     level = np.floor(geodesic / spacing).astype(int)
@@ -264,6 +269,8 @@ def level_set_chain(axis_points: np.ndarray, geodesic: np.ndarray, radius: float
     start_direction /= np.linalg.norm(start_direction)
     gap = footprint.query(centroids[0] @ plane.basis().T, k=1)[0]
     fixed_end = centroids[0] - gap * start_direction
+    if not free_end:
+        return np.vstack([fixed_end, centroids])
     # free end: the last ~max(2.5 r, 16 mm) is taken as straight, continuing the chain before it
     reference = max(len(centroids) - 1 - int(np.ceil(max(2.5 * radius, 0.016) / spacing)), 1)
     baseline = min(int(np.ceil(max(2 * radius, 0.012) / spacing)), reference)
@@ -329,16 +336,18 @@ def axis_heights(shape: tuple[int, int], pixels: tuple[np.ndarray, np.ndarray],
 
 def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, plane: Plane,
                    marker_footprint_m: np.ndarray, settings: CableSettings = CableSettings(),
-                   known_slots: Sequence = ()) -> CableEstimate:
+                   known_slots: Sequence = (), cut_at_view_edge: bool = False) -> CableEstimate:
     """The node chain of the cable in ``mask`` starting at the fixed-end marker.
 
     ``marker_footprint_m`` (N, 3): points of the marker's footprint on the table plane; the
     cable starts where it leaves the footprint. ``known_slots``: the work cell's slots
     (:class:`~nailkit.perception.task_config.SlotEstimate`, from an earlier frame): the cable
     seen on both sides of one, its stretch under the clip's lips hidden, is one cable.
+    ``cut_at_view_edge``: a cable running out of the image gives the chain of its stretch in view,
+    ending a diameter short of where it first reaches the image border (``leaves_view_m`` set).
 
-    Raises :class:`PerceptionError` when the cable is not visible, leaves the field of view,
-    is not attached to the fixed-end marker, or breaks into pieces.
+    Raises :class:`PerceptionError` when the cable is not visible, leaves the field of view
+    (unless ``cut_at_view_edge``), is not attached to the fixed-end marker, or breaks into pieces.
     """
     if np.count_nonzero(mask) < settings.min_pixels:
         raise PerceptionError("cable", f"no cable visible ({np.count_nonzero(mask)} cable-coloured pixels)")
@@ -377,10 +386,13 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
     attached[components[rows, cols]] = True
     attached[0] = False
     region = attached[components]
-    edge_rows, edge_cols = np.nonzero(border_pixels(region, settings.border_margin_px))
+    edge = border_pixels(region, settings.border_margin_px)
+    edge_rows, edge_cols = np.nonzero(edge)
+    leaves = None
     if len(edge_rows):
         leaves = camera.ray_plane(edge_rows, edge_cols, plane.n, plane.offset_m + radius).mean(axis=0)
-        raise PerceptionError("cable", "the cable runs out of the field of view", tuple(leaves.tolist()))
+        if not cut_at_view_edge:
+            raise PerceptionError("cable", "the cable runs out of the field of view", tuple(leaves.tolist()))
     region_rows, region_cols = np.nonzero(region)
     window_px = 2 * int(np.ceil(radius / spacing)) + 1  # a diameter: from its edge, a window reaches the top
     axis_height = axis_heights(mask.shape, (region_rows, region_cols), (rows, cols, heights), radius, window_px,
@@ -408,9 +420,17 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
             f"the cable mask breaks into pieces more than {m_to_mm(settings.bridge_gap_m):.0f} "
             f"mm apart ({np.count_nonzero(~reached)} of {len(geodesic)} pixels unreachable)",
         )
-    axis_points, geodesic = axis_points[reached], geodesic[reached]
+    kept = reached
+    if leaves is not None:
+        at_edge = edge[region_rows, region_cols] & reached
+        if at_edge.any():  # the chain stops a diameter short of the first point at the border (its level sets cut)
+            kept = reached & (geodesic < geodesic[at_edge].min() - 2 * radius)
+        else:
+            leaves = None  # only a stray piece, not on the chain, touches the border
+    axis_points, geodesic = axis_points[kept], geodesic[kept]
 
-    chain = level_set_chain(axis_points, geodesic, radius, spacing, footprint, plane, camera.t, settings)
+    chain = level_set_chain(axis_points, geodesic, radius, spacing, footprint, plane, camera.t, settings,
+                            free_end=leaves is None)
     raw = valid[rows, cols] & resting
     raw_points = camera.world_points(depth_m[rows, cols][raw], rows[raw], cols[raw])
     refined = cylinder_radius(raw_points, plane.height(raw_points), chain, plane)
@@ -425,4 +445,5 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
         length_m=polyline_length(chain),
         diameter_m=2 * radius,
         pixels=(region_rows, region_cols),
+        leaves_view_m=leaves,
     )

@@ -113,7 +113,7 @@ def order_slots(slots: list[SlotEstimate], fixed_end_m: np.ndarray) -> tuple[Slo
 def perceive(rgb: np.ndarray, depth_m: np.ndarray, camera: CameraModel, cable_segmenter: Segmenter,
              clamp_rgb: tuple[float, float, float], n_slots: int | None = None,
              settings: PerceptionSettings = PerceptionSettings(),
-             known_slots: tuple[SlotEstimate, ...] | None = None) -> Perception:
+             known_slots: tuple[SlotEstimate, ...] | None = None, cut_at_view_edge: bool = False) -> Perception:
     """Task configuration of one RGB-D frame (depth: metric z-depth, 0 = missing).
 
     ``clamp_rgb``: colour of the work cell's fixed-end clamp (the marker), RGB in [0, 1].
@@ -123,6 +123,9 @@ def perceive(rgb: np.ndarray, depth_m: np.ndarray, camera: CameraModel, cable_se
     ``known_slots``: the slots of an earlier frame of the same work cell (slots are fixtures: they
     do not move). When given, only the table and the cable are estimated from this frame, so a
     cable lying over a slot or a gripper in the view cannot hide one.
+
+    ``cut_at_view_edge``: a cable running out of the image gives the chain of the stretch in view
+    (``TaskConfig.free_end_seen`` False) instead of a :class:`PerceptionError`.
     """
     _check_frame(rgb, depth_m, camera)
     timing = {}
@@ -149,7 +152,8 @@ def perceive(rgb: np.ndarray, depth_m: np.ndarray, camera: CameraModel, cable_se
     lap("segmentation")
 
     footprint = marker_footprint(marker, depth, heights, camera, plane)
-    cable = estimate_cable(cable_mask & ~marker, depth, camera, plane, footprint, settings.cable, known_slots or ())
+    cable = estimate_cable(cable_mask & ~marker, depth, camera, plane, footprint, settings.cable, known_slots or (),
+                           cut_at_view_edge)
     lap("cable")
 
     if known_slots is None:
@@ -167,6 +171,6 @@ def perceive(rgb: np.ndarray, depth_m: np.ndarray, camera: CameraModel, cable_se
     lap("slots")
 
     config = TaskConfig.build(slots, cable.fixed_end_m, cable.nodes_m, cable.length_m, cable.diameter_m,
-                              plane.normal, plane.offset_m)
+                              plane.normal, plane.offset_m, cable.leaves_view_m is None)
     timing["total"] = s_to_ms(time.perf_counter() - start)
     return Perception(config=config, timing_ms=timing, cable=cable, plane=plane)

@@ -80,10 +80,14 @@ class TaskConfig:
     """Unit normal of the table plane estimated from depth, world frame."""
     table_offset_m: float = 0.0
     """Table plane: normal . p = offset, m."""
+    free_end_seen: bool = True
+    """False: the cable ran out of the image, the chain ends where it left the view (N_Q is not the free end) and
+    ``cable_length_m`` is the length seen, a lower bound."""
 
     @classmethod
     def build(
-        cls, slots, fixed_end_m, nodes_m, cable_length_m, cable_diameter_m, table_normal, table_offset_m
+        cls, slots, fixed_end_m, nodes_m, cable_length_m, cable_diameter_m, table_normal, table_offset_m,
+        free_end_seen: bool = True,
     ) -> "TaskConfig":
         """Assemble from arrays (computes the grasp directions)."""
         nodes = np.asarray(nodes_m, dtype=float)
@@ -96,6 +100,7 @@ class TaskConfig:
             cable_diameter_m=float(cable_diameter_m),
             table_normal=_vec(table_normal),
             table_offset_m=float(table_offset_m),
+            free_end_seen=bool(free_end_seen),
         )
 
     @property
@@ -145,6 +150,7 @@ class TaskConfig:
                 cable_diameter_m=float(data["cable_diameter_m"]),
                 table_normal=_vec(data.get("table_normal", (0, 0, 1))),
                 table_offset_m=float(data.get("table_offset_m", 0.0)),
+                free_end_seen=bool(data.get("free_end_seen", True)),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise InputFileError(f"task configuration: missing or malformed field {exc}") from None

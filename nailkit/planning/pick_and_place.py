@@ -24,7 +24,9 @@ s_A + (1 + slack_fraction) L**: on the free side of slot j, with the slack it ne
 more, skipping nodes inside a slot's collision circle R_s + R_g (R_g of the open flat-pad jaws;
 the pads would come down on that slot) while a clear one follows. When the chain ends before
 the target, the last node, if it still lies at least s_A + L along (less slack); a cable
-shorter than that is a :class:`PlanningError` naming the lengths. The plan records whether
+shorter than that is a :class:`PlanningError` naming the lengths. A chain cut where the cable runs out of the
+image (``TaskConfig.free_end_seen`` False, ``PickAndPlaceSettings.plan_from_stretch_in_view``) is planned alike:
+the place needs the cable up to the grasped node only. The plan records whether
 the grasp node is clear of every circle. The grasped node lies up to a node spacing past the target, and
 laid, that excess bows the stretch beside the slot. With ``taut_lay`` (off by default; measured in
 docs/experiments/pick-and-place-lay.md) the place point moves on along O_j until the larger taut length is the
@@ -210,8 +212,9 @@ def plan_pick_and_place(
     g = grasp_node(arcs, target, clear)
     if g is None:
         if arcs[-1] < s_a + taut:
+            seen = "" if task.free_end_seen else " (where it runs out of the image; its free end is out of view)"
             raise PlanningError(
-                f"slot {j}: the perceived cable ends {arcs[-1] - s_a:.3f} m along the chain past its anchor, "
+                f"slot {j}: the perceived cable ends {arcs[-1] - s_a:.3f} m along the chain past its anchor{seen}, "
                 f"shorter than the {taut:.3f} m it needs taut to be placed"
             )
         g = len(arcs) - 1

@@ -128,7 +128,7 @@ class PlannerSettings(Validated):
             if field.name in _CHOICES:
                 if value not in _CHOICES[field.name]:
                     raise DesignError(field.name, value, f"must be one of {', '.join(_CHOICES[field.name])}")
-            elif field.name in ("taut_lay", "grasp_clear_of_circles"):
+            elif field.name in ("taut_lay", "grasp_clear_of_circles", "plan_from_stretch_in_view"):
                 if not isinstance(value, bool):
                     raise DesignError(field.name, value, "must be true or false")
             elif field.name in ("max_adjust_rounds", "adjust_steps_per_look"):
@@ -210,6 +210,10 @@ class PickAndPlaceSettings(PlannerSettings):
     carry_acceleration_m_s2: float = 2.0
     """Largest acceleration of the pinched cable the squeeze is sized for in the carry (the arm's tool, with the
     wrist turn), m/s^2 (class docstring)."""
+    plan_from_stretch_in_view: bool = True
+    """When the cable still runs out of the image after the last look (``observe_looks``), plan the slot from the
+    stretch in view (the place needs the cable from its anchor to the grasped node, not its free end); False: the
+    observation stops the trial (``planning.pick_and_place``)."""
 
     def validate(self) -> "PickAndPlaceSettings":
         super().validate()

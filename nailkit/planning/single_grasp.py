@@ -410,6 +410,9 @@ def _voted_grasp(task, design, cable, settings: PlannerSettings):
 
 def _route_shape(task, design, cable, settings: PlannerSettings, insert_corrections=()) -> RouteShape:
     check_task(task)
+    if not task.free_end_seen:
+        raise PlanningError("the single-grasp plan needs the whole cable: the task's chain ends where the cable runs "
+                            "out of the image (free_end_seen is false)")
     check_cable_fits(task, mm_to_m(cable.diameter_mm))
     if not math.isfinite(task.table_normal[2]) or task.table_normal[2] <= 0.5:
         raise PlanningError(f"table normal {task.table_normal} is not close to +z: the plan assumes a level table")

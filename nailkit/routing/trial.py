@@ -178,6 +178,8 @@ class _Observer:
             scene.model, wrist_camera_model(scene.kinematics, self.q_observe, scene.intrinsics), WRIST_CAMERA
         )
         self.frames = 0
+        self.frame = None
+        """The frame rendered last and its camera model."""
         self.last = None
 
     def pose(self, expected_m=None, settings=None):
@@ -204,11 +206,13 @@ class _Observer:
         except ExecutionError:
             return None
 
-    def observe(self, expected_m=None, settings=None):
+    def observe(self, expected_m=None, settings=None, stretch_in_view=False):
         """Move to the observation pose (:meth:`pose`; the fixed pose where the arm does not reach it), render,
         perceive; returns the Perception. A cable running out of the image is looked at again from a pose shifted
         towards where it left, and a fixed-end marker not seen towards where the previous observation saw it, up to
-        ``settings.observe_looks`` times (:func:`~nailkit.routing.view.looked_towards`)."""
+        ``settings.observe_looks`` times (:func:`~nailkit.routing.view.looked_towards`). ``stretch_in_view``: a
+        cable still running out of the image at the last look gives the chain of its stretch in view
+        (``TaskConfig.free_end_seen`` False) instead of the error."""
         from nailkit.sim.camera import CameraPose
 
         pose = self.pose(expected_m, settings)
@@ -222,6 +226,8 @@ class _Observer:
                 return self._perceive()
             except PerceptionError as exc:
                 towards = look_again_towards(exc, None if self.last is None else self.last[2].fixed_end_m)
+                if look == looks and stretch_in_view and exc.leaves_view_at_m is not None:
+                    return self._perceive(cut_at_view_edge=True)
                 if towards is None or look == looks:
                     raise
                 pose = looked_towards(CameraPose(), pose, towards, settings.observe_max_shift_m)
@@ -229,33 +235,37 @@ class _Observer:
                 if q is None:
                     raise
 
-    def observe_at_rest(self, expected_m, settings):
+    def observe_at_rest(self, expected_m, settings, stretch_in_view=False):
         """:meth:`observe`, then again every ``settings.observe_still_wait_s`` while the perceived node chain moved more
         than ``settings.observe_still_m`` since the look before, at most ``settings.observe_still_looks`` times; the
         last Perception."""
-        perception = self.observe(expected_m, settings)
+        perception = self.observe(expected_m, settings, stretch_in_view)
         for _ in range(settings.observe_still_looks):
             self.executor.wait(settings.observe_still_wait_s, "observe")
-            again = self.observe(expected_m, settings)
+            again = self.observe(expected_m, settings, stretch_in_view)
             before, after = perception.config.node_array, again.config.node_array
             perception = again
             if before.shape == after.shape and np.linalg.norm(after - before, axis=1).max() <= settings.observe_still_m:
                 break  # (a chain perceived with another node count has moved)
         return perception
 
-    def _perceive(self):
-        """Render the wrist camera where the arm stands and perceive the frame."""
+    def _perceive(self, cut_at_view_edge=False):
+        """Render the wrist camera where the arm stands and perceive the frame; ``cut_at_view_edge``: perceive the
+        frame rendered last again, a cable running out of it cut at the image's edge
+        (:func:`~nailkit.perception.pipeline.perceive`)."""
         from nailkit.camera_model import CameraModel
         from nailkit.perception.pipeline import perceive
         from nailkit.routing_world.ik import CAMERA_SITE
 
-        data = self.scene.data
-        frame = self.scene.world.degrade(self.renderer.render(data), self.frames)
-        self.frames += 1
-        camera = CameraModel.at_pose(self.scene.intrinsics, *self.executor.tracker.measured_site_pose(CAMERA_SITE))
+        if not cut_at_view_edge:
+            frame = self.scene.world.degrade(self.renderer.render(self.scene.data), self.frames)
+            self.frames += 1
+            camera = CameraModel.at_pose(self.scene.intrinsics, *self.executor.tracker.measured_site_pose(CAMERA_SITE))
+            self.frame = (frame, camera)
+        frame, camera = self.frame
         known = self.last[2].slots if self.last is not None else None
         perception = perceive(frame.rgb, frame.depth_m, camera, self.segmenter, self.scene.world.clamp_rgb,
-                              n_slots=self.n_slots, known_slots=known)
+                              n_slots=self.n_slots, known_slots=known, cut_at_view_edge=cut_at_view_edge)
         self.last = (frame.rgb, camera, perception.config)
         return perception
 
@@ -447,7 +457,9 @@ def _route_pick_and_place(config: TrialConfig, observer: _Observer, executor, de
     pnp = config.settings.pick_and_place
     expected = None  # the first observation: the fixed pose
     for j in range(1, config.n_slots + 1):
-        task = (observer.observe(expected, pnp) if expected is None else observer.observe_at_rest(expected, pnp)).config
+        in_view = pnp.plan_from_stretch_in_view
+        task = (observer.observe(expected, pnp, in_view) if expected is None
+                else observer.observe_at_rest(expected, pnp, in_view)).config
         plan = plan_pick_and_place(task, design, cable, j, pnp)
         _write_plan(out, f"_slot{j}", plan, observer)
         set_gripper_force(executor.scene, plan)
