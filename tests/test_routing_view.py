@@ -213,6 +213,10 @@ def test_after_the_last_look_the_stretch_in_view_is_perceived_only_when_asked():
     with pytest.raises(PerceptionError, match="out of the field of view"):
         observer.observe(None, settings)
     assert observer.cuts == [False, False, False]
+    observer = _OutOfView()
+    observer.pose_joints = lambda pose: None if pose != CameraPose() else "q"  # no look again within the arm's reach
+    assert observer.observe(None, settings, stretch_in_view=True) == "the stretch in view"
+    assert observer.cuts == [False, True]
     assert PickAndPlaceSettings().plan_from_stretch_in_view  # the baseline's default; the single grasp has none
     assert not hasattr(PlannerSettings(), "plan_from_stretch_in_view")
 

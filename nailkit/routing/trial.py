@@ -211,8 +211,8 @@ class _Observer:
         perceive; returns the Perception. A cable running out of the image is looked at again from a pose shifted
         towards where it left, and a fixed-end marker not seen towards where the previous observation saw it, up to
         ``settings.observe_looks`` times (:func:`~nailkit.routing.view.looked_towards`). ``stretch_in_view``: a
-        cable still running out of the image at the last look gives the chain of its stretch in view
-        (``TaskConfig.free_end_seen`` False) instead of the error."""
+        cable still running out of the image at the last look (or where the arm reaches no look again) gives the
+        chain of its stretch in view (``TaskConfig.free_end_seen`` False) instead of the error."""
         from nailkit.sim.camera import CameraPose
 
         pose = self.pose(expected_m, settings)
@@ -226,13 +226,13 @@ class _Observer:
                 return self._perceive()
             except PerceptionError as exc:
                 towards = look_again_towards(exc, None if self.last is None else self.last[2].fixed_end_m)
-                if look == looks and stretch_in_view and exc.leaves_view_at_m is not None:
-                    return self._perceive(cut_at_view_edge=True)
-                if towards is None or look == looks:
-                    raise
-                pose = looked_towards(CameraPose(), pose, towards, settings.observe_max_shift_m)
-                q = self.pose_joints(pose)
-                if q is None:
+                q = None
+                if towards is not None and look < looks:
+                    pose = looked_towards(CameraPose(), pose, towards, settings.observe_max_shift_m)
+                    q = self.pose_joints(pose)
+                if q is None:  # no look again left, or none the arm reaches
+                    if stretch_in_view and exc.leaves_view_at_m is not None:
+                        return self._perceive(cut_at_view_edge=True)
                     raise
 
     def observe_at_rest(self, expected_m, settings, stretch_in_view=False):
