@@ -7,9 +7,12 @@ import sys
 
 import numpy as np
 import pytest
+from scipy import sparse
+from scipy.sparse import csgraph
+from scipy.spatial import cKDTree
 
 from nailkit.errors import DesignError, MissingExtraError
-from nailkit.perception.cable import CableSettings, touches_border
+from nailkit.perception.cable import CableSettings, near_main_path, touches_border
 from nailkit.camera_model import CameraModel, Intrinsics
 from nailkit.errors import PerceptionError
 from nailkit.perception.evaluate import score_world
@@ -124,6 +127,34 @@ def test_no_cable_is_reported():
     with pytest.raises(PerceptionError, match="no cable visible") as error:
         perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), scenario.clamp_rgb)
     assert error.value.stage == "cable"
+
+
+def test_a_side_branch_off_the_chains_main_path_is_not_cable():
+    # a cable along x (a band 4 mm wide) with a bridged branch at x = 0.15 running 30 mm off to +y
+    x, y = np.meshgrid(np.arange(0.0, 0.3, 0.001), np.arange(-0.002, 0.0021, 0.001))
+    band = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    branch = np.column_stack([np.full(25, 0.15), np.linspace(0.006, 0.03, 25), np.zeros(25)])
+    points = np.vstack([band, branch])
+    pairs = cKDTree(points).query_pairs(0.0045, output_type="ndarray")
+    lengths = np.linalg.norm(points[pairs[:, 0]] - points[pairs[:, 1]], axis=1)
+    graph = sparse.coo_matrix((lengths, (pairs[:, 0], pairs[:, 1])), shape=(len(points),) * 2)
+    sources = np.flatnonzero(band[:, 0] == 0.0)
+    geodesic, predecessors, _ = csgraph.dijkstra(graph, directed=False, indices=sources, min_only=True,
+                                                 return_predecessors=True)
+    kept = near_main_path(points, geodesic, predecessors, np.ones(len(points), dtype=bool), 0.004 + 0.003)
+    assert kept[: len(band)].all()  # the whole band, its outer edge included
+    assert not kept[len(band):][branch[:, 1] > 0.008].any()  # the branch beyond the cable's diameter + margin
+
+
+def test_a_black_cable_beside_a_clip_is_not_drawn_into_the_clips_shaded_edge():
+    """paper-gentle-roomy seed 9: the usb-4mm cable passes 15-20 mm beside slot 1, whose shaded faces the colour
+    test finds as the black cable's; before the main-path test the chain bent 15 mm towards them."""
+    scenario = declared_layout("paper-gentle-roomy").scenario(9, "usb-4mm", 3, "l515")
+    world = build_world(scenario)
+    frame = world.observe()
+    perception = perceive(frame.rgb, frame.depth_m, frame.camera, _segmenter(scenario), world.clamp_rgb, n_slots=3)
+    distance, _ = project_on_polyline(perception.config.node_array, np.asarray(world.truth.centreline_m))
+    assert distance.max() < 0.003
 
 
 def test_cable_leaving_the_view_is_reported(scenes):

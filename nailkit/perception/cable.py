@@ -40,6 +40,11 @@ from nailkit.tolerances import TOL
 from nailkit.units import m_to_mm
 
 
+BRANCH_MARGIN_PX = 3
+"""Axis points farther than the cable's diameter and this many pixels from the chain's main path are a side branch,
+not cable (:func:`near_main_path`), px."""
+
+
 @dataclass(frozen=True)
 class CableSettings(Validated):
     """Parameters of the cable estimate."""
@@ -246,6 +251,21 @@ def _footprint_sources(points_m: np.ndarray, plane: Plane, footprint: cKDTree, d
     return _near_footprint(points_m, plane, footprint, nearest + distance_m) if nearest <= tolerance_m else sources
 
 
+def near_main_path(in_plan_m: np.ndarray, geodesic: np.ndarray, predecessors: np.ndarray, candidates: np.ndarray,
+                   reach_m: float) -> np.ndarray:
+    """Mask of the points (N, 3, seen in plan) within ``reach_m`` of the shortest path from the fixed end to the
+    farthest of the ``candidates`` (a mask; ``geodesic`` and ``predecessors`` from the Dijkstra search, -9999 at a
+    source). A side branch, such as a fixture's shaded edge in the cable's colour bridged to the cable, falls
+    away; the cable itself lies within its diameter of the path (which hugs the inside of its bends)."""
+    index = np.flatnonzero(candidates)
+    point = int(index[np.argmax(geodesic[index])])
+    path = [point]
+    while predecessors[point] >= 0:
+        point = int(predecessors[point])
+        path.append(point)
+    return cKDTree(in_plan_m[path]).query(in_plan_m, k=1)[0] <= reach_m
+
+
 def level_set_chain(axis_points: np.ndarray, geodesic: np.ndarray, radius: float, pixel_m: float,
                     footprint: cKDTree, plane: Plane, camera_m: np.ndarray, settings: CableSettings,
                     free_end: bool = True) -> np.ndarray:
@@ -412,7 +432,8 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
                                  seed_distance + 0.5 * settings.max_height_m)
     if len(sources) == 0:
         raise PerceptionError("cable", "the cable does not leave the fixed-end marker in the image")
-    geodesic = csgraph.dijkstra(graph, directed=False, indices=sources, min_only=True)
+    geodesic, predecessors, _ = csgraph.dijkstra(graph, directed=False, indices=sources, min_only=True,
+                                                 return_predecessors=True)
     reached = np.isfinite(geodesic)
     if np.count_nonzero(~reached) > 0.05 * len(geodesic):
         raise PerceptionError(
@@ -427,6 +448,7 @@ def estimate_cable(mask: np.ndarray, depth_m: np.ndarray, camera: CameraModel, p
             kept = reached & (geodesic < geodesic[at_edge].min() - 2 * radius)
         else:
             leaves = None  # only a stray piece, not on the chain, touches the border
+    kept &= near_main_path(in_plan, geodesic, predecessors, kept, 2 * radius + BRANCH_MARGIN_PX * spacing)
     axis_points, geodesic = axis_points[kept], geodesic[kept]
 
     chain = level_set_chain(axis_points, geodesic, radius, spacing, footprint, plane, camera.t, settings,
