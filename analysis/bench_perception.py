@@ -18,8 +18,14 @@ apart from the others: "near" / "clear"). Per noise model (and near / clear) it 
 then the acceptance targets (slot centre median <= 3 mm and p95 <= 6 mm, axis <= 3 deg, node
 mean distance <= 2 mm, ordered, length error <= 3 %, perception < 100 ms) as PASS / MISS.
 
+``--layout NAME`` takes the scenes of a declared layout instead (``[layout.NAME]`` of ``sim/scenarios.toml``, as
+``nailkit bench --settings`` draws them: seeds 1..``--seeds``, 3 slots, L515 noise, the ``--cables``); every scene
+with a node farther than :data:`NODE_OFF_MM` from the true centreline is listed.
+
     MUJOCO_GL=egl python analysis/bench_perception.py [--set perception-default] [--repeat 3] [--json FILE]
     MUJOCO_GL=egl python analysis/bench_perception.py --set routing-paper
+    MUJOCO_GL=egl python analysis/bench_perception.py --layout paper-gentle-roomy --seeds 10 --repeat 1 \
+        --cables usb-4mm,usb-6mm,pvc-hose-14mm,pvc-hose-20mm,nylon-rope-14mm,nylon-rope-20mm,nylon-rope-24mm
 """
 
 from __future__ import annotations
@@ -36,10 +42,13 @@ import numpy as np  # noqa: E402
 from nailkit.errors import PerceptionError  # noqa: E402
 from nailkit.perception.evaluate import score_world  # noqa: E402
 from nailkit.routing.observe import cable_segmenter, perceive_frame  # noqa: E402
-from nailkit.routing_world.scenario import scenario_set  # noqa: E402
+from nailkit.cables import cable_catalogue  # noqa: E402
+from nailkit.routing_world.scenario import declared_layout, scenario_set  # noqa: E402
 from nailkit.routing_world.world import build_world  # noqa: E402
 from nailkit.units import m_to_mm, s_to_ms  # noqa: E402
 
+NODE_OFF_MM = 8.0
+"""A scene with a node this far from the true centreline is listed by name, mm."""
 TARGETS = {
     "slot centre median mm": 3.0, "slot centre p95 mm": 6.0, "slot axis max deg": 3.0,
     "node mean distance max mm": 2.0, "length error max %": 3.0, "perception median ms": 100.0,
@@ -132,6 +141,9 @@ def print_summary(group: str, stats: dict, rows: list[dict]) -> None:
     for r in rows:
         if "error" in r:
             print(f"  FAILED seed {r['scenario']['seed']} ({r['scenario']['cable']}): {r['error']}")
+        elif m_to_mm(r["score"]["node_max_distance_m"]) > NODE_OFF_MM:
+            print(f"  node {m_to_mm(r['score']['node_max_distance_m']):.1f} mm off: seed {r['scenario']['seed']} "
+                  f"({r['scenario']['cable']})")
     checks = {
         **{k: stats[k] <= v for k, v in TARGETS.items()},
         "all perceived": stats["perceived"] == stats["scenes"],
@@ -145,8 +157,16 @@ def main() -> None:
     parser.add_argument("--set", default="perception-default", help="scenario set of sim/scenarios.toml")
     parser.add_argument("--repeat", type=int, default=3, help="perception runs per frame (timing median)")
     parser.add_argument("--json", help="also write every scene's figures to this JSON file")
+    parser.add_argument("--layout", help="a declared layout's scenes instead of --set (module docstring)")
+    parser.add_argument("--seeds", type=int, default=10, help="with --layout: seeds 1..N")
+    parser.add_argument("--cables", default="all", help="with --layout: all, or catalogue names separated by commas")
     args = parser.parse_args()
-    scenarios = scenario_set(args.set)
+    if args.layout is None:
+        scenarios = scenario_set(args.set)
+    else:
+        cables = sorted(cable_catalogue()) if args.cables == "all" else args.cables.split(",")
+        layout = declared_layout(args.layout)
+        scenarios = [layout.scenario(seed, cable, 3, "l515") for seed in range(1, args.seeds + 1) for cable in cables]
     rows = []
     for k, scenario in enumerate(scenarios, start=1):
         rows.append(run_scene(scenario, args.repeat))

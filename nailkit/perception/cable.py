@@ -16,7 +16,11 @@
 4. Reeb-graph-style chain: geodesic distance from the fixed end over a radius neighbour graph of
    the axis points seen in plan (scipy.sparse.csgraph.dijkstra), level sets every max(``level_spacing_m``, r), their
    centroids in order, closed at the clamp and at the (flat) free end; the length is the arc
-   length of that polyline, and Q nodes are spaced equally along it from the fixed end.
+   length of that polyline, and Q nodes are spaced equally along it from the fixed end. Before
+   the level sets, the axis points farther than a diameter (+ 3 px) from the shortest path to the
+   farthest point are dropped (:func:`near_main_path`): a side branch bridged to the cable, such as
+   a clip's shaded faces that the colour test finds in a black cable's colour, would pull the
+   centroids off the cable.
 """
 
 from __future__ import annotations
