@@ -144,6 +144,7 @@ def test_a_side_branch_off_the_chains_main_path_is_not_cable():
     kept = near_main_path(points, geodesic, predecessors, np.ones(len(points), dtype=bool), 0.004 + 0.003)
     assert kept[: len(band)].all()  # the whole band, its outer edge included
     assert not kept[len(band):][branch[:, 1] > 0.008].any()  # the branch beyond the cable's diameter + margin
+    assert not near_main_path(points, geodesic, predecessors, np.zeros(len(points), dtype=bool), 0.007).any()
 
 
 def test_a_black_cable_beside_a_clip_is_not_drawn_into_the_clips_shaded_edge():

@@ -260,8 +260,11 @@ def near_main_path(in_plan_m: np.ndarray, geodesic: np.ndarray, predecessors: np
     """Mask of the points (N, 3, seen in plan) within ``reach_m`` of the shortest path from the fixed end to the
     farthest of the ``candidates`` (a mask; ``geodesic`` and ``predecessors`` from the Dijkstra search, -9999 at a
     source). A side branch, such as a fixture's shaded edge in the cable's colour bridged to the cable, falls
-    away; the cable itself lies within its diameter of the path (which hugs the inside of its bends)."""
+    away; the cable itself lies within its diameter of the path (which hugs the inside of its bends). No candidate:
+    none is near."""
     index = np.flatnonzero(candidates)
+    if index.size == 0:
+        return np.zeros(len(in_plan_m), dtype=bool)
     point = int(index[np.argmax(geodesic[index])])
     path = [point]
     while predecessors[point] >= 0:
