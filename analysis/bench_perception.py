@@ -19,7 +19,8 @@ then the acceptance targets (slot centre median <= 3 mm and p95 <= 6 mm, axis <=
 mean distance <= 2 mm, ordered, length error <= 3 %, perception < 100 ms) as PASS / MISS.
 
 ``--layout NAME`` takes the scenes of a declared layout instead (``[layout.NAME]`` of ``sim/scenarios.toml``, as
-``nailkit bench --settings`` draws them: seeds 1..``--seeds``, 3 slots, L515 noise, the ``--cables``); every scene
+``nailkit bench --settings`` draws them: seeds 1..``--seeds``, a trial's default slots (3) and noise (L515), the
+``--cables``); every scene
 with a node farther than :data:`NODE_OFF_MM` from the true centreline is listed.
 
     MUJOCO_GL=egl python analysis/bench_perception.py [--set perception-default] [--repeat 3] [--json FILE]
@@ -42,6 +43,7 @@ import numpy as np  # noqa: E402
 from nailkit.errors import PerceptionError  # noqa: E402
 from nailkit.perception.evaluate import score_world  # noqa: E402
 from nailkit.routing.observe import cable_segmenter, perceive_frame  # noqa: E402
+from nailkit.routing.trial import TrialConfig  # noqa: E402
 from nailkit.cables import cable_catalogue  # noqa: E402
 from nailkit.routing_world.scenario import declared_layout, scenario_set  # noqa: E402
 from nailkit.routing_world.world import build_world  # noqa: E402
@@ -166,7 +168,8 @@ def main() -> None:
     else:
         cables = sorted(cable_catalogue()) if args.cables == "all" else args.cables.split(",")
         layout = declared_layout(args.layout)
-        scenarios = [layout.scenario(seed, cable, 3, "l515") for seed in range(1, args.seeds + 1) for cable in cables]
+        scenarios = [layout.scenario(seed, cable, TrialConfig.n_slots, TrialConfig.noise)
+                     for seed in range(1, args.seeds + 1) for cable in cables]
     rows = []
     for k, scenario in enumerate(scenarios, start=1):
         rows.append(run_scene(scenario, args.repeat))

@@ -193,12 +193,14 @@ class _OutOfView:
     def move_joints(self, q, label):
         pass
 
-    def _perceive(self, cut_at_view_edge=False):
+    def _perceive(self):
         from nailkit.errors import PerceptionError
 
+        self.cuts.append(False)
+        raise PerceptionError("cable", "the cable runs out of the field of view", leaves_view_at_m=(0.3, 0.1, 0.01))
+
+    def _perceive_frame(self, cut_at_view_edge=False):
         self.cuts.append(cut_at_view_edge)
-        if not cut_at_view_edge:
-            raise PerceptionError("cable", "the cable runs out of the field of view", leaves_view_at_m=(0.3, 0.1, 0.01))
         return "the stretch in view"
 
 

@@ -232,7 +232,7 @@ class _Observer:
                     q = self.pose_joints(pose)
                 if q is None:  # no look again left, or none the arm reaches
                     if stretch_in_view and exc.leaves_view_at_m is not None:
-                        return self._perceive(cut_at_view_edge=True)
+                        return self._perceive_frame(cut_at_view_edge=True)
                     raise
 
     def observe_at_rest(self, expected_m, settings, stretch_in_view=False):
@@ -249,19 +249,22 @@ class _Observer:
                 break  # (a chain perceived with another node count has moved)
         return perception
 
-    def _perceive(self, cut_at_view_edge=False):
-        """Render the wrist camera where the arm stands and perceive the frame; ``cut_at_view_edge``: perceive the
-        frame rendered last again, a cable running out of it cut at the image's edge
-        (:func:`~nailkit.perception.pipeline.perceive`)."""
+    def _perceive(self):
+        """Render the wrist camera where the arm stands and perceive the frame."""
         from nailkit.camera_model import CameraModel
-        from nailkit.perception.pipeline import perceive
         from nailkit.routing_world.ik import CAMERA_SITE
 
-        if not cut_at_view_edge:
-            frame = self.scene.world.degrade(self.renderer.render(self.scene.data), self.frames)
-            self.frames += 1
-            camera = CameraModel.at_pose(self.scene.intrinsics, *self.executor.tracker.measured_site_pose(CAMERA_SITE))
-            self.frame = (frame, camera)
+        frame = self.scene.world.degrade(self.renderer.render(self.scene.data), self.frames)
+        self.frames += 1
+        camera = CameraModel.at_pose(self.scene.intrinsics, *self.executor.tracker.measured_site_pose(CAMERA_SITE))
+        self.frame = (frame, camera)
+        return self._perceive_frame()
+
+    def _perceive_frame(self, cut_at_view_edge=False):
+        """Perceive the frame rendered last; ``cut_at_view_edge``: a cable running out of it cut at the image's edge
+        (:func:`~nailkit.perception.pipeline.perceive`)."""
+        from nailkit.perception.pipeline import perceive
+
         frame, camera = self.frame
         known = self.last[2].slots if self.last is not None else None
         perception = perceive(frame.rgb, frame.depth_m, camera, self.segmenter, self.scene.world.clamp_rgb,
